@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(rimud VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(RIMUD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RIMUD_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(RIMUD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Warnings apply to our targets only (through rimud_warnings), never to Eigen or Asio headers.
+add_library(rimud_warnings INTERFACE)
+target_compile_options(rimud_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wnon-virtual-dtor
+  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion)
+
+if(RIMUD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+
+# Eigen's own asserts stay on in Debug; in release they cost the hot path nothing we need.
+add_compile_definitions($<$<CONFIG:Release>:EIGEN_NO_DEBUG>)
+
+include(cmake/RimudHelpers.cmake)
+
+rimud_add_subdirectory_if_present(fdi)
+rimud_add_subdirectory_if_present(drivers)
+rimud_add_subdirectory_if_present(replay)
+rimud_add_subdirectory_if_present(daemon)
+rimud_add_subdirectory_if_present(systemd)
+
+if(RIMUD_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  rimud_add_subdirectory_if_present(tests)
+endif()
+
+if(RIMUD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  rimud_add_subdirectory_if_present(bench)
+endif()

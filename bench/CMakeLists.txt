@@ -1,0 +1,7 @@
+file(GLOB children LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
+list(SORT children)
+foreach(child IN LISTS children)
+  if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${child}")
+    rimud_add_subdirectory_if_present(${child})
+  endif()
+endforeach()

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Sets up a fresh Debian 12 machine and runs every test: the release build, then the same
+# tests under AddressSanitizer + UndefinedBehaviorSanitizer. Exits non-zero on any failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+
+status=0
+for flavour in release sanitize; do
+  echo "=== rimud tests: $flavour build"
+  bash scripts/build.sh "$flavour"
+  dir=build; [[ $flavour == sanitize ]] && dir=build-sanitize
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  if ! ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" --timeout 600; then
+    status=1
+  fi
+done
+exit $status
