@@ -1,0 +1,9 @@
+add_library(rimu_fdi
+  geometry.cpp
+  noise_model.cpp
+  thresholds.cpp
+  parity_matrix.cpp
+  parity_group_table.cpp
+  extended_parity_space.cpp)
+target_include_directories(rimu_fdi PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rimu_fdi PUBLIC Eigen3::Eigen Boost::headers PRIVATE rimud_warnings)
