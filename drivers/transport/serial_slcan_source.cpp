@@ -1,0 +1,211 @@
+#include "drivers/transport/serial_slcan_source.hpp"
+
+#include <libserialport.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+
+namespace rimu::drivers {
+namespace {
+
+std::int64_t realtime_now_ns() {
+  struct timespec ts {};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::string serialport_error(sp_return result) {
+  switch (result) {
+    case SP_ERR_FAIL: {
+      char* message = sp_last_error_message();
+      std::string text = message ? message : "unknown failure";
+      sp_free_error_message(message);
+      return text;
+    }
+    case SP_ERR_ARG: return "invalid argument (no such port?)";
+    case SP_ERR_MEM: return "out of memory";
+    case SP_ERR_SUPP: return "not supported by this port";
+    case SP_OK: break;
+  }
+  return "ok";
+}
+
+}  // namespace
+
+struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource::Impl> {
+  Impl(boost::asio::io_context& io, SerialSlcanConfig cfg, SerialSlcanSource* o)
+      : config(std::move(cfg)), stream(io), retry_timer(io), backoff(config.retry), owner(o) {}
+
+  ~Impl() { close_port(); }
+
+  SerialSlcanConfig config;
+  sp_port* port = nullptr;
+  boost::asio::posix::stream_descriptor stream;  // a dup of the port's descriptor
+  boost::asio::steady_timer retry_timer;
+  RetryBackoff backoff;
+  SlcanParser parser;
+  std::array<std::byte, 512> buffer{};
+  SerialSlcanSource* owner;  // null once the source is gone
+  bool running = false;
+
+  void close_port() {
+    boost::system::error_code ignored;
+    stream.close(ignored);
+    if (port != nullptr) {
+      sp_close(port);
+      sp_free_port(port);
+      port = nullptr;
+    }
+  }
+
+  void open() {
+    if (!running) return;
+    const std::string error = try_open();
+    if (!error.empty()) {
+      fail(error);
+      return;
+    }
+    backoff.reset();
+    parser.reset();
+    ++owner->mutable_counters().opens;
+    owner->set_status(SourceStatus{SourceState::up, {}, 0, 0});
+    read_some();
+  }
+
+  std::string try_open() {
+    const std::string& path = config.port;
+    sp_return r = sp_get_port_by_name(path.c_str(), &port);
+    if (r != SP_OK) {
+      port = nullptr;
+      return path + ": no such serial port: " + serialport_error(r);
+    }
+    r = sp_open(port, SP_MODE_READ_WRITE);
+    if (r != SP_OK) {
+      std::string text = path + ": open failed: " + serialport_error(r);
+      sp_free_port(port);
+      port = nullptr;
+      return text;
+    }
+    auto step = [&](sp_return result, const char* what) -> std::string {
+      if (result == SP_OK) return {};
+      std::string text = path + ": " + what + " failed: " + serialport_error(result);
+      close_port();
+      return text;
+    };
+    for (const auto& [result, what] :
+         {std::pair{sp_set_baudrate(port, config.baud), "setting the baud rate"},
+          std::pair{sp_set_bits(port, 8), "setting 8 data bits"},
+          std::pair{sp_set_parity(port, SP_PARITY_NONE), "setting no parity"},
+          std::pair{sp_set_stopbits(port, 1), "setting 1 stop bit"},
+          std::pair{sp_set_flowcontrol(port, SP_FLOWCONTROL_NONE), "disabling flow control"},
+          std::pair{sp_flush(port, SP_BUF_BOTH), "flushing the buffers"}}) {
+      if (std::string e = step(result, what); !e.empty()) return e;
+    }
+    const std::string setup = slcan_setup_sequence(config.bitrate);
+    const int written = sp_blocking_write(port, setup.data(), setup.size(),
+                                          static_cast<unsigned>(config.setup_write_timeout_ms));
+    if (written < 0) return step(static_cast<sp_return>(written), "writing the C/S/O set-up");
+    if (static_cast<std::size_t>(written) != setup.size()) {
+      close_port();
+      return path + ": writing the C/S/O set-up timed out";
+    }
+    int handle = -1;
+    if (std::string e = step(sp_get_port_handle(port, &handle), "getting the descriptor"); !e.empty()) {
+      return e;
+    }
+    // A dup, so that Asio and libserialport each close their own descriptor.
+    const int fd = ::dup(handle);
+    if (fd < 0) {
+      const int err = errno;
+      close_port();
+      return path + ": dup of the descriptor failed: " + std::strerror(err);
+    }
+    boost::system::error_code ec;
+    stream.assign(fd, ec);
+    if (ec) {
+      ::close(fd);
+      close_port();
+      return path + ": adding the descriptor to the event loop failed: " + ec.message();
+    }
+    return {};
+  }
+
+  void fail(const std::string& error) {
+    close_port();
+    ++owner->mutable_counters().failures;
+    const std::int64_t delay_ms = backoff.next_delay_ms();
+    owner->set_status(SourceStatus{SourceState::retrying, error, backoff.failures(), delay_ms});
+    retry_timer.expires_after(std::chrono::milliseconds(delay_ms));
+    retry_timer.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
+      if (ec || self->owner == nullptr) return;
+      self->open();
+    });
+  }
+
+  void read_some() {
+    stream.async_read_some(
+        boost::asio::buffer(buffer),
+        [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+          if (self->owner == nullptr || !self->running || ec == boost::asio::error::operation_aborted) {
+            return;
+          }
+          if (ec) {
+            // EOF, EIO, ENXIO: the adapter was unplugged or the port closed under us.
+            self->fail(self->config.port + ": read failed: " + ec.message());
+            return;
+          }
+          self->on_bytes(n);
+        });
+  }
+
+  void on_bytes(std::size_t n) {
+    const std::int64_t t = realtime_now_ns();
+    SourceCounters& c = owner->mutable_counters();
+    c.bytes += n;
+    const std::uint16_t index = owner->index();
+    parser.feed(std::span<const std::byte>(buffer.data(), n), [&](const SlcanFrame& f) {
+      if (owner != nullptr && running) owner->deliver(ReceivedFrame{f.frame, t, index});
+    });
+    if (owner == nullptr || !running) return;
+    owner->mutable_counters().malformed = parser.counters().dropped_total();
+    read_some();
+  }
+};
+
+SerialSlcanSource::SerialSlcanSource(boost::asio::io_context& io, SerialSlcanConfig config,
+                                     std::uint16_t index)
+    : FrameSource(config.port, index),
+      impl_(std::make_shared<Impl>(io, std::move(config), this)) {}
+
+SerialSlcanSource::~SerialSlcanSource() {
+  drop_handlers();
+  stop();
+  impl_->owner = nullptr;
+}
+
+void SerialSlcanSource::start() {
+  if (impl_->running) return;
+  impl_->owner = this;
+  impl_->running = true;
+  impl_->open();
+}
+
+void SerialSlcanSource::stop() {
+  if (!impl_->running) return;
+  impl_->running = false;
+  impl_->retry_timer.cancel();
+  if (impl_->port != nullptr) {
+    // Close the CAN channel so the adapter stops sending into a port nobody reads.
+    (void)sp_blocking_write(impl_->port, kSlcanCloseCommand, std::strlen(kSlcanCloseCommand), 100);
+  }
+  impl_->close_port();
+  set_status(SourceStatus{SourceState::stopped, {}, 0, 0});
+}
+
+const SlcanCounters& SerialSlcanSource::slcan_counters() const { return impl_->parser.counters(); }
+
+}  // namespace rimu::drivers

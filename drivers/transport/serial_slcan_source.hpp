@@ -1,0 +1,43 @@
+#pragma once
+// A serial slcan (Lawicel) adapter as a frame source: libserialport opens and configures the
+// port, its file descriptor joins the io_context, SlcanParser turns bytes into frames. The
+// receive time is the host's read time (CLOCK_REALTIME), as protocol.md says.
+
+#include "drivers/transport/asio.hpp"
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "drivers/transport/frame_source.hpp"
+#include "drivers/transport/retry_backoff.hpp"
+#include "drivers/transport/slcan_encoder.hpp"
+#include "drivers/transport/slcan_parser.hpp"
+
+namespace rimu::drivers {
+
+struct SerialSlcanConfig {
+  std::string port;                         // "/dev/ttyUSB0"
+  int baud = 115200;                        // 8N1, no flow control
+  SlcanBitrate bitrate = kDefaultSlcanBitrate;
+  RetryPolicy retry;
+  int setup_write_timeout_ms = 500;         // for the C/Sn/O sequence
+};
+
+class SerialSlcanSource final : public FrameSource {
+ public:
+  SerialSlcanSource(boost::asio::io_context& io, SerialSlcanConfig config, std::uint16_t index);
+  ~SerialSlcanSource() override;
+
+  void start() override;
+  void stop() override;
+
+  // The parser's counts: frames, adapter replies, dropped lines by reason (cumulative over
+  // reconnects).
+  const SlcanCounters& slcan_counters() const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace rimu::drivers

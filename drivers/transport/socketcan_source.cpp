@@ -1,0 +1,219 @@
+#include "drivers/transport/socketcan_source.hpp"
+
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+
+#include "drivers/transport/can_raw_protocol.hpp"
+#include "drivers/transport/socketcan_receive.hpp"
+
+namespace rimu::drivers {
+namespace {
+
+std::int64_t realtime_now_ns() {
+  struct timespec ts {};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::string errno_text(int err) { return std::strerror(err); }
+
+}  // namespace
+
+struct SocketCanSource::Impl : std::enable_shared_from_this<SocketCanSource::Impl> {
+  Impl(boost::asio::io_context& io, SocketCanConfig cfg, SocketCanSource* o)
+      : config(std::move(cfg)), socket(io), retry_timer(io), backoff(config.retry), owner(o) {}
+
+  SocketCanConfig config;
+  socketcan::CanRawProtocol::socket socket;
+  boost::asio::steady_timer retry_timer;
+  RetryBackoff backoff;
+  SocketCanSource* owner;  // null once stopped: late handlers then do nothing
+  bool running = false;
+  std::optional<std::uint32_t> last_drop_counter;
+  std::uint64_t without_kernel_time = 0;
+
+  void open() {
+    if (!running) return;
+    std::string error = try_open();
+    if (!error.empty()) {
+      fail(error);
+      return;
+    }
+    backoff.reset();
+    ++owner->mutable_counters().opens;
+    owner->set_status(SourceStatus{SourceState::up, {}, 0, 0});
+    wait_readable();
+  }
+
+  // Empty on success, otherwise what failed, naming the interface and the step.
+  std::string try_open() {
+    const std::string& name = config.interface;
+    boost::system::error_code ec;
+    socket.open(socketcan::CanRawProtocol{}, ec);
+    if (ec) {
+      std::string text = name + ": socket(AF_CAN, SOCK_RAW, CAN_RAW) failed: " + ec.message();
+      if (ec.value() == EAFNOSUPPORT) {
+        text += " (this kernel has no SocketCAN: load the can and can_raw modules)";
+      }
+      return text;
+    }
+    if (name.size() >= IFNAMSIZ) return close_with(name + ": interface name is too long");
+    const unsigned index = ::if_nametoindex(name.c_str());
+    if (index == 0) return close_with(name + ": no such network interface (" + errno_text(errno) + ")");
+
+    ::ifreq ifr{};
+    std::memcpy(ifr.ifr_name, name.c_str(), name.size());
+    if (::ioctl(socket.native_handle(), SIOCGIFFLAGS, &ifr) < 0) {
+      return close_with(name + ": SIOCGIFFLAGS failed: " + errno_text(errno));
+    }
+    if ((ifr.ifr_flags & IFF_UP) == 0) return close_with(name + ": interface is down");
+
+    const int fd = socket.native_handle();
+    std::vector<::can_filter> filters;
+    for (const std::uint32_t id : config.accept_ids) {
+      // EFF in the mask keeps extended frames with the same low bits out; RTR is not in the
+      // mask, so a remote request on a node's identifier still arrives and is counted.
+      filters.push_back(::can_filter{id & CAN_SFF_MASK, CAN_SFF_MASK | CAN_EFF_FLAG});
+    }
+    if (!filters.empty() &&
+        ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
+                     static_cast<::socklen_t>(filters.size() * sizeof(::can_filter))) < 0) {
+      return close_with(name + ": CAN_RAW_FILTER failed: " + errno_text(errno));
+    }
+    const ::can_err_mask_t err_mask = config.error_frames ? CAN_ERR_MASK : 0;
+    if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0) {
+      return close_with(name + ": CAN_RAW_ERR_FILTER failed: " + errno_text(errno));
+    }
+    const int on = 1;
+    // Without FD frames enabled an FD frame on the bus would be dropped unseen; with them it
+    // arrives and is counted. Kernels without CAN FD refuse the option: not fatal.
+    (void)::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on);
+    if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) < 0) {
+      return close_with(name + ": SO_TIMESTAMPNS failed: " + errno_text(errno));
+    }
+    if (::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) {
+      return close_with(name + ": SO_RXQ_OVFL failed: " + errno_text(errno));
+    }
+    socket.bind(socketcan::CanEndpoint(static_cast<int>(index)), ec);
+    if (ec) return close_with(name + ": bind failed: " + ec.message());
+    socket.non_blocking(true, ec);
+    if (ec) return close_with(name + ": non-blocking mode failed: " + ec.message());
+    last_drop_counter.reset();
+    return {};
+  }
+
+  std::string close_with(std::string text) {
+    boost::system::error_code ignored;
+    socket.close(ignored);
+    return text;
+  }
+
+  void fail(const std::string& error) {
+    boost::system::error_code ignored;
+    socket.close(ignored);
+    ++owner->mutable_counters().failures;
+    const std::int64_t delay_ms = backoff.next_delay_ms();
+    owner->set_status(SourceStatus{SourceState::retrying, error, backoff.failures(), delay_ms});
+    retry_timer.expires_after(std::chrono::milliseconds(delay_ms));
+    retry_timer.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
+      if (ec || self->owner == nullptr) return;
+      self->open();
+    });
+  }
+
+  void wait_readable() {
+    socket.async_wait(boost::asio::socket_base::wait_read,
+                      [self = shared_from_this()](const boost::system::error_code& ec) {
+                        if (self->owner == nullptr || ec == boost::asio::error::operation_aborted) return;
+                        if (ec) {
+                          self->fail(self->config.interface + ": wait for frames failed: " + ec.message());
+                          return;
+                        }
+                        self->drain();
+                      });
+  }
+
+  void drain() {
+    for (int i = 0; i < config.max_frames_per_wakeup; ++i) {
+      const socketcan::KernelReceive r = socketcan::receive_kernel_frame(socket.native_handle());
+      if (owner == nullptr) return;
+      SourceCounters& c = owner->mutable_counters();
+      c.bytes += r.bytes;
+      if (r.truncated) ++c.truncated;
+      if (r.drop_counter) {
+        // The counter is the socket's total; it can wrap, and unsigned subtraction follows.
+        c.kernel_drops += *r.drop_counter - last_drop_counter.value_or(0);
+        last_drop_counter = r.drop_counter;
+      }
+      switch (r.outcome) {
+        case socketcan::ReceiveOutcome::frame: {
+          std::int64_t t = r.kernel_time_ns;
+          if (t == 0) {
+            ++without_kernel_time;
+            t = realtime_now_ns();
+          }
+          owner->deliver(ReceivedFrame{r.frame, t, owner->index()});
+          if (owner == nullptr || !running) return;  // the callback stopped us
+          break;
+        }
+        case socketcan::ReceiveOutcome::malformed:
+          ++c.malformed;
+          break;
+        case socketcan::ReceiveOutcome::would_block:
+          wait_readable();
+          return;
+        case socketcan::ReceiveOutcome::device_gone:
+          fail(config.interface + ": interface went away: " + errno_text(r.error));
+          return;
+        case socketcan::ReceiveOutcome::failed:
+          fail(config.interface + ": recvmsg failed: " + errno_text(r.error));
+          return;
+      }
+    }
+    // A full batch: let the other sources' handlers run before reading on.
+    boost::asio::post(socket.get_executor(), [self = shared_from_this()] {
+      if (self->owner != nullptr && self->running) self->drain();
+    });
+  }
+};
+
+SocketCanSource::SocketCanSource(boost::asio::io_context& io, SocketCanConfig config,
+                                 std::uint16_t index)
+    : FrameSource(config.interface, index),
+      impl_(std::make_shared<Impl>(io, std::move(config), this)) {}
+
+SocketCanSource::~SocketCanSource() {
+  drop_handlers();
+  stop();
+  impl_->owner = nullptr;
+}
+
+void SocketCanSource::start() {
+  if (impl_->running) return;
+  impl_->owner = this;
+  impl_->running = true;
+  impl_->open();
+}
+
+void SocketCanSource::stop() {
+  if (!impl_->running) return;
+  impl_->running = false;
+  boost::system::error_code ignored;
+  impl_->retry_timer.cancel();
+  impl_->socket.close(ignored);
+  set_status(SourceStatus{SourceState::stopped, {}, 0, 0});
+}
+
+std::uint64_t SocketCanSource::frames_without_kernel_time() const {
+  return impl_->without_kernel_time;
+}
+
+}  // namespace rimu::drivers

@@ -1,0 +1,124 @@
+// Black-box: the SocketCAN and serial slcan sources on this machine, which has neither a CAN
+// kernel nor a UART. Both must say clearly why they are not up, keep retrying on the backoff
+// schedule inside the io_context, and stop when told. (Real vcan / serial traffic is the
+// QEMU system test's job.)
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <vector>
+
+#include "drivers/transport/serial_slcan_source.hpp"
+#include "drivers/transport/socketcan_source.hpp"
+
+namespace rimu::drivers {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr int kAfCan = 29;  // AF_CAN, without <linux/can.h>
+
+bool kernel_has_socketcan() {
+  const int fd = ::socket(kAfCan, SOCK_RAW, 1 /* CAN_RAW */);
+  if (fd < 0) return false;
+  ::close(fd);
+  return true;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+TEST(SocketCanSource, ReportsWhyItIsNotUpAndKeepsRetrying) {
+  boost::asio::io_context io;
+  SocketCanConfig config;
+  // On a CAN kernel (the QEMU test) the socket opens and the missing interface is the error.
+  config.interface = "rimunope0";
+  config.accept_ids = {0x101, 0x102};
+  config.retry = RetryPolicy{5, 20};
+  SocketCanSource source(io, config, 2);
+  std::vector<SourceStatus> statuses;
+  source.on_status([&](const std::string& name, const SourceStatus& s) {
+    EXPECT_EQ(name, "rimunope0");
+    statuses.push_back(s);
+  });
+  int frames = 0;
+  source.on_frame([&](const ReceivedFrame&) { ++frames; });
+
+  source.start();
+  ASSERT_FALSE(statuses.empty());
+  const SourceStatus first = statuses.front();
+  EXPECT_EQ(first.state, SourceState::retrying);
+  EXPECT_EQ(first.retry_in_ms, 5);
+  if (kernel_has_socketcan()) {
+    EXPECT_TRUE(contains(first.error, "rimunope0: no such network interface")) << first.error;
+  } else {
+    EXPECT_TRUE(contains(first.error, "rimunope0: socket(AF_CAN, SOCK_RAW, CAN_RAW) failed")) << first.error;
+    EXPECT_TRUE(contains(first.error, "this kernel has no SocketCAN")) << first.error;
+  }
+
+  io.run_for(150ms);
+  EXPECT_GE(source.counters().failures, 4U);  // 5 + 10 + 20 + 20 ms fit in 150 ms
+  EXPECT_EQ(source.counters().opens, 0U);
+  EXPECT_EQ(frames, 0);
+  ASSERT_GE(statuses.size(), 4U);
+  EXPECT_EQ(statuses[1].retry_in_ms, 10);
+  EXPECT_EQ(statuses[2].retry_in_ms, 20);
+  EXPECT_EQ(statuses[3].retry_in_ms, 20);
+  EXPECT_EQ(statuses[3].consecutive_failures, 4);
+  EXPECT_EQ(source.status().state, SourceState::retrying);
+
+  source.stop();
+  EXPECT_EQ(source.status().state, SourceState::stopped);
+  const auto failures = source.counters().failures;
+  io.restart();
+  io.run_for(60ms);
+  EXPECT_EQ(source.counters().failures, failures);  // no retry after stop
+}
+
+TEST(SocketCanSource, CanBeDestroyedWithARetryPending) {
+  boost::asio::io_context io;
+  {
+    SocketCanSource source(io, SocketCanConfig{"rimunope1", {}, true, RetryPolicy{1, 1}, 64}, 0);
+    source.start();
+  }
+  io.run_for(20ms);  // the cancelled timer's handler runs against a source that is gone
+  SUCCEED();
+}
+
+TEST(SerialSlcanSource, AMissingPortIsAClearErrorAndARetry) {
+  boost::asio::io_context io;
+  SerialSlcanConfig config;
+  config.port = "/dev/ttyRIMU_NOPE";
+  config.retry = RetryPolicy{5, 10};
+  SerialSlcanSource source(io, config, 1);
+  std::vector<SourceStatus> statuses;
+  source.on_status([&](const std::string&, const SourceStatus& s) { statuses.push_back(s); });
+  source.start();
+  ASSERT_FALSE(statuses.empty());
+  EXPECT_EQ(statuses[0].state, SourceState::retrying);
+  EXPECT_TRUE(contains(statuses[0].error, "/dev/ttyRIMU_NOPE")) << statuses[0].error;
+  EXPECT_TRUE(contains(statuses[0].error, "No such file or directory") || contains(statuses[0].error, "no such serial port"))
+      << statuses[0].error;
+  EXPECT_EQ(statuses[0].retry_in_ms, 5);
+
+  io.run_for(80ms);
+  EXPECT_GE(source.counters().failures, 3U);
+  EXPECT_EQ(source.counters().opens, 0U);
+  EXPECT_EQ(source.status().state, SourceState::retrying);
+  EXPECT_EQ(source.status().retry_in_ms, 10);
+  source.stop();
+  EXPECT_EQ(source.status().state, SourceState::stopped);
+}
+
+TEST(SerialSlcanSource, NameIsThePortPath) {
+  boost::asio::io_context io;
+  SerialSlcanSource source(io, SerialSlcanConfig{"/dev/ttyUSB7", 115200, SlcanBitrate::k1Mbit, {}, 500}, 4);
+  EXPECT_EQ(source.name(), "/dev/ttyUSB7");
+  EXPECT_EQ(source.index(), 4);
+  EXPECT_EQ(source.status().state, SourceState::stopped);
+}
+
+}  // namespace
+}  // namespace rimu::drivers
