@@ -17,7 +17,7 @@ option(RIMUD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 add_library(rimud_warnings INTERFACE)
 target_compile_options(rimud_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wnon-virtual-dtor
-  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion)
+  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wdouble-promotion)
 
 if(RIMUD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)

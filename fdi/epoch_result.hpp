@@ -48,7 +48,8 @@ struct EpochResult {
   // FD = p^T p per group, (m/s^2)^2 (whitened to the reference sigma when sigmas differ).
   double fd_all = kNotEvaluated;
   std::array<double, kMaxSensors> fd_without{};  // group without sensor k; NaN if not evaluated
-  std::array<double, kMaxPairs> fd_without_pair{};  // index pair_index(i, j); NaN if not evaluated
+  // Index pair_index(i, j); NaN if not evaluated. Entries past n(n-1)/2 are never written.
+  std::array<double, kMaxPairs> fd_without_pair{};
   double threshold_all = kNotEvaluated;
   double threshold_without_one = kNotEvaluated;
   double threshold_without_two = kNotEvaluated;

@@ -98,10 +98,7 @@ void ExtendedParitySpace::evaluate(const EpochInput& input, EpochResult& out) {
     throw std::invalid_argument("EPSA: epoch with " + std::to_string(input.measurement_mps2.size()) +
                                 " measurements for " + std::to_string(n_) + " sensors");
   }
-  out = EpochResult{};
-  out.method = settings_.method;
-  out.fd_without.fill(kNotEvaluated);
-  out.fd_without_pair.fill(kNotEvaluated);
+  reset(out);
 
   SensorSet available = input.available & SensorSet::first(n_);
   for (int k : available) {
@@ -115,17 +112,26 @@ void ExtendedParitySpace::evaluate(const EpochInput& input, EpochResult& out) {
     return;
   }
 
+  const ParityGroupTable& table = cache_.table(available);
+  // FD is invariant under m -> m - H x0 (W H = 0). Working on residuals of the full-set fit
+  // keeps sum m_k^2 - b^T G^-1 b from cancelling two numbers of the size of gravity squared,
+  // which would otherwise cost precision for low-noise sensors.
+  moment_all_.setZero();
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    moment_all_ += (whitening_[i] * input.measurement_mps2[i]) * weighted_axes_[i];
+  }
+  fit_all_ = table.all_usable ? table.all.times(moment_all_) : Eigen::Vector3d::Zero();
   moment_all_.setZero();
   energy_all_ = 0.0;
   for (int k : available) {
     const auto i = static_cast<std::size_t>(k);
-    whitened_[i] = whitening_[i] * input.measurement_mps2[i];
+    whitened_[i] = whitening_[i] * input.measurement_mps2[i] - weighted_axes_[i].dot(fit_all_);
     moment_[i] = whitened_[i] * weighted_axes_[i];
     moment_all_ += moment_[i];
     energy_all_ += whitened_[i] * whitened_[i];
   }
 
-  const ParityGroupTable& table = cache_.table(available);
   compute_group_statistics(table, out);
   if (settings_.method == Method::psa) {
     classify_psa(table, out);
@@ -136,6 +142,23 @@ void ExtendedParitySpace::evaluate(const EpochInput& input, EpochResult& out) {
     if (settings_.method == Method::modified_epsa) apply_dsd(input, out);
   }
   estimate(table, input, out);
+}
+
+// Field by field rather than `out = EpochResult{}`: the result is over a kilobyte, most of it
+// the pair table, and building a temporary to copy it costs as much as the FD arithmetic.
+void ExtendedParitySpace::reset(EpochResult& out) const {
+  out.method = settings_.method;
+  out.available = out.non_finite = out.detecting_groups = out.epsa_isolated = out.dsd_flagged = out.isolated = {};
+  out.sensors_in_use = out.fdn = out.fdn2 = 0;
+  out.fd_all = out.threshold_all = out.threshold_without_one = out.threshold_without_two = kNotEvaluated;
+  out.fd_without.fill(kNotEvaluated);
+  const auto pairs = static_cast<std::size_t>(n_ * (n_ - 1) / 2);
+  std::fill_n(out.fd_without_pair.begin(), pairs, kNotEvaluated);
+  out.epsa_class = out.fault_class = FaultClass::none;
+  out.fault_estimate_mps2.fill(0.0);
+  out.specific_force_valid = false;
+  out.specific_force_mps2.setZero();
+  out.specific_force_covariance.setZero();
 }
 
 void ExtendedParitySpace::compute_group_statistics(const ParityGroupTable& table, EpochResult& out) const {
@@ -221,7 +244,7 @@ void ExtendedParitySpace::classify_psa(const ParityGroupTable& table, EpochResul
     return;
   }
   // FI_k = (W m)_k / sqrt(W_kk), with W m the least-squares residual.
-  const Eigen::Vector3d x = table.all.times(moment_all_);
+  const Eigen::Vector3d x = table.all.times(moment_all_);  // ~0: whitened_ are residuals already
   double best = -1.0;
   int best_sensor = -1;
   for (int k : table.available) {
@@ -275,7 +298,7 @@ void ExtendedParitySpace::estimate(const ParityGroupTable& table, const EpochInp
   }
   if (gram_inverse == nullptr) return;
   out.specific_force_valid = true;
-  out.specific_force_mps2 = gram_inverse->times(moment);
+  out.specific_force_mps2 = fit_all_ + gram_inverse->times(moment);
   out.specific_force_covariance = reference_sigma_mps2_ * reference_sigma_mps2_ * gram_inverse->matrix();
   // With the isolated sensors' faults as free parameters, the least-squares fit reproduces
   // them exactly, so each fault is its sensor's residual against the estimate from the rest.

@@ -52,6 +52,7 @@ class ExtendedParitySpace {
   int table_builds() const { return cache_.builds(); }
 
  private:
+  void reset(EpochResult& out) const;
   void compute_group_statistics(const ParityGroupTable& table, EpochResult& out) const;
   void classify_epsa(const ParityGroupTable& table, EpochResult& out) const;
   void classify_psa(const ParityGroupTable& table, EpochResult& out) const;
@@ -68,7 +69,8 @@ class ExtendedParitySpace {
   std::array<double, kMaxSensors + 1> threshold_by_size_{};
 
   // Per-epoch scratch, members so evaluate() never allocates.
-  std::array<double, kMaxSensors> whitened_{};        // w_k m_k
+  Eigen::Vector3d fit_all_ = Eigen::Vector3d::Zero();  // least-squares x of all available sensors
+  std::array<double, kMaxSensors> whitened_{};        // w_k (m_k - h_k . fit_all_)
   std::array<Eigen::Vector3d, kMaxSensors> moment_{};  // w_k^2 m_k h_k
   Eigen::Vector3d moment_all_ = Eigen::Vector3d::Zero();
   double energy_all_ = 0.0;

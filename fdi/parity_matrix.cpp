@@ -5,15 +5,16 @@
 #include <numbers>
 #include <string>
 
-#include <Eigen/LU>
+#include <Eigen/QR>
 
 #include "fdi/configuration_error.hpp"
 
 namespace rimu::fdi {
 namespace {
 
-// A Cholesky pivot of W below this means the leading sensors' parity is degenerate.
+// A diagonal entry of V below this means the leading sensors' parity is degenerate.
 constexpr double kPivotTolerance = 1e-10;
+constexpr double kRankTolerance = 1e-9;
 
 }  // namespace
 
@@ -23,33 +24,35 @@ ParityMatrix::ParityMatrix(const AxisMatrix& h) {
     throw ConfigurationError("parity matrix: " + std::to_string(n) + " sensors (need " +
                              std::to_string(kMinSensors) + " to " + std::to_string(kMaxSensors) + ")");
   }
-  const Eigen::Matrix3d gram = h.transpose() * h;
-  Eigen::Matrix3d gram_inverse;
-  bool invertible = false;
-  double determinant = 0.0;
-  gram.computeInverseAndDetWithCheck(gram_inverse, determinant, invertible, 1e-12 * std::pow(gram.trace(), 3));
-  if (!invertible) {
-    throw ConfigurationError("parity matrix: the " + std::to_string(n) + " axes do not span three dimensions");
+  // An orthonormal basis N of the left null space of H from a Householder QR (accurate to
+  // rounding even for ill-conditioned H, unlike a Cholesky of I - H (H^T H)^-1 H^T), then the
+  // one rotation T that makes T N upper trapezoidal: N's leading square block is T^T R.
+  const Eigen::MatrixXd dense = h;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr_h(dense);
+  const Eigen::MatrixXd r_h = qr_h.matrixQR().topRows(3).triangularView<Eigen::Upper>();
+  const double scale = r_h.cwiseAbs().maxCoeff();
+  for (int c = 0; c < 3; ++c) {
+    if (!(std::abs(r_h(c, c)) > kRankTolerance * scale)) {
+      throw ConfigurationError("parity matrix: the " + std::to_string(n) + " axes do not span three dimensions");
+    }
   }
-  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxSensors, kMaxSensors>;
-  const Square w = Square::Identity(n, n) - h * gram_inverse * h.transpose();
-
+  const Eigen::MatrixXd q_h = qr_h.householderQ();
   const int rows = n - 3;
-  v_.setZero(rows, n);
+  const Eigen::MatrixXd null_basis = q_h.rightCols(rows).transpose();
+
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr_lead(null_basis.leftCols(rows));
+  const Eigen::MatrixXd q_lead = qr_lead.householderQ();
+  Eigen::MatrixXd v = q_lead.transpose() * null_basis;
   for (int i = 0; i < rows; ++i) {
-    double pivot = w(i, i);
-    for (int r = 0; r < i; ++r) pivot -= v_(r, i) * v_(r, i);
-    if (!(pivot > kPivotTolerance)) {
+    const double pivot = v(i, i);
+    if (!(std::abs(pivot) > kPivotTolerance)) {
       throw ConfigurationError("parity matrix: sensor " + std::to_string(i + 1) +
                                " adds no parity given sensors before it; reorder the axes");
     }
-    v_(i, i) = std::sqrt(pivot);
-    for (int j = i + 1; j < n; ++j) {
-      double value = w(i, j);
-      for (int r = 0; r < i; ++r) value -= v_(r, i) * v_(r, j);
-      v_(i, j) = value / v_(i, i);
-    }
+    if (pivot < 0.0) v.row(i) *= -1.0;
+    for (int j = 0; j < i; ++j) v(i, j) = 0.0;  // exact zeros where rounding left ~1e-17
   }
+  v_ = v;
   column_norm_ = v_.colwise().norm().transpose();
 }
 

@@ -3,9 +3,9 @@
 // p = V m (eq. 3), FD = p^T p (eq. 4), FI_k = v_ck^T p / |v_ck| (eq. 5).
 //
 // V is the Potter–Suman choice: V H = 0 (definition 1), V V^T = I_{n-3} (definition 2), and
-// upper trapezoidal with a positive diagonal (definition 3). It is the first n-3 rows of the
-// Cholesky factor of the projector W = I - H (H^T H)^-1 H^T, which is unique, so V is
-// deterministic. Every FD and FI is a function of W alone (FD = m^T W m), so none depends on
+// upper trapezoidal with a positive diagonal (definition 3). Those three fix V uniquely (it is
+// the first n-3 rows of the Cholesky factor of the projector W = I - H (H^T H)^-1 H^T), so V
+// is deterministic. Every FD and FI is a function of W alone (FD = m^T W m), so none depends on
 // which valid V is used; the EPSA engine computes them from W without forming V at all.
 
 #include <Eigen/Core>
