@@ -1,0 +1,121 @@
+#include "replay/candump/candump_reader.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+namespace rimu::replay {
+namespace {
+
+constexpr std::size_t kBufferSize = 64 * 1024;
+constexpr const char* kOverlong = "line longer than 4096 characters";
+
+}  // namespace
+
+CandumpReader::CandumpReader(std::istream& in, std::string name, std::size_t problems_kept)
+    : in_(&in), name_(std::move(name)), problems_kept_(problems_kept), buffer_(kBufferSize) {}
+
+CandumpReader::CandumpReader(const std::string& path, std::size_t problems_kept)
+    : owned_(std::make_unique<std::ifstream>(path, std::ios::binary)),
+      in_(owned_.get()),
+      name_(path),
+      problems_kept_(problems_kept),
+      buffer_(kBufferSize) {
+  if (!*owned_) {
+    throw std::runtime_error("cannot open candump log " + path + ": " + std::strerror(errno));
+  }
+}
+
+CandumpReader::LineResult CandumpReader::read_line(std::string_view& line) {
+  bool overlong = false;
+  for (;;) {
+    const char* start = buffer_.data() + begin_;
+    const auto* newline = static_cast<const char*>(std::memchr(start, '\n', end_ - begin_));
+    if (newline != nullptr) {
+      const auto length = static_cast<std::size_t>(newline - start);
+      begin_ += length + 1;
+      if (overlong || length > kMaxLineLength) return LineResult::overlong;
+      line = std::string_view(start, length);
+      return LineResult::line;
+    }
+    if (eof_) {
+      if (begin_ == end_) return overlong ? LineResult::overlong : LineResult::end;
+      line = std::string_view(start, end_ - begin_);  // a last line without '\n'
+      begin_ = end_;
+      return overlong ? LineResult::overlong : LineResult::line;
+    }
+    // Move the partial line to the front and read more behind it.
+    if (begin_ != 0) {
+      std::memmove(buffer_.data(), start, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    if (end_ > kMaxLineLength) {
+      overlong = true;
+      end_ = 0;  // drop what we have; keep dropping up to the next '\n'
+    }
+    in_->read(buffer_.data() + end_, static_cast<std::streamsize>(buffer_.size() - end_));
+    const auto got = static_cast<std::size_t>(in_->gcount());
+    end_ += got;
+    if (got == 0) eof_ = true;
+  }
+}
+
+bool CandumpReader::next(CandumpRecord& out) {
+  for (;;) {
+    std::string_view text;
+    const LineResult result = read_line(text);
+    if (result == LineResult::end) return false;
+    ++counts_.lines;
+    if (result == LineResult::overlong) {
+      ++counts_.invalid;
+      if (problems_.size() < problems_kept_) {
+        problems_.push_back(CandumpProblem{counts_.lines, kOverlong, {}});
+      }
+      continue;
+    }
+    const CandumpLine line = parse_candump_line(text);
+    switch (line.kind) {
+      case CandumpLineKind::frame:
+        ++counts_.frames;
+        out.line_number = counts_.lines;
+        out.time_ns = line.time_ns;
+        out.interface = line.interface;
+        out.frame = line.frame;
+        return true;
+      case CandumpLineKind::comment:
+        ++counts_.comments;
+        break;
+      case CandumpLineKind::dropcount:
+        ++counts_.dropcount_lines;
+        counts_.dropped_frames += line.dropped_frames;
+        break;
+      case CandumpLineKind::blank:
+        ++counts_.blank;
+        break;
+      case CandumpLineKind::invalid:
+        note_problem(text, line.error);
+        break;
+    }
+  }
+}
+
+void CandumpReader::note_problem(std::string_view line, const char* reason) {
+  ++counts_.invalid;
+  if (problems_.size() >= problems_kept_) return;
+  problems_.push_back(CandumpProblem{counts_.lines, reason,
+                                     std::string(line.substr(0, CandumpProblem::kMaxProblemText))});
+}
+
+std::string CandumpReader::problem_report() const {
+  std::string out;
+  for (const CandumpProblem& p : problems_) {
+    out += name_ + ":" + std::to_string(p.line_number) + ": " + p.reason + ": " + p.text + "\n";
+  }
+  if (counts_.invalid > problems_.size()) {
+    out += name_ + ": " + std::to_string(counts_.invalid - problems_.size()) +
+           " more invalid lines not listed\n";
+  }
+  return out;
+}
+
+}  // namespace rimu::replay
