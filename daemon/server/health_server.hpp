@@ -1,0 +1,83 @@
+// The health socket: a gpsd-style line protocol (docs/protocol.md is the contract).
+// daemon-core implements HealthProvider and calls publish() after every epoch; everything
+// about sockets, framing, limits and authorisation lives behind this header.
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <boost/asio/io_context.hpp>
+#include <nlohmann/json.hpp>
+
+namespace rimu::daemon {
+
+// SO_PEERCRED of a Unix-socket peer; known=false for TCP peers (they are never admins).
+struct PeerCredentials {
+  pid_t pid;
+  uid_t uid;
+  gid_t gid;
+  bool known;
+};
+
+struct ResetOutcome {
+  bool ok;
+  std::string message;  // ERROR message when !ok, acknowledgement text when ok
+};
+
+// Implemented by daemon-core: the server asks it for the current objects.
+// All calls happen on the io_context thread that runs the server.
+class HealthProvider {
+ public:
+  virtual ~HealthProvider() = default;
+  virtual nlohmann::json health() = 0;  // a complete HEALTH object (class "HEALTH")
+  virtual nlohmann::json stats() = 0;   // a complete STATS object (class "STATS")
+  virtual nlohmann::json config() = 0;  // a complete CONFIG object (class "CONFIG")
+  // Called only after the server has authorised the peer (uid 0 or admin group member)
+  // and checked 1 <= sensor_id_1based; the provider may still refuse (e.g. no such sensor).
+  virtual ResetOutcome reset(int sensor_id_1based, const PeerCredentials& peer) = 0;
+};
+
+struct HealthServerSettings {
+  std::string unix_path = "/run/rimud/rimud.sock";
+  unsigned unix_mode = 0660;
+  std::string unix_group;                 // empty = process group
+  std::optional<std::uint16_t> tcp_port;  // loopback only (127.0.0.1 and ::1); off by default
+  std::vector<std::string> admin_groups;  // ?RESET allowed for uid 0 and members of these
+  std::size_t max_clients = 256;
+  std::size_t max_request_bytes = 4096;
+  std::size_t max_pending_bytes_per_client = 1 << 20;  // a watcher past this is dropped
+  std::string release;                                 // VERSION.release
+};
+
+class HealthServer {
+ public:
+  HealthServer(boost::asio::io_context& io, HealthServerSettings settings, HealthProvider& provider);
+  ~HealthServer();
+  HealthServer(const HealthServer&) = delete;
+  HealthServer& operator=(const HealthServer&) = delete;
+
+  // Binds/listens, or adopts listening fds passed by systemd (sd_listen_fds: a Unix stream
+  // fd is used instead of binding unix_path; a TCP fd instead of tcp_port), then starts
+  // accepting. Throws std::system_error naming the path (or port) on failure.
+  void start();
+  // Closes listeners and all clients; removes the socket file if this server bound it.
+  void stop();
+
+  // Called by the pipeline after every epoch: `changed` = health changed this epoch; watchers
+  // get `health_object` if changed or if their "epochs":N cadence is due (epoch % N == 0).
+  void publish(const nlohmann::json& health_object, bool changed, std::uint64_t epoch);
+
+  std::size_t client_count() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rimu::daemon
