@@ -5,8 +5,10 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +55,24 @@ struct HealthServerSettings {
   std::size_t max_request_bytes = 4096;
   std::size_t max_pending_bytes_per_client = 1 << 20;  // a watcher past this is dropped
   std::string release;                                 // VERSION.release
+
+  // Additions beyond the agreed interface (defaulted, so existing initialisers still compile):
+  // a request line begun but not finished within this time gets an ERROR and is closed,
+  // so a client cannot pin a slot and a line buffer by trickling bytes.
+  std::chrono::milliseconds partial_request_timeout{10'000};
+  // Told about dropped and refused clients (one line of text each); null = silent.
+  std::function<void(const std::string&)> on_event;
+};
+
+// What the server itself has seen; also merged into every STATS reply as "server".
+struct HealthServerCounters {
+  std::uint64_t accepted = 0;           // connections that got a session
+  std::uint64_t refused_full = 0;       // turned away at max_clients
+  std::uint64_t dropped_slow = 0;       // output queue passed max_pending_bytes_per_client
+  std::uint64_t oversized_requests = 0;
+  std::uint64_t timed_out_requests = 0;
+  std::uint64_t malformed_requests = 0;  // unknown, unparsable or invalid arguments
+  std::uint64_t resets_refused = 0;      // ?RESET from a peer that is not authorised
 };
 
 class HealthServer {
@@ -69,11 +89,18 @@ class HealthServer {
   // Closes listeners and all clients; removes the socket file if this server bound it.
   void stop();
 
-  // Called by the pipeline after every epoch: `changed` = health changed this epoch; watchers
-  // get `health_object` if changed or if their "epochs":N cadence is due (epoch % N == 0).
+  // Called by the pipeline (on the io_context thread) after every epoch: `changed` = health
+  // changed this epoch; watchers get `health_object` if changed or if their "epochs":N
+  // cadence is due (epoch % N == 0). The object is serialised once, shared by all watchers.
   void publish(const nlohmann::json& health_object, bool changed, std::uint64_t epoch);
 
-  std::size_t client_count() const;
+  std::size_t client_count() const;  // safe from any thread
+
+  // Additions beyond the agreed interface:
+  HealthServerCounters counters() const;  // io_context thread only
+  // The loopback port actually bound (tcp_port 0 picks one); nullopt when TCP is off.
+  std::optional<std::uint16_t> bound_tcp_port() const;
+  bool adopted_activation_fds() const;  // true when start() took sockets from systemd
 
  private:
   class Impl;
