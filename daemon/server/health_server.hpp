@@ -1,6 +1,12 @@
 // The health socket: a gpsd-style line protocol (docs/protocol.md is the contract).
 // daemon-core implements HealthProvider and calls publish() after every epoch; everything
 // about sockets, framing, limits and authorisation lives behind this header.
+//
+// Build: library rimu_health_server (this header), library rimu_service (service_notifier.hpp,
+// privilege_drop.hpp), executable rimuctl. daemon/CMakeLists.txt (daemon-core's file) must
+// add them before its own targets:
+//   rimud_add_subdirectory_if_present(server)
+//   rimud_add_subdirectory_if_present(rimuctl)
 #pragma once
 
 #include <sys/types.h>
