@@ -51,6 +51,11 @@ class ExtendedParitySpace {
   // Availability tables built so far (cache misses): for tests and benchmarks.
   int table_builds() const { return cache_.builds(); }
 
+  // The last epoch's whitened least-squares residuals w_k (m_k - h_k . x), defined for the
+  // sensors in EpochResult::available: the parity vector expressed in sensor space (W m), which
+  // the sequential detector accumulates.
+  std::span<const double> whitened_residuals() const { return std::span(whitened_.data(), static_cast<std::size_t>(n_)); }
+
  private:
   void reset(EpochResult& out) const;
   void compute_group_statistics(const ParityGroupTable& table, EpochResult& out) const;

@@ -1,0 +1,346 @@
+#include "fdi/health/health_engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "fdi/configuration_error.hpp"
+#include "fdi/health/sequential_detector.hpp"
+#include "fdi/symmetric3.hpp"
+
+namespace rimu::fdi {
+namespace {
+
+constexpr int kMaxPersistenceWindow = 64;
+// Smoothing of a latched sensor's reported fault magnitude: its residual against the healthy
+// sensors is as noisy as one sample, and the estimate is for people and logs.
+constexpr double kFaultEstimateSmoothing = 0.1;
+// Online noise scale: slow EWMA of healthy parity energy, bounded so a fault that hides in the
+// noise cannot talk the detector into ignoring it.
+constexpr double kNoiseScaleSmoothing = 1e-3;
+constexpr double kNoiseScaleMin = 0.25;
+constexpr double kNoiseScaleMax = 4.0;
+
+FdiCapability capability_for(int in_use) {
+  if (in_use >= 6) return FdiCapability::single_and_double;
+  if (in_use == 5) return FdiCapability::single_only;
+  if (in_use == 4) return FdiCapability::detection_only;
+  return FdiCapability::none;
+}
+
+HealthReason invalid_reason(std::uint8_t flags) {
+  if (flags & kReadingNoMeasurement) return HealthReason::no_measurement;
+  if (flags & kReadingSelfTestFailed) return HealthReason::node_self_test_failed;
+  if (flags & kReadingSaturated) return HealthReason::node_saturated;
+  if (flags & kReadingOverTemperature) return HealthReason::node_over_temperature;
+  return HealthReason::no_measurement;
+}
+
+EpsaSettings core_settings(const HealthEngineSettings& s) {
+  EpsaSettings core = s.epsa;
+  core.method = s.detector == DetectorKind::epsa ? Method::epsa : Method::modified_epsa;
+  return core;
+}
+
+void validate(const HealthEngineSettings& s) {
+  if (s.persistence_n < 1 || s.persistence_n > kMaxPersistenceWindow) {
+    throw ConfigurationError("health engine: persistence n = " + std::to_string(s.persistence_n) + " is outside 1.." +
+                             std::to_string(kMaxPersistenceWindow));
+  }
+  if (s.persistence_k < 1 || s.persistence_k > s.persistence_n) {
+    throw ConfigurationError("health engine: persistence k = " + std::to_string(s.persistence_k) + " must be in 1..n (n = " +
+                             std::to_string(s.persistence_n) + ")");
+  }
+  if (s.flat_line_epochs < 0 || s.flat_line_epochs == 1) {
+    throw ConfigurationError("health engine: flat-line epochs = " + std::to_string(s.flat_line_epochs) +
+                             " (0 disables; otherwise at least 2)");
+  }
+}
+
+}  // namespace
+
+struct HealthEngine::State {
+  State(const Geometry& geometry, const NoiseModel& noise, const HealthEngineSettings& s)
+      : n(geometry.sensor_count()),
+        settings(s),
+        core(geometry, noise, core_settings(s)),
+        sequential(geometry, noise, s.sequential) {
+    validate(s);
+    for (int k = 0; k < n; ++k) {
+      axes[static_cast<std::size_t>(k)] = geometry.axis(k);
+      weight[static_cast<std::size_t>(k)] = noise.whitening(k) * noise.whitening(k);
+    }
+    reference_variance = noise.reference_sigma_mps2() * noise.reference_sigma_mps2();
+    status.detector = s.detector;
+    status.sensor_count = n;
+  }
+
+  void latch(int k, HealthReason reason, double estimate, std::int64_t time_ns) {
+    SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
+    h.state = SensorState::faulty;
+    h.reason = reason;
+    h.since_ns = time_ns;
+    h.fault_estimate_mps2 = estimate;
+    h.confidence = 0.0;
+    ++h.isolations;
+    ++status.isolations_total;
+    status.isolated_this_epoch = status.isolated_this_epoch.with(k);
+  }
+
+  void enter(SensorHealth& h, SensorState state, HealthReason reason, std::int64_t time_ns) {
+    if (h.state != state || h.reason != reason) {
+      h.state = state;
+      h.reason = reason;
+      h.since_ns = time_ns;
+    }
+  }
+
+  SensorSet persistent(SensorSet named, SensorSet in_use) {
+    if (in_use != persistence_set) {
+      persistence_set = in_use;
+      persistence_filled = 0;
+    }
+    persistence_ring[static_cast<std::size_t>(persistence_head)] = named;
+    persistence_head = (persistence_head + 1) % settings.persistence_n;
+    persistence_filled = std::min(persistence_filled + 1, settings.persistence_n);
+    SensorSet confirmed;
+    suspects = {};
+    for (int k : in_use) {
+      int count = 0;
+      for (int e = 0; e < persistence_filled; ++e) count += persistence_ring[static_cast<std::size_t>(e)].contains(k);
+      persistence_count[static_cast<std::size_t>(k)] = count;
+      if (count >= settings.persistence_k) {
+        confirmed = confirmed.with(k);
+      } else if (count > 0) {
+        suspects = suspects.with(k);
+      }
+    }
+    return confirmed;
+  }
+
+  // Weighted least squares over the sensors finally in use this epoch.
+  void estimate_specific_force() {
+    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+    for (int k : status.in_use) {
+      const auto i = static_cast<std::size_t>(k);
+      gram += weight[i] * axes[i] * axes[i].transpose();
+      moment += weight[i] * values[i] * axes[i];
+    }
+    Symmetric3 inverse;
+    status.specific_force_valid = status.in_use.size() >= 3 && invert_symmetric(gram, inverse);
+    if (!status.specific_force_valid) {
+      status.specific_force_mps2.setZero();
+      status.specific_force_covariance.setZero();
+      return;
+    }
+    status.specific_force_mps2 = inverse.times(moment);
+    status.specific_force_covariance = reference_variance * inverse.matrix();
+  }
+
+  int n;
+  HealthEngineSettings settings;
+  ExtendedParitySpace core;
+  SequentialDetector sequential;
+  HealthStatus status;
+  EpochResult core_result;
+  std::array<Eigen::Vector3d, kMaxSensors> axes{};
+  std::array<double, kMaxSensors> weight{};  // w_k^2
+  double reference_variance = 0.0;
+  double noise_scale = 1.0;
+
+  std::array<double, kMaxSensors> values{};
+  std::array<double, kMaxSensors> previous_values{};
+  SensorSet previous_in_use;
+
+  std::array<double, kMaxSensors> flat_value{};
+  std::array<int, kMaxSensors> flat_count{};
+
+  std::array<SensorSet, kMaxPersistenceWindow> persistence_ring{};
+  std::array<int, kMaxSensors> persistence_count{};
+  int persistence_head = 0;
+  int persistence_filled = 0;
+  SensorSet persistence_set;
+  SensorSet suspects;
+};
+
+HealthEngine::HealthEngine(const Geometry& geometry, const NoiseModel& noise, const HealthEngineSettings& settings)
+    : state_(std::make_unique<State>(geometry, noise, settings)) {}
+HealthEngine::~HealthEngine() = default;
+HealthEngine::HealthEngine(HealthEngine&&) noexcept = default;
+HealthEngine& HealthEngine::operator=(HealthEngine&&) noexcept = default;
+
+int HealthEngine::sensor_count() const { return state_->n; }
+const HealthStatus& HealthEngine::status() const { return state_->status; }
+const EpochResult& HealthEngine::last_epoch_result() const { return state_->core_result; }
+
+const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const SensorReading> readings) {
+  State& s = *state_;
+  if (static_cast<int>(readings.size()) != s.n) {
+    throw std::invalid_argument("health engine: " + std::to_string(readings.size()) + " readings for " +
+                                std::to_string(s.n) + " sensors");
+  }
+  HealthStatus& st = s.status;
+  std::array<std::pair<SensorState, HealthReason>, kMaxSensors> before{};
+  for (int k = 0; k < s.n; ++k) before[static_cast<std::size_t>(k)] = {st.sensors[static_cast<std::size_t>(k)].state, st.sensors[static_cast<std::size_t>(k)].reason};
+  const FdiCapability capability_before = st.capability;
+  const bool not_isolable_before = st.fault_present_not_isolable;
+
+  st.time_ns = time_ns;
+  ++st.epoch;
+  st.isolated_this_epoch = {};
+
+  // Exclusion: stale and invalid sensors leave FDI without blame; a latched fault stays.
+  SensorSet candidates;
+  for (int k = 0; k < s.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const SensorReading& r = readings[i];
+    SensorHealth& h = st.sensors[i];
+    h.in_use = false;
+    const bool fresh = r.status == ReadingStatus::fresh && std::isfinite(r.value_mps2);
+    if (fresh) s.values[i] = r.value_mps2;
+    switch (r.status) {
+      case ReadingStatus::stale: ++h.epochs_stale; break;
+      case ReadingStatus::invalid: ++h.epochs_invalid; break;
+      case ReadingStatus::missing: ++h.epochs_missing; break;
+      case ReadingStatus::fresh: break;
+    }
+    if (h.state == SensorState::faulty) {
+      if (fresh) {
+        // The latest magnitude: its residual against the healthy sensors' estimate.
+        const double residual = r.value_mps2 - s.axes[i].dot(st.specific_force_mps2);
+        if (st.specific_force_valid) h.fault_estimate_mps2 += kFaultEstimateSmoothing * (residual - h.fault_estimate_mps2);
+      }
+      continue;
+    }
+    if (r.status == ReadingStatus::stale) {
+      s.enter(h, SensorState::stale, HealthReason::no_data, time_ns);
+      s.flat_count[i] = 0;
+      continue;
+    }
+    if (r.status == ReadingStatus::invalid) {
+      s.enter(h, SensorState::invalid, invalid_reason(r.flags), time_ns);
+      continue;
+    }
+    if (r.status == ReadingStatus::fresh && !std::isfinite(r.value_mps2)) {
+      s.enter(h, SensorState::invalid, HealthReason::non_finite, time_ns);
+      continue;
+    }
+    if (r.status == ReadingStatus::missing) continue;  // keeps its state: nothing to say this epoch
+    if (h.state == SensorState::stale || h.state == SensorState::invalid) s.enter(h, SensorState::ok, HealthReason::none, time_ns);
+    // Flat line (PX4's "value equal" check): a live sensor's noise never repeats exactly.
+    if (s.settings.flat_line_epochs > 0) {
+      if (s.flat_count[i] > 0 && r.value_mps2 == s.flat_value[i]) {
+        ++s.flat_count[i];
+      } else {
+        s.flat_count[i] = 1;
+        s.flat_value[i] = r.value_mps2;
+      }
+      if (s.flat_count[i] >= s.settings.flat_line_epochs) {
+        s.latch(k, HealthReason::flat_line, 0.0, time_ns);
+        st.last_fault_class = FaultClass::fault1;
+        continue;
+      }
+    }
+    candidates = candidates.with(k);
+  }
+
+  // Per-epoch core: parity, EPSA groups, DSD against the previous epoch's in-use values.
+  const EpochInput input{std::span<const double>(s.values.data(), static_cast<std::size_t>(s.n)), candidates,
+                         std::span<const double>(s.previous_values.data(), static_cast<std::size_t>(s.n)),
+                         s.previous_in_use};
+  s.core.evaluate(input, s.core_result);
+  const EpochResult& core = s.core_result;
+
+  SensorSet isolate;
+  SensorSet suspects;
+  FaultClass kind = FaultClass::none;
+  bool not_isolable = false;
+  std::array<double, kMaxSensors> estimates{};
+  std::array<double, kMaxSensors> trust{};
+  trust.fill(1.0);
+  if (s.settings.detector == DetectorKind::sequential) {
+    const SequentialDecision& d = s.sequential.update(candidates, s.core.whitened_residuals(), s.noise_scale);
+    isolate = d.isolate;
+    suspects = d.suspects;
+    kind = d.kind;
+    not_isolable = d.not_isolable;
+    estimates = d.fault_estimate_mps2;
+    for (int k : candidates) trust[static_cast<std::size_t>(k)] = std::clamp(1.0 - d.evidence[static_cast<std::size_t>(k)], 0.0, 1.0);
+    if (s.settings.estimate_noise_online && !d.detected && candidates.size() >= 4 && std::isfinite(core.fd_all)) {
+      const double ratio = core.fd_all / ((candidates.size() - 3) * s.reference_variance);
+      s.noise_scale = std::clamp(s.noise_scale + kNoiseScaleSmoothing * (ratio - s.noise_scale), kNoiseScaleMin, kNoiseScaleMax);
+    }
+  } else {
+    const bool isolating = core.fault_class == FaultClass::fault1 || core.fault_class == FaultClass::fault2 ||
+                           core.fault_class == FaultClass::fault3;
+    isolate = s.persistent(isolating ? core.isolated : SensorSet{}, candidates);
+    suspects = s.suspects;
+    kind = core.fault_class;
+    not_isolable = core.fault_class == FaultClass::not_isolable;
+    estimates = core.fault_estimate_mps2;
+    for (int k : candidates) {
+      trust[static_cast<std::size_t>(k)] =
+          1.0 - static_cast<double>(s.persistence_count[static_cast<std::size_t>(k)]) / s.settings.persistence_k;
+    }
+  }
+
+  if (!isolate.empty()) {
+    const HealthReason reason = isolate.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
+    for (int k : isolate) s.latch(k, reason, estimates[static_cast<std::size_t>(k)], time_ns);
+    st.last_fault_class = kind;
+    candidates = candidates.without(isolate);
+  }
+
+  st.in_use = candidates;
+  st.capability = capability_for(candidates.size());
+  st.fault_present_not_isolable = not_isolable;
+  for (int k : candidates) {
+    const auto i = static_cast<std::size_t>(k);
+    SensorHealth& h = st.sensors[i];
+    h.in_use = true;
+    ++h.epochs_in_use;
+    if (suspects.contains(k)) {
+      s.enter(h, SensorState::suspect, HealthReason::none, time_ns);
+      ++h.epochs_suspect;
+    } else {
+      s.enter(h, SensorState::ok, HealthReason::none, time_ns);
+    }
+    h.confidence = trust[i];
+  }
+  for (int k = 0; k < s.n; ++k) {
+    SensorHealth& h = st.sensors[static_cast<std::size_t>(k)];
+    if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid) h.confidence = 0.0;
+  }
+  s.estimate_specific_force();
+
+  s.previous_values = s.values;
+  s.previous_in_use = candidates;
+
+  st.changed = st.capability != capability_before || st.fault_present_not_isolable != not_isolable_before;
+  for (int k = 0; k < s.n && !st.changed; ++k) {
+    const SensorHealth& h = st.sensors[static_cast<std::size_t>(k)];
+    st.changed = before[static_cast<std::size_t>(k)] != std::pair{h.state, h.reason};
+  }
+  return st;
+}
+
+bool HealthEngine::reset(int sensor, std::int64_t time_ns) {
+  State& s = *state_;
+  if (sensor < 0 || sensor >= s.n) return false;
+  SensorHealth& h = s.status.sensors[static_cast<std::size_t>(sensor)];
+  s.flat_count[static_cast<std::size_t>(sensor)] = 0;
+  if (h.state == SensorState::faulty) {
+    s.enter(h, SensorState::ok, HealthReason::none, time_ns);
+    h.fault_estimate_mps2 = 0.0;
+    h.confidence = 1.0;
+  }
+  return true;
+}
+
+void HealthEngine::reset_all(std::int64_t time_ns) {
+  for (int k = 0; k < state_->n; ++k) reset(k, time_ns);
+}
+
+}  // namespace rimu::fdi

@@ -1,0 +1,81 @@
+#pragma once
+// The online health engine: per-epoch FDI turned into latched per-sensor health, with
+// exclusion of stale and invalid sensors, reconfiguration as sensors are lost, a flat-line
+// (stuck) check, and a choice of detector. Pure: time is an argument, no I/O, no allocation
+// per epoch after construction.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "fdi/extended_parity_space.hpp"
+#include "fdi/geometry.hpp"
+#include "fdi/health/sequential_detector.hpp"
+#include "fdi/health/health_status.hpp"
+#include "fdi/noise_model.hpp"
+
+namespace rimu::fdi {
+
+// One sensor's input for one epoch, as the timestamp alignment delivers it.
+enum class ReadingStatus : std::uint8_t {
+  fresh,           // a value for this epoch
+  missing,         // no value this epoch (late or lost), but the sensor is not stale
+  stale,           // no data for longer than the stale timeout
+  invalid,         // the node flagged the sample (see node_flags / no_measurement)
+};
+
+// Same bit values as the node protocol's byte 7 bits 4-6, shifted down (drivers' NodeStatusFlag).
+enum ReadingFlag : std::uint8_t {
+  kReadingSaturated = 1U << 0,
+  kReadingSelfTestFailed = 1U << 1,
+  kReadingOverTemperature = 1U << 2,
+  kReadingNoMeasurement = 1U << 3,  // INT32_MIN
+};
+
+struct SensorReading {
+  double value_mps2 = 0.0;
+  ReadingStatus status = ReadingStatus::fresh;
+  std::uint8_t flags = 0;  // ReadingFlag bits
+};
+
+struct HealthEngineSettings {
+  static constexpr int kDefaultPersistenceK = 3;            // epsa / modified-epsa: isolate when
+  static constexpr int kDefaultPersistenceN = 5;            // named in k of the last n epochs
+  static constexpr int kDefaultFlatLineEpochs = 50;         // identical values before "stuck"
+
+  DetectorKind detector = DetectorKind::sequential;
+  EpsaSettings epsa;  // per-epoch core settings (false-alarm probability, T2)
+  int persistence_k = kDefaultPersistenceK;
+  int persistence_n = kDefaultPersistenceN;
+  int flat_line_epochs = kDefaultFlatLineEpochs;  // 0 disables the check
+  SequentialSettings sequential;  // the sequential detector's thresholds
+  bool estimate_noise_online = false;  // scale the configured sigmas from healthy parity, bounded
+};
+
+class HealthEngine {
+ public:
+  // Throws ConfigurationError for inconsistent settings (k > n, probabilities outside (0, 1)...).
+  HealthEngine(const Geometry& geometry, const NoiseModel& noise, const HealthEngineSettings& settings);
+  ~HealthEngine();
+  HealthEngine(HealthEngine&&) noexcept;
+  HealthEngine& operator=(HealthEngine&&) noexcept;
+
+  int sensor_count() const;
+  // One epoch: `readings` holds sensor_count() entries (std::invalid_argument otherwise).
+  const HealthStatus& update(std::int64_t time_ns, std::span<const SensorReading> readings);
+  const HealthStatus& status() const;
+  // The per-epoch core's verdict of the last epoch (diagnostics; empty for the sequential
+  // detector's own decisions).
+  const EpochResult& last_epoch_result() const;
+
+  // Clears a latched fault (0-based sensor); false if the index is out of range. The sensor
+  // rejoins FDI at the next epoch as ok.
+  bool reset(int sensor, std::int64_t time_ns);
+  void reset_all(std::int64_t time_ns);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace rimu::fdi

@@ -1,0 +1,99 @@
+#pragma once
+// What the online health engine knows after an epoch: per-sensor health in the manner of
+// PX4's DataValidator (a state, the reason for it, since when, counters, a confidence) plus
+// the group-level view (how much FDI the remaining sensors allow, the specific force).
+// One struct, fixed size, so the daemon can copy and serialise it without allocation.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "fdi/epoch_result.hpp"
+#include "fdi/sensor_set.hpp"
+
+namespace rimu::fdi {
+
+enum class SensorState : std::uint8_t {
+  ok,       // in use, consistent with the others
+  suspect,  // in use, evidence against it is building but not yet conclusive
+  faulty,   // isolated; latched until an explicit reset; excluded from then on
+  stale,    // no data for longer than the stale timeout; excluded, not blamed
+  invalid,  // the node says its sample is not valid (flags, INT32_MIN); excluded, not blamed
+};
+
+enum class HealthReason : std::uint8_t {
+  none,
+  parity_single,          // isolated as a single fault by parity
+  parity_double,          // isolated as one of a double fault by parity
+  flat_line,              // the same value for too many epochs: stuck
+  no_data,                // stale
+  no_measurement,         // the node sent INT32_MIN
+  node_saturated,         // node flag: saturated
+  node_self_test_failed,  // node flag: self-test failed
+  node_over_temperature,  // node flag: over-temperature
+  non_finite,             // a value that is NaN or infinite reached the engine
+};
+
+// How much fault detection and isolation the sensors in use still allow.
+enum class FdiCapability : std::uint8_t {
+  single_and_double,  // 6 or more sensors
+  single_only,        // 5
+  detection_only,     // 4: a fault can be seen, not located
+  none,               // 3 or fewer: no redundancy left
+};
+
+enum class DetectorKind : std::uint8_t {
+  epsa,           // the paper's EPSA per epoch, with a k-of-n persistence rule
+  modified_epsa,  // the paper's Modified-EPSA per epoch, with the same persistence rule
+  sequential,     // evidence accumulated over epochs (docs/fdi.md)
+};
+
+std::string_view to_string(SensorState s);
+std::string_view to_string(HealthReason r);
+std::string_view to_string(FdiCapability c);
+std::string_view to_string(DetectorKind k);
+bool parse_detector_kind(std::string_view name, DetectorKind& out);
+
+struct SensorHealth {
+  SensorState state = SensorState::ok;
+  HealthReason reason = HealthReason::none;
+  std::int64_t since_ns = 0;         // epoch time at which the state was entered
+  double fault_estimate_mps2 = 0.0;  // latest least-squares fault magnitude (0 when none)
+  double confidence = 1.0;           // in [0, 1]: how sure the engine is of `state`
+  bool in_use = false;               // took part in this epoch's FDI
+  std::uint64_t epochs_in_use = 0;
+  std::uint64_t epochs_suspect = 0;
+  std::uint64_t epochs_missing = 0;  // no value this epoch (late, lost) while not stale
+  std::uint64_t epochs_stale = 0;
+  std::uint64_t epochs_invalid = 0;
+  std::uint64_t isolations = 0;      // times it was isolated (a reset allows more than one)
+};
+
+struct HealthStatus {
+  std::int64_t time_ns = 0;  // the epoch's host time, passed in
+  std::uint64_t epoch = 0;   // epochs processed, starting at 1
+  DetectorKind detector = DetectorKind::sequential;
+  int sensor_count = 0;
+  std::array<SensorHealth, kMaxSensors> sensors{};
+
+  SensorSet in_use;
+  FdiCapability capability = FdiCapability::single_and_double;
+  // A fault is detected but the sensors in use cannot say which (4 in use, or a double fault
+  // with 5): the integrator must know the estimate is suspect.
+  bool fault_present_not_isolable = false;
+  SensorSet isolated_this_epoch;     // newly latched faulty this epoch
+  FaultClass last_fault_class = FaultClass::none;  // of the decision that isolated last
+  std::uint64_t isolations_total = 0;
+
+  bool specific_force_valid = false;
+  Eigen::Vector3d specific_force_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d specific_force_covariance = Eigen::Matrix3d::Zero();
+
+  // Whether any sensor's state or reason, the capability or the not-isolable flag differs
+  // from the previous epoch: the daemon pushes a HEALTH object to watchers when it does.
+  bool changed = false;
+};
+
+}  // namespace rimu::fdi
