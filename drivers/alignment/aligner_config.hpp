@@ -1,0 +1,35 @@
+#pragma once
+// Settings of the EpochAligner, with the defaults named and their units beside them.
+
+#include <cstdint>
+#include <string>
+
+#include "drivers/alignment/node_clock.hpp"
+#include "drivers/node_sample.hpp"
+
+namespace rimu::drivers::alignment {
+
+inline constexpr double kDefaultSampleRate_hz = 100.0;  // protocol.md, Timing
+inline constexpr double kMaxSampleRate_hz = 1000.0;
+inline constexpr std::int64_t kDefaultLatencyBudget_ns = 20'000'000;
+inline constexpr int kDefaultStaleAfter_periods = 3;
+// Past this much undelivered output (a host clock step forward, a long stall of the caller),
+// epochs are skipped rather than emitted in a flood, and counted.
+inline constexpr std::int64_t kDefaultMaxBacklog_ns = 1'000'000'000;
+// Samples kept per node for interpolation; bounds latency_budget_ns (see describe_config_error).
+inline constexpr std::size_t kSampleHistoryCapacity = 256;
+
+struct AlignerConfig {
+  int node_count = 7;                                  // nodes 1..node_count, at most kMaxNodes
+  double sample_rate_hz = kDefaultSampleRate_hz;       // the nodes' nominal rate
+  double epoch_rate_hz = kDefaultSampleRate_hz;        // the output grid's rate
+  std::int64_t latency_budget_ns = kDefaultLatencyBudget_ns;
+  int stale_after_periods = kDefaultStaleAfter_periods;  // sample periods without a sample
+  std::int64_t max_backlog_ns = kDefaultMaxBacklog_ns;
+  NodeClockConfig clock{};
+};
+
+// Empty when the configuration is usable; otherwise one sentence naming the offending key.
+std::string describe_config_error(const AlignerConfig& config);
+
+}  // namespace rimu::drivers::alignment

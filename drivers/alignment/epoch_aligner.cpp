@@ -1,0 +1,201 @@
+#include "drivers/alignment/epoch_aligner.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace rimu::drivers::alignment {
+namespace {
+
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && (a < 0) != (b < 0)) ? q - 1 : q;
+}
+
+std::int64_t ceil_div(std::int64_t a, std::int64_t b) { return -floor_div(-a, b); }
+
+const AlignerConfig& checked(const AlignerConfig& config) {
+  if (std::string error = describe_config_error(config); !error.empty()) {
+    throw std::invalid_argument(error);
+  }
+  return config;
+}
+
+}  // namespace
+
+EpochAligner::EpochAligner(const AlignerConfig& config)
+    : config_(checked(config)),
+      // The grid period is rounded to whole nanoseconds: at most 0.5 ns per epoch off a
+      // rate that does not divide 1e9 (0.17 ppm at 300 Hz), and every grid time is exact.
+      epoch_period_ns_(std::llround(1e9 / config.epoch_rate_hz)),
+      stale_window_ns_(std::llround(1e9 / config.sample_rate_hz * config.stale_after_periods)) {
+  tracks_.reserve(static_cast<std::size_t>(config_.node_count));
+  for (int k = 0; k < config_.node_count; ++k) tracks_.emplace_back(config_);
+  epoch_.node_count = config_.node_count;
+}
+
+PushOutcome EpochAligner::push(const NodeSample& sample) {
+  if (sample.node < 1 || sample.node > config_.node_count) {
+    ++stats_.unknown_node_samples;
+    return PushOutcome::kUnknownNode;
+  }
+  NodeTrack& track = tracks_[index_of(sample.node)];
+  const Arrival arrival =
+      track.sequencer.classify(sample.node_time_us, sample.counter, sample.host_time_ns);
+  if (arrival.sequence_error) ++track.stats.sequence_errors;
+  switch (arrival.kind) {
+    case ArrivalKind::kDuplicate:
+      ++track.stats.duplicates;
+      return PushOutcome::kDuplicate;
+    case ArrivalKind::kOutOfOrder:
+      ++track.stats.out_of_order;
+      if (arrival.lost_delta < 0 && track.stats.lost > 0) --track.stats.lost;
+      return PushOutcome::kOutOfOrder;
+    case ArrivalKind::kRestart:
+      ++track.stats.reboots;
+      track.clock.reset();
+      track.history.clear();
+      track.cursor = track.history.end();
+      accept(track, sample, arrival);
+      return PushOutcome::kRestarted;
+    case ArrivalKind::kFirst:
+    case ArrivalKind::kInOrder:
+      break;
+  }
+  track.stats.lost += static_cast<std::uint64_t>(arrival.lost_delta);
+  accept(track, sample, arrival);
+  return PushOutcome::kAccepted;
+}
+
+void EpochAligner::accept(NodeTrack& track, const NodeSample& sample, const Arrival& arrival) {
+  ++track.stats.samples;
+  if (!sample.has_value) ++track.stats.invalid_samples;
+  if ((sample.status & kEpochStatusFlags) != 0) ++track.stats.flagged_samples;
+  if (track.clock.observe(arrival.node_time_us, sample.host_time_ns) ==
+      NodeClock::Observation::kStepReset) {
+    ++track.stats.clock_steps;
+  }
+  HistorySample entry;
+  entry.node_time_us = arrival.node_time_us;
+  entry.specific_force_mps2 = sample.specific_force_mps2;
+  entry.status = static_cast<std::uint8_t>(sample.status & kEpochStatusFlags);
+  entry.has_value = sample.has_value;
+  entry.after_gap = arrival.after_gap;
+  if (!track.history.push(entry)) ++track.stats.history_overruns;
+  track.newest_instant_ns = track.clock.host_time_ns(arrival.node_time_us);
+  if (!started_) {
+    started_ = true;
+    next_index_ = ceil_div(track.newest_instant_ns, epoch_period_ns_);
+  }
+}
+
+bool EpochAligner::all_nodes_in(std::int64_t epoch_ns) const {
+  for (const NodeTrack& track : tracks_) {
+    if (track.history.empty() || track.newest_instant_ns < epoch_ns) return false;
+  }
+  return true;
+}
+
+bool EpochAligner::prepare_next_epoch(std::int64_t now_host_ns) {
+  if (!started_) return false;
+  const std::int64_t budget = config_.latency_budget_ns;
+  std::int64_t epoch_ns = next_index_ * epoch_period_ns_;
+  if (now_host_ns - (epoch_ns + budget) > config_.max_backlog_ns) {
+    const std::int64_t resume =
+        floor_div(now_host_ns - budget - config_.max_backlog_ns, epoch_period_ns_) + 1;
+    stats_.epochs_skipped += static_cast<std::uint64_t>(resume - next_index_);
+    next_index_ = resume;
+  } else if (epoch_ns - now_host_ns > config_.max_backlog_ns) {
+    // The host clock went back (CLOCK_REALTIME can be stepped): a grid ahead of it would
+    // hold all output back for as long as the step.
+    next_index_ = ceil_div(now_host_ns - budget, epoch_period_ns_);
+    ++stats_.grid_resyncs;
+  }
+  epoch_ns = next_index_ * epoch_period_ns_;
+  if (now_host_ns < epoch_ns + budget && !all_nodes_in(epoch_ns)) return false;
+
+  epoch_.index = next_index_;
+  epoch_.host_time_ns = epoch_ns;
+  for (std::size_t k = 0; k < tracks_.size(); ++k) {
+    NodeEpoch& out = epoch_.nodes[k];
+    out = align_node(tracks_[k], epoch_ns);
+    NodeAlignmentStats& s = tracks_[k].stats;
+    switch (out.state) {
+      case NodeEpochState::kFresh: ++s.fresh_epochs; break;
+      case NodeEpochState::kMissing: ++s.missing_epochs; break;
+      case NodeEpochState::kStale: ++s.stale_epochs; break;
+      case NodeEpochState::kInvalid: ++s.invalid_epochs; break;
+    }
+    if ((out.flags & kEpochLate) != 0) ++s.late;
+  }
+  ++next_index_;
+  ++stats_.epochs;
+  return true;
+}
+
+NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
+  NodeEpoch out;
+  const SampleHistory& h = track.history;
+  if (h.empty() || !track.clock.has_estimate()) return out;  // stale
+  if (!track.clock.settled()) out.flags |= kEpochClockSettling;
+
+  const NodeClock& clock = track.clock;
+  const auto instant = [&](std::uint64_t pos) { return clock.host_time_ns(h.at(pos).node_time_us); };
+  std::uint64_t cursor = track.cursor;
+  if (cursor < h.begin()) cursor = h.begin();
+  if (cursor > h.end()) cursor = h.end();
+  while (cursor < h.end() && instant(cursor) <= epoch_ns) ++cursor;
+  while (cursor > h.begin() && instant(cursor - 1) > epoch_ns) --cursor;
+  track.cursor = cursor;
+  // Keep one entry before the left bracket: a refit can move instants a little back.
+  if (cursor >= h.begin() + 2) track.history.drop_before(cursor - 2);
+
+  if (cursor == h.begin()) return out;  // nothing at or before the epoch: stale
+  const HistorySample& left = h.at(cursor - 1);
+  const std::int64_t left_ns = instant(cursor - 1);
+  if (epoch_ns - left_ns > stale_window_ns_) return out;
+
+  if (left_ns == epoch_ns) {
+    out.flags |= left.status;
+    if (!left.has_value) out.flags |= kEpochNoValue;
+    out.has_value = left.has_value;
+    out.specific_force_mps2 = left.specific_force_mps2;
+  } else if (cursor == h.end()) {
+    out.state = NodeEpochState::kMissing;
+    out.flags |= kEpochLate;
+    return out;
+  } else {
+    const HistorySample& right = h.at(cursor);
+    if (right.after_gap) {
+      out.state = NodeEpochState::kMissing;
+      out.flags |= kEpochLostSamples;
+      return out;
+    }
+    out.flags |= static_cast<std::uint8_t>(left.status | right.status);
+    if (!left.has_value || !right.has_value) out.flags |= kEpochNoValue;
+    out.has_value = left.has_value && right.has_value;
+    if (out.has_value) {
+      const double w = static_cast<double>(epoch_ns - left_ns) /
+                       static_cast<double>(instant(cursor) - left_ns);
+      out.specific_force_mps2 =
+          left.specific_force_mps2 + w * (right.specific_force_mps2 - left.specific_force_mps2);
+    }
+  }
+  out.state = (out.flags & (kEpochStatusFlags | kEpochNoValue)) != 0 ? NodeEpochState::kInvalid
+                                                                      : NodeEpochState::kFresh;
+  return out;
+}
+
+NodeAlignmentStats EpochAligner::node_stats(int node) const {
+  const NodeTrack& track = tracks_[index_of(node)];
+  NodeAlignmentStats s = track.stats;
+  s.clock_valid = track.clock.has_estimate() && !track.history.empty();
+  s.clock_settled = track.clock.settled();
+  if (s.clock_valid) {
+    s.clock_offset_ns = track.clock.offset_ns(track.history.newest().node_time_us);
+    s.clock_drift_ppm = track.clock.drift_ppm();
+  }
+  return s;
+}
+
+}  // namespace rimu::drivers::alignment

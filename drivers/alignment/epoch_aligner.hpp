@@ -1,0 +1,89 @@
+#pragma once
+// EpochAligner: samples from free-running node clocks in, epochs on a common host-time grid
+// out. Each node's value is interpolated linearly to the epoch instant between its two
+// samples that bracket it, by estimated sampling instant (NodeClock). An epoch waits at most
+// the latency budget for late nodes; it goes out earlier when every node is in.
+//
+// Pure and deterministic: time is an argument (replay passes a log's own receive timestamps
+// as "now"), nothing reads a clock, and after construction nothing allocates.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "drivers/alignment/aligned_epoch.hpp"
+#include "drivers/alignment/aligner_config.hpp"
+#include "drivers/alignment/node_clock.hpp"
+#include "drivers/alignment/node_sequencer.hpp"
+#include "drivers/alignment/sample_history.hpp"
+#include "drivers/node_sample.hpp"
+
+namespace rimu::drivers::alignment {
+
+enum class PushOutcome : std::uint8_t {
+  kAccepted,
+  kRestarted,    // accepted as the first sample of a rebooted node's new timeline
+  kDuplicate,    // dropped, counted
+  kOutOfOrder,   // dropped, counted
+  kUnknownNode,  // node number outside 1..node_count: dropped, counted
+};
+
+class EpochAligner {
+ public:
+  // Throws std::invalid_argument with describe_config_error()'s sentence on a bad config.
+  explicit EpochAligner(const AlignerConfig& config = {});
+
+  PushOutcome push(const NodeSample& sample);
+
+  // Emits, oldest first, every epoch whose deadline (epoch time + latency budget) is at or
+  // before now_host_ns, or for which every node already has a sample at or after the epoch.
+  // on_epoch(const AlignedEpoch&) is called once per epoch; the reference is valid only
+  // during the call. Returns the number emitted.
+  template <class OnEpoch>
+  std::size_t poll(std::int64_t now_host_ns, OnEpoch&& on_epoch) {
+    std::size_t emitted = 0;
+    while (prepare_next_epoch(now_host_ns)) {
+      on_epoch(static_cast<const AlignedEpoch&>(epoch_));
+      ++emitted;
+    }
+    return emitted;
+  }
+
+  const AlignerConfig& config() const { return config_; }
+  std::int64_t epoch_period_ns() const { return epoch_period_ns_; }
+  // node is 1-based, 1..node_count.
+  NodeAlignmentStats node_stats(int node) const;
+  const NodeClock& clock(int node) const { return tracks_[index_of(node)].clock; }
+  const AlignerStats& stats() const { return stats_; }
+  bool started() const { return started_; }
+  std::int64_t next_epoch_index() const { return next_index_; }
+
+ private:
+  struct NodeTrack {
+    explicit NodeTrack(const AlignerConfig& c)
+        : sequencer(1e6 / c.sample_rate_hz), clock(c.clock) {}
+    NodeSequencer sequencer;
+    NodeClock clock;
+    SampleHistory history;
+    NodeAlignmentStats stats;
+    std::uint64_t cursor = 0;  // first history position whose instant is after the last epoch
+    std::int64_t newest_instant_ns = 0;
+  };
+
+  static std::size_t index_of(int node) { return static_cast<std::size_t>(node - 1); }
+  bool prepare_next_epoch(std::int64_t now_host_ns);
+  bool all_nodes_in(std::int64_t epoch_ns) const;
+  NodeEpoch align_node(NodeTrack& track, std::int64_t epoch_ns);
+  void accept(NodeTrack& track, const NodeSample& sample, const Arrival& arrival);
+
+  AlignerConfig config_;
+  std::int64_t epoch_period_ns_;
+  std::int64_t stale_window_ns_;
+  std::vector<NodeTrack> tracks_;  // sized once, in the constructor
+  AlignerStats stats_;
+  bool started_ = false;
+  std::int64_t next_index_ = 0;
+  AlignedEpoch epoch_;
+};
+
+}  // namespace rimu::drivers::alignment

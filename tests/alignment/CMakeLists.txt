@@ -1,0 +1,6 @@
+add_library(rimu_alignment_sim STATIC simulated_nodes.cpp)
+target_link_libraries(rimu_alignment_sim PUBLIC rimu_driver_types PRIVATE rimud_warnings)
+
+rimud_add_gtest(test_node_clock SOURCES test_node_clock.cpp LIBS rimu_alignment rimu_alignment_sim)
+rimud_add_gtest(test_lower_envelope_fit SOURCES test_lower_envelope_fit.cpp LIBS rimu_alignment)
+rimud_add_gtest(test_node_sequencer SOURCES test_node_sequencer.cpp LIBS rimu_alignment)
