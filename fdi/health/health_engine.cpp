@@ -39,7 +39,8 @@ HealthReason invalid_reason(std::uint8_t flags) {
 
 EpsaSettings core_settings(const HealthEngineSettings& s) {
   EpsaSettings core = s.epsa;
-  core.method = s.detector == DetectorKind::epsa ? Method::epsa : Method::modified_epsa;
+  // The sequential detector needs the core's residuals and groups, not its DSD.
+  core.method = s.detector == DetectorKind::modified_epsa ? Method::modified_epsa : Method::epsa;
   return core;
 }
 
@@ -313,7 +314,14 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
     SensorHealth& h = st.sensors[static_cast<std::size_t>(k)];
     if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid) h.confidence = 0.0;
   }
-  s.estimate_specific_force();
+  // The core already fitted the candidates; reuse its estimate when it used the same set.
+  if (core.isolated.empty() && core.available == candidates && core.specific_force_valid) {
+    st.specific_force_valid = true;
+    st.specific_force_mps2 = core.specific_force_mps2;
+    st.specific_force_covariance = core.specific_force_covariance;
+  } else {
+    s.estimate_specific_force();
+  }
 
   s.previous_values = s.values;
   s.previous_in_use = candidates;

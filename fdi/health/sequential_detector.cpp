@@ -12,6 +12,13 @@ namespace rimu::fdi {
 namespace {
 
 constexpr int kGeometryCapacity = 8;
+
+constexpr std::array<double, SequentialDetector::kWindowCount> inverse_windows() {
+  std::array<double, SequentialDetector::kWindowCount> inverse{};
+  for (std::size_t w = 0; w < inverse.size(); ++w) inverse[w] = 1.0 / SequentialDetector::kWindowsEpochs[w];
+  return inverse;
+}
+constexpr auto kInverseWindows = inverse_windows();
 // Cumulative sums are re-based this often so that a bias accumulated for months still
 // differences to full precision.
 constexpr std::int64_t kRebaseEpochs = std::int64_t{1} << 20;
@@ -76,6 +83,7 @@ const SequentialDetector::ResidualGeometry& SequentialDetector::geometry_for(Sen
   for (int k : available) {
     const auto& h = weighted_axes_[static_cast<std::size_t>(k)];
     g.w_diag[static_cast<std::size_t>(k)] = 1.0 - inverse.quadratic(h);
+    g.inverse_w_diag[static_cast<std::size_t>(k)] = 1.0 / g.w_diag[static_cast<std::size_t>(k)];
   }
   for (int j : available) {
     for (int i : available) {
@@ -127,25 +135,33 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
   // window dilutes the fault with healthy epochs, a newer one throws evidence away); isolation
   // is judged there alone, so one epoch makes one decision, not one per window.
   std::array<double, kMaxSensors> sum{};
+  std::array<double, kMaxSensors> strongest{};  // max over windows of delta^2 / L, per sensor
   double best_statistic = 0.0;
   int best_window = 0;
+  const double detect_energy = detect * variance;  // compare energy / L against this: no division
   for (int w = 0; w < kWindowCount; ++w) {
     const int window = kWindowsEpochs[static_cast<std::size_t>(w)];
     if (run_length_ < window) break;
     const auto& base = cumulative_[static_cast<std::size_t>((head_ - window + kRingSize) % kRingSize)];
+    const double per_epoch = kInverseWindows[static_cast<std::size_t>(w)];
     double energy = 0.0;
     for (int k : available) {
       const auto i = static_cast<std::size_t>(k);
       const double delta = now[i] - base[i];
-      energy += delta * delta;
-      const double single = delta * delta / (window * variance * g.w_diag[i]);
-      d.evidence[i] = std::max(d.evidence[i], single / detect);
+      const double delta_sq = delta * delta;
+      energy += delta_sq;
+      strongest[i] = std::max(strongest[i], delta_sq * per_epoch);
     }
-    const double statistic = energy / (window * variance);
-    if (statistic > detect && statistic > best_statistic) {
+    const double statistic = energy * per_epoch;
+    if (statistic > detect_energy && statistic > best_statistic) {
       best_statistic = statistic;
       best_window = window;
     }
+  }
+  const double evidence_scale = 1.0 / detect_energy;
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    d.evidence[i] = strongest[i] * g.inverse_w_diag[i] * evidence_scale;
   }
   if (best_window > 0) {
     d.detected = true;
@@ -177,7 +193,7 @@ void SequentialDetector::isolate(const ResidualGeometry& g, int window, const st
   int best_single = -1;
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
-    single[i] = energy - scale * sum[i] * sum[i] / g.w_diag[i];
+    single[i] = energy - scale * sum[i] * sum[i] * g.inverse_w_diag[i];
     if (best_single < 0 || single[i] < single[static_cast<std::size_t>(best_single)]) best_single = k;
   }
   const bool pairs_possible = size >= 6;

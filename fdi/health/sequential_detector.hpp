@@ -71,6 +71,7 @@ class SequentialDetector {
   struct ResidualGeometry {
     SensorSet available;
     std::array<double, kMaxSensors> w_diag{};
+    std::array<double, kMaxSensors> inverse_w_diag{};
     // (W_FF)^-1 for each pair, as [a b; b c].
     std::array<std::array<double, 3>, kMaxPairs> pair_inverse{};
     std::uint64_t last_used = 0;

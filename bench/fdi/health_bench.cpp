@@ -1,0 +1,69 @@
+// Cost of the online health engine per epoch, beside the per-epoch core it wraps: the
+// sequential detector's budget is <= 200 ns over BM_CoreModifiedEpsa7.
+
+#include <random>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "fdi/health/health_engine.hpp"
+
+namespace {
+
+using namespace rimu::fdi;
+
+constexpr int kEpochs = 4096;
+constexpr double kSigma = 0.01;
+
+std::vector<std::array<SensorReading, 7>> healthy_recording(const Geometry& g) {
+  std::vector<std::array<SensorReading, 7>> rec(kEpochs);
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> normal;
+  for (auto& epoch : rec) {
+    const Eigen::Vector3d x(0.2 * normal(rng), 0.2 * normal(rng), 9.81);
+    for (int k = 0; k < 7; ++k) epoch[static_cast<std::size_t>(k)] = {g.axis(k).dot(x) + kSigma * normal(rng), ReadingStatus::fresh, 0};
+  }
+  return rec;
+}
+
+void BM_CoreModifiedEpsa7(benchmark::State& state) {
+  const Geometry g = Geometry::cone();
+  ExtendedParitySpace core(g, NoiseModel::uniform(7, kSigma), {});
+  const auto rec = healthy_recording(g);
+  std::array<double, 7> m{}, prev{};
+  EpochResult result;
+  std::size_t e = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 7; ++k) m[static_cast<std::size_t>(k)] = rec[e][static_cast<std::size_t>(k)].value_mps2;
+    core.evaluate({m, SensorSet::first(7), prev, SensorSet::first(7)}, result);
+    prev = m;
+    benchmark::DoNotOptimize(result.isolated);
+    if (++e == rec.size()) e = 0;
+  }
+}
+
+void run_engine(benchmark::State& state, DetectorKind kind) {
+  const Geometry g = Geometry::cone();
+  HealthEngineSettings settings;
+  settings.detector = kind;
+  HealthEngine engine(g, NoiseModel::uniform(7, kSigma), settings);
+  const auto rec = healthy_recording(g);
+  std::size_t e = 0;
+  std::int64_t t = 0;
+  for (auto _ : state) {
+    const HealthStatus& s = engine.update(t += 10'000'000, rec[e]);
+    benchmark::DoNotOptimize(s.changed);
+    if (++e == rec.size()) e = 0;
+  }
+}
+
+void BM_HealthEngineSequential7(benchmark::State& s) { run_engine(s, DetectorKind::sequential); }
+void BM_HealthEngineModifiedEpsa7(benchmark::State& s) { run_engine(s, DetectorKind::modified_epsa); }
+
+BENCHMARK(BM_CoreModifiedEpsa7);
+BENCHMARK(BM_HealthEngineSequential7);
+BENCHMARK(BM_HealthEngineModifiedEpsa7);
+
+}  // namespace
+
+BENCHMARK_MAIN();
