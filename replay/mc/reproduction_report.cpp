@@ -99,16 +99,13 @@ Rate metric_rate(const OutcomeTally& t, Metric m) {
 
 class Reproduction {
  public:
-  explicit Reproduction(int threads) : threads_(threads), preset_(preset_settings(threads)) {
-    const MonteCarlo mc(preset_);
-    table_ = run_pair_table(mc, paper::kTableFaultToNoise, paper_preset::kSigns, paper::kTableTrials, false);
-    const std::vector<double> fns = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
-    for (int second : {2, 4, 7}) {
-      sweeps_[second] = run_sweep(mc, pair_of(1, second), fns, paper_preset::kSigns, paper::kSweepTrials, false);
-    }
-  }
+  explicit Reproduction(int threads) : preset_(preset_settings(threads)) {}
 
   const OutcomeTally& sweep_point(int second, double fn, Method m) const {
+    if (!sweeps_.contains(second)) {
+      const std::vector<double> fns = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+      sweeps_[second] = run_sweep(MonteCarlo(preset_), pair_of(1, second), fns, paper_preset::kSigns, paper::kSweepTrials, false);
+    }
     for (const ScenarioRow& row : sweeps_.at(second)) {
       if (row.scenario.fault_to_noise == fn) return row.outcome.of(m);
     }
@@ -135,6 +132,9 @@ class Reproduction {
   }
 
   const ScenarioRow& table_row(int second) const {
+    if (table_.empty()) {
+      table_ = run_pair_table(MonteCarlo(preset_), paper::kTableFaultToNoise, paper_preset::kSigns, paper::kTableTrials, false);
+    }
     for (const ScenarioRow& row : table_) {
       if (row.scenario.faulty == pair_of(1, second)) return row;
     }
@@ -155,10 +155,11 @@ class Reproduction {
   void false_alarm(std::ostream& out) const;
 
  private:
-  int threads_;
   MonteCarloSettings preset_;
-  std::vector<ScenarioRow> table_;
-  std::map<int, std::vector<ScenarioRow>> sweeps_;
+  // Run on first use, so a template pays only for the sections it names; the same as
+  // `rimu-mc table2 --paper` and `rimu-mc sweep --paper --pair 1-J`.
+  mutable std::vector<ScenarioRow> table_;
+  mutable std::map<int, std::vector<ScenarioRow>> sweeps_;
 };
 
 void Reproduction::settings(std::ostream& out) const {
@@ -442,31 +443,33 @@ void write_reproduction_report(std::ostream& out, const std::string& template_pa
       {"improvement", [&](std::ostream& o) { r.improvement(o); }},
       {"false_alarm", [&](std::ostream& o) { r.false_alarm(o); }},
   };
-  std::string line;
-  int line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    std::size_t pos = 0;
-    while (true) {
-      const std::size_t open = line.find("{{", pos);
-      if (open == std::string::npos) {
-        out << line.substr(pos);
-        break;
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  // Every placeholder is checked before any section runs, so a typo fails at once.
+  for (bool write : {false, true}) {
+    for (std::size_t n = 0; n < lines.size(); ++n) {
+      const std::string& line = lines[n];
+      const std::string where = template_path + ":" + std::to_string(n + 1);
+      std::size_t pos = 0;
+      while (true) {
+        const std::size_t open = line.find("{{", pos);
+        if (open == std::string::npos) {
+          if (write) out << line.substr(pos);
+          break;
+        }
+        const std::size_t close = line.find("}}", open);
+        if (close == std::string::npos) throw std::runtime_error(where + ": '{{' without '}}'");
+        const std::string name = line.substr(open + 2, close - open - 2);
+        const auto section = sections.find(name);
+        if (section == sections.end()) throw std::runtime_error(where + ": unknown placeholder {{" + name + "}}");
+        if (write) {
+          out << line.substr(pos, open - pos);
+          section->second(out);
+        }
+        pos = close + 2;
       }
-      const std::size_t close = line.find("}}", open);
-      if (close == std::string::npos) {
-        throw std::runtime_error(template_path + ":" + std::to_string(line_number) + ": '{{' without '}}'");
-      }
-      out << line.substr(pos, open - pos);
-      const std::string name = line.substr(open + 2, close - open - 2);
-      const auto section = sections.find(name);
-      if (section == sections.end()) {
-        throw std::runtime_error(template_path + ":" + std::to_string(line_number) + ": unknown placeholder {{" + name + "}}");
-      }
-      section->second(out);
-      pos = close + 2;
+      if (write) out << '\n';
     }
-    out << '\n';
   }
 }
 
