@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include "drivers/transport/asio.hpp"
 #include <cstring>
 #include <string>
 

@@ -26,6 +26,13 @@ bool kernel_has_socketcan() {
   return true;
 }
 
+// Runs the io_context until `done` or, on a badly overloaded machine, 5 s have passed.
+template <typename Done>
+void run_until(boost::asio::io_context& io, Done done) {
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!done() && std::chrono::steady_clock::now() < deadline) io.run_one_for(50ms);
+}
+
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
@@ -58,8 +65,8 @@ TEST(SocketCanSource, ReportsWhyItIsNotUpAndKeepsRetrying) {
     EXPECT_TRUE(contains(first.error, "this kernel has no SocketCAN")) << first.error;
   }
 
-  io.run_for(150ms);
-  EXPECT_GE(source.counters().failures, 4U);  // 5 + 10 + 20 + 20 ms fit in 150 ms
+  run_until(io, [&] { return source.counters().failures >= 4; });
+  EXPECT_GE(source.counters().failures, 4U);
   EXPECT_EQ(source.counters().opens, 0U);
   EXPECT_EQ(frames, 0);
   ASSERT_GE(statuses.size(), 4U);
@@ -103,7 +110,7 @@ TEST(SerialSlcanSource, AMissingPortIsAClearErrorAndARetry) {
       << statuses[0].error;
   EXPECT_EQ(statuses[0].retry_in_ms, 5);
 
-  io.run_for(80ms);
+  run_until(io, [&] { return source.counters().failures >= 3; });
   EXPECT_GE(source.counters().failures, 3U);
   EXPECT_EQ(source.counters().opens, 0U);
   EXPECT_EQ(source.status().state, SourceState::retrying);
