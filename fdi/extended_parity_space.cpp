@@ -261,12 +261,47 @@ void ExtendedParitySpace::classify_psa(const ParityGroupTable& table, EpochResul
   out.isolated = out.epsa_isolated = SensorSet{best_sensor};
 }
 
-void ExtendedParitySpace::apply_dsd(const EpochInput& input, EpochResult& out) const {
-  if (input.previous_mps2.empty()) return;
-  const SensorSet both = out.available & input.previous_available;
+bool ExtendedParitySpace::fit_motion(const EpochInput& input, SensorSet both, Eigen::Vector3d& motion_mps2) {
+  if (both.size() < 6) return false;
+  const ParityGroupTable& table = cache_.table(both);
+  if (!table.without_two_usable) return false;
+  std::array<double, kMaxSensors> delta{};
+  std::array<Eigen::Vector3d, kMaxSensors> moment{};
+  Eigen::Vector3d moment_all = Eigen::Vector3d::Zero();
+  double energy_all = 0.0;
   for (int k : both) {
     const auto i = static_cast<std::size_t>(k);
-    const double dsd = std::abs(input.measurement_mps2[i] - input.previous_mps2[i]);
+    delta[i] = whitening_[i] * (input.measurement_mps2[i] - input.previous_mps2[i]);
+    moment[i] = delta[i] * weighted_axes_[i];
+    moment_all += moment[i];
+    energy_all += delta[i] * delta[i];
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (int j : both) {
+    const auto uj = static_cast<std::size_t>(j);
+    for (int i : both) {
+      if (i >= j) break;
+      const auto ui = static_cast<std::size_t>(i);
+      const auto p = static_cast<std::size_t>(pair_index(i, j));
+      const Eigen::Vector3d b = moment_all - moment[ui] - moment[uj];
+      const double fd = energy_all - delta[ui] * delta[ui] - delta[uj] * delta[uj] - table.without_pair[p].quadratic(b);
+      if (fd < best) {
+        best = fd;
+        motion_mps2 = table.without_pair[p].times(b);
+      }
+    }
+  }
+  return true;
+}
+
+void ExtendedParitySpace::apply_dsd(const EpochInput& input, EpochResult& out) {
+  if (input.previous_mps2.empty()) return;
+  const SensorSet both = out.available & input.previous_available;
+  Eigen::Vector3d motion = Eigen::Vector3d::Zero();
+  if (settings_.dsd_signal == DsdSignal::motion_compensated) fit_motion(input, both, motion);
+  for (int k : both) {
+    const auto i = static_cast<std::size_t>(k);
+    const double dsd = std::abs(input.measurement_mps2[i] - input.previous_mps2[i] - axes_[i].dot(motion));
     if (dsd > settings_.dsd_threshold_sigma * sigma_mps2_[i]) out.dsd_flagged = out.dsd_flagged.with(k);
   }
   out.fdn2 = out.dsd_flagged.size();

@@ -4,6 +4,7 @@
 // eq. 6); nothing here reads a clock, does I/O or allocates after construction.
 
 #include <array>
+#include <cstdint>
 #include <span>
 
 #include <Eigen/Core>
@@ -16,6 +17,13 @@
 
 namespace rimu::fdi {
 
+// What Modified-EPSA's DSD (eq. 6) differences.
+enum class DsdSignal : std::uint8_t {
+  raw,                 // |m_k(t) - m_k(t-1)|, the paper's: the vehicle's own motion shows too
+  motion_compensated,  // |dm_k - h_k . dx|, dx fitted to the five sensors that agree best
+                       // (the quietest leave-two-out group of dm), so motion cancels
+};
+
 struct EpsaSettings {
   static constexpr double kDefaultFalseAlarmProbability = 0.05;  // per group, per epoch
   static constexpr double kDefaultDsdThresholdSigma = 3.0;       // T2 in units of each sensor's sigma
@@ -23,6 +31,7 @@ struct EpsaSettings {
   Method method = Method::modified_epsa;
   double false_alarm_probability = kDefaultFalseAlarmProbability;
   double dsd_threshold_sigma = kDefaultDsdThresholdSigma;
+  DsdSignal dsd_signal = DsdSignal::raw;
 };
 
 struct EpochInput {
@@ -61,7 +70,9 @@ class ExtendedParitySpace {
   void compute_group_statistics(const ParityGroupTable& table, EpochResult& out) const;
   void classify_epsa(const ParityGroupTable& table, EpochResult& out) const;
   void classify_psa(const ParityGroupTable& table, EpochResult& out) const;
-  void apply_dsd(const EpochInput& input, EpochResult& out) const;
+  void apply_dsd(const EpochInput& input, EpochResult& out);
+  // dx of eq. (6)'s difference from the best-agreeing sensors; false when too few sensors.
+  bool fit_motion(const EpochInput& input, SensorSet both, Eigen::Vector3d& motion_mps2);
   void estimate(const ParityGroupTable& table, const EpochInput& input, EpochResult& out) const;
 
   int n_ = 0;

@@ -165,6 +165,28 @@ TEST_F(ConeEpsa, ModifiedEpsaMovesMissedDoubleFaultFromFault1ToFault2) {
   EXPECT_NEAR(result.fault_estimate_mps2[3], 3.5 * kSigma, 1e-12);
 }
 
+// The vehicle's own motion between t-1 and t moves every sensor's output: the paper's raw DSD
+// then flags them all and FDN2 says nothing. Differencing against the motion fitted to the
+// best-agreeing sensors recovers the two that jumped.
+TEST_F(ConeEpsa, MotionCompensatedDsdSeesThroughVehicleMotion) {
+  const auto previous = measure(geometry, kSpecificForce);
+  const Eigen::Vector3d moved = kSpecificForce + Eigen::Vector3d(0.3, -0.2, 0.1);
+  const auto m = measure(geometry, moved, {{0, 30 * kSigma}, {3, 3.5 * kSigma}});
+  const EpochInput input{m, SensorSet::first(7), previous, SensorSet::first(7)};
+
+  modified.evaluate(input, result);
+  EXPECT_EQ(result.fdn2, 7) << "raw DSD sees the motion on every sensor";
+  EXPECT_EQ(result.fault_class, FaultClass::fault1);
+
+  EpsaSettings settings = with_method(Method::modified_epsa);
+  settings.dsd_signal = DsdSignal::motion_compensated;
+  ExtendedParitySpace compensated(geometry, noise, settings);
+  compensated.evaluate(input, result);
+  EXPECT_EQ(result.dsd_flagged, (SensorSet{0, 3}));
+  EXPECT_EQ(result.fault_class, FaultClass::fault2);
+  EXPECT_EQ(result.isolated, (SensorSet{0, 3}));
+}
+
 TEST_F(ConeEpsa, ModifiedEpsaKeepsSingleFaultWhenOneSensorJumps) {
   const auto previous = measure(geometry, kSpecificForce);
   const auto m = measure(geometry, kSpecificForce, {{5, 30 * kSigma}});
