@@ -1,0 +1,195 @@
+// The bounds of docs/protocol.md ("Limits") over real Unix sockets: request size and time,
+// clients, slow consumers, and many short connections.
+#include <dirent.h>
+#include <sys/socket.h>
+
+#include <atomic>
+
+#include "tests/server/health_server_fixture.hpp"
+
+namespace rimu::daemon::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using Limits = HealthServerFixture;
+
+std::size_t open_descriptors() {
+  std::size_t n = 0;
+  if (DIR* d = opendir("/proc/self/fd")) {
+    while (readdir(d) != nullptr) ++n;
+    closedir(d);
+  }
+  return n;
+}
+
+TEST_F(Limits, RequestLineOfExactlyTheBoundIsAnswered) {
+  start_server();
+  LineClient client = connect();
+  std::string line = "?HEALTH;";
+  line += std::string(4096 - line.size(), ' ');
+  ASSERT_EQ(line.size(), 4096u);
+  client.send(line + "\n");
+  EXPECT_EQ(client.read_json()["class"], "HEALTH");
+}
+
+TEST_F(Limits, OversizedRequestLineGetsAnErrorAndTheConnectionCloses) {
+  start_server();
+  LineClient client = connect();
+  client.send("?HEALTH;" + std::string(4089, ' ') + "\n");  // 4097 bytes before the newline
+  const auto reply = client.read_json();
+  EXPECT_EQ(reply["class"], "ERROR");
+  EXPECT_EQ(reply["message"], "request line longer than 4096 bytes; closing");
+  EXPECT_TRUE(client.wait_closed());
+  EXPECT_EQ(counters().oversized_requests, 1u);
+}
+
+TEST_F(Limits, OversizedWithoutNewlineClosesToo) {
+  start_server();
+  LineClient client = connect();
+  client.send(std::string(3000, 'A'));
+  std::this_thread::sleep_for(20ms);
+  client.send(std::string(3000, 'A'));  // no newline ever: the bound still applies
+  const auto reply = client.read_json();
+  EXPECT_EQ(reply["class"], "ERROR");
+  EXPECT_NE(reply.value("message", "").find("longer than 4096 bytes"), std::string::npos);
+  EXPECT_TRUE(client.wait_closed());
+  EXPECT_TRUE(eventually([&] { return client_count() == 0; }));
+}
+
+TEST_F(Limits, UnfinishedRequestLineTimesOutButAnIdleClientDoesNot) {
+  auto settings = default_settings();
+  settings.partial_request_timeout = 200ms;
+  start_server(settings);
+  LineClient idle = connect();
+  LineClient trickler = connect();
+  trickler.send("?HEAL");
+  const auto reply = trickler.read_json(5s);
+  EXPECT_EQ(reply["class"], "ERROR");
+  EXPECT_EQ(reply["message"], "request line not finished within 200 ms; closing");
+  EXPECT_TRUE(trickler.wait_closed());
+  EXPECT_EQ(counters().timed_out_requests, 1u);
+  // The idle client (a watcher, say) sent nothing unfinished and is still served.
+  idle.send("?HEALTH;\n");
+  EXPECT_EQ(idle.read_json()["class"], "HEALTH");
+}
+
+TEST_F(Limits, CompletingTheLineInTimeCancelsTheTimeout) {
+  auto settings = default_settings();
+  settings.partial_request_timeout = 300ms;
+  start_server(settings);
+  LineClient client = connect();
+  client.send("?HEA");
+  std::this_thread::sleep_for(100ms);
+  client.send("LTH;\n");
+  EXPECT_EQ(client.read_json()["class"], "HEALTH");
+  std::this_thread::sleep_for(400ms);  // past the original deadline
+  client.send("?VERSION;\n");
+  EXPECT_EQ(client.read_json()["class"], "VERSION");
+}
+
+TEST_F(Limits, TwoHundredFiftySixClientsAtOnceAndTheNextIsRefused) {
+  start_server();
+  std::vector<LineClient> clients;
+  clients.reserve(256);
+  for (int i = 0; i < 256; ++i) clients.push_back(connect());
+  EXPECT_TRUE(eventually([&] { return client_count() == 256; }));
+  for (auto& c : clients) c.send("?HEALTH;\n");
+  for (auto& c : clients) EXPECT_EQ(c.read_json()["class"], "HEALTH");
+
+  LineClient refused = LineClient::connect_unix(socket_path());
+  const auto reply = refused.read_json();
+  EXPECT_EQ(reply["class"], "ERROR");
+  EXPECT_EQ(reply["message"], "too many clients (256 connected)");
+  EXPECT_TRUE(refused.wait_closed());
+  EXPECT_EQ(counters().refused_full, 1u);
+
+  clients.pop_back();  // a slot frees, a newcomer gets it
+  EXPECT_TRUE(eventually([&] { return client_count() == 255; }));
+  LineClient newcomer = connect();
+  newcomer.send("?HEALTH;\n");
+  EXPECT_EQ(newcomer.read_json()["class"], "HEALTH");
+}
+
+TEST_F(Limits, WatcherThatNeverReadsIsDroppedOthersGetEverything) {
+  auto settings = default_settings();
+  settings.max_pending_bytes_per_client = 64 * 1024;
+  start_server(settings);
+  LineClient slow = connect();
+  slow.set_receive_buffer(4096);
+  slow.send("?WATCH={\"enable\":true}\n");
+  LineClient fast = connect();
+  fast.send("?WATCH={\"enable\":true}\n");
+  EXPECT_EQ(fast.read_json()["class"], "WATCH");
+  EXPECT_EQ(fast.read_json()["class"], "HEALTH");
+  EXPECT_TRUE(eventually([&] { return counters().accepted == 2; }));
+
+  constexpr std::uint64_t kEpochs = 2000;
+  constexpr std::uint64_t kBatch = 20;
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<bool> in_order{true};
+  std::thread reader([&] {
+    for (std::uint64_t expected = 1; expected <= kEpochs; ++expected) {
+      const auto line = fast.read_line(10s);
+      if (!line) return;
+      if (nlohmann::json::parse(*line)["epoch"].get<std::uint64_t>() != expected) in_order = false;
+      received = expected;
+    }
+  });
+  // About 4 MB in 2 KB objects: far past the slow client's 64 KiB queue plus kernel buffers.
+  // The publisher waits for the fast reader so only the slow client's queue can grow.
+  for (std::uint64_t epoch = 1; epoch <= kEpochs; epoch += kBatch) {
+    io_.run([&] {
+      for (std::uint64_t e = epoch; e < epoch + kBatch; ++e) server_->publish(health_object(e, 1500), true, e);
+    });
+    ASSERT_TRUE(eventually([&] { return received.load() >= epoch + kBatch - 1; }, 10s)) << "at epoch " << epoch;
+  }
+  reader.join();
+  EXPECT_EQ(received.load(), kEpochs);
+  EXPECT_TRUE(in_order.load());
+  EXPECT_EQ(counters().dropped_slow, 1u);
+  EXPECT_EQ(client_count(), 1u);
+  EXPECT_TRUE(slow.wait_closed());  // what the kernel had buffered, then the end
+}
+
+TEST_F(Limits, ClientThatSendsRequestsButNeverReadsIsDropped) {
+  auto settings = default_settings();
+  settings.max_pending_bytes_per_client = 64 * 1024;
+  start_server(settings);
+  LineClient greedy = connect();
+  greedy.set_receive_buffer(4096);
+  LineClient polite = connect();
+  std::string burst;
+  for (int i = 0; i < 200; ++i) burst += "?HEALTH;\n";
+  try {
+    for (int i = 0; i < 200 && counters().dropped_slow == 0; ++i) greedy.send(burst);
+  } catch (const std::system_error&) {
+    // EPIPE/ECONNRESET once the server has dropped it: expected.
+  }
+  EXPECT_TRUE(eventually([&] { return counters().dropped_slow == 1; }));
+  EXPECT_TRUE(greedy.wait_closed());
+  polite.send("?HEALTH;\n");
+  EXPECT_EQ(polite.read_json()["class"], "HEALTH");
+}
+
+TEST_F(Limits, ConnectAndCloseManyTimesLeaksNothing) {
+  start_server();
+  const std::size_t descriptors_before = open_descriptors();
+  for (int i = 0; i < 600; ++i) {
+    LineClient client = LineClient::connect_unix(socket_path());
+    switch (i % 3) {
+      case 0: break;                                    // close before reading anything
+      case 1: client.send("?HEALTH;\n"); break;         // close with a reply unread
+      case 2: EXPECT_TRUE(client.read_line().has_value()); break;  // read VERSION, close
+    }
+  }
+  EXPECT_TRUE(eventually([&] { return client_count() == 0; }));
+  EXPECT_TRUE(eventually([&] { return open_descriptors() == descriptors_before; }))
+      << open_descriptors() << " descriptors open, " << descriptors_before << " before";
+  EXPECT_EQ(counters().accepted, 600u);
+  LineClient last = connect();
+  last.send("?HEALTH;\n");
+  EXPECT_EQ(last.read_json()["class"], "HEALTH");
+}
+
+}  // namespace
+}  // namespace rimu::daemon::testing
