@@ -224,7 +224,7 @@ void write_paper_quotes_csv(std::ostream& out) {
       case paper::Bound::below: bound = "below"; break;
       case paper::Bound::at_least: bound = "at_least"; break;
     }
-    out << '"' << q.source << '"' << ',' << q.first_sensor;
+    out << q.source << ',' << q.first_sensor;  // sources hold no commas: no quoting needed
     if (q.second_sensor != 0) out << '-' << q.second_sensor;
     out << ',' << number(q.fault_to_noise) << ',' << to_string(q.method) << ',' << quantity << ',' << bound << ','
         << number(q.percent) << '\n';
