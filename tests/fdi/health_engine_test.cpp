@@ -241,6 +241,18 @@ TEST(HealthEngine, StuckSensorOnStaticVehicleIsCaughtByFlatLine) {
   EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{5});
 }
 
+TEST(HealthEngine, StuckSensorDuringMotionIsCaughtByParity) {
+  HealthEngineSettings settings;
+  settings.flat_line_epochs = 0;  // parity alone
+  Rig rig(settings);
+  rig.run(50);
+  rig.freeze(2);
+  rig.run(150);  // the rig's specific force swings by 0.3 m/s^2 over ~300 epochs
+  EXPECT_EQ(rig.sensor(2).state, SensorState::faulty);
+  EXPECT_EQ(rig.sensor(2).reason, HealthReason::parity_single);
+  EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{2});
+}
+
 TEST(HealthEngine, HealthyNoiseNeverIsolatesOverManyEpochs) {
   Rig rig({}, 99);
   std::uint64_t changes = 0;
