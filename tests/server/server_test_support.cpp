@@ -258,6 +258,10 @@ void ensure_user_in_group(const std::string& user, const std::string& group_name
   run_account_tool("usermod --append --groups " + group_name_ + " " + user);
 }
 
+void run_as_root_ignoring_errors(const std::string& command) {
+  (void)std::system((command + " >/dev/null 2>&1").c_str());
+}
+
 pid_t fork_as_user(uid_t uid, const std::function<int()>& body) {
   const pid_t child = fork();
   if (child < 0) throw std::system_error(errno, std::generic_category(), "fork");

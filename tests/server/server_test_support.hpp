@@ -116,6 +116,7 @@ class TempDir {
 uid_t ensure_test_user(const std::string& name);
 gid_t ensure_test_group(const std::string& name);
 void ensure_user_in_group(const std::string& user, const std::string& group);
+void run_as_root_ignoring_errors(const std::string& command);
 
 // Forks; the child becomes `uid` (with the user's groups), runs `body` and exits with its
 // return value. The caller must have no other threads running (see IoThread::paused).
