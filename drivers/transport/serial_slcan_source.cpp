@@ -1,6 +1,7 @@
 #include "drivers/transport/serial_slcan_source.hpp"
 
 #include <libserialport.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
@@ -26,7 +27,7 @@ std::string serialport_error(sp_return result) {
       sp_free_error_message(message);
       return text;
     }
-    case SP_ERR_ARG: return "invalid argument (no such port?)";
+    case SP_ERR_ARG: return "SP_ERR_ARG, invalid argument";
     case SP_ERR_MEM: return "out of memory";
     case SP_ERR_SUPP: return "not supported by this port";
     case SP_OK: break;
@@ -63,7 +64,8 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
   }
 
   void open() {
-    if (!running) return;
+    // A retry that was already queued when stop() and start() ran finds the port open.
+    if (!running || port != nullptr) return;
     const std::string error = try_open();
     if (!error.empty()) {
       fail(error);
@@ -81,7 +83,13 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
     sp_return r = sp_get_port_by_name(path.c_str(), &port);
     if (r != SP_OK) {
       port = nullptr;
-      return path + ": no such serial port: " + serialport_error(r);
+      // libserialport answers SP_ERR_ARG both for a missing device and for one it will not
+      // drive (a pty, say); the file system tells the two apart.
+      struct stat st {};
+      if (::stat(path.c_str(), &st) != 0) {
+        return path + ": no such serial port (" + std::strerror(errno) + ")";
+      }
+      return path + ": not a serial port libserialport can open (" + serialport_error(r) + ')';
     }
     r = sp_open(port, SP_MODE_READ_WRITE);
     if (r != SP_OK) {
@@ -191,6 +199,7 @@ void SerialSlcanSource::start() {
   if (impl_->running) return;
   impl_->owner = this;
   impl_->running = true;
+  impl_->backoff.reset();
   impl_->open();
 }
 

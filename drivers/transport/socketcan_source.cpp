@@ -41,7 +41,8 @@ struct SocketCanSource::Impl : std::enable_shared_from_this<SocketCanSource::Imp
   std::uint64_t without_kernel_time = 0;
 
   void open() {
-    if (!running) return;
+    // A retry that was already queued when stop() and start() ran finds the socket open.
+    if (!running || socket.is_open()) return;
     std::string error = try_open();
     if (!error.empty()) {
       fail(error);
@@ -200,6 +201,7 @@ void SocketCanSource::start() {
   if (impl_->running) return;
   impl_->owner = this;
   impl_->running = true;
+  impl_->backoff.reset();
   impl_->open();
 }
 

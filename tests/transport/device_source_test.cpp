@@ -4,6 +4,8 @@
 // QEMU system test's job.)
 #include <gtest/gtest.h>
 #include <sys/socket.h>
+#include <fcntl.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -84,6 +86,23 @@ TEST(SocketCanSource, ReportsWhyItIsNotUpAndKeepsRetrying) {
   EXPECT_EQ(source.counters().failures, failures);  // no retry after stop
 }
 
+TEST(SocketCanSource, StartsAfreshAfterStop) {
+  boost::asio::io_context io;
+  SocketCanSource source(io, SocketCanConfig{"rimunope2", {}, true, RetryPolicy{2, 8}, 64}, 0);
+  source.start();
+  run_until(io, [&] { return source.counters().failures >= 3; });
+  source.stop();
+  source.start();
+  EXPECT_EQ(source.status().state, SourceState::retrying);
+  EXPECT_EQ(source.status().consecutive_failures, 1);
+  EXPECT_EQ(source.status().retry_in_ms, 2);
+  const auto failures = source.counters().failures;
+  io.restart();
+  run_until(io, [&] { return source.counters().failures >= failures + 2; });
+  EXPECT_GE(source.counters().failures, failures + 2);
+  source.stop();
+}
+
 TEST(SocketCanSource, CanBeDestroyedWithARetryPending) {
   boost::asio::io_context io;
   {
@@ -105,9 +124,7 @@ TEST(SerialSlcanSource, AMissingPortIsAClearErrorAndARetry) {
   source.start();
   ASSERT_FALSE(statuses.empty());
   EXPECT_EQ(statuses[0].state, SourceState::retrying);
-  EXPECT_TRUE(contains(statuses[0].error, "/dev/ttyRIMU_NOPE")) << statuses[0].error;
-  EXPECT_TRUE(contains(statuses[0].error, "No such file or directory") || contains(statuses[0].error, "no such serial port"))
-      << statuses[0].error;
+  EXPECT_EQ(statuses[0].error, "/dev/ttyRIMU_NOPE: no such serial port (No such file or directory)");
   EXPECT_EQ(statuses[0].retry_in_ms, 5);
 
   run_until(io, [&] { return source.counters().failures >= 3; });
@@ -117,6 +134,28 @@ TEST(SerialSlcanSource, AMissingPortIsAClearErrorAndARetry) {
   EXPECT_EQ(source.status().retry_in_ms, 10);
   source.stop();
   EXPECT_EQ(source.status().state, SourceState::stopped);
+}
+
+TEST(SerialSlcanSource, APseudoTerminalIsRefusedClearly) {
+  // libserialport does not drive ptys; the error must say that it is the port kind, not a
+  // missing device.
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::grantpt(master), 0);
+  ASSERT_EQ(::unlockpt(master), 0);
+  const std::string pty = ::ptsname(master);
+  boost::asio::io_context io;
+  SerialSlcanSource source(io, SerialSlcanConfig{pty, 115200, SlcanBitrate::k1Mbit, RetryPolicy{5, 5}, 100}, 0);
+  source.start();
+  const SourceStatus status = source.status();
+  source.stop();
+  ::close(master);
+  if (status.state == SourceState::up) {
+    GTEST_FAIL() << "libserialport opened the pty " << pty << ": this test's premise is wrong";
+  }
+  EXPECT_EQ(status.state, SourceState::retrying);
+  EXPECT_TRUE(contains(status.error, pty + ": ")) << status.error;
+  EXPECT_FALSE(contains(status.error, "No such file")) << status.error;
 }
 
 TEST(SerialSlcanSource, NameIsThePortPath) {
