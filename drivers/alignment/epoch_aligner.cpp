@@ -112,7 +112,10 @@ bool EpochAligner::prepare_next_epoch(std::int64_t now_host_ns) {
     ++stats_.grid_resyncs;
   }
   epoch_ns = next_index_ * epoch_period_ns_;
-  if (now_host_ns < epoch_ns + budget && !all_nodes_in(epoch_ns)) return false;
+  // Early only for an epoch already past: after a host clock step back the nodes' samples
+  // still map onto the old timeline and would otherwise "complete" epochs far ahead of now.
+  const bool complete = epoch_ns <= now_host_ns && all_nodes_in(epoch_ns);
+  if (now_host_ns < epoch_ns + budget && !complete) return false;
 
   epoch_.index = next_index_;
   epoch_.host_time_ns = epoch_ns;
@@ -153,20 +156,21 @@ NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
   if (cursor == h.begin()) return out;  // nothing at or before the epoch: stale
   const HistorySample& left = h.at(cursor - 1);
   const std::int64_t left_ns = instant(cursor - 1);
-  if (epoch_ns - left_ns > stale_window_ns_) return out;
-
   if (left_ns == epoch_ns) {
     out.flags |= left.status;
     if (!left.has_value) out.flags |= kEpochNoValue;
     out.has_value = left.has_value;
     out.specific_force_mps2 = left.specific_force_mps2;
   } else if (cursor == h.end()) {
+    // Nothing after the epoch yet, and the deadline has passed.
+    if (epoch_ns - left_ns > stale_window_ns_) return out;  // stale
     out.state = NodeEpochState::kMissing;
     out.flags |= kEpochLate;
     return out;
   } else {
     const HistorySample& right = h.at(cursor);
     if (right.after_gap) {
+      // The node is alive (a later sample is in) but the samples around the epoch were lost.
       out.state = NodeEpochState::kMissing;
       out.flags |= kEpochLostSamples;
       return out;

@@ -4,3 +4,4 @@ target_link_libraries(rimu_alignment_sim PUBLIC rimu_driver_types PRIVATE rimud_
 rimud_add_gtest(test_node_clock SOURCES test_node_clock.cpp LIBS rimu_alignment rimu_alignment_sim)
 rimud_add_gtest(test_lower_envelope_fit SOURCES test_lower_envelope_fit.cpp LIBS rimu_alignment)
 rimud_add_gtest(test_node_sequencer SOURCES test_node_sequencer.cpp LIBS rimu_alignment)
+rimud_add_gtest(test_epoch_aligner SOURCES test_epoch_aligner.cpp LIBS rimu_alignment rimu_alignment_sim)
