@@ -1,5 +1,8 @@
 #include "replay/candump/candump_reader.hpp"
 
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cstring>
 #include <stdexcept>
 
@@ -22,6 +25,11 @@ CandumpReader::CandumpReader(const std::string& path, std::size_t problems_kept)
       buffer_(kBufferSize) {
   if (!*owned_) {
     throw std::runtime_error("cannot open candump log " + path + ": " + std::strerror(errno));
+  }
+  // An ifstream opens a directory and then reads nothing, which would pass for an empty log.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+    throw std::runtime_error("cannot open candump log " + path + ": it is a directory");
   }
 }
 

@@ -17,7 +17,8 @@ CanFrame data_frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes)
   return f;
 }
 
-CandumpLine parse(const std::string& s) { return parse_candump_line(s); }
+// Views into the literal: the parsed interface name points into the text.
+CandumpLine parse(std::string_view s) { return parse_candump_line(s); }
 
 TEST(CandumpLine, TheDatasheetExample) {
   const std::string text = "(1700000000.123456) can0 101#0A1B2C3D4E5F6001";
@@ -208,6 +209,41 @@ TEST(CandumpFormat, FormatThenParseIsIdentity) {
       ASSERT_EQ(back.kind, CandumpLineKind::frame) << line << ": " << back.error;
       EXPECT_EQ(back.frame, f) << line;
       EXPECT_EQ(back.time_ns, 1'234'567'890'000'001'000) << line;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rimu::replay
+
+namespace rimu::replay {
+namespace {
+
+TEST(CandumpLine, MutatedLinesNeverCrashAndAlwaysSayWhy) {
+  const std::string seeds[] = {"(1700000000.123456) can0 101#0A1B2C3D4E5F6001",
+                               "(1700000000.123456789) vcan0 123##1112233445566778899AABB R",
+                               "(1700000000.123456) can0 20000004#0004000000000000",
+                               "DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 3)"};
+  const char alphabet[] = "0123456789ABCDEFabcdef#.()R T\r\t-xz\x01\xff";
+  std::uint32_t state = 7;
+  auto next = [&] { return state = state * 1103515245U + 12345U; };
+  for (int i = 0; i < 50000; ++i) {
+    std::string line = seeds[next() % 4];
+    const int edits = 1 + static_cast<int>(next() % 4);
+    for (int e = 0; e < edits && !line.empty(); ++e) {
+      const std::size_t at = next() % line.size();
+      switch (next() % 3) {
+        case 0: line[at] = alphabet[next() % (sizeof alphabet - 1)]; break;
+        case 1: line.erase(at, 1 + next() % 3); break;
+        default: line.insert(at, 1, alphabet[next() % (sizeof alphabet - 1)]); break;
+      }
+    }
+    const CandumpLine l = parse_candump_line(line);
+    if (l.kind == CandumpLineKind::invalid) {
+      ASSERT_NE(l.error, nullptr) << line;
+    } else if (l.kind == CandumpLineKind::frame) {
+      ASSERT_LE(l.frame.length, l.frame.fd ? 64 : 8) << line;
+      ASSERT_FALSE(l.interface.empty()) << line;
     }
   }
 }

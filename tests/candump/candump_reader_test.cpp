@@ -182,6 +182,12 @@ TEST(CandumpReader, FromAFileAndAMissingFile) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()), "cannot open candump log /nonexistent/dir/x.log: No such file or directory");
   }
+  try {
+    CandumpReader directory("/tmp");
+    ADD_FAILURE() << "read a directory as a log";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "cannot open candump log /tmp: it is a directory");
+  }
 }
 
 }  // namespace

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -34,6 +33,16 @@ CommandResult run(const std::string& command) {
   r.status = ::pclose(pipe.release());
   return r;
 }
+
+// An ASC line as white-space separated tokens; log2asc pads its columns.
+std::vector<std::string> tokens(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> out;
+  for (std::string t; in >> t;) out.push_back(t);
+  return out;
+}
+
+using Tokens = std::vector<std::string>;
 
 std::string temp_path(const std::string& name) { return ::testing::TempDir() + "rimu_candump_tools_" + name; }
 
@@ -102,25 +111,13 @@ TEST(CanUtils, Log2ascReadsWhatOurWriterWrites) {
     if (!line.empty() && line[0] == ' ') lines.push_back(line);
   }
   ASSERT_EQ(lines.size(), 5U) << r.out;
-  const std::regex data_line(R"(^\s+(\d+\.\d{6}) 1\s+([0-9A-F]+x?)\s+Rx\s+d (\d+)((?: [0-9A-F]{2})*)$)");
-  const std::regex rtr_line(R"(^\s+(\d+\.\d{6}) 1\s+([0-9A-F]+x?)\s+Rx\s+r (\d+)$)");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_match(lines[0], m, data_line)) << lines[0];
-  EXPECT_EQ(m[1], "0.000000");
-  EXPECT_EQ(m[2], "101");
-  EXPECT_EQ(m[3], "8");
-  EXPECT_EQ(m[4], " 0A 1B 2C 3D 4E 5F 60 01");
-  ASSERT_TRUE(std::regex_match(lines[1], m, data_line)) << lines[1];
-  EXPECT_EQ(m[1], "0.012345");
-  EXPECT_EQ(m[2], "12345678x");
-  EXPECT_EQ(m[4], " DE AD BE EF");
-  ASSERT_TRUE(std::regex_match(lines[2], m, rtr_line)) << lines[2];
-  EXPECT_EQ(m[2], "123");
-  EXPECT_EQ(m[3], "5");
-  ASSERT_TRUE(std::regex_match(lines[3], m, data_line)) << lines[3];
-  EXPECT_EQ(m[2], "7FF");
-  EXPECT_EQ(m[3], "0");
-  EXPECT_NE(lines[4].find("0.500000 1  ErrorFrame"), std::string::npos) << lines[4];
+  // <time> <channel> <id> Rx d <dlc> <bytes...> / r <dlc> / ErrorFrame
+  EXPECT_EQ(tokens(lines[0]), (Tokens{"0.000000", "1", "101", "Rx", "d", "8", "0A", "1B", "2C", "3D", "4E",
+                                      "5F", "60", "01"}));
+  EXPECT_EQ(tokens(lines[1]), (Tokens{"0.012345", "1", "12345678x", "Rx", "d", "4", "DE", "AD", "BE", "EF"}));
+  EXPECT_EQ(tokens(lines[2]), (Tokens{"0.024690", "1", "123", "Rx", "r", "5"}));
+  EXPECT_EQ(tokens(lines[3]), (Tokens{"0.037035", "1", "7FF", "Rx", "d", "0"}));
+  EXPECT_EQ(tokens(lines[4]), (Tokens{"0.500000", "1", "ErrorFrame"}));
   std::remove(path.c_str());
 }
 
@@ -135,9 +132,16 @@ TEST(CanUtils, Log2ascReadsOurCanFdLines) {
   write_file(path, log.str());
   const CommandResult r = run(std::string(RIMU_LOG2ASC) + " -I " + path + " can0");
   ASSERT_EQ(r.status, 0);
-  // CANFD <channel> Rx <id> <BRS> <ESI> <dlc> <length> <data>...
-  const std::regex fd_line(R"(CANFD\s+1 Rx\s+123\s+1 0 9 12 11 22 33 44 55 66 77 88 99 AA BB CC )");
-  EXPECT_TRUE(std::regex_search(r.out, fd_line)) << r.out;
+  // <time> CANFD <channel> Rx <id> <BRS> <ESI> <dlc> <length> <data...> <log2asc's constants>
+  std::string line;
+  for (std::istringstream asc(r.out); std::getline(asc, line);) {
+    if (line.find("CANFD") != std::string::npos) break;
+  }
+  const Tokens t = tokens(line);
+  ASSERT_GE(t.size(), 21U) << r.out;
+  EXPECT_EQ(Tokens(t.begin(), t.begin() + 21),
+            (Tokens{"0.000000", "CANFD", "1", "Rx", "123", "1", "0", "9", "12", "11", "22", "33", "44", "55", "66",
+                    "77", "88", "99", "AA", "BB", "CC"}));
   std::remove(path.c_str());
 }
 

@@ -228,3 +228,30 @@ TEST(SlcanRoundTrip, EncoderOutputParsesBackForEveryLengthAndKind) {
 
 }  // namespace
 }  // namespace rimu::drivers
+
+namespace rimu::drivers {
+namespace {
+
+TEST(SlcanParser, RandomBytesNeverCrashAndEveryLineIsAccountedFor) {
+  std::uint32_t state = 99;
+  auto next = [&] { return state = state * 1103515245U + 12345U; };
+  std::string noise;
+  for (int i = 0; i < 200000; ++i) {
+    // Mostly slcan-looking characters, so that some lines do parse.
+    const char pick[] = "tTrRzZ0123456789ABCDEF\r\r\a\n\x01\xfe";
+    noise += pick[(next() >> 8) % (sizeof pick - 1)];
+  }
+  SlcanParser parser;
+  std::uint64_t frames = 0;
+  parser.feed(bytes_of(noise), [&](const SlcanFrame& f) {
+    ++frames;
+    EXPECT_LE(f.frame.length, 8);
+  });
+  const SlcanCounters& c = parser.counters();
+  EXPECT_EQ(c.frames, frames);
+  EXPECT_EQ(c.bytes, noise.size());
+  EXPECT_GT(c.dropped_total(), 0U);
+}
+
+}  // namespace
+}  // namespace rimu::drivers
