@@ -10,3 +10,5 @@ rimud_add_gtest(mc_command_line_test SOURCES command_line_test.cpp LIBS rimu_mc 
 rimud_add_gtest(mc_binary_test SOURCES binary_test.cpp LIBS rimu_mc LABELS mc)
 add_dependencies(mc_binary_test rimu-mc)
 target_compile_definitions(mc_binary_test PRIVATE RIMU_MC_BINARY="$<TARGET_FILE:rimu-mc>")
+
+rimud_add_gtest(mc_reproduction_report_test SOURCES reproduction_report_test.cpp LIBS rimu_mc LABELS mc)
