@@ -5,8 +5,9 @@ rimud_add_subdirectory_if_present(rimuctl)
 
 # The pipeline needs the alignment and the health engine; until both are in the tree there
 # is nothing of rimud to build (the server and rimuctl still build on their own).
-if(NOT (TARGET rimu_alignment AND TARGET rimu_health AND TARGET rimu_transport AND TARGET rimu_candump))
-  message(STATUS "rimud: alignment, health engine, transport or candump missing; rimud not built")
+if(NOT (TARGET rimu_alignment AND TARGET rimu_health AND TARGET rimu_transport AND TARGET rimu_candump
+        AND TARGET rimu_health_server AND TARGET rimu_service))
+  message(STATUS "rimud: a layer it composes is missing; rimud not built")
   return()
 endif()
 
@@ -23,3 +24,39 @@ add_library(rimu_daemon_config STATIC
 target_link_libraries(rimu_daemon_config
   PUBLIC rimu_health rimu_alignment rimu_transport_codec nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus rimud_warnings)
+
+# The pipeline and what it produces: sources -> router -> aligner -> health engine, the
+# HEALTH/STATS objects, the recorder. No I/O of its own except the recorder's files.
+add_library(rimu_daemon_pipeline STATIC
+  pipeline/latency_histogram.cpp
+  pipeline/pipeline.cpp
+  json/iso_time.cpp
+  json/health_json.cpp
+  recorder/rotating_file.cpp
+  recorder/recorder.cpp)
+target_link_libraries(rimu_daemon_pipeline
+  PUBLIC rimu_daemon_config rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json
+  PRIVATE rimud_warnings)
+
+# Replays (candump log, health journal) in the io_context.
+add_library(rimu_daemon_replay STATIC
+  replay/log_replay.cpp
+  replay/journal_replay.cpp)
+target_link_libraries(rimu_daemon_replay
+  PUBLIC rimu_daemon_pipeline rimu_transport rimu_candump nlohmann_json::nlohmann_json
+  PRIVATE rimud_warnings)
+
+# The application: command line, the live daemon, the replay run, the socket's provider.
+add_library(rimu_daemon_app STATIC
+  app/command_line.cpp
+  app/health_service.cpp
+  app/health_outputs.cpp
+  app/replay_run.cpp
+  app/live_daemon.cpp)
+target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERSION}")
+target_link_libraries(rimu_daemon_app
+  PUBLIC rimu_daemon_replay rimu_daemon_pipeline rimu_health_server rimu_service
+  PRIVATE CLI11::CLI11 rimud_warnings)
+
+add_executable(rimud app/main.cpp)
+target_link_libraries(rimud PRIVATE rimu_daemon_app rimud_warnings)

@@ -280,7 +280,7 @@ void read_fdi(Loader& l, const toml::table& root, DaemonConfig& c) {
   if (t == nullptr) return;
   l.allow_only(*t, "fdi",
                {"detector", "method", "false_alarm_probability", "dsd_threshold_sigma", "persistence_k",
-                "persistence_n", "flat_line_epochs", "false_isolation_per_epoch", "estimate_noise_online"});
+                "persistence_n", "flat_line_epochs", "estimate_noise_online", "sequential"});
   fdi::HealthEngineSettings& s = c.fdi;
   std::string name;
   if (l.string(*t, "fdi", "detector", name)) {
@@ -299,8 +299,16 @@ void read_fdi(Loader& l, const toml::table& root, DaemonConfig& c) {
   l.integer(*t, "fdi", "persistence_k", s.persistence_k, 1, 64);
   l.integer(*t, "fdi", "persistence_n", s.persistence_n, 1, 64);
   l.integer(*t, "fdi", "flat_line_epochs", s.flat_line_epochs, 0, 1'000'000);
-  l.number(*t, "fdi", "false_isolation_per_epoch", s.false_isolation_per_epoch, 0.0, 0.5, true);
   l.boolean(*t, "fdi", "estimate_noise_online", s.estimate_noise_online);
+  if (const toml::table* q = l.table(*t, "fdi", "sequential")) {
+    l.allow_only(*q, "fdi.sequential",
+                 {"false_detection_per_epoch", "consistency_probability", "decision_margin", "pair_penalty"});
+    fdi::SequentialSettings& seq = s.sequential;
+    l.number(*q, "fdi.sequential", "false_detection_per_epoch", seq.false_detection_per_epoch, 0.0, 0.5, true);
+    l.number(*q, "fdi.sequential", "consistency_probability", seq.consistency_probability, 0.0, 0.5, true);
+    l.number(*q, "fdi.sequential", "decision_margin", seq.decision_margin, 0.0, 1000.0);
+    l.number(*q, "fdi.sequential", "pair_penalty", seq.pair_penalty, 0.0, 1000.0);
+  }
   if (s.persistence_k > s.persistence_n) {
     l.problem(line_of(*t, "persistence_k"), "fdi.persistence_k",
               std::to_string(s.persistence_k) + " is above fdi.persistence_n = " + std::to_string(s.persistence_n) +
@@ -351,7 +359,11 @@ void read_nodes(Loader& l, const toml::table& root, const DaemonConfig& c, std::
         if (!std::isfinite(norm) || norm < 1e-9) {
           l.problem(*n, prefix + ".axis", "is not a usable direction (zero or non-finite)");
         } else {
-          for (double& x : axis) x /= norm;
+          // Printed effective configurations hold unit axes already; dividing again would
+          // move them by an ulp and make the printed file run differently from the original.
+          if (std::abs(norm - 1.0) > 1e-12) {
+            for (double& x : axis) x /= norm;
+          }
           e.axis = axis;
           e.axis_line = n->source().begin.line;
         }
@@ -537,7 +549,7 @@ void read_daemon(Loader& l, const toml::table& root, DaemonConfig& c) {
 // all of them.
 void resolve(Loader& l, const toml::table& root, DaemonConfig& c, const std::map<int, NodeEntry>& entries,
              std::vector<SourceEntry>& sources, std::uint32_t base_line) {
-  const std::int64_t last_default_id = static_cast<std::int64_t>(c.can_base_id) + c.node_count;
+  bool base_reported = false;
   const fdi::Geometry cone = fdi::Geometry::cone(c.node_count, c.cone_half_angle_deg);
   c.nodes.clear();
   std::map<std::uint32_t, int> node_by_can_id;
@@ -564,10 +576,13 @@ void resolve(Loader& l, const toml::table& root, DaemonConfig& c, const std::map
       }
     }
     if (it == entries.end() || !it->second.can_id) {
-      if (last_default_id > drivers::NodeIdMap::kMaxStandardId) {
-        l.problem(base_line, "can.base_id",
-                  "base " + std::to_string(c.can_base_id) + " + node " + std::to_string(k) +
-                      " is past the 11-bit range (0x7FF)");
+      if (c.can_base_id + static_cast<std::uint32_t>(k) > drivers::NodeIdMap::kMaxStandardId) {
+        if (!base_reported) {
+          l.problem(base_line, "can.base_id",
+                    "base " + std::to_string(c.can_base_id) + " + node " + std::to_string(k) +
+                        " is past the 11-bit range (0x7FF)");
+          base_reported = true;
+        }
         continue;
       }
       n.can_id = c.can_base_id + static_cast<std::uint32_t>(k);
@@ -592,13 +607,12 @@ void resolve(Loader& l, const toml::table& root, DaemonConfig& c, const std::map
     for (std::size_t j = 0; j < i; ++j) {
       const SourceConfig& a = sources[i].config;
       const SourceConfig& b = sources[j].config;
+      const bool same_device = a.kind == b.kind && (a.kind == SourceKind::socketcan ? a.interface == b.interface
+                                                                                    : a.port == b.port);
       if (a.name == b.name) {
         l.problem(sources[i].line, indexed("source", i) + ".name",
                   "source name '" + a.name + "' is used twice (also at line " + std::to_string(sources[j].line) + ")");
-      }
-      const bool same_device = a.kind == b.kind && (a.kind == SourceKind::socketcan ? a.interface == b.interface
-                                                                                    : a.port == b.port);
-      if (same_device) {
+      } else if (same_device) {
         l.problem(sources[i].line, indexed("source", i),
                   "reads the same device as source[" + std::to_string(j) + "] (line " +
                       std::to_string(sources[j].line) + ")");
@@ -629,13 +643,19 @@ void resolve(Loader& l, const toml::table& root, DaemonConfig& c, const std::map
     }
   }
   if (!l.failed()) {
+    std::string uncovered;
     for (int k = 1; k <= c.node_count; ++k) {
       const int owner = carrier[static_cast<std::size_t>(k - 1)];
       if (owner < 0) {
-        l.problem(sources.front().line, "source", "node " + std::to_string(k) + " is carried by no source");
+        uncovered += (uncovered.empty() ? "" : ", ") + std::to_string(k);
       } else {
         c.nodes[static_cast<std::size_t>(k - 1)].source = sources[static_cast<std::size_t>(owner)].config.name;
       }
+    }
+    if (!uncovered.empty()) {
+      l.problem(sources.front().line, "source",
+                std::string(uncovered.find(',') == std::string::npos ? "node " : "nodes ") + uncovered +
+                    " carried by no source");
     }
   }
   c.sources.clear();

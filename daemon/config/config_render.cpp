@@ -52,8 +52,13 @@ std::string effective_config_toml(const DaemonConfig& c) {
                                  {"persistence_k", f.persistence_k},
                                  {"persistence_n", f.persistence_n},
                                  {"flat_line_epochs", f.flat_line_epochs},
-                                 {"false_isolation_per_epoch", f.false_isolation_per_epoch},
-                                 {"estimate_noise_online", f.estimate_noise_online}});
+                                 {"estimate_noise_online", f.estimate_noise_online},
+                                 {"sequential", toml::table{{"false_detection_per_epoch",
+                                                             f.sequential.false_detection_per_epoch},
+                                                            {"consistency_probability",
+                                                             f.sequential.consistency_probability},
+                                                            {"decision_margin", f.sequential.decision_margin},
+                                                            {"pair_penalty", f.sequential.pair_penalty}}}});
   toml::array sources;
   for (const SourceConfig& s : c.sources) {
     toml::table t{{"name", s.name}, {"kind", std::string(to_string(s.kind))}};
@@ -144,8 +149,12 @@ nlohmann::json config_object(const DaemonConfig& c) {
         {"persistence_k", f.persistence_k},
         {"persistence_n", f.persistence_n},
         {"flat_line_epochs", f.flat_line_epochs},
-        {"false_isolation_per_epoch", f.false_isolation_per_epoch},
-        {"estimate_noise_online", f.estimate_noise_online}}},
+        {"estimate_noise_online", f.estimate_noise_online},
+        {"sequential",
+         {{"false_detection_per_epoch", f.sequential.false_detection_per_epoch},
+          {"consistency_probability", f.sequential.consistency_probability},
+          {"decision_margin", f.sequential.decision_margin},
+          {"pair_penalty", f.sequential.pair_penalty}}}}},
       {"source", std::move(sources)},
       {"node", std::move(nodes)},
       {"socket",

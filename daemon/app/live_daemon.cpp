@@ -1,0 +1,271 @@
+#include "daemon/app/live_daemon.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <boost/asio/signal_set.hpp>
+
+#include "daemon/app/health_outputs.hpp"
+#include "daemon/app/health_service.hpp"
+#include "daemon/app/server_settings.hpp"
+#include "daemon/config/config_loader.hpp"
+#include "daemon/config/config_render.hpp"
+#include "daemon/pipeline/pipeline.hpp"
+#include "daemon/recorder/recorder.hpp"
+#include "daemon/server/privilege_drop.hpp"
+#include "daemon/server/service_notifier.hpp"
+#include "drivers/transport/serial_slcan_source.hpp"
+#include "drivers/transport/socketcan_source.hpp"
+
+namespace rimu::daemon {
+namespace {
+
+std::int64_t realtime_now_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, const SourceConfig& s,
+                                                  std::uint16_t index) {
+  if (s.kind == SourceKind::socketcan) {
+    drivers::SocketCanConfig c;
+    c.interface = s.interface;
+    return std::make_unique<drivers::SocketCanSource>(io, c, index);
+  }
+  drivers::SerialSlcanConfig c;
+  c.port = s.port;
+  c.baud = s.baud;
+  c.bitrate = drivers::slcan_bitrate_from_bps(s.bitrate_bps).value_or(drivers::kDefaultSlcanBitrate);
+  return std::make_unique<drivers::SerialSlcanSource>(io, c, index);
+}
+
+class LiveDaemon {
+ public:
+  LiveDaemon(const DaemonConfig& config, const CommandLine& cl)
+      : config_(config),
+        cl_(cl),
+        pipeline_(config_),
+        outputs_(pipeline_),
+        service_(pipeline_, nullptr),
+        deadline_timer_(io_),
+        flush_timer_(io_),
+        signals_(io_, SIGTERM, SIGINT, SIGHUP) {}
+
+  int run();
+
+ private:
+  void on_frame(const drivers::ReceivedFrame& frame);
+  void on_epoch(const EpochReport& report);
+  void arm_deadline();
+  void arm_flush();
+  void wait_signal();
+  void on_hangup();
+  void shutdown(const char* why);
+  std::string summary() const;
+
+  DaemonConfig config_;
+  const CommandLine& cl_;
+  boost::asio::io_context io_;
+  Pipeline pipeline_;
+  HealthOutputs outputs_;
+  std::unique_ptr<Recorder> recorder_;
+  PipelineHealthService service_;
+  std::unique_ptr<HealthServer> server_;
+  std::vector<std::unique_ptr<drivers::FrameSource>> sources_;
+  ServiceNotifier notifier_;
+  boost::asio::steady_timer deadline_timer_;
+  std::optional<std::int64_t> armed_deadline_ns_;
+  boost::asio::steady_timer flush_timer_;
+  boost::asio::signal_set signals_;
+  std::int64_t trigger_ns_ = 0;
+  bool stopping_ = false;
+  std::string config_text_;  // the effective configuration, to tell a SIGHUP what changed
+};
+
+void LiveDaemon::on_frame(const drivers::ReceivedFrame& frame) {
+  if (recorder_) recorder_->record_frame(frame);
+  pipeline_.on_frame(frame);
+  trigger_ns_ = frame.host_time_ns;
+  pipeline_.advance(frame.host_time_ns);
+  arm_deadline();
+}
+
+void LiveDaemon::on_epoch(const EpochReport& report) {
+  outputs_.on_epoch(report);
+  notifier_.watchdog();
+  pipeline_.record_push_latency(realtime_now_ns() - trigger_ns_);
+}
+
+// The latency budget of the next epoch runs out even when no frame comes (every node
+// silent): a timer then emits it, so stale sensors are reported on time.
+void LiveDaemon::arm_deadline() {
+  const std::optional<std::int64_t> deadline = pipeline_.next_deadline_ns();
+  if (!deadline || deadline == armed_deadline_ns_) return;
+  armed_deadline_ns_ = deadline;
+  const std::int64_t delay_ns = std::max<std::int64_t>(0, *deadline - realtime_now_ns());
+  deadline_timer_.expires_after(std::chrono::nanoseconds(delay_ns));
+  deadline_timer_.async_wait([this, d = *deadline](const boost::system::error_code& ec) {
+    if (ec || stopping_ || armed_deadline_ns_ != d) return;
+    armed_deadline_ns_.reset();
+    trigger_ns_ = d;
+    pipeline_.advance(std::max(realtime_now_ns(), d));
+    arm_deadline();
+  });
+}
+
+void LiveDaemon::arm_flush() {
+  flush_timer_.expires_after(std::chrono::milliseconds(config_.recorder.flush_interval_ms));
+  flush_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (ec || stopping_) return;
+    if (recorder_) recorder_->flush();
+    arm_flush();
+  });
+}
+
+void LiveDaemon::wait_signal() {
+  signals_.async_wait([this](const boost::system::error_code& ec, int signal) {
+    if (ec) return;
+    if (signal == SIGHUP) {
+      on_hangup();
+      wait_signal();
+    } else {
+      shutdown(signal == SIGTERM ? "SIGTERM" : "SIGINT");
+    }
+  });
+}
+
+void LiveDaemon::on_hangup() {
+  if (recorder_) {
+    recorder_->reopen();
+    std::cerr << "rimud: SIGHUP: recorder files reopened" << std::endl;
+  }
+  if (!cl_.config_path) return;
+  try {
+    const DaemonConfig fresh = load_config_file(*cl_.config_path);
+    if (effective_config_toml(fresh) == config_text_) {
+      std::cerr << "rimud: SIGHUP: " << *cl_.config_path << " unchanged" << std::endl;
+    } else {
+      // Sources, geometry and the engine cannot change under a running pipeline without
+      // losing its latched state; say so rather than half-apply.
+      std::cerr << "rimud: SIGHUP: " << *cl_.config_path
+                << " has changed and is valid; restart rimud to apply it (running configuration unchanged)"
+                << std::endl;
+      notifier_.status("configuration changed on disk; restart to apply");
+    }
+  } catch (const ConfigError& e) {
+    std::cerr << "rimud: SIGHUP: " << *cl_.config_path << " is not valid; keeping the running configuration:\n"
+              << e.what() << std::endl;
+  }
+}
+
+void LiveDaemon::shutdown(const char* why) {
+  if (stopping_) return;
+  stopping_ = true;
+  notifier_.stopping();
+  std::cerr << "rimud: " << why << ": shutting down (" << summary() << ")" << std::endl;
+  for (auto& s : sources_) s->stop();
+  deadline_timer_.cancel();
+  flush_timer_.cancel();
+  if (recorder_) {
+    outputs_.write_final();
+    recorder_->flush();
+  }
+  if (server_) server_->stop();
+  boost::system::error_code ignored;
+  signals_.cancel(ignored);
+  io_.stop();
+}
+
+std::string LiveDaemon::summary() const {
+  std::string s = std::to_string(pipeline_.epochs()) + " epochs";
+  if (pipeline_.has_health()) {
+    int ok = 0;
+    int faulty = 0;
+    for (int k = 0; k < config_.node_count; ++k) {
+      const fdi::SensorState st = pipeline_.health().sensors[static_cast<std::size_t>(k)].state;
+      ok += st == fdi::SensorState::ok ? 1 : 0;
+      faulty += st == fdi::SensorState::faulty ? 1 : 0;
+    }
+    s += ", " + std::to_string(ok) + " ok, " + std::to_string(faulty) + " faulty";
+  }
+  return s;
+}
+
+int LiveDaemon::run() {
+  config_text_ = effective_config_toml(config_);
+  pipeline_.set_epoch_listener([this](const EpochReport& r) { on_epoch(r); });
+
+  for (std::size_t i = 0; i < config_.sources.size(); ++i) {
+    const auto index = static_cast<std::uint16_t>(i);
+    sources_.push_back(make_source(io_, config_.sources[i], index));
+    drivers::FrameSource& s = *sources_.back();
+    s.on_frame([this](const drivers::ReceivedFrame& f) { on_frame(f); });
+    s.on_status([this, index](const std::string& name, const drivers::SourceStatus& st) {
+      pipeline_.note_source_status(index, st);
+      std::cerr << "rimud: source " << name << ": " << drivers::to_string(st.state)
+                << (st.error.empty() ? "" : " (" + st.error + ")") << std::endl;
+    });
+    pipeline_.attach_source(index, &s);
+    s.start();
+  }
+
+  if (config_.socket.enabled) {
+    HealthServerSettings settings = server_settings(config_);
+    if (cl_.socket_path) settings.unix_path = *cl_.socket_path;
+    try {
+      server_ = std::make_unique<HealthServer>(io_, settings, service_);
+      server_->start();
+    } catch (const std::exception& e) {
+      std::cerr << "rimud: health socket: " << e.what() << std::endl;
+      return kExitUnavailable;
+    }
+    outputs_.publish_to(server_.get());
+  }
+
+  // Devices and the socket are open: nothing further needs root.
+  if (!config_.user.empty()) {
+    try {
+      const PrivilegeDropResult r = drop_privileges_to(config_.user);
+      if (r.dropped) std::cerr << "rimud: " << r.detail << std::endl;
+    } catch (const std::exception& e) {
+      std::cerr << "rimud: " << e.what() << std::endl;
+      return kExitConfigError;
+    }
+  }
+  // Opened as the user the daemon runs as, so SIGHUP can reopen them.
+  if (config_.recorder.enabled) {
+    std::vector<std::string> names = config_.source_names();
+    recorder_ = std::make_unique<Recorder>(config_.recorder, std::move(names));
+    outputs_.record_to(recorder_.get());
+    service_.set_recorder(recorder_.get());
+    arm_flush();
+  }
+  wait_signal();
+  notifier_.ready("reading " + std::to_string(sources_.size()) + " source(s), " +
+                  std::to_string(config_.node_count) + " nodes at " + std::to_string(config_.sample_rate_hz) + " Hz");
+  std::cerr << "rimud: running (" << config_.origin << ")" << std::endl;
+  io_.run();
+  return 0;
+}
+
+}  // namespace
+
+int run_daemon(const DaemonConfig& config, const CommandLine& command_line) {
+  try {
+    LiveDaemon daemon(config, command_line);
+    return daemon.run();
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << std::endl;
+    return kExitConfigError;
+  }
+}
+
+}  // namespace rimu::daemon

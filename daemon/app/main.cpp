@@ -1,0 +1,54 @@
+// rimud: see daemon/app/command_line.hpp for the modes, docs/daemon.md for the whole story.
+
+#include <cstdio>
+#include <iostream>
+
+#include "daemon/app/command_line.hpp"
+#include "daemon/app/live_daemon.hpp"
+#include "daemon/app/replay_run.hpp"
+#include "daemon/config/config_loader.hpp"
+#include "daemon/config/config_render.hpp"
+#include "daemon/pipeline/pipeline.hpp"
+
+namespace {
+
+using namespace rimu::daemon;
+
+int check_config(const std::string& path) {
+  try {
+    const DaemonConfig config = load_config_file(path);
+    // The layers' own checks too: what the loader accepts, they must run.
+    const Pipeline pipeline(config);
+    std::cout << effective_config_toml(config);
+    return 0;
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitConfigError;
+  }
+}
+
+int run(int argc, char** argv) {
+  CommandLine cl;
+  if (const std::optional<int> status = parse_command_line(argc, argv, cl)) return *status;
+  if (cl.check_config_path) return check_config(*cl.check_config_path);
+  if (cl.replay_path) return run_replay(cl, stdout, std::cerr);
+  DaemonConfig config;
+  try {
+    config = cl.config_path ? load_config_file(*cl.config_path) : embedded_default_config();
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitConfigError;
+  }
+  return run_daemon(config, cl);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "rimud: " << e.what() << "\n";
+    return kExitSoftware;
+  }
+}

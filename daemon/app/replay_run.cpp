@@ -1,0 +1,262 @@
+#include "daemon/app/replay_run.hpp"
+
+#include <csignal>
+#include <memory>
+#include <optional>
+#include <system_error>
+#include <vector>
+
+#include <boost/asio/signal_set.hpp>
+
+#include "daemon/app/health_outputs.hpp"
+#include "daemon/app/health_service.hpp"
+#include "daemon/app/server_settings.hpp"
+#include "daemon/config/config_loader.hpp"
+#include "daemon/json/health_json.hpp"
+#include "daemon/replay/journal_replay.hpp"
+#include "daemon/replay/log_replay.hpp"
+#include "drivers/transport/virtual_source.hpp"
+
+namespace rimu::daemon {
+namespace {
+
+nlohmann::json replay_stats(const std::string& path, const LogReplay& replay) {
+  const replay::CandumpReadCounts& c = replay.reader().counts();
+  return nlohmann::json{{"log", path},
+                        {"finished", replay.counts().finished},
+                        {"lines", c.lines},
+                        {"frames", c.frames},
+                        {"comments", c.comments},
+                        {"dropcount_lines", c.dropcount_lines},
+                        {"dropped_frames", c.dropped_frames},
+                        {"blank", c.blank},
+                        {"malformed", c.invalid},
+                        {"unmatched_interface", replay.counts().unmatched_interface}};
+}
+
+// The shutdown half both replays share: SIGINT/SIGTERM end a replay early as if the log had
+// ended; with --hold they end the serving afterwards.
+class ReplayLifetime {
+ public:
+  ReplayLifetime(boost::asio::io_context& io, std::function<void()> on_signal)
+      : signals_(io, SIGINT, SIGTERM), on_signal_(std::move(on_signal)) {
+    wait();
+  }
+  void cancel() {
+    boost::system::error_code ignored;
+    signals_.cancel(ignored);
+  }
+
+ private:
+  void wait() {
+    signals_.async_wait([this](const boost::system::error_code& ec, int) {
+      if (ec) return;
+      on_signal_();
+      wait();
+    });
+  }
+  boost::asio::signal_set signals_;
+  std::function<void()> on_signal_;
+};
+
+int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
+  boost::asio::io_context io;
+  std::optional<JournalReplay> replay;
+  try {
+    replay.emplace(io, *cl.replay_path, cl.speed);
+  } catch (const std::exception& e) {
+    err << "rimud: " << e.what() << "\n";
+    return kExitNoInput;
+  }
+
+  // A journal has no pipeline behind it: the socket serves the recorded objects.
+  class JournalService final : public HealthProvider {
+   public:
+    JournalService(const JournalReplay& r, std::string path) : r_(r), path_(std::move(path)) {}
+    nlohmann::json health() override {
+      if (!r_.last_health().is_null()) return r_.last_health();
+      return nlohmann::json{{"class", "HEALTH"}, {"time", nullptr}, {"epoch", 0}, {"sensors", nlohmann::json::array()}};
+    }
+    nlohmann::json stats() override {
+      const JournalCounts& c = r_.counts();
+      return nlohmann::json{{"class", "STATS"},
+                            {"replay",
+                             {{"journal", path_},
+                              {"lines", c.lines},
+                              {"health_objects", c.health_objects},
+                              {"blank", c.blank},
+                              {"malformed", c.malformed}}}};
+    }
+    nlohmann::json config() override { return nlohmann::json{{"class", "CONFIG"}, {"origin", path_}, {"journal", true}}; }
+    ResetOutcome reset(int, const PeerCredentials&) override {
+      return ResetOutcome{false, "a journal being played back has no health engine to reset"};
+    }
+
+   private:
+    const JournalReplay& r_;
+    std::string path_;
+  } service(*replay, *cl.replay_path);
+
+  std::unique_ptr<HealthServer> server;
+  if (cl.socket_path) {
+    try {
+      server = std::make_unique<HealthServer>(io, replay_server_settings(embedded_default_config(), *cl.socket_path),
+                                              service);
+      server->start();
+    } catch (const std::exception& e) {
+      err << "rimud: health socket: " << e.what() << "\n";
+      return kExitUnavailable;
+    }
+  }
+  std::uint64_t epoch = 0;
+  std::string line;
+  bool ended = false;
+  auto finish = [&] {
+    if (ended) return;
+    ended = true;
+    replay->stop();
+    const JournalCounts& c = replay->counts();
+    err << "rimud: replayed journal " << *cl.replay_path << ": " << c.lines << " lines, " << c.health_objects
+        << " HEALTH objects, " << c.malformed << " malformed lines\n"
+        << replay->problem_report();
+    if (!cl.hold && server) server->stop();
+  };
+  ReplayLifetime lifetime(io, [&] {
+    finish();
+    if (server) server->stop();
+    io.stop();
+  });
+  replay->start(
+      [&](const nlohmann::json& health) {
+        line = health.dump();
+        line += '\n';
+        std::fwrite(line.data(), 1, line.size(), out);
+        std::fflush(out);
+        if (server) server->publish(health, true, health.value("epoch", ++epoch));
+      },
+      [&] {
+        finish();
+        if (!cl.hold) {
+          lifetime.cancel();
+          io.stop();
+        }
+      });
+  io.run();
+  return 0;
+}
+
+}  // namespace
+
+int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
+  const std::string& path = *cl.replay_path;
+  if (looks_like_journal(path)) return replay_journal(cl, out, err);
+
+  DaemonConfig config;
+  try {
+    config = cl.config_path ? load_config_file(*cl.config_path) : embedded_default_config();
+  } catch (const ConfigError& e) {
+    err << e.what() << "\n";
+    return kExitConfigError;
+  }
+  boost::asio::io_context io;
+  std::optional<Pipeline> pipeline;
+  try {
+    pipeline.emplace(config);
+  } catch (const ConfigError& e) {
+    err << e.what() << "\n";
+    return kExitConfigError;
+  }
+
+  // One virtual source per configured source: the log's frames take the path a live
+  // source's frames take.
+  std::vector<std::unique_ptr<drivers::VirtualSource>> sources;
+  std::vector<drivers::VirtualSource*> targets;
+  std::vector<std::vector<std::string>> aliases;
+  for (std::size_t i = 0; i < config.sources.size(); ++i) {
+    const SourceConfig& s = config.sources[i];
+    auto source = std::make_unique<drivers::VirtualSource>(io, s.name, static_cast<std::uint16_t>(i));
+    source->on_frame([&p = *pipeline](const drivers::ReceivedFrame& f) {
+      p.on_frame(f);
+      p.advance(f.host_time_ns);
+    });
+    source->on_status([&p = *pipeline, i](const std::string&, const drivers::SourceStatus& st) {
+      p.note_source_status(static_cast<std::uint16_t>(i), st);
+    });
+    source->start();
+    pipeline->attach_source(static_cast<std::uint16_t>(i), source.get());
+    targets.push_back(source.get());
+    std::vector<std::string> names{s.name};
+    if (!s.interface.empty() && s.interface != s.name) names.push_back(s.interface);
+    aliases.push_back(std::move(names));
+    sources.push_back(std::move(source));
+  }
+
+  std::optional<LogReplay> replay;
+  try {
+    replay.emplace(io, path, targets, aliases, cl.speed);
+  } catch (const std::exception& e) {
+    err << "rimud: " << e.what() << "\n";
+    return kExitNoInput;
+  }
+
+  PipelineHealthService service(*pipeline, nullptr,
+                                [&](nlohmann::json& stats) { stats["replay"] = replay_stats(path, *replay); });
+  HealthOutputs outputs(*pipeline);
+  outputs.write_lines_to(out);
+  std::unique_ptr<HealthServer> server;
+  if (cl.socket_path) {
+    try {
+      server = std::make_unique<HealthServer>(io, replay_server_settings(config, *cl.socket_path), service);
+      server->start();
+    } catch (const std::exception& e) {
+      err << "rimud: health socket: " << e.what() << "\n";
+      return kExitUnavailable;
+    }
+    outputs.publish_to(server.get());
+  }
+  pipeline->set_epoch_listener([&](const EpochReport& r) { outputs.on_epoch(r); });
+
+  bool ended = false;
+  auto finish = [&] {
+    if (ended) return;
+    ended = true;
+    replay->stop();
+    // No flush past the last frame: epochs after the nodes' last samples would only say
+    // "stale" about a log that merely ended. The final state is the last epoch's.
+    const LogReplayCounts& rc = replay->counts();
+    outputs.write_final();
+    if (server) server->publish(health_object(*pipeline), true, pipeline->epochs());
+    const replay::CandumpReadCounts& c = replay->reader().counts();
+    err << "rimud: replayed " << path << ": " << c.lines << " lines, " << c.frames << " frames, "
+        << pipeline->epochs() << " epochs, " << pipeline->health_changes() << " health changes, " << c.invalid
+        << " malformed lines";
+    if (rc.unmatched_interface != 0) {
+      err << ", " << rc.unmatched_interface << " frames on interfaces no source is named after";
+    }
+    err << "\n";
+    if (c.invalid != 0) err << replay->reader().problem_report();
+  };
+  ReplayLifetime lifetime(io, [&] {
+    finish();
+    if (server) server->stop();
+    io.stop();
+  });
+  replay->start([&] {
+    finish();
+    if (!cl.hold) {
+      if (server) server->stop();
+      lifetime.cancel();
+      io.stop();
+    }
+  });
+  try {
+    io.run();
+  } catch (const std::exception& e) {
+    err << "rimud: replay failed: " << e.what() << "\n";
+    return kExitSoftware;
+  }
+  for (auto& s : sources) s->stop();
+  return 0;
+}
+
+}  // namespace rimu::daemon

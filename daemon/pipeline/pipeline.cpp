@@ -1,0 +1,184 @@
+#include "daemon/pipeline/pipeline.hpp"
+
+#include <algorithm>
+#include <exception>
+
+#include "daemon/config/config_error.hpp"
+
+namespace rimu::daemon {
+namespace {
+
+using drivers::alignment::AlignedEpoch;
+using drivers::alignment::NodeEpoch;
+using drivers::alignment::NodeEpochState;
+
+// A layer that refuses a configuration the loader accepted is still a configuration error;
+// name the layer as the key (there is no single line to point at).
+[[noreturn]] void refuse(const DaemonConfig& c, const char* key, const std::exception& e) {
+  throw ConfigError({ConfigProblem{c.origin, 0, key, e.what()}});
+}
+
+drivers::NodeIdMap make_map(const DaemonConfig& c) {
+  try {
+    return c.node_id_map();
+  } catch (const std::exception& e) {
+    refuse(c, "can", e);
+  }
+}
+
+drivers::alignment::EpochAligner make_aligner(const DaemonConfig& c) {
+  try {
+    return drivers::alignment::EpochAligner(c.aligner_config());
+  } catch (const std::exception& e) {
+    refuse(c, "alignment", e);
+  }
+}
+
+fdi::HealthEngine make_engine(const DaemonConfig& c) {
+  try {
+    return fdi::HealthEngine(c.geometry(), c.noise_model(), c.fdi);
+  } catch (const std::exception& e) {
+    refuse(c, "fdi", e);
+  }
+}
+
+fdi::SensorReading reading_of(const NodeEpoch& n) {
+  fdi::SensorReading r;
+  r.flags = static_cast<std::uint8_t>(n.flags & drivers::alignment::kEpochStatusFlags);
+  if ((n.flags & drivers::alignment::kEpochNoValue) != 0) r.flags |= fdi::kReadingNoMeasurement;
+  switch (n.state) {
+    case NodeEpochState::kFresh:
+      r.status = n.has_value ? fdi::ReadingStatus::fresh : fdi::ReadingStatus::missing;
+      r.value_mps2 = n.specific_force_mps2;
+      break;
+    case NodeEpochState::kMissing: r.status = fdi::ReadingStatus::missing; break;
+    case NodeEpochState::kStale: r.status = fdi::ReadingStatus::stale; break;
+    case NodeEpochState::kInvalid: r.status = fdi::ReadingStatus::invalid; break;
+  }
+  return r;
+}
+
+}  // namespace
+
+const char* to_string(BusLevel level) {
+  switch (level) {
+    case BusLevel::ok: return "ok";
+    case BusLevel::error_warning: return "error_warning";
+    case BusLevel::error_passive: return "error_passive";
+    case BusLevel::bus_off: return "bus_off";
+    case BusLevel::down: return "down";
+  }
+  return "unknown";
+}
+
+Pipeline::Pipeline(const DaemonConfig& config)
+    : config_(config),
+      map_(make_map(config_)),
+      router_([this]() {
+        try {
+          return drivers::SampleRouter(map_, drivers::NodeSourceSelection{config_.source_of_node()},
+                                       config_.source_names(),
+                                       [this](const drivers::NodeSample& s) { on_sample(s); });
+        } catch (const std::exception& e) {
+          refuse(config_, "source", e);
+        }
+      }()),
+      aligner_(make_aligner(config_)),
+      engine_(make_engine(config_)) {
+  for (const SourceConfig& s : config_.sources) sources_.push_back(SourceView{s.name, {}, nullptr});
+  last_bus_levels_.assign(sources_.size(), BusLevel::ok);
+}
+
+Pipeline::~Pipeline() = default;
+
+void Pipeline::attach_source(std::uint16_t index, const drivers::FrameSource* source) {
+  SourceView& v = sources_.at(index);
+  v.source = source;
+  if (source != nullptr) v.status = source->status();
+}
+
+void Pipeline::note_source_status(std::uint16_t index, const drivers::SourceStatus& status) {
+  if (index < sources_.size()) sources_[index].status = status;
+}
+
+void Pipeline::on_frame(const drivers::ReceivedFrame& frame) {
+  last_frame_ns_ = frame.host_time_ns;
+  router_.route(frame);
+}
+
+void Pipeline::on_sample(const drivers::NodeSample& sample) { (void)aligner_.push(sample); }
+
+std::size_t Pipeline::advance(std::int64_t now_host_ns) {
+  return aligner_.poll(now_host_ns, [&](const AlignedEpoch& epoch) { process(epoch, now_host_ns); });
+}
+
+void Pipeline::process(const AlignedEpoch& epoch, std::int64_t now_host_ns) {
+  const int n = engine_.sensor_count();
+  for (int k = 0; k < n; ++k) {
+    readings_[static_cast<std::size_t>(k)] = reading_of(epoch.nodes[static_cast<std::size_t>(k)]);
+  }
+  const fdi::HealthStatus& status =
+      engine_.update(epoch.host_time_ns, std::span(readings_.data(), static_cast<std::size_t>(n)));
+  ++epochs_;
+  alignment_wait_.record(now_host_ns - epoch.host_time_ns);
+  // bus_changed() also refreshes the remembered levels, so it must run every epoch.
+  const bool bus = bus_changed();
+  const bool changed = epochs_ == 1 || status.changed || bus;
+  if (changed) ++changes_;
+  if (on_epoch_) on_epoch_(EpochReport{epoch, status, changed});
+}
+
+std::optional<std::int64_t> Pipeline::next_deadline_ns() const {
+  if (!aligner_.started()) return std::nullopt;
+  return aligner_.next_epoch_index() * aligner_.epoch_period_ns() + config_.latency_budget_us * 1000;
+}
+
+BusLevel Pipeline::bus_level(std::size_t i) const {
+  const SourceView& v = sources_.at(i);
+  if (v.source != nullptr && v.status.state != drivers::SourceState::up) return BusLevel::down;
+  const drivers::BusState& b = router_.traffic().at(i).bus;
+  if (b.bus_off) return BusLevel::bus_off;
+  if (b.error_passive) return BusLevel::error_passive;
+  if (b.error_warning) return BusLevel::error_warning;
+  return BusLevel::ok;
+}
+
+BusLevel Pipeline::bus_level() const {
+  BusLevel worst = BusLevel::ok;
+  for (std::size_t i = 0; i < sources_.size(); ++i) worst = std::max(worst, bus_level(i));
+  return worst;
+}
+
+bool Pipeline::bus_changed() {
+  bool changed = false;
+  for (std::size_t i = 0; i < sources_.size(); ++i) {
+    const BusLevel now = bus_level(i);
+    if (now != last_bus_levels_[i]) {
+      changed = true;
+      last_bus_levels_[i] = now;
+    }
+  }
+  return changed;
+}
+
+bool Pipeline::reset_sensor(int sensor_1based, std::string& message) {
+  const int n = engine_.sensor_count();
+  const std::string name = "sensor " + std::to_string(sensor_1based);
+  if (sensor_1based < 1 || sensor_1based > n) {
+    message = name + " does not exist (sensors 1 to " + std::to_string(n) + ")";
+    return false;
+  }
+  const fdi::SensorHealth& h = engine_.status().sensors[static_cast<std::size_t>(sensor_1based - 1)];
+  if (h.state != fdi::SensorState::faulty) {
+    message = name + " has no latched fault (state " + std::string(fdi::to_string(h.state)) + ")";
+    return false;
+  }
+  if (!engine_.reset(sensor_1based - 1, engine_.status().time_ns)) {
+    message = name + ": the health engine refused the reset";
+    return false;
+  }
+  message = name + " reset: faulty -> ok";
+  return true;
+}
+
+}  // namespace rimu::daemon

@@ -1,0 +1,59 @@
+#pragma once
+// An append-only log file that the daemon writes through its own buffer: rotated by size
+// (path -> path.1 -> ... -> path.N, the oldest dropped), flushed when told (the recorder's
+// one-second timer) or when the buffer fills, reopened on SIGHUP (after logrotate moved it).
+// A file that cannot be opened or written never stops the daemon: the data is dropped,
+// counted, and the error kept for STATS; the next flush tries to open it again.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace rimu::daemon {
+
+struct RotatingFileStats {
+  std::uint64_t bytes_written = 0;  // to the kernel
+  std::uint64_t bytes_dropped = 0;  // lost to open or write errors
+  std::uint64_t rotations = 0;
+  std::uint64_t reopens = 0;
+  std::uint64_t write_errors = 0;
+  std::string last_error;           // empty when the last operation succeeded
+};
+
+class RotatingFile {
+ public:
+  static constexpr std::size_t kBufferBytes = 256 * 1024;
+
+  // max_bytes 0 = never rotate. keep = rotated files kept (>= 1 when rotating).
+  RotatingFile(std::string path, std::uint64_t max_bytes, int keep);
+  ~RotatingFile();  // flushes
+  RotatingFile(const RotatingFile&) = delete;
+  RotatingFile& operator=(const RotatingFile&) = delete;
+
+  // Buffers; writes out when the buffer is full. Rotation happens between writes, so a
+  // line (one append) is never split across two files.
+  void append(std::string_view bytes);
+  void flush();
+  void reopen();  // flush, close, open the path anew (SIGHUP)
+
+  const std::string& path() const { return path_; }
+  bool is_open() const { return fd_ >= 0; }
+  std::uint64_t current_size() const { return size_; }
+  const RotatingFileStats& stats() const { return stats_; }
+
+ private:
+  bool open();
+  void close();
+  void rotate();
+  void write_out(std::string_view bytes);
+
+  std::string path_;
+  std::uint64_t max_bytes_;
+  int keep_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;  // of the open file, buffered bytes included
+  std::string buffer_;
+  RotatingFileStats stats_;
+};
+
+}  // namespace rimu::daemon
