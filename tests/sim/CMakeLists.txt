@@ -1,0 +1,39 @@
+include(${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cmake)
+string(REPLACE ";" "," rimu_scenario_names_csv "${RIMU_SCENARIOS}")
+
+rimud_add_gtest(sim_test
+  SOURCES scenario_file_test.cpp sim_model_test.cpp expected_health_test.cpp simulation_test.cpp
+  LIBS rimu_sim
+  LABELS sim)
+
+rimud_add_gtest(sim_command_line_test
+  SOURCES command_line_test.cpp
+  LIBS rimu_sim
+  LABELS sim)
+target_compile_definitions(sim_command_line_test PRIVATE RIMU_SIM_EXE="$<TARGET_FILE:rimu-sim>")
+add_dependencies(sim_command_line_test rimu-sim)
+
+rimud_add_gtest(sim_scenario_library_test
+  SOURCES scenario_library_test.cpp
+  LIBS rimu_sim
+  LABELS sim)
+target_compile_definitions(sim_scenario_library_test PRIVATE
+  RIMU_SIM_EXE="$<TARGET_FILE:rimu-sim>"
+  RIMU_SCENARIO_DIR="${RIMU_SCENARIO_DIR}"
+  RIMU_SCENARIO_NAMES="${rimu_scenario_names_csv}")
+add_dependencies(sim_scenario_library_test rimu-sim)
+
+# python3-can is a Debian package: Debian's interpreter, not whatever python3 is first on PATH.
+# Without it the test fails (naming the path), it is not skipped.
+find_program(RIMU_SIM_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT RIMU_SIM_DEBIAN_PYTHON)
+  set(RIMU_SIM_DEBIAN_PYTHON "/missing/usr/bin/python3")
+endif()
+rimud_add_gtest(sim_python_can_test
+  SOURCES python_can_test.cpp
+  LIBS rimu_sim
+  LABELS sim)
+target_compile_definitions(sim_python_can_test PRIVATE
+  RIMU_DEBIAN_PYTHON="${RIMU_SIM_DEBIAN_PYTHON}"
+  RIMU_PRINT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/print_candump_python_can.py"
+  RIMU_SCENARIO_DIR="${RIMU_SCENARIO_DIR}")
