@@ -11,3 +11,6 @@ rimud_add_gtest(test_rimu_align SOURCES test_rimu_align.cpp
   LIBS rimu_align_replay rimu_alignment_sim rimu_candump rimu_transport_codec)
 add_dependencies(test_rimu_align rimu-align)
 target_compile_definitions(test_rimu_align PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")
+
+rimud_add_gtest(test_alignment_allocations SOURCES test_alignment_allocations.cpp
+  LIBS rimu_alignment rimu_alignment_sim)

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -73,6 +75,62 @@ TEST(LowerEnvelopeFit, OnAVertexPrefersTheSlopeNearestThePrior) {
   EXPECT_DOUBLE_EQ(fit(pts, 1.0, 10.0, 0.3).slope, 0.3);
   EXPECT_DOUBLE_EQ(fit(pts, 1.0, 10.0, 5.0).slope, 1.0);
   EXPECT_DOUBLE_EQ(fit(pts, 1.0, 10.0, 0.3).height, 0.0);
+}
+
+// The reason NodeClock uses the posterior mean: at the newest point (where the aligner needs
+// the estimate) it beats the LP line, which extrapolates the slope of whichever two hull
+// vertices straddle the window's middle. 2.5 s at 100 Hz with latencies flat over 4.9 ms;
+// the "oracle" knows the true slope and takes the lowest point: no estimator does better.
+TEST(LowerEnvelopeFit, PosteriorMeanBeatsTheLinearProgramAtTheNewestPoint) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> excess(0.0, 4.9e6);  // ns
+  const double true_slope = -0.05;                             // ns per us: 50 ppm
+  double lp_sq = 0.0, posterior_sq = 0.0, oracle_sq = 0.0;
+  const int trials = 300;
+  std::vector<EnvelopePoint> pts(250), scratch(250);
+  for (int trial = 0; trial < trials; ++trial) {
+    double oracle = 1e300;
+    double mean_x = 0.0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double x = static_cast<double>(i) * 10'000.0 - 2'490'000.0;  // newest at x = 0
+      pts[i] = {x, true_slope * x + excess(rng)};
+      oracle = std::min(oracle, pts[i].y - true_slope * x);
+      mean_x += x;
+    }
+    mean_x /= static_cast<double>(pts.size());
+    const EnvelopeLine lp = fit_lower_envelope(pts, mean_x, 0.2, 0.0, scratch);
+    const auto hull = lower_hull(pts, scratch);
+    const EnvelopeLine pm = posterior_mean_line(hull, mean_x, 250.0, 4.9e6, 0.2);
+    const double lp_err = lp.height + lp.slope * (0.0 - mean_x);
+    const double pm_err = pm.height + pm.slope * (0.0 - mean_x);
+    lp_sq += lp_err * lp_err;
+    posterior_sq += pm_err * pm_err;
+    oracle_sq += oracle * oracle;
+  }
+  const double lp_rms = std::sqrt(lp_sq / trials) * 1e-3;
+  const double pm_rms = std::sqrt(posterior_sq / trials) * 1e-3;
+  const double oracle_rms = std::sqrt(oracle_sq / trials) * 1e-3;
+  std::printf("error at the newest point, rms: LP %.1f us, posterior mean %.1f us, oracle %.1f us\n",
+              lp_rms, pm_rms, oracle_rms);
+  EXPECT_LT(pm_rms, 0.85 * lp_rms);
+  EXPECT_GT(pm_rms, oracle_rms);
+}
+
+TEST(LowerEnvelopeFit, PosteriorMeanOfASinglePointSubtractsTheMeanExcess) {
+  const std::vector<EnvelopePoint> pts{{0.0, 100.0}};
+  const EnvelopeLine l = posterior_mean_line(pts, 0.0, 1.0, 30.0, 0.5);
+  EXPECT_DOUBLE_EQ(l.slope, 0.0);  // flat prior, symmetric
+  EXPECT_NEAR(l.height, 70.0, 1e-9);
+}
+
+TEST(LowerEnvelopeFit, PosteriorMeanConvergesToAnExactLine) {
+  std::vector<EnvelopePoint> pts;
+  for (int i = 0; i < 1000; ++i) pts.push_back({i * 10.0, 5.0 + 0.01 * i * 10.0});
+  std::vector<EnvelopePoint> scratch(pts.size());
+  const auto hull = lower_hull(pts, scratch);
+  const EnvelopeLine l = posterior_mean_line(hull, 4995.0, 1000.0, 1e-3, 0.5);
+  EXPECT_NEAR(l.slope, 0.01, 1e-9);
+  EXPECT_NEAR(l.height, 5.0 + 49.95, 1e-5);
 }
 
 }  // namespace

@@ -88,10 +88,11 @@ PooledRun run_nodes(double rate_hz, std::uint64_t first_seed, int seeds, double 
 }
 
 void print(const char* what, const PooledRun& r) {
-  std::printf("%s: rms 2-3 s %.1f us, rms after 2 s %.1f us (max %.1f), rms after 10 s %.1f us, "
-              "worst drift error %.2f ppm\n",
-              what, r.first_second_after_settle.rms() * 1e-3, r.after_settle.rms() * 1e-3,
-              r.after_settle.max_abs * 1e-3, r.late.rms() * 1e-3, r.worst_drift_error_ppm);
+  std::printf("%s: rms 2-3 s %.1f us, rms after 2 s %.1f us (max %.1f), ", what,
+              r.first_second_after_settle.rms() * 1e-3, r.after_settle.rms() * 1e-3,
+              r.after_settle.max_abs * 1e-3);
+  if (r.late.n > 0) std::printf("rms after 10 s %.1f us, ", r.late.rms() * 1e-3);
+  std::printf("worst drift error %.2f ppm\n", r.worst_drift_error_ppm);
 }
 
 // Flat 0.1-5 ms latency (protocol.md's typical range, the least informative shape) with 1 %

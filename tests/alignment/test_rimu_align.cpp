@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -42,16 +44,22 @@ struct RunResult {
   std::string out, err;
 };
 
+// CTest runs each test as its own process, in parallel: every file is named per process.
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "rimu_align_" + std::to_string(::getpid()) + "_" + name;
+}
+
 RunResult run_binary(const std::string& args) {
-  const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "rimu_align_stdout.txt";
-  const std::string err = dir + "rimu_align_stderr.txt";
+  const std::string out = temp_path("stdout.txt");
+  const std::string err = temp_path("stderr.txt");
   const std::string cmd = std::string(RIMU_ALIGN_BINARY) + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
   return r;
 }
 
@@ -62,7 +70,7 @@ class RimuAlignLog : public ::testing::Test {
   static void SetUpTestSuite() {
     bus_ = new test::SimulatedBus(test::SimulatedBus::random_nodes(7, 77), 100.0, {}, 99, kHostStart_ns);
     bus_->lose(3, at(3.0), at(3.05));
-    path_ = ::testing::TempDir() + "rimu_align_fixture.log";
+    path_ = temp_path("fixture.log");
     std::ofstream file(path_);
     file << "# recorded by the rimu-align test fixture\n";
     CandumpWriter writer(file);
@@ -90,6 +98,7 @@ class RimuAlignLog : public ::testing::Test {
     }
   }
   static void TearDownTestSuite() {
+    std::remove(path_.c_str());
     delete bus_;
     bus_ = nullptr;
   }
@@ -149,7 +158,7 @@ TEST_F(RimuAlignLog, PrintsOneLinePerEpochWithValuesAndStates) {
   // stderr: the per-node counters and the bad line, named by file and line.
   EXPECT_NE(r.err.find("node samples lost"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("\n3 "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("rimu_align_fixture.log:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(path_ + ":"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("other interfaces 1"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("invalid lines 1"), std::string::npos) << r.err;
 }
@@ -188,7 +197,7 @@ TEST(RimuAlign, MissingLogIsAnErrorNamingTheFile) {
 }
 
 TEST(RimuAlign, BadConfigurationIsAnErrorNamingTheKey) {
-  const std::string path = ::testing::TempDir() + "rimu_align_empty.log";
+  const std::string path = temp_path("empty.log");
   std::ofstream(path) << "";
   const RunResult r = run_binary("--sample-rate 5000 " + path);
   EXPECT_EQ(r.exit_code, 1);
