@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   can-utils python3-can gnuplot-nox
+  qemu-system-x86 busybox-static cpio kmod xz-utils
 )
 
 missing=()

@@ -1,0 +1,364 @@
+#!/usr/bin/python3
+"""Boots the system-test guest under QEMU (TCG) and tallies what its steps report.
+
+The guest's console (ttyS0) goes to run/console.log, which is kept as the artifact and read
+while the guest runs. ttyS1 is a 16550 UART whose other end is here: the guest's output on
+it is recorded in run/ttyS1-out.bin, and steps ask for host actions on it by printing
+
+    HOST serial-expect <check> <text> <timeout_s>   wait until ttyS1 has sent <text> (C escapes
+                                                    such as \\r allowed); a PASS/FAIL result
+    HOST serial-send <file> [<gap_ms>]              write a --file to ttyS1, line by line
+
+on the console. Requests run in order, one at a time. Each check is one line
+`RESULT <name> PASS|FAIL <detail>`; the run ends with `<name>: N passed, N failed` and exits
+non-zero unless every check passed and every step ran, finished and reported.
+
+Uses only the standard library (run with /usr/bin/python3).
+"""
+
+import argparse
+import codecs
+import os
+import queue
+import re
+import select
+import shutil
+import subprocess
+import sys
+import threading
+import time
+
+RESULT_RE = re.compile(r"RESULT (\S+) (PASS|FAIL)\s?(.*)$")
+STEP_BEGIN_RE = re.compile(r"STEP-BEGIN (\S+)$")
+STEP_END_RE = re.compile(r"STEP-END (\S+) rc=(\d+)$")
+HOST_RE = re.compile(r"HOST (\S+)\s?(.*)$")
+# SeaBIOS and the kernel's early console clear the screen; their escapes can share a line
+# with the first thing init prints.
+TERMINAL_ESCAPE_RE = re.compile(r"\x1b(?:\[[0-9;?]*[A-Za-z]|c)")
+
+
+class Result:
+    def __init__(self, name, passed, detail, step):
+        self.name, self.passed, self.detail, self.step = name, passed, detail, step
+
+    def line(self):
+        return f"RESULT {self.name} {'PASS' if self.passed else 'FAIL'} {self.detail}".rstrip()
+
+
+class Tally:
+    """Everything the guest and the host side reported, in the order it happened."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.results = []
+        self.began = {}      # step -> time since boot
+        self.ended = {}      # step -> rc
+        self.current_step = None
+        self.done = False
+        self.first_line_s = None
+
+    def add(self, name, passed, detail, step=None, host=False):
+        with self.lock:
+            r = Result(name, passed, detail, step)
+            r.host = host
+            self.results.append(r)
+            return r
+
+
+class SerialPeer:
+    """The host end of the guest's ttyS1: QEMU's -serial pipe:BASE reads BASE.in and writes
+    BASE.out. Both FIFOs are opened O_RDWR here, so neither side ever blocks in open() and a
+    reader never sees end-of-file while the other side restarts."""
+
+    def __init__(self, base, record_path):
+        for suffix in (".in", ".out"):
+            path = base + suffix
+            if os.path.exists(path):
+                os.unlink(path)
+            os.mkfifo(path, 0o600)
+        self.to_guest = os.open(base + ".in", os.O_RDWR | os.O_NONBLOCK)
+        self.from_guest = os.open(base + ".out", os.O_RDWR | os.O_NONBLOCK)
+        self.record = open(record_path, "wb")
+        self.received = bytearray()
+        self.cursor = 0           # serial-expect matches after the previous match
+        self.changed = threading.Condition()
+        self.stopping = False
+
+    def pump(self):
+        """Thread body: collects whatever the guest sends on ttyS1."""
+        while not self.stopping:
+            ready, _, _ = select.select([self.from_guest], [], [], 0.1)
+            if not ready:
+                continue
+            try:
+                chunk = os.read(self.from_guest, 4096)
+            except BlockingIOError:
+                continue
+            if not chunk:
+                continue
+            self.record.write(chunk)
+            self.record.flush()
+            with self.changed:
+                self.received += chunk
+                self.changed.notify_all()
+
+    def expect(self, text, timeout_s, guest_gone):
+        """True when `text` arrives (after the previous match) within timeout_s."""
+        deadline = time.monotonic() + timeout_s
+        with self.changed:
+            while True:
+                at = self.received.find(text, self.cursor)
+                if at >= 0:
+                    self.cursor = at + len(text)
+                    return True, ""
+                left = deadline - time.monotonic()
+                if left <= 0 or guest_gone():
+                    seen = bytes(self.received[self.cursor:])[-80:]
+                    return False, f"not seen within {timeout_s} s; after the last match ttyS1 sent {seen!r}"
+                self.changed.wait(min(left, 0.2))
+
+    def send(self, data, gap_s, guest_gone):
+        lines = re.findall(rb"[^\r\n]*(?:\r\n|\r|\n)|[^\r\n]+$", data) if gap_s > 0 else [data]
+        for line in lines:
+            view = memoryview(line)
+            while view:
+                if guest_gone():
+                    return False
+                _, writable, _ = select.select([], [self.to_guest], [], 0.2)
+                if not writable:
+                    continue
+                try:
+                    n = os.write(self.to_guest, view)
+                except BlockingIOError:
+                    continue
+                view = view[n:]
+            if gap_s > 0:
+                time.sleep(gap_s)
+        return True
+
+    def close(self, pump_thread):
+        self.stopping = True
+        pump_thread.join(2)
+        self.record.close()
+        os.close(self.to_guest)
+        os.close(self.from_guest)
+
+
+class HostRequests:
+    """Runs the guest's HOST requests in order on a worker thread."""
+
+    def __init__(self, serial, files, tally, guest_gone):
+        self.serial, self.files, self.tally, self.guest_gone = serial, files, tally, guest_gone
+        self.requests = queue.Queue()
+
+    def submit(self, verb, args, step):
+        self.requests.put((verb, args, step))
+
+    def finish(self):
+        self.requests.put(None)
+
+    def run(self):
+        while True:
+            item = self.requests.get()
+            if item is None:
+                return
+            verb, args, step = item
+            where = f"host:{step or 'init'}"
+            try:
+                self.handle(verb, args, step, where)
+            except Exception as e:  # a bad request fails its check, never the runner
+                self.tally.add(f"{where}:{verb}", False, f"request '{verb} {args}' failed: {e}", step, host=True)
+
+    def handle(self, verb, args, step, where):
+        words = args.split()
+        if verb == "serial-expect":
+            if len(words) != 3:
+                raise ValueError("usage: serial-expect <check> <text> <timeout_s>")
+            check, text, timeout_s = words[0], codecs.decode(words[1], "unicode_escape").encode("latin-1"), float(words[2])
+            ok, why = self.serial.expect(text, timeout_s, self.guest_gone)
+            self.tally.add(f"{where}:{check}", ok, f"ttyS1 sent {words[1]}" if ok else why, step, host=True)
+        elif verb == "serial-send":
+            if len(words) not in (1, 2):
+                raise ValueError("usage: serial-send <file> [<gap_ms>]")
+            path = self.files.get(words[0])
+            if path is None:
+                raise ValueError(f"no --file named {words[0]} (have: {', '.join(sorted(self.files)) or 'none'})")
+            gap_s = float(words[1]) / 1000.0 if len(words) == 2 else 0.0
+            with open(path, "rb") as f:
+                data = f.read()
+            if not self.serial.send(data, gap_s, self.guest_gone):
+                self.tally.add(f"{where}:serial-send", False, f"guest stopped while {words[0]} was being sent", step, host=True)
+        else:
+            raise ValueError(f"unknown host request '{verb}'")
+
+
+class ConsoleReader:
+    """Follows console.log as QEMU writes it and acts on the protocol lines."""
+
+    def __init__(self, path, tally, requests, boot_time):
+        self.path, self.tally, self.requests, self.boot_time = path, tally, requests, boot_time
+        self.partial = b""
+        self.offset = 0
+
+    def poll(self):
+        try:
+            with open(self.path, "rb") as f:
+                f.seek(self.offset)
+                chunk = f.read()
+        except FileNotFoundError:
+            return
+        self.offset += len(chunk)
+        data = self.partial + chunk
+        *lines, self.partial = data.split(b"\n")
+        for raw in lines:
+            self.line(raw.decode("utf-8", "replace").strip("\r").strip())
+
+    def flush(self):
+        self.poll()
+        if self.partial:
+            self.line(self.partial.decode("utf-8", "replace").strip())
+            self.partial = b""
+
+    def line(self, text):
+        text = TERMINAL_ESCAPE_RE.sub("", text)
+        t = self.tally
+        if t.first_line_s is None and "GUEST-BEGIN" in text:
+            t.first_line_s = time.monotonic() - self.boot_time
+        if m := RESULT_RE.match(text):
+            t.add(m.group(1), m.group(2) == "PASS", m.group(3), t.current_step)
+        elif m := STEP_BEGIN_RE.match(text):
+            t.current_step = m.group(1)
+            t.began[m.group(1)] = time.monotonic() - self.boot_time
+        elif m := STEP_END_RE.match(text):
+            t.ended[m.group(1)] = int(m.group(2))
+            t.current_step = None
+        elif m := HOST_RE.match(text):
+            self.requests.submit(m.group(1), m.group(2), t.current_step)
+        elif text == "GUEST-DONE":
+            t.done = True
+            t.done_s = time.monotonic() - self.boot_time
+
+
+def step_checks(tally, steps):
+    """Fails for every step that did not run, finish or report, so silence is never a pass."""
+    for step in steps:
+        own = [r for r in tally.results if r.step == step and not getattr(r, "host", False)]
+        if step not in tally.began:
+            tally.add(f"{step}:ran", False, "never started (the guest stopped before it)", step)
+        elif step not in tally.ended:
+            tally.add(f"{step}:finished", False, "started but never ended (guest crashed or timed out in it)", step)
+        elif tally.ended[step] != 0 and not any(not r.passed for r in own):
+            tally.add(f"{step}:exit", False, f"exited rc={tally.ended[step]} without a failed check", step)
+        elif not own:
+            tally.add(f"{step}:results", False, "printed no RESULT line", step)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--name", required=True, help="test name for the closing line")
+    ap.add_argument("--kernel", required=True)
+    ap.add_argument("--initrd", required=True)
+    ap.add_argument("--work-dir", required=True, help="console log, ttyS1 record, QEMU log")
+    ap.add_argument("--steps", required=True, help="the steps directory the guest was built with")
+    ap.add_argument("--file", action="append", default=[], help="a file serial-send may name (by basename)")
+    ap.add_argument("--timeout", type=float, default=240.0, help="whole run, seconds")
+    ap.add_argument("--step-timeout", type=float, default=120.0, help="one step, seconds")
+    ap.add_argument("--memory", default="512M")
+    ap.add_argument("--qemu", default="qemu-system-x86_64")
+    args = ap.parse_args()
+
+    tally = Tally()
+    steps = sorted(f[:-3] for f in os.listdir(args.steps) if f.endswith(".sh"))
+    os.makedirs(args.work_dir, exist_ok=True)
+    console_path = os.path.join(args.work_dir, "console.log")
+    qemu_log_path = os.path.join(args.work_dir, "qemu.log")
+    for p in (console_path,):
+        if os.path.exists(p):
+            os.unlink(p)
+
+    def report_and_exit():
+        passed = sum(1 for r in tally.results if r.passed)
+        failed = len(tally.results) - passed
+        for r in tally.results:
+            print(r.line())
+        print(f"guest console log: {console_path}")
+        if failed and os.path.exists(console_path):
+            print(f"--- last lines of {console_path}")
+            with open(console_path, "rb") as f:
+                tail = f.read().decode("utf-8", "replace").replace("\r", "").splitlines()[-60:]
+            print("\n".join(tail))
+            print("---")
+        print(f"{args.name}: {passed} passed, {failed} failed")
+        sys.exit(0 if failed == 0 and passed > 0 else 1)
+
+    qemu = shutil.which(args.qemu)
+    if qemu is None:
+        tally.add("host:qemu", False, f"{args.qemu} not found (apt-get install qemu-system-x86)")
+        report_and_exit()
+    for path in (args.kernel, args.initrd):
+        if not os.path.isfile(path):
+            tally.add("host:guest-image", False, f"missing {path} (run build-guest.sh)")
+            report_and_exit()
+    files = {os.path.basename(p): p for p in args.file}
+
+    serial = SerialPeer(os.path.join(args.work_dir, "ttyS1"), os.path.join(args.work_dir, "ttyS1-out.bin"))
+    corrupt = os.environ.get("RIMUD_SYSTEM_CORRUPT_EXPECTED", "0") not in ("", "0")
+    append = (f"console=ttyS0 loglevel=3 panic=-1 rdinit=/init "
+              f"rimud.step_timeout={int(args.step_timeout)} rimud.corrupt_expected={1 if corrupt else 0}")
+    command = [qemu, "-machine", "pc", "-accel", "tcg", "-m", args.memory, "-smp", "1",
+               "-nodefaults", "-no-user-config", "-nographic", "-no-reboot", "-rtc", "base=utc",
+               "-kernel", args.kernel, "-initrd", args.initrd, "-append", append,
+               "-serial", f"file:{console_path}",
+               "-serial", f"pipe:{os.path.join(args.work_dir, 'ttyS1')}"]
+    with open(os.path.join(args.work_dir, "qemu-command.txt"), "w") as f:
+        f.write(" ".join(command) + "\n")
+
+    boot_time = time.monotonic()
+    with open(qemu_log_path, "wb") as qemu_log:
+        process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=qemu_log, stderr=subprocess.STDOUT)
+    guest_gone = lambda: process.poll() is not None
+    requests = HostRequests(serial, files, tally, guest_gone)
+    console = ConsoleReader(console_path, tally, requests, boot_time)
+    pump = threading.Thread(target=serial.pump, daemon=True)
+    worker = threading.Thread(target=requests.run, daemon=True)
+    pump.start()
+    worker.start()
+
+    timed_out = False
+    while process.poll() is None:
+        console.poll()
+        if time.monotonic() - boot_time > args.timeout:
+            timed_out = True
+            process.terminate()
+            try:
+                process.wait(5)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+            break
+        time.sleep(0.05)
+    console.flush()
+    elapsed_s = time.monotonic() - boot_time
+    requests.finish()
+    worker.join(10)
+    serial.close(pump)
+
+    if timed_out:
+        tally.add("host:timeout", False, f"guest still running after {args.timeout:.0f} s; killed")
+    elif process.returncode != 0:
+        with open(qemu_log_path, "rb") as f:
+            qemu_says = f.read().decode("utf-8", "replace").strip().replace("\n", " | ")[-300:]
+        tally.add("host:qemu", False, f"qemu exited {process.returncode}: {qemu_says}")
+    if not tally.done:
+        tally.add("guest:done", False, "the guest never printed GUEST-DONE (crash, panic or timeout)")
+    step_checks(tally, steps)
+    boot_s = f"{tally.first_line_s:.1f}" if tally.first_line_s is not None else "?"
+    print(f"system-test: {args.name}: guest ran {elapsed_s:.1f} s (init started {boot_s} s after QEMU)")
+    for step in steps:
+        if step in tally.began:
+            print(f"system-test:   step {step} started at {tally.began[step]:.1f} s")
+    report_and_exit()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# One system test: builds the guest (reusing the cached kernel and packages) with the given
+# steps, binaries and files, boots it and tallies the results. This is what a CTest entry
+# runs; it exits non-zero when the guest cannot be built or booted or any check fails.
+#
+#   system-test.sh --name NAME --work-dir DIR --steps DIR [--cache-dir DIR] [--bin FILE]...
+#                  [--file FILE]... [--timeout S] [--step-timeout S]
+#
+# The cache defaults to $RIMUD_GUEST_CACHE, else DIR/../guest-cache.
+set -uo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+name=""; work_dir=""; steps=""; cache_dir="${RIMUD_GUEST_CACHE:-}"
+timeout_s=240; step_timeout_s=120
+bins=(); files=()
+while (($#)); do
+  case "$1" in
+    --name) name="$2"; shift 2 ;;
+    --work-dir) work_dir="$2"; shift 2 ;;
+    --steps) steps="$2"; shift 2 ;;
+    --cache-dir) [[ -n ${RIMUD_GUEST_CACHE:-} ]] || cache_dir="$2"; shift 2 ;;
+    --bin) bins+=(--bin "$2"); shift 2 ;;
+    --file) files+=(--file "$2"); shift 2 ;;
+    --timeout) timeout_s="$2"; shift 2 ;;
+    --step-timeout) step_timeout_s="$2"; shift 2 ;;
+    *) echo "system-test: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+if [[ -z $name || -z $work_dir || -z $steps ]]; then
+  echo "system-test: --name, --work-dir and --steps are required" >&2
+  exit 2
+fi
+[[ -n $cache_dir ]] || cache_dir="$work_dir/../guest-cache"
+mkdir -p "$work_dir"
+
+started=$(date +%s.%N)
+if ! bash "$here/build-guest.sh" --out-dir "$work_dir/guest" --cache-dir "$cache_dir" \
+      --steps "$steps" "${bins[@]}" "${files[@]}" >"$work_dir/build-guest.log" 2>&1; then
+  tail -n 20 "$work_dir/build-guest.log"
+  echo "RESULT host:build-guest FAIL see $work_dir/build-guest.log"
+  echo "$name: 0 passed, 1 failed"
+  exit 1
+fi
+built=$(date +%s.%N)
+echo "system-test: guest built in $(awk -v a="$started" -v b="$built" 'BEGIN { printf "%.1f", b - a }') s ($work_dir/guest/manifest.txt)"
+
+exec /usr/bin/python3 "$here/run-guest.py" --name "$name" \
+  --kernel "$work_dir/guest/kernel" --initrd "$work_dir/guest/initramfs.cpio.gz" \
+  --work-dir "$work_dir/run" --steps "$steps" --timeout "$timeout_s" \
+  --step-timeout "$step_timeout_s" "${files[@]}"
