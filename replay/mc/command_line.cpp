@@ -31,8 +31,8 @@ struct Command {
 };
 
 constexpr std::string_view kSettingsUsage =
-    "[--paper] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--motion S] [--signs same|opposite|random] "
-    "[--seed N] [--threads N]";
+    "[--paper] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--motion S] [--misalignment MRAD] [--imu-seed N] "
+    "[--signs same|opposite|random] [--seed N] [--threads N]";
 
 constexpr std::array<Command, 6> kCommands{{
     {"table2", "EPSA's classification of the double faults 1-2 .. 1-7 (paper Table 2)",
@@ -61,7 +61,8 @@ std::string usage_text(std::string_view command) {
 // Every option is taken as text and checked here, so each message names the option and the
 // value in the same words, whatever the type.
 struct OptionText {
-  std::string trials, seed, threads, pfa, t2, sigma, motion, signs, method, fn, pair, template_path;
+  std::string trials, seed, threads, pfa, t2, sigma, motion, misalignment, imu_seed, signs, method, fn, pair,
+      template_path;
   bool csv = false;
   bool paper = false;
 };
@@ -71,6 +72,7 @@ struct OptionHandles {
   CLI::Option* t2 = nullptr;
   CLI::Option* sigma = nullptr;
   CLI::Option* motion = nullptr;
+  CLI::Option* misalignment = nullptr;
   CLI::Option* signs = nullptr;
   CLI::Option* method = nullptr;
   CLI::Option* fn = nullptr;
@@ -90,11 +92,11 @@ std::int64_t parse_integer(std::string_view option, const std::string& text, std
   return value;
 }
 
-std::uint64_t parse_seed(const std::string& text) {
+std::uint64_t parse_seed(std::string_view option, const std::string& text) {
   std::uint64_t value = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
-    throw ArgumentError("--seed '" + text + "': not a non-negative 64-bit integer");
+    throw ArgumentError(std::string(option) + " '" + text + "': not a non-negative 64-bit integer");
   }
   return value;
 }
@@ -108,6 +110,9 @@ void add_settings(CLI::App& sub, OptionText& o, OptionHandles& h, bool has_fn, b
   h.t2 = sub.add_option("--t2", o.t2, "Modified-EPSA's DSD threshold T2, in sensor sigmas");
   h.sigma = sub.add_option("--sigma", o.sigma, "white noise of every sensor, m/s^2");
   h.motion = sub.add_option("--motion", o.motion, "sigma of the specific-force change between t-1 and t, m/s^2 per axis");
+  h.misalignment = sub.add_option("--misalignment", o.misalignment,
+                                  "sigma of each sensor's axis tilt, mrad (eq. 1's M); the FDI keeps the nominal axes");
+  sub.add_option("--imu-seed", o.imu_seed, "which misaligned IMU: the seed of the fixed tilts (default 1)");
   h.signs = sub.add_option("--signs", o.signs, "fault signs: same, opposite (first sensor high, other low) or random");
   if (has_fn) h.fn = sub.add_option("--fn", o.fn, "fault-to-noise ratio F/N (sweep: A:B or A:B:STEP)");
   if (has_method) h.method = sub.add_option("--method", o.method, "psa, epsa or modified-epsa");
@@ -155,11 +160,18 @@ Resolved resolve_settings(const OptionText& o, const OptionHandles& h, std::int6
     s.conditions.motion_sigma_mps2 = parse_number("--motion", o.motion);
     if (s.conditions.motion_sigma_mps2 < 0.0) throw ArgumentError("--motion '" + o.motion + "': must not be negative");
   }
+  if (h.misalignment->count() > 0) {
+    s.conditions.misalignment_mrad = parse_number("--misalignment", o.misalignment);
+    if (s.conditions.misalignment_mrad < 0.0) {
+      throw ArgumentError("--misalignment '" + o.misalignment + "': must not be negative");
+    }
+  }
+  if (!o.imu_seed.empty()) s.conditions.misalignment_seed = parse_seed("--imu-seed", o.imu_seed);
   if (h.signs->count() > 0 && !parse_fault_signs(o.signs, r.signs)) {
     throw ArgumentError("--signs '" + o.signs + "': expected same, opposite or random");
   }
   r.trials = o.trials.empty() ? default_trials : parse_integer("--trials", o.trials, 1, kMaxTrials);
-  if (!o.seed.empty()) s.seed = parse_seed(o.seed);
+  if (!o.seed.empty()) s.seed = parse_seed("--seed", o.seed);
   s.threads = thread_count(o);
   return r;
 }

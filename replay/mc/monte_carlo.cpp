@@ -81,6 +81,10 @@ MonteCarlo::MonteCarlo(const MonteCarloSettings& settings)
     throw std::invalid_argument("motion " + std::to_string(c.motion_sigma_mps2) +
                                 " m/s^2 must be finite and non-negative");
   }
+  if (!std::isfinite(c.misalignment_mrad) || c.misalignment_mrad < 0.0) {
+    throw std::invalid_argument("misalignment " + std::to_string(c.misalignment_mrad) +
+                                " mrad must be finite and non-negative");
+  }
   if (settings.threads < 1) {
     throw std::invalid_argument("threads " + std::to_string(settings.threads) + " must be at least 1");
   }

@@ -66,7 +66,11 @@ void write_run_description(std::ostream& out, const RunDescription& run) {
   out << "rimu-mc " << run.command << (run.paper_preset ? " (paper preset)" : "") << ": 7-sensor cone, sigma "
       << number(s.conditions.sigma_mps2) << " m/s^2, false-alarm probability " << number(s.false_alarm_probability)
       << " per group, T2 " << number(s.dsd_threshold_sigma) << " sigma, motion " << number(s.conditions.motion_sigma_mps2)
-      << " m/s^2 between epochs, fault signs " << to_string(run.signs) << ", seed " << s.seed << "\n";
+      << " m/s^2 between epochs, "
+      << (s.conditions.misalignment_mrad > 0.0 ? "misalignment " + number(s.conditions.misalignment_mrad) +
+                                                     " mrad (IMU " + std::to_string(s.conditions.misalignment_seed) + "), "
+                                               : std::string())
+      << "fault signs " << to_string(run.signs) << ", seed " << s.seed << "\n";
 }
 
 void write_table2_csv(std::ostream& out, const std::vector<ScenarioRow>& rows, fdi::Method method) {

@@ -153,6 +153,7 @@ class Reproduction {
   void quotes(std::ostream& out) const;
   void improvement(std::ostream& out) const;
   void false_alarm(std::ostream& out) const;
+  void misalignment(std::ostream& out) const;
 
  private:
   MonteCarloSettings preset_;
@@ -424,6 +425,34 @@ void Reproduction::false_alarm(std::ostream& out) const {
   }
 }
 
+void Reproduction::misalignment(std::ostream& out) const {
+  out << "| misalignment (mrad) | IMU | fault1 1-2 vs 1-7 (paper 130 vs 228) | z | fault1 1-3 vs 1-6 (paper 39 vs 118) | z "
+         "| Table 3: s2 of 1-3 vs s7 of 1-6 (paper 630 vs 916) | z | fault-free: PSA alarms |\n";
+  out << "|---|---|---|---|---|---|---|---|---|\n";
+  const std::int64_t n = paper::kTableTrials;
+  for (double mrad : {0.0, 0.1, 0.2}) {
+    for (std::uint64_t imu = 1; imu <= (mrad > 0.0 ? 4U : 1U); ++imu) {
+      MonteCarloSettings s = preset_;
+      s.conditions.misalignment_mrad = mrad;
+      s.conditions.misalignment_seed = imu;
+      const MonteCarlo mc(s);
+      std::map<int, OutcomeTally> t;
+      for (int second : {2, 3, 6, 7}) {
+        t[second] = mc.run(FaultScenario{pair_of(1, second), paper::kTableFaultToNoise, paper_preset::kSigns}, n, false).epsa;
+      }
+      const auto f = mc.run(FaultScenario{}, n, true);
+      auto f1 = [&](int second) { return t[second].count(FaultClass::fault1); };
+      const std::int64_t s2 = t[3].isolated_by_sensor[1];
+      const std::int64_t s7 = t[6].isolated_by_sensor[6];
+      out << "| " << mrad << " | " << (mrad > 0.0 ? std::to_string(imu) : "-") << " | " << f1(2) << " vs " << f1(7) << " | "
+          << signed_fixed(z_counts(f1(2), f1(7), n), 1) << " | " << f1(3) << " vs " << f1(6) << " | "
+          << signed_fixed(z_counts(f1(3), f1(6), n), 1) << " | " << s2 << " vs " << s7 << " | "
+          << signed_fixed(z_counts(s2, s7, n), 1) << " | "
+          << fixed(100.0 * static_cast<double>(f.psa.any_isolated) / static_cast<double>(n), 1) << "% |\n";
+    }
+  }
+}
+
 }  // namespace
 
 void write_reproduction_report(std::ostream& out, const std::string& template_path, int threads) {
@@ -442,6 +471,7 @@ void write_reproduction_report(std::ostream& out, const std::string& template_pa
       {"quotes", [&](std::ostream& o) { r.quotes(o); }},
       {"improvement", [&](std::ostream& o) { r.improvement(o); }},
       {"false_alarm", [&](std::ostream& o) { r.false_alarm(o); }},
+      {"misalignment", [&](std::ostream& o) { r.misalignment(o); }},
   };
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);

@@ -1,5 +1,7 @@
 #include "replay/mc/trial_model.hpp"
 
+#include <Eigen/Geometry>
+
 namespace rimu::mc {
 
 std::string_view to_string(FaultSigns signs) {
@@ -34,6 +36,18 @@ std::string scenario_label(fdi::SensorSet faulty) {
 TrialModel::TrialModel(const fdi::Geometry& geometry, const TrialConditions& conditions)
     : n_(geometry.sensor_count()), conditions_(conditions) {
   for (int k = 0; k < n_; ++k) axes_[static_cast<std::size_t>(k)] = geometry.axis(k);
+  if (conditions.misalignment_mrad > 0.0) {
+    // Its own generator, so the realisation does not depend on --seed or on any trial.
+    TrialRandom random(conditions.misalignment_seed, ~std::uint64_t{0});
+    for (int k = 0; k < n_; ++k) {
+      Eigen::Vector3d& h = axes_[static_cast<std::size_t>(k)];
+      const Eigen::Vector3d u = h.unitOrthogonal();
+      const Eigen::Vector3d v = h.cross(u);
+      const double a = random.gaussian();
+      const double b = random.gaussian();
+      h = (h + 1e-3 * conditions.misalignment_mrad * (a * u + b * v)).normalized();
+    }
+  }
 }
 
 void TrialModel::draw(const FaultScenario& scenario, TrialRandom& random, EpochPair& out) const {

@@ -46,6 +46,11 @@ struct TrialConditions {
   Eigen::Vector3d specific_force_mps2{0.0, 0.0, kStandardGravityMps2};
   // Standard deviation, per body axis, of the specific-force change from t-1 to t.
   double motion_sigma_mps2 = 0.0;
+  // Eq. (1)'s misalignment M: each sensor's true axis is tilted from its nominal one (which
+  // the FDI keeps using) by a small angle with this sigma per perpendicular direction, mrad.
+  // One fixed realisation per misalignment_seed: a particular IMU, the same in every trial.
+  double misalignment_mrad = 0.0;
+  std::uint64_t misalignment_seed = 1;
 };
 
 struct EpochPair {
@@ -59,6 +64,8 @@ class TrialModel {
 
   int sensor_count() const { return n_; }
   const TrialConditions& conditions() const { return conditions_; }
+  // The axes the sensors really measure along (the nominal ones unless misaligned).
+  const Eigen::Vector3d& true_axis(int k) const { return axes_[static_cast<std::size_t>(k)]; }
 
   // Draws one trial's epochs. The draw order is fixed (noise at t-1, noise at t, motion,
   // signs) so a given generator state always gives the same trial.

@@ -173,6 +173,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadArguments{{"table2", "--t2", "-1"}, "--t2 '-1'"},
                       BadArguments{{"table2", "--sigma", "0"}, "--sigma '0'"},
                       BadArguments{{"table2", "--motion", "-0.1"}, "--motion '-0.1'"},
+                      BadArguments{{"table2", "--misalignment", "-1"}, "--misalignment '-1'"},
+                      BadArguments{{"table2", "--imu-seed", "x"}, "--imu-seed 'x'"},
                       BadArguments{{"table2", "--signs", "both"}, "--signs 'both'"},
                       BadArguments{{"table2", "--method", "lsq"}, "--method 'lsq'"},
                       BadArguments{{"table2", "--trials", "0"}, "--trials '0'"},

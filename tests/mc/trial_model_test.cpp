@@ -1,5 +1,6 @@
 #include "replay/mc/trial_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/QR>
@@ -113,6 +114,56 @@ TEST(FaultSigns, ParseAcceptsOnlyTheThreeNames) {
   EXPECT_EQ(s, FaultSigns::opposite);
   EXPECT_FALSE(parse_fault_signs("Same", s));
   EXPECT_FALSE(parse_fault_signs("", s));
+}
+
+}  // namespace
+}  // namespace rimu::mc
+
+namespace rimu::mc {
+namespace {
+
+TEST(TrialModelMisalignment, TiltsEachAxisByAboutTheGivenAngleAndStaysUnit) {
+  TrialConditions c;
+  c.misalignment_mrad = 2.0;
+  const TrialModel model(kCone, c);
+  double sum_sq_rad = 0.0;
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_NEAR(model.true_axis(k).norm(), 1.0, 1e-12);
+    const double angle = std::acos(std::min(1.0, model.true_axis(k).dot(kCone.axis(k))));
+    EXPECT_GT(angle, 0.0);
+    EXPECT_LT(angle, 5 * 2.83e-3);  // Rayleigh with sigma 2 mrad: mean 2.5 mrad
+    sum_sq_rad += angle * angle;
+  }
+  EXPECT_GT(std::sqrt(sum_sq_rad / 7), 0.5e-3);
+}
+
+TEST(TrialModelMisalignment, IsOneFixedImuPerSeedAndNoneByDefault) {
+  TrialConditions c;
+  c.misalignment_mrad = 1.0;
+  const TrialModel a(kCone, c);
+  const TrialModel b(kCone, c);
+  c.misalignment_seed = 2;
+  const TrialModel other(kCone, c);
+  const TrialModel aligned(kCone, TrialConditions{});
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_EQ(a.true_axis(k), b.true_axis(k));
+    EXPECT_NE(a.true_axis(k), other.true_axis(k));
+    EXPECT_EQ(aligned.true_axis(k), kCone.axis(k));
+  }
+  // The healthy measurement follows the tilted axis, so it differs from the nominal model's
+  // by the bias (h~ - h) . x, the same at both epochs of a static trial.
+  EpochPair e_tilted;
+  EpochPair e_aligned;
+  TrialRandom r1(3, 0);
+  TrialRandom r2(3, 0);
+  a.draw(FaultScenario{}, r1, e_tilted);
+  aligned.draw(FaultScenario{}, r2, e_aligned);
+  for (int k = 0; k < 7; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const double bias = (a.true_axis(k) - kCone.axis(k)).dot(TrialConditions{}.specific_force_mps2);
+    EXPECT_NEAR(e_tilted.previous_mps2[i] - e_aligned.previous_mps2[i], bias, 1e-12);
+    EXPECT_NEAR(e_tilted.current_mps2[i] - e_aligned.current_mps2[i], bias, 1e-12);
+  }
 }
 
 }  // namespace
