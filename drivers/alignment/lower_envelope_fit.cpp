@@ -87,12 +87,16 @@ EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mea
     const double d = hull[j].x - mean_x;
     g_max = std::max({g_max, hull[j].y - lo * d, hull[j].y - hi * d});
   }
-  if (!std::isfinite(g_max)) {  // every piece clamped away: the slope sits on a prior bound
-    const double slope = std::clamp(edge_slope(hull.front(), hull.back()), -max_slope, max_slope);
+  // The LP line (the posterior mode): where every piece is clamped away (the slope sits on a
+  // prior bound) and as a guard should the integrals ever fail to be finite.
+  const auto mode = [&] {
+    const double slope = hull.size() < 2 ? 0.0
+                                         : std::clamp(edge_slope(hull.front(), hull.back()), -max_slope, max_slope);
     double height = std::numeric_limits<double>::infinity();
     for (const EnvelopePoint& v : hull) height = std::min(height, v.y - slope * (v.x - mean_x));
-    return {height, slope};
-  }
+    return EnvelopeLine{height, slope};
+  };
+  if (!std::isfinite(g_max)) return mode();
   // Marginal posterior of b is proportional to exp(N g(b) / scale); integrate it piecewise in
   // closed form (exponents taken relative to the maximum so nothing overflows).
   const double rate = sample_count / excess_scale;
@@ -106,23 +110,28 @@ EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mea
     const double d = hull[j].x - mean_x;
     const double k = -rate * d;  // exponent's slope in b
     const double c = rate * (hull[j].y - g_max);
-    const double e_lo = std::exp(c + k * lo);
-    const double e_hi = std::exp(c + k * hi);
-    double i0 = 0.0;
-    double i1 = 0.0;
-    if (std::abs(k * (hi - lo)) < 1e-9) {
-      i0 = (hi - lo) * std::exp(c + k * 0.5 * (lo + hi));
-      i1 = i0 * 0.5 * (lo + hi);
-    } else {
-      i0 = (e_hi - e_lo) / k;
-      i1 = (hi * e_hi - lo * e_lo) / k - i0 / k;
-    }
+    // Integrate from the piece's higher end, where the density peaks: the mass is
+    // exp(peak) w (1 - e^-tau) / tau and the mean distance from that end w (1/tau - 1/(e^tau - 1)),
+    // tau = |k| w; both forms stay exact from tau -> 0 (flat) to tau -> infinity (a spike),
+    // and the piece's mean slope cannot leave [lo, hi].
+    const double e_lo = c + k * lo;
+    const double e_hi = c + k * hi;
+    const bool peak_at_lo = e_lo >= e_hi;
+    const double w = hi - lo;
+    const double tau = std::abs(k) * w;
+    const double spread = tau < 1e-12 ? 1.0 : -std::expm1(-tau) / tau;
+    const double i0 = std::exp(peak_at_lo ? e_lo : e_hi) * w * spread;
+    const double mean_offset = w * (tau < 1e-4 ? 0.5 - tau / 12.0 : 1.0 / tau - 1.0 / std::expm1(tau));
+    const double mean_slope = peak_at_lo ? lo + mean_offset : hi - mean_offset;
+    const double i1 = i0 * mean_slope;
     mass += i0;
     first_moment += i1;
     height_moment += hull[j].y * i0 - d * i1;
   }
   // Given b, the height's posterior is the envelope less an exponential of mean scale / N.
-  return {height_moment / mass - excess_scale / sample_count, first_moment / mass};
+  const EnvelopeLine line{height_moment / mass - excess_scale / sample_count, first_moment / mass};
+  if (!(mass > 0.0) || !std::isfinite(line.height) || !std::isfinite(line.slope)) return mode();
+  return line;
 }
 
 }  // namespace rimu::drivers::alignment

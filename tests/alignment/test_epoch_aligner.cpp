@@ -23,10 +23,10 @@ constexpr std::int64_t kSecond_ns = 1'000'000'000;
 
 std::int64_t at(double seconds) { return kHostStart_ns + static_cast<std::int64_t>(seconds * 1e9); }
 
-AlignerConfig config_for(double rate_hz) {
+AlignerConfig config_for(double rate_hz, double epoch_rate_hz = 0.0) {
   AlignerConfig c;
   c.sample_rate_hz = rate_hz;
-  c.epoch_rate_hz = rate_hz;
+  c.epoch_rate_hz = epoch_rate_hz > 0.0 ? epoch_rate_hz : rate_hz;
   return c;
 }
 
@@ -40,9 +40,10 @@ struct Rig {
   EpochAligner aligner;
   std::int64_t now_ns = 0;
 
-  Rig(double rate_hz, std::uint64_t seed, test::LatencyModel latency = {}, double wander_ppm = 0.0)
+  Rig(double rate_hz, std::uint64_t seed, test::LatencyModel latency = {}, double wander_ppm = 0.0,
+      double epoch_rate_hz = 0.0)
       : bus(nodes(seed, wander_ppm), rate_hz, latency, seed * 104729 + 3, kHostStart_ns),
-        aligner(config_for(rate_hz)) {}
+        aligner(config_for(rate_hz, epoch_rate_hz)) {}
 
   static std::vector<test::SimulatedNodeSpec> nodes(std::uint64_t seed, double wander_ppm) {
     auto specs = test::SimulatedBus::random_nodes(7, seed);
@@ -98,8 +99,9 @@ struct ValueErrors {
 constexpr double kTimingErrorAfter2s_s = 500e-6;
 constexpr double kTimingErrorAfter10s_s = 200e-6;
 
-void check_values_against_truth(double rate_hz, std::uint64_t seed, double seconds) {
-  Rig rig(rate_hz, seed);
+void check_values_against_truth(double rate_hz, std::uint64_t seed, double seconds,
+                                double epoch_rate_hz = 0.0) {
+  Rig rig(rate_hz, seed, {}, 0.0, epoch_rate_hz);
   ValueErrors after2, after10;
   std::size_t fresh = 0, total = 0;
   rig.run_until(at(seconds), [&](const AlignedEpoch& e, std::int64_t) {
@@ -129,6 +131,10 @@ void check_values_against_truth(double rate_hz, std::uint64_t seed, double secon
 
 TEST(EpochAligner, InterpolatesTheSignalWithinTheBoundAt100Hz) { check_values_against_truth(100.0, 1, 20.0); }
 TEST(EpochAligner, InterpolatesTheSignalWithinTheBoundAt1kHz) { check_values_against_truth(1000.0, 2, 12.0); }
+TEST(EpochAligner, EpochRateMayDifferFromTheSampleRate) {
+  check_values_against_truth(1000.0, 15, 12.0, 100.0);  // 100 Hz epochs from 1 kHz nodes
+  check_values_against_truth(100.0, 16, 12.0, 250.0);   // 250 Hz epochs from 100 Hz nodes
+}
 
 TEST(EpochAligner, CrossesThe24BitWrapWithoutIncident) {
   Rig rig(100.0, 3);

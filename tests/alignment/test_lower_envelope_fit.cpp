@@ -116,6 +116,22 @@ TEST(LowerEnvelopeFit, PosteriorMeanBeatsTheLinearProgramAtTheNewestPoint) {
   EXPECT_GT(pm_rms, oracle_rms);
 }
 
+TEST(LowerEnvelopeFit, PosteriorMeanStaysFiniteAtExtremes) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> excess(0.0, 1e9);
+  for (const double scale : {1e-6, 1.0, 1e3, 1e9, 1e15}) {
+    for (const double count : {1.0, 2.0, 1e3, 1e7}) {
+      std::vector<EnvelopePoint> pts;
+      for (int i = 0; i < 100; ++i) pts.push_back({i * 3.2e5 - 3.2e7, excess(rng)});
+      std::vector<EnvelopePoint> scratch(pts.size());
+      const auto hull = lower_hull(pts, scratch);
+      const EnvelopeLine l = posterior_mean_line(hull, -1.6e7, count, scale, 0.2);
+      EXPECT_TRUE(std::isfinite(l.height) && std::isfinite(l.slope)) << scale << " " << count;
+      EXPECT_LE(std::abs(l.slope), 0.2);
+    }
+  }
+}
+
 TEST(LowerEnvelopeFit, PosteriorMeanOfASinglePointSubtractsTheMeanExcess) {
   const std::vector<EnvelopePoint> pts{{0.0, 100.0}};
   const EnvelopeLine l = posterior_mean_line(pts, 0.0, 1.0, 30.0, 0.5);
