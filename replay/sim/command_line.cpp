@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 
 #include <exception>
+#include <filesystem>
+#include <iterator>
 #include <memory>
 
 #include "replay/candump/candump_writer.hpp"
@@ -17,6 +19,33 @@ namespace rimu::sim {
 namespace {
 
 constexpr std::uint64_t kDefaultSeed = 1;
+
+// Two outputs on one path would interleave in one temporary file; an output on the scenario
+// would destroy it. Returns what clashes, or "" when nothing does.
+std::string same_file_twice(const SimOptions& o) {
+  struct Named {
+    const char* what;
+    const std::string* path;
+  };
+  const Named files[] = {{"the scenario", &o.scenario_path}, {"-o", &o.log_path}, {"--truth", &o.truth_path},
+                         {"--slcan", &o.slcan_path}};
+  auto canonical = [](const std::string& p) {
+    std::error_code ec;
+    const std::filesystem::path c = std::filesystem::weakly_canonical(p, ec);
+    return ec ? p : c.string();
+  };
+  for (std::size_t i = 0; i < std::size(files); ++i) {
+    for (std::size_t j = i + 1; j < std::size(files); ++j) {
+      const std::string& a = *files[i].path;
+      const std::string& b = *files[j].path;
+      if (a.empty() || b.empty()) continue;
+      if (a == "-" || b == "-" ? a == b : canonical(a) == canonical(b)) {
+        return std::string(files[i].what) + " and " + files[j].what + " are the same file: " + b;
+      }
+    }
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -44,6 +73,10 @@ int run_rimu_sim(int argc, char** argv, std::ostream& out, std::ostream& err) {
   }
   if (!o.check_only && o.log_path.empty()) {
     err << "rimu-sim: -o LOG is required (or --check)\n" << app.help();
+    return kExitUsage;
+  }
+  if (const std::string clash = same_file_twice(o); !clash.empty()) {
+    err << "rimu-sim: " << clash << '\n';
     return kExitUsage;
   }
   return run_rimu_sim(o, out, err);

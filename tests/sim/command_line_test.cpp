@@ -123,6 +123,16 @@ TEST_F(SimCommandLine, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run({"--help"}).status, kExitOk);
 }
 
+TEST_F(SimCommandLine, OutputsMustBeDistinctFilesAndNotTheScenario) {
+  const Result twice = run({scenario_, "-o", log_, "--truth", log_});
+  EXPECT_EQ(twice.status, kExitUsage);
+  EXPECT_NE(twice.err.find("-o and --truth are the same file"), std::string::npos) << twice.err;
+  EXPECT_EQ(run({scenario_, "-o", scenario_}).status, kExitUsage);
+  EXPECT_EQ(read_file(scenario_), kGood);
+  EXPECT_EQ(run({scenario_, "-o", "-", "--slcan", "-"}).status, kExitUsage);
+  EXPECT_FALSE(file_exists(log_));
+}
+
 TEST_F(SimCommandLine, CheckReadsTheScenarioAndWritesNothing) {
   const Result r = run({scenario_, "--check", "-o", log_});
   EXPECT_EQ(r.status, kExitOk) << r.err;
