@@ -31,6 +31,9 @@ std::string describe_config_error(const AlignerConfig& c) {
         << " is negative";
   } else if (c.clock.bin_us < 1000) {
     err << "alignment: clock.bin_us " << c.clock.bin_us << " is below 1000";
+  } else if (!(c.clock.prior_latency_scale_ns > 0.0)) {
+    err << "alignment: clock.prior_latency_scale_ns " << c.clock.prior_latency_scale_ns
+        << " must be positive";
   } else if (c.clock.window_bins < 2 || c.clock.window_bins > static_cast<int>(kMaxClockBins)) {
     err << "alignment: clock.window_bins " << c.clock.window_bins << " is outside 2.."
         << kMaxClockBins;

@@ -442,6 +442,12 @@ TEST(EpochAligner, ConfigErrorsNameTheKey) {
   c = {};
   c.clock.window_bins = 1000;
   EXPECT_NE(describe_config_error(c).find("clock.window_bins"), std::string::npos);
+  c = {};
+  c.clock.prior_latency_scale_ns = 0.0;
+  EXPECT_NE(describe_config_error(c).find("clock.prior_latency_scale_ns"), std::string::npos);
+  c = {};
+  c.stale_after_periods = 0;
+  EXPECT_NE(describe_config_error(c).find("stale_after_periods"), std::string::npos);
   EXPECT_TRUE(describe_config_error(AlignerConfig{}).empty());
   c = {};
   c.epoch_rate_hz = 0.0;
