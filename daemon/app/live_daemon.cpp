@@ -92,9 +92,8 @@ class LiveDaemon {
 
 void LiveDaemon::on_frame(const drivers::ReceivedFrame& frame) {
   if (recorder_) recorder_->record_frame(frame);
-  pipeline_.on_frame(frame);
   trigger_ns_ = frame.host_time_ns;
-  pipeline_.advance(frame.host_time_ns);
+  pipeline_.receive(frame);
   arm_deadline();
 }
 

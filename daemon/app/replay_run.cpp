@@ -175,10 +175,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   for (std::size_t i = 0; i < config.sources.size(); ++i) {
     const SourceConfig& s = config.sources[i];
     auto source = std::make_unique<drivers::VirtualSource>(io, s.name, static_cast<std::uint16_t>(i));
-    source->on_frame([&p = *pipeline](const drivers::ReceivedFrame& f) {
-      p.on_frame(f);
-      p.advance(f.host_time_ns);
-    });
+    source->on_frame([&p = *pipeline](const drivers::ReceivedFrame& f) { p.receive(f); });
     source->on_status([&p = *pipeline, i](const std::string&, const drivers::SourceStatus& st) {
       p.note_source_status(static_cast<std::uint16_t>(i), st);
     });

@@ -101,9 +101,14 @@ void Pipeline::note_source_status(std::uint16_t index, const drivers::SourceStat
   if (index < sources_.size()) sources_[index].status = status;
 }
 
-void Pipeline::on_frame(const drivers::ReceivedFrame& frame) {
+std::size_t Pipeline::receive(const drivers::ReceivedFrame& frame) {
   last_frame_ns_ = frame.host_time_ns;
+  // A bus-off error frame followed 300 ms later by the restart: the epochs in between must
+  // see the bus off, not the restarted bus.
+  std::size_t emitted = advance(frame.host_time_ns - 1);
   router_.route(frame);
+  emitted += advance(frame.host_time_ns);
+  return emitted;
 }
 
 void Pipeline::on_sample(const drivers::NodeSample& sample) { (void)aligner_.push(sample); }

@@ -59,9 +59,11 @@ class Pipeline {
   void attach_source(std::uint16_t index, const drivers::FrameSource* source);
   void note_source_status(std::uint16_t index, const drivers::SourceStatus& status);
 
-  // One received frame: decoded, routed and handed to the aligner. Epochs are emitted by
-  // advance(), not here.
-  void on_frame(const drivers::ReceivedFrame& frame);
+  // One received frame. First the epochs that fell due before it (what the deadline timer
+  // emits live; in a replay, where time moves only with the frames, this is the timer) with
+  // the state from before it, then the frame is decoded, routed and handed to the aligner,
+  // then the epochs it completes. Returns the number of epochs emitted.
+  std::size_t receive(const drivers::ReceivedFrame& frame);
   // Emits every epoch that is due at now_host_ns (CLOCK_REALTIME ns: the receive time of the
   // frame just handled, or the current time when a deadline timer fires), runs the health
   // engine on each and calls the listener. Returns the number of epochs.
