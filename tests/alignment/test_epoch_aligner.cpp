@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <functional>
 #include <optional>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -456,6 +457,65 @@ TEST(EpochAligner, ConfigErrorsNameTheKey) {
     ADD_FAILURE() << "constructed with epoch_rate_hz 0";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("epoch_rate_hz"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace rimu::drivers::alignment
+
+namespace rimu::drivers::alignment {
+namespace {
+
+// Whatever arrives, the aligner keeps going: random nodes, timestamps, counters, flags and
+// host times that jump both ways (within CLOCK_REALTIME's plausible range), polled at random
+// times. Run under the sanitizers this also proves no overflow or out-of-bounds on the way.
+TEST(EpochAligner, SurvivesArbitraryInput) {
+  std::mt19937_64 rng(2024);
+  EpochAligner aligner(config_for(1000.0));
+  std::int64_t host = kHostStart_ns;
+  std::uint32_t raw = 0;
+  std::uint8_t counter = 0;
+  std::size_t epochs = 0;
+  for (int i = 0; i < 100'000; ++i) {
+    const std::uint64_t r = rng();
+    NodeSample s;
+    s.node = static_cast<int>(r % 19);  // some outside 1..7
+    switch ((r >> 8) % 128) {  // a jump costs up to max_backlog_ns of epochs: keep them rare
+      case 0: host += static_cast<std::int64_t>(rng() % (3600 * kSecond_ns)); break;  // jump ahead
+      case 1: host -= static_cast<std::int64_t>(rng() % (600 * kSecond_ns)); break;   // jump back
+      default: host += static_cast<std::int64_t>(rng() % (2 * kMs_ns)); break;
+    }
+    if ((r >> 16) % 4 == 0) {
+      raw = static_cast<std::uint32_t>(rng());
+    } else {
+      raw += 1000;
+    }
+    counter = static_cast<std::uint8_t>((r >> 20) % 3 == 0 ? rng() : counter + 1U);
+    s.host_time_ns = host;
+    s.node_time_us = raw & 0xFFFFFF;
+    s.counter = static_cast<std::uint8_t>(counter & 0x0F);
+    s.status = static_cast<std::uint8_t>((r >> 24) & 0x0F);
+    s.has_value = ((r >> 28) & 1U) != 0;
+    s.specific_force_mps2 = static_cast<double>(static_cast<std::int32_t>(r >> 32)) * 1e-6;
+    aligner.push(s);
+    const std::int64_t now = host + static_cast<std::int64_t>(rng() % (50 * kMs_ns)) - 25 * kMs_ns;
+    epochs += aligner.poll(now, [&](const AlignedEpoch& e) {
+      for (int k = 0; k < e.node_count; ++k) {
+        const NodeEpoch& n = e.nodes[static_cast<std::size_t>(k)];
+        if (n.has_value) {
+          ASSERT_TRUE(std::isfinite(n.specific_force_mps2));
+        }
+      }
+    });
+  }
+  EXPECT_GT(epochs, 1000U);
+  EXPECT_GT(aligner.stats().unknown_node_samples, 0U);
+  for (int k = 1; k <= 7; ++k) {
+    const NodeAlignmentStats s = aligner.node_stats(k);
+    EXPECT_GT(s.samples + s.duplicates + s.out_of_order, 0U);
+    if (s.clock_valid) {
+      EXPECT_TRUE(std::isfinite(s.clock_drift_ppm));
+    }
   }
 }
 
