@@ -171,6 +171,9 @@ int capture(const CaptureOptions& options) {
   std::string end_reason = "time";
   for (auto& source : sources) {
     source->on_frame([&](const ReceivedFrame& received) {
+      // io.stop() lets the current batch of a wakeup finish; what comes after the count is
+      // not part of the capture.
+      if (options.frames != 0 && captured >= options.frames) return;
       writer.write(received.host_time_ns, log_names.at(received.source), received.frame);
       // Steps poll the file to see progress; a frame buffered in this process is invisible.
       output.flush();

@@ -38,8 +38,9 @@ TERMINAL_ESCAPE_RE = re.compile(r"\x1b(?:\[[0-9;?]*[A-Za-z]|c)")
 
 
 class Result:
-    def __init__(self, name, passed, detail, step):
+    def __init__(self, name, passed, detail, step, host):
         self.name, self.passed, self.detail, self.step = name, passed, detail, step
+        self.host = host  # decided on the host side, not printed by the guest
 
     def line(self):
         return f"RESULT {self.name} {'PASS' if self.passed else 'FAIL'} {self.detail}".rstrip()
@@ -55,12 +56,12 @@ class Tally:
         self.ended = {}      # step -> rc
         self.current_step = None
         self.done = False
+        self.done_s = None
         self.first_line_s = None
 
     def add(self, name, passed, detail, step=None, host=False):
         with self.lock:
-            r = Result(name, passed, detail, step)
-            r.host = host
+            r = Result(name, passed, detail, step, host)
             self.results.append(r)
             return r
 
@@ -242,11 +243,13 @@ class ConsoleReader:
 def step_checks(tally, steps):
     """Fails for every step that did not run, finish or report, so silence is never a pass."""
     for step in steps:
-        own = [r for r in tally.results if r.step == step and not getattr(r, "host", False)]
+        own = [r for r in tally.results if r.step == step and not r.host]
         if step not in tally.began:
             tally.add(f"{step}:ran", False, "never started (the guest stopped before it)", step)
         elif step not in tally.ended:
             tally.add(f"{step}:finished", False, "started but never ended (guest crashed or timed out in it)", step)
+        elif tally.ended[step] == 137:
+            tally.add(f"{step}:timeout", False, "killed by the step timeout (rimud.step_timeout)", step)
         elif tally.ended[step] != 0 and not any(not r.passed for r in own):
             tally.add(f"{step}:exit", False, f"exited rc={tally.ended[step]} without a failed check", step)
         elif not own:
