@@ -29,3 +29,25 @@ if(TARGET rimu-sim AND EXISTS ${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cm
       FIXTURES_REQUIRED rimu_scenario_${name} LABELS "daemon;e2e" TIMEOUT 120)
   endforeach()
 endif()
+
+# The binary: --check-config, exit statuses, replay output, malformed lines, journal replay,
+# a replay serving the socket.
+rimud_add_gtest(rimud_cli_test
+  SOURCES rimud_cli_test.cpp
+  LIBS rimu_daemon_test_support rimu_daemon_config
+  LABELS "daemon;e2e")
+target_compile_definitions(rimud_cli_test PRIVATE
+  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
+add_dependencies(rimud_cli_test rimud)
+
+# The committed sample log: it replays to its truth, and it is what its scenario generates.
+if(TARGET daemon_scenario_replay_check)
+  set(samples ${PROJECT_SOURCE_DIR}/daemon/samples)
+  add_test(NAME daemon.sample.replay
+    COMMAND daemon_scenario_replay_check $<TARGET_FILE:rimud> ${samples}/sample.log ${samples}/sample.truth.json
+            ${CMAKE_CURRENT_BINARY_DIR}/scenario_configs)
+  add_test(NAME daemon.sample.regenerates
+    COMMAND sh -c "\"$1\" \"$2/sample.toml\" -o \"$3/sample.log\" && cmp \"$3/sample.log\" \"$2/sample.log\""
+            sh $<TARGET_FILE:rimu-sim> ${samples} ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(daemon.sample.replay daemon.sample.regenerates PROPERTIES LABELS "daemon;e2e" TIMEOUT 60)
+endif()

@@ -8,6 +8,44 @@
 
 namespace rimu::test {
 
+// A child process left running (the daemon, a paced replay), killed if still alive at
+// destruction.
+class RunningProcess {
+ public:
+  explicit RunningProcess(const std::vector<std::string>& argv);
+  ~RunningProcess();
+  RunningProcess(const RunningProcess&) = delete;
+  RunningProcess& operator=(const RunningProcess&) = delete;
+
+  int pid() const { return pid_; }
+  void signal(int sig) const;
+  // Waits up to timeout_ms; the exit status, or -1 on timeout / abnormal end.
+  int wait(int timeout_ms);
+  std::string out() const;
+  std::string err() const;
+
+ private:
+  int pid_ = -1;
+  bool reaped_ = false;
+  std::string dir_;
+};
+
+// One line-protocol client of a Unix socket.
+class LineClient {
+ public:
+  // Retries the connect until timeout_ms (the server may still be starting).
+  LineClient(const std::string& path, int timeout_ms);
+  ~LineClient();
+  bool connected() const { return fd_ >= 0; }
+  void send(const std::string& text);
+  // The next line without its newline; empty on timeout or EOF.
+  std::string read_line(int timeout_ms);
+
+ private:
+  int fd_ = -1;
+  std::string buffer_;
+};
+
 struct ProcessResult {
   int exit_status = -1;  // -1: did not exit normally
   std::string out;
