@@ -36,9 +36,9 @@ class EpochAligner {
   PushOutcome push(const NodeSample& sample);
 
   // Emits, oldest first, every epoch whose deadline (epoch time + latency budget) is at or
-  // before now_host_ns, or for which every node already has a sample at or after the epoch.
-  // on_epoch(const AlignedEpoch&) is called once per epoch; the reference is valid only
-  // during the call. Returns the number emitted.
+  // before now_host_ns, or which is at or before now_host_ns and for which every node already
+  // has a sample at or after it. on_epoch(const AlignedEpoch&) is called once per epoch; the
+  // reference is valid only during the call. Returns the number emitted.
   template <class OnEpoch>
   std::size_t poll(std::int64_t now_host_ns, OnEpoch&& on_epoch) {
     std::size_t emitted = 0;
