@@ -2,6 +2,7 @@
 
 #include <libserialport.h>
 #include <sys/stat.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <array>
@@ -124,6 +125,22 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
     int handle = -1;
     if (std::string e = step(sp_get_port_handle(port, &handle), "getting the descriptor"); !e.empty()) {
       return e;
+    }
+    // libserialport leaves VMIN = 0, VTIME = 0: on a real tty a read with nothing pending then
+    // returns 0, which Asio takes for end of file, and the source would reopen the port every
+    // backoff period (seen on QEMU's 16550 in tests/system). VMIN = 1 makes "no data" EAGAIN.
+    struct termios attributes {};
+    if (::tcgetattr(handle, &attributes) != 0) {
+      const int err = errno;
+      close_port();
+      return path + ": reading the terminal attributes failed: " + std::strerror(err);
+    }
+    attributes.c_cc[VMIN] = 1;
+    attributes.c_cc[VTIME] = 0;
+    if (::tcsetattr(handle, TCSANOW, &attributes) != 0) {
+      const int err = errno;
+      close_port();
+      return path + ": setting VMIN = 1 failed: " + std::strerror(err);
     }
     // A dup, so that Asio and libserialport each close their own descriptor.
     const int fd = ::dup(handle);
