@@ -154,7 +154,8 @@ class HealthServer::Impl final : public ClientSessionHost {
   };
 
   void add_listener(int family, int fd);
-  void accept_next(Listener& listener);
+  void listen_on_loopback_pair(std::uint16_t requested_port);
+  void accept_next(const std::shared_ptr<Listener>& listener);
   void on_accepted(StreamSocket socket, int family);
   void answer(ClientSession& session, const Request& request);
   nlohmann::json watch_object(const WatchState& watch) const;
@@ -167,7 +168,7 @@ class HealthServer::Impl final : public ClientSessionHost {
   HealthServerSettings settings_;
   HealthProvider& provider_;
   std::optional<PeerAuthoriser> authoriser_;
-  std::vector<std::unique_ptr<Listener>> listeners_;
+  std::vector<std::shared_ptr<Listener>> listeners_;
   std::unordered_map<ClientSession*, std::shared_ptr<ClientSession>> sessions_;
   std::atomic<std::size_t> client_count_{0};
   HealthServerCounters counters_;
@@ -177,13 +178,11 @@ class HealthServer::Impl final : public ClientSessionHost {
   bool activation_taken_ = false;
   bool started_ = false;
   SharedLine version_line_;
-  // Accept handlers may be queued when the server is destroyed; they check this first.
-  std::shared_ptr<int> alive_ = std::make_shared<int>(0);
 };
 
 void HealthServer::Impl::add_listener(int family, int fd) {
   try {
-    listeners_.push_back(std::make_unique<Listener>(io_, family, fd));
+    listeners_.push_back(std::make_shared<Listener>(io_, family, fd));
   } catch (...) {
     close(fd);
     throw;
@@ -218,25 +217,43 @@ void HealthServer::Impl::start() {
       own_socket_file_ = bound.file;
       add_listener(AF_UNIX, bound.fd);
     }
-    if (settings_.tcp_port && !have_tcp) {
-      const int v4 = listen_on_loopback(AF_INET, *settings_.tcp_port);
-      const std::uint16_t port = local_port(v4);
-      add_listener(AF_INET, v4);
-      bound_tcp_port_ = port;
-      try {
-        add_listener(AF_INET6, listen_on_loopback(AF_INET6, port));
-      } catch (const std::system_error& e) {
-        // A host without IPv6 still gets the IPv4 loopback listener.
-        if (e.code().value() != EADDRNOTAVAIL && e.code().value() != EAFNOSUPPORT) throw;
-        event(std::string("no IPv6 loopback listener: ") + e.what());
-      }
-    }
+    if (settings_.tcp_port && !have_tcp) listen_on_loopback_pair(*settings_.tcp_port);
   } catch (...) {
     stop();
     throw;
   }
   started_ = true;
-  for (auto& listener : listeners_) accept_next(*listener);
+  for (const auto& listener : listeners_) accept_next(listener);
+}
+
+// 127.0.0.1 and ::1 on one port. With port 0 the kernel picks the IPv4 port, which may be
+// taken on IPv6: then both are given up and another port is tried.
+void HealthServer::Impl::listen_on_loopback_pair(std::uint16_t requested_port) {
+  constexpr int kAttemptsForAnyPort = 8;
+  for (int attempt = 1;; ++attempt) {
+    const int v4 = listen_on_loopback(AF_INET, requested_port);
+    const std::uint16_t port = local_port(v4);
+    int v6 = -1;
+    try {
+      v6 = listen_on_loopback(AF_INET6, port);
+    } catch (const std::system_error& e) {
+      const int error = e.code().value();
+      if (error == EADDRINUSE && requested_port == 0 && attempt < kAttemptsForAnyPort) {
+        close(v4);
+        continue;
+      }
+      if (error != EADDRNOTAVAIL && error != EAFNOSUPPORT) {
+        close(v4);
+        throw;
+      }
+      // A host without IPv6 still gets the IPv4 loopback listener.
+      event(std::string("no IPv6 loopback listener: ") + e.what());
+    }
+    add_listener(AF_INET, v4);
+    if (v6 >= 0) add_listener(AF_INET6, v6);
+    bound_tcp_port_ = port;
+    return;
+  }
 }
 
 void HealthServer::Impl::stop() {
@@ -258,24 +275,28 @@ void HealthServer::Impl::stop() {
   started_ = false;
 }
 
-void HealthServer::Impl::accept_next(Listener& listener) {
-  listener.acceptor.async_accept(
-      [this, &listener, alive = std::weak_ptr<int>(alive_)](const boost::system::error_code& ec, StreamSocket socket) {
-        if (ec == boost::asio::error::operation_aborted || alive.expired() || !listener.acceptor.is_open()) return;
+void HealthServer::Impl::accept_next(const std::shared_ptr<Listener>& listener) {
+  // Handlers hold the listener weakly: after stop() a completion already queued (even a
+  // successful one) finds it gone and does nothing.
+  listener->acceptor.async_accept(
+      [this, weak = std::weak_ptr<Listener>(listener)](const boost::system::error_code& ec, StreamSocket socket) {
+        const auto l = weak.lock();
+        if (!l || ec == boost::asio::error::operation_aborted || !l->acceptor.is_open()) return;
         if (!ec) {
-          on_accepted(std::move(socket), listener.family);
-          accept_next(listener);
+          on_accepted(std::move(socket), l->family);
+          accept_next(l);
           return;
         }
         if (ec.value() == EMFILE || ec.value() == ENFILE || ec.value() == ENOBUFS || ec.value() == ENOMEM) {
           event("accept on health socket failed (" + ec.message() + "); retrying shortly");
-          listener.retry_timer.expires_after(kAcceptRetryDelay);
-          listener.retry_timer.async_wait([this, &listener, alive](const boost::system::error_code& wait_ec) {
-            if (!wait_ec && !alive.expired() && listener.acceptor.is_open()) accept_next(listener);
+          l->retry_timer.expires_after(kAcceptRetryDelay);
+          l->retry_timer.async_wait([this, weak](const boost::system::error_code& wait_ec) {
+            const auto again = weak.lock();
+            if (!wait_ec && again && again->acceptor.is_open()) accept_next(again);
           });
           return;
         }
-        accept_next(listener);  // ECONNABORTED and the like concern one connection only
+        accept_next(l);  // ECONNABORTED and the like concern one connection only
       });
 }
 

@@ -91,15 +91,17 @@ ListeningUnixSocket listen_on_unix_path(const std::string& path, mode_t mode, gi
     if (bind(fd, reinterpret_cast<const sockaddr*>(&staging), sizeof(staging)) != 0) {
       fail(errno, "health socket " + path + ": cannot bind");
     }
-    // chown before chmod: chown may clear set-id bits, and the mode is what must be final.
-    if (chown(staging_path.c_str(), static_cast<uid_t>(-1), group) != 0) {
+    struct stat st {};
+    if (lstat(staging_path.c_str(), &st) != 0) fail(errno, "health socket " + path + ": cannot stat");
+    // chown only when needed: rimud.service's system call filter (~@privileged) refuses
+    // chown, and under systemd the file already has the unit's Group=. Before chmod, since
+    // chown may clear set-id bits and the mode is what must be final.
+    if (st.st_gid != group && chown(staging_path.c_str(), static_cast<uid_t>(-1), group) != 0) {
       fail(errno, "health socket " + path + ": cannot set group to gid " + std::to_string(group));
     }
     if (chmod(staging_path.c_str(), mode) != 0) {
       fail(errno, "health socket " + path + ": cannot set mode " + octal(mode));
     }
-    struct stat st {};
-    if (lstat(staging_path.c_str(), &st) != 0) fail(errno, "health socket " + path + ": cannot stat");
     if (rename(staging_path.c_str(), path.c_str()) != 0) {
       fail(errno, "health socket " + path + ": cannot move into place");
     }

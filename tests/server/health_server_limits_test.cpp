@@ -123,8 +123,8 @@ TEST_F(Limits, WatcherThatNeverReadsIsDroppedOthersGetEverything) {
   EXPECT_EQ(fast.read_json()["class"], "HEALTH");
   EXPECT_TRUE(eventually([&] { return counters().accepted == 2; }));
 
-  constexpr std::uint64_t kEpochs = 2000;
-  constexpr std::uint64_t kBatch = 20;
+  constexpr std::uint64_t kEpochs = 500;
+  constexpr std::uint64_t kBatch = 10;  // 25 KB in flight at most: well inside the fast client's bound
   std::atomic<std::uint64_t> received{0};
   std::atomic<bool> in_order{true};
   std::thread reader([&] {
@@ -135,13 +135,17 @@ TEST_F(Limits, WatcherThatNeverReadsIsDroppedOthersGetEverything) {
       received = expected;
     }
   });
-  // About 4 MB in 2 KB objects: far past the slow client's 64 KiB queue plus kernel buffers.
+  // About 1.3 MB in 2.5 KB objects: far past the slow client's 64 KiB queue plus the ~200 KiB
+  // the kernel buffers for a Unix stream socket.
   // The publisher waits for the fast reader so only the slow client's queue can grow.
   for (std::uint64_t epoch = 1; epoch <= kEpochs; epoch += kBatch) {
     io_.run([&] {
-      for (std::uint64_t e = epoch; e < epoch + kBatch; ++e) server_->publish(health_object(e, 1500), true, e);
+      for (std::uint64_t e = epoch; e < epoch + kBatch; ++e) server_->publish(health_object(e, 2000), true, e);
     });
-    ASSERT_TRUE(eventually([&] { return received.load() >= epoch + kBatch - 1; }, 10s)) << "at epoch " << epoch;
+    if (!eventually([&] { return received.load() >= epoch + kBatch - 1; }, 10s)) {
+      ADD_FAILURE() << "the reading watcher stalled at epoch " << received.load() << " of " << epoch + kBatch - 1;
+      break;
+    }
   }
   reader.join();
   EXPECT_EQ(received.load(), kEpochs);
