@@ -4,6 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+# One download of the system-test guest packages serves both build trees.
+export RIMUD_GUEST_CACHE="$PWD/build-guest-cache"
 
 status=0
 for flavour in release sanitize; do

@@ -12,6 +12,7 @@
 #include "fdi/configuration_error.hpp"
 #include "replay/mc/argument_parsing.hpp"
 #include "replay/mc/experiments.hpp"
+#include "replay/mc/online_experiment.hpp"
 #include "replay/mc/paper_preset.hpp"
 #include "replay/mc/paper_reference.hpp"
 #include "replay/mc/report_format.hpp"
@@ -34,7 +35,7 @@ constexpr std::string_view kSettingsUsage =
     "[--paper] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--motion S] [--misalignment MRAD] [--imu-seed N] "
     "[--signs same|opposite|random] [--seed N] [--threads N]";
 
-constexpr std::array<Command, 6> kCommands{{
+constexpr std::array<Command, 7> kCommands{{
     {"table2", "EPSA's classification of the double faults 1-2 .. 1-7 (paper Table 2)",
      "[--fn F] [--method psa|epsa|modified-epsa] [--csv]"},
     {"table3", "how often each sensor is isolated for the double faults 1-2 .. 1-7 (paper Table 3)",
@@ -45,6 +46,10 @@ constexpr std::array<Command, 6> kCommands{{
     {"report", "docs/reproduction.md: a template with every comparison against the paper filled in",
      "--template FILE [--threads N]"},
     {"paper-quotes", "the values the paper quotes from its figures and text, as CSV (the plots' markers)", ""},
+    {"online", "the online health engine epoch by epoch: isolation within a horizon, latency, false isolations",
+     "(--pair I-J|I --fn F [--horizon H] [--warmup W] | --healthy [--epochs N]) [--method epsa|modified-epsa|sequential] "
+     "[--persistence K/N] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] [--signs same|opposite|random] "
+     "[--seed N] [--threads N] [--csv]"},
 }};
 
 std::string usage_text(std::string_view command) {
@@ -52,7 +57,7 @@ std::string usage_text(std::string_view command) {
   for (const Command& c : kCommands) {
     if (!command.empty() && c.name != command) continue;
     text += std::string(text.empty() ? "usage: " : "       ") + "rimu-mc " + std::string(c.name) +
-            (c.usage.empty() ? "" : " " + std::string(c.usage)) + (c.name == "report" || c.name == "paper-quotes" ? "" : " " + std::string(kSettingsUsage)) + "\n";
+            (c.usage.empty() ? "" : " " + std::string(c.usage)) + (c.name == "report" || c.name == "paper-quotes" || c.name == "online" ? "" : " " + std::string(kSettingsUsage)) + "\n";
   }
   text += "Run 'rimu-mc <command> --help' for what each option means.\n";
   return text;
@@ -62,9 +67,10 @@ std::string usage_text(std::string_view command) {
 // value in the same words, whatever the type.
 struct OptionText {
   std::string trials, seed, threads, pfa, t2, sigma, motion, misalignment, imu_seed, signs, method, fn, pair,
-      template_path;
+      template_path, horizon, warmup, epochs, persistence, manoeuvre;
   bool csv = false;
   bool paper = false;
+  bool healthy = false;
 };
 
 struct OptionHandles {
@@ -194,6 +200,105 @@ double single_fn(const OptionText& o, const OptionHandles& h) {
   return fn;
 }
 
+void add_online_options(CLI::App& sub, OptionText& o) {
+  sub.add_option("--pair", o.pair, "the faulty sensors, 1-based: I-J for a double fault, I for a single one");
+  sub.add_option("--fn", o.fn, "fault-to-noise ratio F/N of the step fault");
+  sub.add_option("--horizon", o.horizon, "epochs after onset within which the faulty set must be isolated (default 50)");
+  sub.add_option("--warmup", o.warmup, "healthy epochs before the onset (default 100)");
+  sub.add_flag("--healthy", o.healthy, "fault-free flights instead: count false isolations");
+  sub.add_option("--epochs", o.epochs, "healthy epochs in all, with --healthy (default 10^7)");
+  sub.add_option("--method", o.method, "epsa, modified-epsa or sequential (default: all three)");
+  sub.add_option("--persistence", o.persistence, "k/n: epsa and modified-epsa latch a sensor named in k of the last n epochs (default 3/5)");
+  sub.add_option("--trials", o.trials, "fault trials (default 1000)");
+  sub.add_option("--pfa", o.pfa, "per-epoch core's false-alarm probability per parity group, in (0, 1)");
+  sub.add_option("--t2", o.t2, "Modified-EPSA's DSD threshold T2, in sensor sigmas");
+  sub.add_option("--sigma", o.sigma, "white noise of every sensor, m/s^2");
+  sub.add_option("--manoeuvre", o.manoeuvre, "amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest)");
+  sub.add_option("--signs", o.signs, "fault signs: same, opposite (first sensor high, other low) or random");
+  sub.add_option("--seed", o.seed, "random seed; a seed gives the same output on any thread count");
+  sub.add_option("--threads", o.threads, "worker threads (default: every core)");
+  sub.add_flag("--csv", o.csv, "CSV with a header row instead of a table");
+}
+
+void run_online_command(const OptionText& o, std::ostream& text) {
+  OnlineSettings s;
+  if (!o.pfa.empty()) {
+    s.engine.epsa.false_alarm_probability = parse_number("--pfa", o.pfa);
+    if (!(s.engine.epsa.false_alarm_probability > 0.0 && s.engine.epsa.false_alarm_probability < 1.0)) {
+      throw ArgumentError("--pfa '" + o.pfa + "': a false-alarm probability must lie strictly between 0 and 1");
+    }
+  }
+  if (!o.t2.empty()) {
+    s.engine.epsa.dsd_threshold_sigma = parse_number("--t2", o.t2);
+    if (s.engine.epsa.dsd_threshold_sigma < 0.0) throw ArgumentError("--t2 '" + o.t2 + "': T2 must not be negative");
+  }
+  if (!o.sigma.empty()) {
+    s.sigma_mps2 = parse_number("--sigma", o.sigma);
+    if (!(s.sigma_mps2 > 0.0)) throw ArgumentError("--sigma '" + o.sigma + "': sigma must be positive");
+  }
+  if (!o.manoeuvre.empty()) {
+    s.manoeuvre_mps2 = parse_number("--manoeuvre", o.manoeuvre);
+    if (s.manoeuvre_mps2 < 0.0) throw ArgumentError("--manoeuvre '" + o.manoeuvre + "': must not be negative");
+  }
+  if (!o.persistence.empty()) {
+    const auto slash = o.persistence.find('/');
+    if (slash == std::string::npos) throw ArgumentError("--persistence '" + o.persistence + "': expected k/n, e.g. 3/5");
+    s.engine.persistence_k = static_cast<int>(parse_integer("--persistence", o.persistence.substr(0, slash), 1, 64));
+    s.engine.persistence_n = static_cast<int>(parse_integer("--persistence", o.persistence.substr(slash + 1), 1, 64));
+    if (s.engine.persistence_k > s.engine.persistence_n) {
+      throw ArgumentError("--persistence '" + o.persistence + "': k must not exceed n");
+    }
+  }
+  FaultSigns signs = FaultSigns::same;
+  if (!o.signs.empty() && !parse_fault_signs(o.signs, signs)) {
+    throw ArgumentError("--signs '" + o.signs + "': expected same, opposite or random");
+  }
+  if (!o.seed.empty()) s.seed = parse_seed("--seed", o.seed);
+  s.threads = thread_count(o);
+  if (!o.horizon.empty()) s.horizon_epochs = static_cast<int>(parse_integer("--horizon", o.horizon, 1, 100000));
+  if (!o.warmup.empty()) s.warmup_epochs = static_cast<int>(parse_integer("--warmup", o.warmup, 0, 100000));
+
+  std::vector<fdi::DetectorKind> detectors = {fdi::DetectorKind::epsa, fdi::DetectorKind::modified_epsa,
+                                              fdi::DetectorKind::sequential};
+  if (!o.method.empty()) {
+    fdi::DetectorKind k{};
+    if (!fdi::parse_detector_kind(o.method, k)) {
+      throw ArgumentError("--method '" + o.method + "': expected epsa, modified-epsa or sequential");
+    }
+    detectors = {k};
+  }
+
+  if (o.healthy) {
+    if (!o.pair.empty() || !o.fn.empty()) throw ArgumentError("--healthy: takes no --pair or --fn");
+    const std::int64_t epochs = o.epochs.empty() ? 10'000'000 : parse_integer("--epochs", o.epochs, 1, kMaxTrials * 100);
+    std::vector<HealthyRow> rows;
+    for (fdi::DetectorKind k : detectors) {
+      s.engine.detector = k;
+      rows.push_back(run_online_healthy(s, epochs));
+    }
+    o.csv ? write_healthy_csv(text, rows) : write_healthy_text(text, rows);
+    return;
+  }
+  if (o.pair.empty()) throw ArgumentError("--pair: required (or --healthy)");
+  if (o.fn.empty()) throw ArgumentError("--fn: required with --pair");
+  if (!o.epochs.empty()) throw ArgumentError("--epochs: only with --healthy");
+  const fdi::SensorSet faulty = parse_faulty_set("--pair", o.pair, kSensorCount);
+  const double fn = parse_number("--fn", o.fn);
+  if (fn < 0.0) throw ArgumentError("--fn '" + o.fn + "': F/N must not be negative");
+  const std::int64_t trials = o.trials.empty() ? 1000 : parse_integer("--trials", o.trials, 1, kMaxTrials);
+  std::vector<OnlineRow> rows;
+  for (fdi::DetectorKind k : detectors) {
+    s.engine.detector = k;
+    rows.push_back(run_online(s, faulty, fn, signs, trials));
+  }
+  if (o.csv) {
+    write_online_csv_header(text);
+    for (const OnlineRow& r : rows) write_online_csv_row(text, r);
+  } else {
+    write_online_text(text, rows);
+  }
+}
+
 int fail_usage(std::ostream& err, const std::string& message, std::string_view command) {
   err << "rimu-mc: error: " << message << "\n" << usage_text(command);
   return kExitUsage;
@@ -221,6 +326,10 @@ int run_command_line(const std::vector<std::string>& args, std::ostream& out, st
       continue;
     }
     if (c.name == "paper-quotes") continue;
+    if (c.name == "online") {
+      add_online_options(*subs[i], o);
+      continue;
+    }
     add_settings(*subs[i], o, handles[i], c.name != "false-alarm", true);
     if (c.name == "sweep") {
       subs[i]->add_option("--pair", o.pair, "the faulty sensors, 1-based: I-J for a double fault, I for a single one")->required();
@@ -246,6 +355,8 @@ int run_command_line(const std::vector<std::string>& args, std::ostream& out, st
   try {
     if (command == "paper-quotes") {
       write_paper_quotes_csv(text);
+    } else if (command == "online") {
+      run_online_command(o, text);
     } else if (command == "report") {
       write_reproduction_report(text, o.template_path, thread_count(o));
     } else if (command == "table2" || command == "table3") {

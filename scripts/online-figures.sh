@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Measures the online health engine (issue "fdi/: the online health engine") with
+# `rimu-mc online`: the target cases, the fault-free run, and isolation rate and latency
+# against F/N for epsa, modified-epsa (both with 3-of-5 persistence) and sequential, as
+# CSVs and gnuplot PNGs under docs/figures/online_*. docs/fdi.md quotes these files.
+#
+#   bash scripts/online-figures.sh [--build-dir DIR] [--healthy-epochs N]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+build_dir=build
+healthy_epochs=10000000
+while (($#)); do
+  case "$1" in
+    --build-dir) build_dir=${2:?--build-dir needs a directory}; shift 2 ;;
+    --healthy-epochs) healthy_epochs=${2:?--healthy-epochs needs a number}; shift 2 ;;
+    *) echo "online-figures.sh: unknown argument '$1' (--build-dir DIR, --healthy-epochs N)" >&2; exit 2 ;;
+  esac
+done
+
+mc=$build_dir/replay/mc/rimu-mc
+if [[ ! -x $mc ]]; then
+  [[ -f $build_dir/build.ninja ]] || cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$build_dir" --target rimu-mc
+fi
+figures=docs/figures
+mkdir -p "$figures"
+
+# The targets, 2,000 trials each.
+{
+  "$mc" online --csv --pair 1-2 --fn 3 --trials 2000 --horizon 50
+  "$mc" online --csv --pair 1-2 --fn 5 --trials 2000 --horizon 50 | tail -n +2
+  "$mc" online --csv --pair 1-4 --fn 3 --trials 2000 --horizon 50 | tail -n +2
+  "$mc" online --csv --pair 1 --fn 2 --trials 2000 --horizon 50 | tail -n +2
+  "$mc" online --csv --pair 1 --fn 10 --trials 2000 --horizon 2 | tail -n +2
+} >"$figures/online_targets.csv"
+
+"$mc" online --csv --healthy --epochs "$healthy_epochs" >"$figures/online_healthy.csv"
+
+for pair in 1-2 1-4 1; do
+  out=$figures/online_sweep_$pair.csv
+  first=1
+  for fn in 1 1.5 2 2.5 3 3.5 4 5 6 8 10; do
+    if ((first)); then
+      "$mc" online --csv --pair "$pair" --fn "$fn" --trials 500 --horizon 50 >"$out"
+      first=0
+    else
+      "$mc" online --csv --pair "$pair" --fn "$fn" --trials 500 --horizon 50 | tail -n +2 >>"$out"
+    fi
+  done
+done
+
+gnuplot -e "dir='$figures'" replay/mc/online.gp
+echo "online-figures.sh: wrote $figures/online_*.csv and $figures/online_*.png"
