@@ -26,14 +26,34 @@ std::string field(const nlohmann::json& object, const char* key) {
   return scalar_text(object.at(key));
 }
 
-// A nested object as "k=v, k=v" (one level; deeper values as compact JSON).
+// A nested object as "k=v, k=v"; an array of objects (e.g. the bus's sources) as
+// "[k=v k=v; k=v k=v]"; anything deeper as compact JSON.
+std::string inline_object(const nlohmann::json& object);
+
+std::string inline_value(const nlohmann::json& value) {
+  if (value.is_array() && !value.empty() && std::all_of(value.begin(), value.end(), [](const auto& e) { return e.is_object(); })) {
+    std::string text = "[";
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (i > 0) text += "; ";
+      std::string element;
+      for (const auto& [key, v] : value[i].items()) {
+        if (!element.empty()) element += ' ';
+        element += key + "=" + (v.is_structured() ? v.dump() : scalar_text(v));
+      }
+      text += element;
+    }
+    return text + "]";
+  }
+  return value.is_structured() ? value.dump() : scalar_text(value);
+}
+
 std::string inline_object(const nlohmann::json& object) {
   if (!object.is_object()) return scalar_text(object);
   if (object.empty()) return "-";
   std::string text;
   for (const auto& [key, value] : object.items()) {
     if (!text.empty()) text += ", ";
-    text += key + "=" + (value.is_structured() ? value.dump() : scalar_text(value));
+    text += key + "=" + inline_value(value);
   }
   return text;
 }

@@ -16,7 +16,7 @@ nlohmann::json sample_health() {
     ],
     "fault":{"capability":"single_only","not_isolable":false},
     "specific_force":[0.01,-0.02,9.81],
-    "bus":{"state":"error_active","rx_errors":0}})");
+    "bus":{"state":"ok","sources":[{"name":"can0","state":"up","level":"ok","error":""},{"name":"slcan","state":"retrying","level":"bus_off","error":"no device"}]}})");
 }
 
 TEST(HealthReport, TableShowsEverySensorAndFlagsTheUnhealthy) {
@@ -25,7 +25,8 @@ TEST(HealthReport, TableShowsEverySensorAndFlagsTheUnhealthy) {
   EXPECT_NE(table.find("sensors: 4, 1 faulty (3), 1 ok, 1 stale (4), 1 suspect (2)"), std::string::npos) << table;
   EXPECT_NE(table.find("fault: capability=single_only, not_isolable=false"), std::string::npos) << table;
   EXPECT_NE(table.find("specific force (m/s^2): [0.0100, -0.0200, 9.8100]"), std::string::npos) << table;
-  EXPECT_NE(table.find("bus: rx_errors=0, state=error_active"), std::string::npos) << table;
+  EXPECT_NE(table.find("bus: sources=[error= level=ok name=can0 state=up; error=no device level=bus_off name=slcan state=retrying], state=ok"),
+            std::string::npos) << table;
   EXPECT_NE(table.find("id  state    reason         since                        fault estimate (m/s^2)"),
             std::string::npos) << table;
   EXPECT_NE(table.find(" 3  FAULTY   parity_double  2025-12-06T05:46:40.000000Z                 -1.2500"),
