@@ -11,6 +11,7 @@ packages=(
   clang libclang-rt-14-dev
   can-utils python3-can gnuplot-nox
   qemu-system-x86 busybox-static cpio kmod xz-utils
+  systemd iproute2
 )
 
 missing=()
