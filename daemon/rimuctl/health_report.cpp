@@ -15,7 +15,7 @@ std::string scalar_text(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_number_float()) {
     char text[32];
-    std::snprintf(text, sizeof(text), "%.4g", v.get<double>());
+    std::snprintf(text, sizeof(text), "%.6g", v.get<double>());
     return text;
   }
   return v.dump();
