@@ -227,18 +227,23 @@ void SequentialDetector::isolate(const ResidualGeometry& g, int window, const st
   const double chosen_score = choose_single ? best_single_score : best_pair_score;
   d.suspects = chosen;
 
-  // The runner-up among hypotheses that are not the chosen one (nor, for a single, its supersets).
+  // The runner-up among the other hypotheses that fit (a competitor the data already rejects
+  // is no reason to wait), excluding, for a single, the pairs that contain it.
+  const double single_bound = consistent_threshold_[static_cast<std::size_t>(size - 4)];
   double runner_up = std::numeric_limits<double>::infinity();
   for (int k : g.available) {
-    if (!(choose_single && k == best_single)) runner_up = std::min(runner_up, single[static_cast<std::size_t>(k)]);
+    const double r = single[static_cast<std::size_t>(k)];
+    if (!(choose_single && k == best_single) && r < single_bound) runner_up = std::min(runner_up, r);
   }
   if (pairs_possible) {
+    const double pair_bound = consistent_threshold_[static_cast<std::size_t>(size - 5)];
     for (int j : g.available) {
       for (int i : g.available) {
         if (i >= j) break;
         const SensorSet candidate{i, j};
         if (candidate == chosen || (choose_single && chosen.is_subset_of(candidate))) continue;
-        runner_up = std::min(runner_up, pair[static_cast<std::size_t>(pair_index(i, j))] + settings_.pair_penalty);
+        const double r = pair[static_cast<std::size_t>(pair_index(i, j))];
+        if (r < pair_bound) runner_up = std::min(runner_up, r + settings_.pair_penalty);
       }
     }
   }
@@ -254,7 +259,7 @@ void SequentialDetector::isolate(const ResidualGeometry& g, int window, const st
   d.isolate = chosen;
   d.kind = choose_single ? FaultClass::fault1 : FaultClass::fault2;
   d.window_epochs = window;
-  d.confidence = 1.0 - std::exp(-0.5 * (runner_up - chosen_score));
+  d.confidence = std::isinf(runner_up) ? 1.0 : 1.0 - std::exp(-0.5 * (runner_up - chosen_score));
   if (choose_single) {
     const auto i = static_cast<std::size_t>(best_single);
     d.fault_estimate_mps2[i] = sum[i] / (window * g.w_diag[i]) / whitening_[i];

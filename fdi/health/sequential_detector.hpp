@@ -35,7 +35,7 @@ struct SequentialSettings {
   double decision_margin = 13.8;
   // Extra unexplained parity charged to a pair, so a single fault is preferred at equal fit
   // (the pair has one more free magnitude, and double faults are rarer).
-  double pair_penalty = 6.0;
+  double pair_penalty = 10.0;
 };
 
 struct SequentialDecision {

@@ -48,7 +48,7 @@ constexpr std::array<Command, 7> kCommands{{
     {"paper-quotes", "the values the paper quotes from its figures and text, as CSV (the plots' markers)", ""},
     {"online", "the online health engine epoch by epoch: isolation within a horizon, latency, false isolations",
      "(--pair I-J|I --fn F [--horizon H] [--warmup W] | --healthy [--epochs N]) [--method epsa|modified-epsa|sequential] "
-     "[--persistence K/N] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] [--signs same|opposite|random] "
+     "[--persistence K/N] [--margin M] [--pair-penalty P] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] [--signs same|opposite|random] "
      "[--seed N] [--threads N] [--csv]"},
 }};
 
@@ -67,7 +67,7 @@ std::string usage_text(std::string_view command) {
 // value in the same words, whatever the type.
 struct OptionText {
   std::string trials, seed, threads, pfa, t2, sigma, motion, misalignment, imu_seed, signs, method, fn, pair,
-      template_path, horizon, warmup, epochs, persistence, manoeuvre;
+      template_path, horizon, warmup, epochs, persistence, manoeuvre, margin, pair_penalty;
   bool csv = false;
   bool paper = false;
   bool healthy = false;
@@ -214,6 +214,8 @@ void add_online_options(CLI::App& sub, OptionText& o) {
   sub.add_option("--t2", o.t2, "Modified-EPSA's DSD threshold T2, in sensor sigmas");
   sub.add_option("--sigma", o.sigma, "white noise of every sensor, m/s^2");
   sub.add_option("--manoeuvre", o.manoeuvre, "amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest)");
+  sub.add_option("--margin", o.margin, "sequential: unexplained parity by which the isolated set must beat every other (default 13.8)");
+  sub.add_option("--pair-penalty", o.pair_penalty, "sequential: extra unexplained parity charged to a pair (default 6)");
   sub.add_option("--signs", o.signs, "fault signs: same, opposite (first sensor high, other low) or random");
   sub.add_option("--seed", o.seed, "random seed; a seed gives the same output on any thread count");
   sub.add_option("--threads", o.threads, "worker threads (default: every core)");
@@ -247,6 +249,16 @@ void run_online_command(const OptionText& o, std::ostream& text) {
     s.engine.persistence_n = static_cast<int>(parse_integer("--persistence", o.persistence.substr(slash + 1), 1, 64));
     if (s.engine.persistence_k > s.engine.persistence_n) {
       throw ArgumentError("--persistence '" + o.persistence + "': k must not exceed n");
+    }
+  }
+  if (!o.margin.empty()) {
+    s.engine.sequential.decision_margin = parse_number("--margin", o.margin);
+    if (s.engine.sequential.decision_margin < 0.0) throw ArgumentError("--margin '" + o.margin + "': must not be negative");
+  }
+  if (!o.pair_penalty.empty()) {
+    s.engine.sequential.pair_penalty = parse_number("--pair-penalty", o.pair_penalty);
+    if (s.engine.sequential.pair_penalty < 0.0) {
+      throw ArgumentError("--pair-penalty '" + o.pair_penalty + "': must not be negative");
     }
   }
   FaultSigns signs = FaultSigns::same;
