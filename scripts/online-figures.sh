@@ -50,5 +50,11 @@ for pair in 1-2 1-4 1; do
   done
 done
 
+# One file per method and case, so gnuplot draws each curve as one unbroken line.
+for pair in 1-2 1-4 1; do
+  for method in epsa modified-epsa sequential; do
+    awk -F, -v m="$method" 'NR == 1 || $1 == m' "$figures/online_sweep_$pair.csv" >"$figures/online_sweep_${pair}_$method.csv"
+  done
+done
 gnuplot -e "dir='$figures'" replay/mc/online.gp
 echo "online-figures.sh: wrote $figures/online_*.csv and $figures/online_*.png"

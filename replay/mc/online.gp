@@ -12,7 +12,7 @@ set xlabel "F/N (fault magnitude / sensor sigma)"
 
 is(col, name) = strcol(col) eq name
 pct(count) = 100.0 * column(count) / column(4)
-lat(col) = column(col) >= 0 ? column(col) : NaN
+lat(col) = column(col) >= 0 ? column(col) : 1/0
 
 titles = "1-2 1-4 1"
 names = "double fault 1-2 (124 deg)|double fault 1-4 (78 deg)|single fault on sensor 1"
@@ -23,12 +23,12 @@ set yrange [0:105]
 set ylabel "% of trials"
 do for [i=1:3] {
   case = word(titles, i)
-  f = dir."/online_sweep_".case.".csv"
+  f(m) = dir."/online_sweep_".case."_".m.".csv"
   set title case eq "1" ? "single fault on sensor 1" : "double fault ".case." (same sign)"
-  plot f using 3:(is(1, "sequential") ? pct(6) : NaN) with linespoints lw 2 pt 7 title "sequential", \
-       f using 3:(is(1, "modified-epsa") ? pct(6) : NaN) with linespoints lw 2 pt 5 title "modified-epsa, 3 of 5", \
-       f using 3:(is(1, "epsa") ? pct(6) : NaN) with linespoints lw 2 pt 9 title "epsa, 3 of 5", \
-       f using 3:(is(1, "sequential") ? pct(7) : NaN) with lines lw 1 dt 2 lc rgb "gray30" title "sequential: wrong sensor latched"
+  plot f("sequential") using 3:(pct(6)) with linespoints lw 2 pt 7 title "sequential", \
+       f("modified-epsa") using 3:(pct(6)) with linespoints lw 2 pt 5 title "modified-epsa, 3 of 5", \
+       f("epsa") using 3:(pct(6)) with linespoints lw 2 pt 9 title "epsa, 3 of 5", \
+       f("sequential") using 3:(pct(7)) with linespoints lw 1 dt 2 pt 1 lc rgb "gray30" title "sequential: a healthy sensor latched"
 }
 unset multiplot
 
@@ -38,13 +38,13 @@ set yrange [0:52]
 set ylabel "epochs"
 do for [i=1:3] {
   case = word(titles, i)
-  f = dir."/online_sweep_".case.".csv"
+  f(m) = dir."/online_sweep_".case."_".m.".csv"
   set title case eq "1" ? "single fault on sensor 1" : "double fault ".case." (same sign)"
-  plot f using 3:(is(1, "sequential") ? lat(9) : NaN) with linespoints lw 2 pt 7 lc 1 title "sequential", \
-       f using 3:(is(1, "sequential") ? lat(10) : NaN) with lines lw 1 dt 2 lc 1 notitle, \
-       f using 3:(is(1, "modified-epsa") ? lat(9) : NaN) with linespoints lw 2 pt 5 lc 2 title "modified-epsa", \
-       f using 3:(is(1, "modified-epsa") ? lat(10) : NaN) with lines lw 1 dt 2 lc 2 notitle, \
-       f using 3:(is(1, "epsa") ? lat(9) : NaN) with linespoints lw 2 pt 9 lc 3 title "epsa", \
-       f using 3:(is(1, "epsa") ? lat(10) : NaN) with lines lw 1 dt 2 lc 3 notitle
+  plot f("sequential") using 3:(lat(9)) with linespoints lw 2 pt 7 lc 1 title "sequential", \
+       f("sequential") using 3:(lat(10)) with lines lw 1 dt 2 lc 1 notitle, \
+       f("modified-epsa") using 3:(lat(9)) with linespoints lw 2 pt 5 lc 2 title "modified-epsa", \
+       f("modified-epsa") using 3:(lat(10)) with lines lw 1 dt 2 lc 2 notitle, \
+       f("epsa") using 3:(lat(9)) with linespoints lw 2 pt 9 lc 3 title "epsa", \
+       f("epsa") using 3:(lat(10)) with lines lw 1 dt 2 lc 3 notitle
 }
 unset multiplot
