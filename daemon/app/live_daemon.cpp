@@ -1,6 +1,10 @@
 #include "daemon/app/live_daemon.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <chrono>
 #include <csignal>
@@ -23,6 +27,7 @@
 #include "daemon/server/service_notifier.hpp"
 #include "drivers/transport/serial_slcan_source.hpp"
 #include "drivers/transport/socketcan_source.hpp"
+#include "drivers/transport/virtual_source.hpp"
 
 namespace rimu::daemon {
 namespace {
@@ -35,6 +40,19 @@ std::int64_t realtime_now_ns() {
 
 std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, const SourceConfig& s,
                                                   std::uint16_t index) {
+  if (s.kind == SourceKind::virtual_stream) {
+    auto source = std::make_unique<drivers::VirtualSource>(io, s.name, index);
+    // Read-write (fifo(7): never blocks on Linux), so the FIFO neither holds the start up
+    // waiting for a writer nor reads as ended between one writer and the next.
+    const int fd = ::open(s.path.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+      std::cerr << "rimud: source " << s.name << ": cannot open " << s.path << ": " << std::strerror(errno)
+                << std::endl;
+    } else {
+      source->attach_stream(fd);
+    }
+    return source;
+  }
   if (s.kind == SourceKind::socketcan) {
     drivers::SocketCanConfig c;
     c.interface = s.interface;

@@ -384,7 +384,7 @@ void read_sources(Loader& l, const toml::table& root, const DaemonConfig& c, std
   for (std::size_t i = 0; i < sources->size(); ++i) {
     const toml::table& t = *sources->get(i)->as_table();
     const std::string prefix = indexed("source", i);
-    l.allow_only(t, prefix, {"name", "kind", "interface", "port", "baud", "bitrate", "nodes"});
+    l.allow_only(t, prefix, {"name", "kind", "interface", "port", "baud", "bitrate", "path", "nodes"});
     SourceEntry e;
     e.line = t.source().begin.line;
     SourceConfig& s = e.config;
@@ -394,15 +394,37 @@ void read_sources(Loader& l, const toml::table& root, const DaemonConfig& c, std
         s.kind = SourceKind::socketcan;
       } else if (kind == "slcan") {
         s.kind = SourceKind::slcan;
+      } else if (kind == "virtual") {
+        s.kind = SourceKind::virtual_stream;
       } else {
-        l.problem(*t.get("kind"), prefix + ".kind", "'" + kind + "' is not a source kind (socketcan, slcan)");
+        l.problem(*t.get("kind"), prefix + ".kind",
+                  "'" + kind + "' is not a source kind (socketcan, slcan, virtual)");
         continue;
       }
     }
     const bool has_interface = l.string(t, prefix, "interface", s.interface);
     const bool has_port = l.string(t, prefix, "port", s.port);
     const bool has_name = l.string(t, prefix, "name", s.name);
-    if (s.kind == SourceKind::socketcan) {
+    const bool has_path = l.string(t, prefix, "path", s.path);
+    if (has_path && s.kind != SourceKind::virtual_stream) {
+      l.problem(*t.get("path"), prefix + ".path", "is for kind = \"virtual\" sources");
+    }
+    if (s.kind == SourceKind::virtual_stream) {
+      for (const char* key : {"interface", "port", "baud", "bitrate"}) {
+        if (t.get(key) != nullptr) {
+          l.problem(*t.get(key), prefix + "." + key, "is not for kind = \"virtual\" sources");
+        }
+      }
+      if (!has_path || s.path.empty()) {
+        l.problem(line_of(t, "path"), prefix + ".path",
+                  "missing: a virtual source needs the FIFO it reads records from");
+        continue;
+      }
+      if (!has_name) {
+        const std::size_t slash = s.path.find_last_of('/');
+        s.name = slash == std::string::npos ? s.path : s.path.substr(slash + 1);
+      }
+    } else if (s.kind == SourceKind::socketcan) {
       if (has_port) l.problem(*t.get("port"), prefix + ".port", "is for kind = \"slcan\" sources");
       if (t.get("baud") != nullptr) l.problem(*t.get("baud"), prefix + ".baud", "is for kind = \"slcan\" sources");
       if (t.get("bitrate") != nullptr) {
@@ -607,8 +629,10 @@ void resolve(Loader& l, const toml::table& root, DaemonConfig& c, const std::map
     for (std::size_t j = 0; j < i; ++j) {
       const SourceConfig& a = sources[i].config;
       const SourceConfig& b = sources[j].config;
-      const bool same_device = a.kind == b.kind && (a.kind == SourceKind::socketcan ? a.interface == b.interface
-                                                                                    : a.port == b.port);
+      const bool same_device =
+          a.kind == b.kind && (a.kind == SourceKind::socketcan ? a.interface == b.interface
+                               : a.kind == SourceKind::slcan   ? a.port == b.port
+                                                               : a.path == b.path);
       if (a.name == b.name) {
         l.problem(sources[i].line, indexed("source", i) + ".name",
                   "source name '" + a.name + "' is used twice (also at line " + std::to_string(sources[j].line) + ")");

@@ -64,6 +64,8 @@ std::string effective_config_toml(const DaemonConfig& c) {
     toml::table t{{"name", s.name}, {"kind", std::string(to_string(s.kind))}};
     if (s.kind == SourceKind::socketcan) {
       t.insert("interface", s.interface);
+    } else if (s.kind == SourceKind::virtual_stream) {
+      t.insert("path", s.path);
     } else {
       t.insert("port", s.port);
       t.insert("baud", s.baud);
@@ -114,6 +116,8 @@ nlohmann::json config_object(const DaemonConfig& c) {
     json j{{"name", s.name}, {"kind", to_string(s.kind)}, {"nodes", s.nodes}};
     if (s.kind == SourceKind::socketcan) {
       j["interface"] = s.interface;
+    } else if (s.kind == SourceKind::virtual_stream) {
+      j["path"] = s.path;
     } else {
       j["port"] = s.port;
       j["baud"] = s.baud;

@@ -6,6 +6,7 @@ const char* to_string(SourceKind kind) {
   switch (kind) {
     case SourceKind::socketcan: return "socketcan";
     case SourceKind::slcan: return "slcan";
+    case SourceKind::virtual_stream: return "virtual";
   }
   return "unknown";
 }

@@ -39,7 +39,9 @@ inline constexpr int kDefaultFramesKeep = 4;
 inline constexpr std::int64_t kDefaultFlushInterval_ms = 1000;
 inline constexpr std::int64_t kMaxFlushInterval_ms = 1000;
 
-enum class SourceKind : std::uint8_t { socketcan, slcan };
+// virtual_stream: VirtualRecords (drivers/transport/virtual_source.hpp) read from a FIFO;
+// for tests and for measuring the live path without CAN hardware.
+enum class SourceKind : std::uint8_t { socketcan, slcan, virtual_stream };
 const char* to_string(SourceKind kind);
 
 struct SourceConfig {
@@ -49,6 +51,7 @@ struct SourceConfig {
   std::string port;                  // slcan: "/dev/ttyUSB0"
   int baud = kDefaultSerialBaud;     // slcan
   std::uint32_t bitrate_bps = kDefaultSlcanBitrate_bps;  // slcan: the CAN bit rate it is set to
+  std::string path;                  // virtual: the FIFO of VirtualRecords
   std::vector<int> nodes;            // 1-based nodes it carries, ascending
 };
 

@@ -51,3 +51,12 @@ if(TARGET daemon_scenario_replay_check)
             sh $<TARGET_FILE:rimu-sim> ${samples} ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(daemon.sample.replay daemon.sample.regenerates PROPERTIES LABELS "daemon;e2e" TIMEOUT 60)
 endif()
+
+# The live daemon on a FIFO virtual source: signals, recorder, socket (about 6 s).
+rimud_add_gtest(rimud_live_test
+  SOURCES rimud_live_test.cpp
+  LIBS rimu_daemon_test_support rimu_candump rimu_transport
+  LABELS "daemon;e2e")
+target_compile_definitions(rimud_live_test PRIVATE
+  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
+add_dependencies(rimud_live_test rimud)

@@ -346,6 +346,10 @@ TEST(ConfigErrors, BadSources) {
   expect_problem("[[source]]\ninterface = \"can0\"\nnodes = [1,2,3]\n[[source]]\ninterface = \"can1\"\n", 4,
                  "source[1].nodes", "each must list");
   expect_problem("[[source]]\ninterface = \"can0\"\nnodes = [1,2,3]\n", 1, "source", "nodes 4, 5, 6, 7 carried by no source");
+  expect_problem("[[source]]\nkind = \"virtual\"\n", 1, "source[0].path", "needs the FIFO");
+  expect_problem("[[source]]\nkind = \"virtual\"\npath = \"/tmp/f\"\nport = \"/dev/x\"\n", 4, "source[0].port",
+                 "not for kind");
+  expect_problem("[[source]]\ninterface = \"can0\"\npath = \"/tmp/f\"\n", 3, "source[0].path", "virtual");
   expect_problem("[fdi]\ndetector = \"magic\"\n", 2, "fdi.detector", "not a detector");
   expect_problem("[fdi]\nmethod = \"magic\"\n", 2, "fdi.method", "not a method");
 }

@@ -1,0 +1,144 @@
+// The live daemon, end to end: the sample log's frames written in real time, stamped with
+// the host clock as the kernel would stamp them, into the FIFO of a `kind = "virtual"` source
+// (this machine has neither vcan nor a serial port libserialport will open; the pipeline
+// behind the source is the same). Checked: the fault is pushed to a watcher, STATS counts the
+// frames, SIGHUP reopens the recorder's files (after a logrotate-style rename), SIGTERM shuts
+// down cleanly with the final HEALTH in the journal, the recorded frame log replays.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include <sys/stat.h>
+#include <ctime>
+
+#include "drivers/transport/virtual_source.hpp"
+#include "health_shape.hpp"
+#include "replay/candump/candump_reader.hpp"
+#include "rimud_process.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+const std::string kRimud = RIMUD_BINARY;
+const std::string kSample = RIMUD_SAMPLE_LOG;
+constexpr double kFeedSeconds = 5.0;  // the sample's fault starts at 4 s
+
+std::size_t count_lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+std::int64_t realtime_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
+  const std::string dir = rimu::test::make_temp_dir("rimud-live");
+  const std::string fifo = dir + "/bus.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string sock = dir + "/rimud.sock";
+  const std::string frames = dir + "/frames.log";
+  const std::string journal = dir + "/health.jsonl";
+  const std::string cfg = dir + "/rimud.toml";
+  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
+                                  "[socket]\npath = \"" + sock + "\"\n" + "[recorder]\nenabled = true\nframes_path = \"" +
+                                  frames + "\"\njournal_path = \"" + journal + "\"\nflush_interval_ms = 200\n");
+
+  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
+  rimu::test::LineClient client(sock, 5000);
+  ASSERT_TRUE(client.connected()) << daemon.err();
+  EXPECT_EQ(json::parse(client.read_line(2000))["class"], "VERSION");
+  client.send("?WATCH={\"enable\":true}\n");
+
+  // The bus: frames of the sample at their own pace, stamped on the way in.
+  const int writer = ::open(fifo.c_str(), O_WRONLY | O_CLOEXEC);
+  ASSERT_GE(writer, 0);
+  std::atomic<std::size_t> fed{0};
+  std::thread feeder([&] {
+    rimu::replay::CandumpReader reader(kSample);
+    rimu::replay::CandumpRecord rec;
+    std::int64_t first_ns = -1;
+    const auto start = std::chrono::steady_clock::now();
+    while (reader.next(rec)) {
+      if (first_ns < 0) first_ns = rec.time_ns;
+      const std::int64_t at_ns = rec.time_ns - first_ns;
+      if (static_cast<double>(at_ns) > kFeedSeconds * 1e9) break;
+      std::this_thread::sleep_until(start + std::chrono::nanoseconds(at_ns));
+      const rimu::drivers::VirtualRecord r = rimu::drivers::to_virtual_record(rec.frame, realtime_ns());
+      if (::write(writer, r.data(), r.size()) != static_cast<ssize_t>(r.size())) return;
+      ++fed;
+    }
+  });
+
+  // Halfway, logrotate moves the frame log away and sends SIGHUP.
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ASSERT_EQ(std::rename(frames.c_str(), (frames + ".1").c_str()), 0);
+  daemon.signal(SIGHUP);
+
+  bool saw_fault = false;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(8);
+  while (!saw_fault && std::chrono::steady_clock::now() < until) {
+    const std::string line = client.read_line(500);
+    if (line.empty()) continue;
+    const json j = json::parse(line);
+    if (j["class"] != "HEALTH") continue;
+    rimu::test::expect_health_shape(j, 7, "pushed live");
+    saw_fault = j["sensors"][2]["state"] == "faulty";
+  }
+  feeder.join();
+  EXPECT_TRUE(saw_fault) << "node 3's bias (from 4 s) was not isolated live\n" << daemon.err();
+
+  client.send("?STATS;\n");
+  json stats = json::object();
+  for (int i = 0; i < 200 && stats.value("class", "") != "STATS"; ++i) {
+    const std::string line = client.read_line(2000);
+    if (line.empty()) break;
+    stats = json::parse(line);
+  }
+  ASSERT_EQ(stats.value("class", ""), "STATS");
+  EXPECT_EQ(stats["sources"][0]["name"], "vbus0");
+  EXPECT_EQ(stats["sources"][0]["state"], "up");
+  EXPECT_EQ(stats["sources"][0]["frames"]["samples"].get<std::size_t>(), fed.load());
+  EXPECT_GT(stats["recorder"]["frames"].get<std::size_t>(), 0U);
+  EXPECT_GT(stats["latency"]["receipt_to_push"]["count"].get<std::size_t>(), 100U);
+
+  daemon.signal(SIGTERM);
+  ASSERT_EQ(daemon.wait(10000), 0) << daemon.err();
+  ::close(writer);
+  const std::string err = daemon.err();
+  EXPECT_NE(err.find("SIGHUP: recorder files reopened"), std::string::npos) << err;
+  EXPECT_NE(err.find("SIGTERM: shutting down"), std::string::npos) << err;
+  EXPECT_NE(::access(sock.c_str(), F_OK), 0) << "socket file left behind";
+
+  // Every frame is in one of the two files: before and after the SIGHUP.
+  const std::string before = rimu::test::read_file(frames + ".1");
+  const std::string after = rimu::test::read_file(frames);
+  EXPECT_GT(count_lines(before), 100U);
+  EXPECT_GT(count_lines(after), 100U);
+  EXPECT_EQ(count_lines(before) + count_lines(after), fed.load());
+
+  // The journal ends with the final state; the recording replays to the same verdict.
+  const std::vector<json> entries = rimu::test::parse_json_lines(rimu::test::read_file(journal));
+  ASSERT_GE(entries.size(), 2U);
+  for (const json& e : entries) rimu::test::expect_health_shape(e, 7, "journal");
+  EXPECT_EQ(entries.back()["sensors"][2]["state"], "faulty");
+  rimu::test::write_file(dir + "/all.log", before + after);
+  const auto replayed = rimu::test::run_process({kRimud, "--replay", dir + "/all.log", "--speed", "max", "--config", cfg});
+  ASSERT_EQ(replayed.exit_status, 0) << replayed.err;
+  const std::vector<json> timeline = rimu::test::parse_json_lines(replayed.out);
+  ASSERT_FALSE(timeline.empty());
+  EXPECT_EQ(timeline.back()["sensors"][2]["state"], "faulty");
+  (void)std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+}  // namespace
