@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "drivers/node_sample.hpp"
+
 namespace rimu::sim {
 namespace {
 
@@ -34,8 +36,10 @@ std::string_view to_string(ExpectedReason r) {
     case ExpectedReason::parity: return "parity";
     case ExpectedReason::flat_line: return "flat_line";
     case ExpectedReason::no_data: return "no_data";
-    case ExpectedReason::node_flag: return "node_flag";
     case ExpectedReason::no_measurement: return "no_measurement";
+    case ExpectedReason::node_self_test_failed: return "node_self_test_failed";
+    case ExpectedReason::node_saturated: return "node_saturated";
+    case ExpectedReason::node_over_temperature: return "node_over_temperature";
   }
   return "unknown";
 }
@@ -133,8 +137,11 @@ void ExpectedHealth::finish(std::int64_t end_of_log_ns) {
         r.state = ExpectedState::invalid;
         r.reason = ExpectedReason::no_measurement;
       } else if (n.last_delivered_status != 0) {
+        const std::uint8_t s = n.last_delivered_status;
         r.state = ExpectedState::invalid;
-        r.reason = ExpectedReason::node_flag;
+        r.reason = (s & drivers::kNodeSelfTestFailed) ? ExpectedReason::node_self_test_failed
+                   : (s & drivers::kNodeSaturated)    ? ExpectedReason::node_saturated
+                                                      : ExpectedReason::node_over_temperature;
       }
     }
     if (r.max_deviation_sigmas >= criteria_.marginal_sigmas) {

@@ -20,8 +20,12 @@ enum class ExpectedReason : std::uint8_t {
   parity,          // a deviation of >= detectable_sigmas for >= min_detect_s, isolable
   flat_line,       // identical values for >= 2 flat_line_epochs: stuck
   no_data,         // nothing received for >= stale_after_s at the end of the log
-  node_flag,       // the last sample carried saturated / self-test / over-temperature
-  no_measurement,  // the last sample was INT32_MIN
+  // The last sample was not valid; the names and their precedence are the fdi health
+  // engine's (HealthReason), so a regression test can compare them as they are.
+  no_measurement,         // INT32_MIN
+  node_self_test_failed,
+  node_saturated,
+  node_over_temperature,
 };
 std::string_view to_string(ExpectedState s);
 std::string_view to_string(ExpectedReason r);

@@ -59,6 +59,12 @@ class SimCommandLine : public ::testing::Test {
     slcan_ = temp_path("cli.slcan");
     for (const std::string& p : {log_, truth_, slcan_}) std::remove(p.c_str());
   }
+  void TearDown() override {
+    // Everything this test made, by its unique prefix.
+    for (const auto& entry : std::filesystem::directory_iterator(::testing::TempDir())) {
+      if (entry.path().filename().string().rfind(testing::temp_name(""), 0) == 0) std::filesystem::remove(entry.path());
+    }
+  }
   std::string scenario_;
   std::string log_;
   std::string truth_;
@@ -83,7 +89,9 @@ TEST_F(SimCommandLine, WritesTheLogTruthAndSlcanStream) {
   EXPECT_EQ(slcan.find('\r'), 21U);
   // No temporary file is left beside the outputs.
   for (const auto& entry : std::filesystem::directory_iterator(::testing::TempDir())) {
-    EXPECT_EQ(entry.path().string().find(".rimu-sim-"), std::string::npos) << entry.path();
+    const std::string p = entry.path().string();
+    if (p.find(testing::temp_name("")) == std::string::npos) continue;  // not this test's
+    EXPECT_EQ(p.find(".rimu-sim-"), std::string::npos) << p;
   }
 }
 
@@ -155,10 +163,10 @@ TEST_F(SimCommandLine, BadScenarioExitsWithDataErrorAndWritesNothing) {
 TEST_F(SimCommandLine, BadTrajectoryCsvExitsWithDataErrorNamingTheCsvLine) {
   write_file(temp_path("cli_bad.csv"), "0,0,0,9.8\n1,0,x,9.8\n");
   const std::string s = temp_path("cli_traj.toml");
-  write_file(s, "[scenario]\nduration_s = 1\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"rimu_sim_cli_bad.csv\"\n");
+  write_file(s, "[scenario]\nduration_s = 1\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"" + testing::temp_name("cli_bad.csv") + "\"\n");
   const Result r = run({s, "-o", log_});
   EXPECT_EQ(r.status, kExitDataError);
-  EXPECT_NE(r.err.find("rimu_sim_cli_bad.csv:2: column 3 (fy_mps2)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(testing::temp_name("cli_bad.csv") + ":2: column 3 (fy_mps2)"), std::string::npos) << r.err;
   EXPECT_FALSE(file_exists(log_));
 }
 
@@ -200,6 +208,8 @@ TEST(SimExecutable, WritesTheLogToStandardOutputAndExitsWithItsStatus) {
   EXPECT_EQ(WEXITSTATUS(bad_status), kExitDataError);
   const int usage_status = std::system((std::string(RIMU_SIM_EXE) + " 2>/dev/null").c_str());
   EXPECT_EQ(WEXITSTATUS(usage_status), kExitUsage);
+  std::remove(s.c_str());
+  std::remove(bad.c_str());
 }
 
 }  // namespace

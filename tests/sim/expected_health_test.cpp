@@ -147,13 +147,17 @@ TEST(ExpectedHealth, LastSampleFlaggedIsInvalidAndAClearedFlagIsOk) {
     if (n == 0 && t >= 5.0) o.status = drivers::kNodeSelfTestFailed;
     if (n == 1 && t >= 5.0) o.has_value = false;
     if (n == 2 && t >= 5.0 && t < 6.0) o.status = drivers::kNodeSaturated;
+    if (n == 3 && t >= 5.0) o.status = drivers::kNodeSaturated | drivers::kNodeOverTemperature;
+    if (n == 4 && t >= 5.0) o.status = drivers::kNodeOverTemperature;
   });
   h.finish(end_ns(10.0));
   EXPECT_EQ(h.node(0).state, ExpectedState::invalid);
-  EXPECT_EQ(h.node(0).reason, ExpectedReason::node_flag);
+  EXPECT_EQ(h.node(0).reason, ExpectedReason::node_self_test_failed);
   EXPECT_EQ(h.node(1).state, ExpectedState::invalid);
   EXPECT_EQ(h.node(1).reason, ExpectedReason::no_measurement);
   EXPECT_EQ(h.node(2).state, ExpectedState::ok);
+  EXPECT_EQ(h.node(3).reason, ExpectedReason::node_saturated);  // the engine's precedence
+  EXPECT_EQ(h.node(4).reason, ExpectedReason::node_over_temperature);
 }
 
 TEST(ExpectedHealth, DoubleFaultIsIsolableWithSevenButNotWithFiveInUse) {

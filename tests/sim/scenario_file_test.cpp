@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <initializer_list>
 #include <string>
@@ -343,6 +344,9 @@ TEST(ScenarioFile, DeclaredStatesMustMatchTheNodes) {
 
 class TrajectoryCsv : public ::testing::Test {
  protected:
+  void TearDown() override {
+    for (const char* name : {"bad.csv", "good.csv", "short.csv"}) std::remove(temp_path(name).c_str());
+  }
   // A scenario in the temporary folder that names `csv_name` there.
   std::string scenario_with(const std::string& csv_name, double duration_s = 2.0) {
     return "[scenario]\nduration_s = " + std::to_string(duration_s) +
@@ -352,7 +356,7 @@ class TrajectoryCsv : public ::testing::Test {
     const std::string csv = temp_path("bad.csv");
     write_file(csv, csv_text);
     try {
-      parse_scenario(scenario_with("rimu_sim_bad.csv"), ::testing::TempDir() + "s.toml");
+      parse_scenario(scenario_with(testing::temp_name("bad.csv")), ::testing::TempDir() + "s.toml");
       ADD_FAILURE() << "no error for:\n" << csv_text;
     } catch (const ScenarioError& e) {
       EXPECT_EQ(e.file(), csv);
@@ -364,7 +368,7 @@ class TrajectoryCsv : public ::testing::Test {
 
 TEST_F(TrajectoryCsv, HeaderCommentsAndBlankLinesAreAccepted) {
   write_file(temp_path("good.csv"), "# recorded\ntime_s, fx, fy, fz\n\n0, 0, 0, 9.8\n1.0, 1, 2, 3\n2.5, +4, -5e-1, 6\n");
-  const Scenario s = parse_scenario(scenario_with("rimu_sim_good.csv"), ::testing::TempDir() + "s.toml");
+  const Scenario s = parse_scenario(scenario_with(testing::temp_name("good.csv")), ::testing::TempDir() + "s.toml");
   ASSERT_EQ(s.motion.trajectory.size(), 3U);
   EXPECT_EQ(s.motion.trajectory[2].time_s, 2.5);
   EXPECT_EQ(s.motion.trajectory[2].specific_force_mps2[1], -0.5);
@@ -390,7 +394,7 @@ TEST_F(TrajectoryCsv, TextAfterTheHeaderIsNotASecondHeader) {
 TEST_F(TrajectoryCsv, MustCoverTheScenario) {
   write_file(temp_path("short.csv"), "0,0,0,9.8\n1,0,0,9.8\n");
   try {
-    parse_scenario(scenario_with("rimu_sim_short.csv", 5.0), ::testing::TempDir() + "s.toml");
+    parse_scenario(scenario_with(testing::temp_name("short.csv"), 5.0), ::testing::TempDir() + "s.toml");
     ADD_FAILURE() << "no error";
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("covers 0 to 1 s; the scenario needs 0 to 5 s"), std::string::npos) << e.what();
@@ -399,7 +403,7 @@ TEST_F(TrajectoryCsv, MustCoverTheScenario) {
 }
 
 TEST_F(TrajectoryCsv, MissingFileIsUnreadable) {
-  EXPECT_THROW(parse_scenario(scenario_with("rimu_sim_missing.csv"), ::testing::TempDir() + "s.toml"), ScenarioUnreadable);
+  EXPECT_THROW(parse_scenario(scenario_with(testing::temp_name("missing.csv")), ::testing::TempDir() + "s.toml"), ScenarioUnreadable);
 }
 
 TEST(ScenarioFileLoad, MissingScenarioFileIsUnreadable) {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -49,7 +51,18 @@ inline std::uint64_t expected_frame_count(const Simulation& sim) {
   return n;
 }
 
-inline std::string temp_path(const std::string& name) { return ::testing::TempDir() + "rimu_sim_" + name; }
+// A file name of this process and this test alone: ctest runs the tests of one binary as
+// parallel processes, and other builds may run the same tests at the same time.
+inline std::string temp_name(const std::string& name) {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string test_name = test != nullptr ? test->name() : "none";
+  for (char& c : test_name) {
+    if (c == '/') c = '_';
+  }
+  return "rimu_sim_" + std::to_string(::getpid()) + "_" + test_name + "_" + name;
+}
+
+inline std::string temp_path(const std::string& name) { return ::testing::TempDir() + temp_name(name); }
 
 inline void write_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);

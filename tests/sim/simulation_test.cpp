@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <vector>
 
@@ -364,7 +365,7 @@ tail_max_ms = 30
 TEST(Simulation, TrajectoryIsFollowed) {
   const std::string csv = testing::temp_path("traj.csv");
   testing::write_file(csv, "0,0,0,9.8\n2,0,0,9.8\n4,3,0,9.8\n10,3,0,9.8\n");
-  Simulation sim(parse_scenario("[scenario]\nduration_s = 10\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"rimu_sim_traj.csv\"\n",
+  Simulation sim(parse_scenario("[scenario]\nduration_s = 10\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"" + testing::temp_name("traj.csv") + "\"\n",
                                 ::testing::TempDir() + "t.toml"),
                  3);
   const auto n1 = of_node(run_all(sim), 1);
@@ -372,6 +373,7 @@ TEST(Simulation, TrajectoryIsFollowed) {
   EXPECT_NEAR(mean_value(n1, 0.0, 2.0), h[2] * 9.8, 0.003);
   EXPECT_NEAR(mean_value(n1, 5.0, 10.0), h[0] * 3.0 + h[2] * 9.8, 0.003);
   EXPECT_NEAR(mean_value(n1, 2.9, 3.1), h[0] * 1.5 + h[2] * 9.8, 0.01);
+  std::remove(csv.c_str());
 }
 
 }  // namespace
