@@ -5,8 +5,8 @@
 //   ReplayCore            candump text -> CandumpReader -> VirtualSource -> pipeline.
 //   HealthObject          one HEALTH object built and serialised.
 //   LiveVirtualSocketpair 7 nodes at 1 kHz in real time over a socketpair into a VirtualSource
-//                         in an io_context, a watcher on a real health socket: the io thread's
-//                         CPU share and frame-receipt-to-push latency.
+//                         in an io_context, a real health socket with or without a watcher:
+//                         the io thread's CPU share and frame-receipt-to-push latency.
 #include <benchmark/benchmark.h>
 
 #include <sys/socket.h>
@@ -156,6 +156,7 @@ void feed_nodes(int fd, double seconds, std::atomic<bool>& stop) {
 
 void BM_LiveVirtualSocketpair(benchmark::State& state) {
   const double seconds = static_cast<double>(state.range(0));
+  const bool with_watcher = state.range(1) != 0;
   DaemonConfig config = rimu::daemon::load_config_text("[imu]\nsample_rate_hz = 1000\n", "bench");
   for (auto _ : state) {
     boost::asio::io_context io;
@@ -195,6 +196,7 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
     // A watcher, as `rimuctl watch` would be, reading everything it is sent.
     std::atomic<bool> stop{false};
     std::thread watcher([&] {
+      if (!with_watcher) return;
       const int c = ::socket(AF_UNIX, SOCK_STREAM, 0);
       sockaddr_un addr{};
       addr.sun_family = AF_UNIX;
@@ -231,7 +233,13 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
     state.counters["wait_p99_us"] = static_cast<double>(pipeline.alignment_wait().quantile_ns(0.99)) / 1000.0;
   }
 }
-BENCHMARK(BM_LiveVirtualSocketpair)->Arg(10)->ArgName("seconds")->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+BENCHMARK(BM_LiveVirtualSocketpair)
+    ->Args({10, 0})
+    ->Args({10, 1})
+    ->ArgNames({"seconds", "watcher"})
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -48,8 +48,16 @@ fdi::SensorReading reading_of(const NodeEpoch& n) {
   if ((n.flags & drivers::alignment::kEpochNoValue) != 0) r.flags |= fdi::kReadingNoMeasurement;
   switch (n.state) {
     case NodeEpochState::kFresh:
-      r.status = n.has_value ? fdi::ReadingStatus::fresh : fdi::ReadingStatus::missing;
-      r.value_mps2 = n.specific_force_mps2;
+      // Until a node's clock model has settled (2 s after start or a reboot) its samples'
+      // instants are uncertain by more than the interpolation can afford: at 1 kHz under
+      // motion that was enough for parity to isolate a healthy node in the first epochs.
+      // Such a value is missing for FDI, not wrong.
+      if (!n.has_value || (n.flags & drivers::alignment::kEpochClockSettling) != 0) {
+        r.status = fdi::ReadingStatus::missing;
+      } else {
+        r.status = fdi::ReadingStatus::fresh;
+        r.value_mps2 = n.specific_force_mps2;
+      }
       break;
     case NodeEpochState::kMissing: r.status = fdi::ReadingStatus::missing; break;
     case NodeEpochState::kStale: r.status = fdi::ReadingStatus::stale; break;
