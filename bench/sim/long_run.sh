@@ -14,7 +14,8 @@ output=${3:-/tmp/rimu-sim-long-run.$$.log}
 sim="$build/replay/sim/rimu-sim"
 [[ -x $sim ]] || { echo "long_run.sh: $sim not built" >&2; exit 2; }
 scenario=$(mktemp /tmp/rimu-sim-long-run.XXXXXX.toml)
-trap 'rm -f "$scenario" "/tmp/rimu-sim-long-run.$$.log"' EXIT
+truth=$(mktemp /tmp/rimu-sim-long-run.XXXXXX.json)
+trap 'rm -f "$scenario" "$truth" "/tmp/rimu-sim-long-run.$$.log"' EXIT
 cat >"$scenario" <<'TOML'
 [scenario]
 duration_s = 3600
@@ -30,12 +31,13 @@ measure() {  # duration_s label
   local duration=$1 label=$2 walls=() users=() rss=() frames=0
   for ((i = 0; i < runs; i++)); do
     local report
-    report=$( { /usr/bin/time -v "$sim" "$scenario" --duration-s "$duration" -o "$output" >/dev/null; } 2>&1 )
+    report=$( { /usr/bin/time -v "$sim" "$scenario" --duration-s "$duration" -o "$output" --truth "$truth" >/dev/null; } 2>&1 )
     walls+=("$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, p, ":"); s = 0; for (j = 1; j <= n; j++) s = s * 60 + p[j]; print s}' <<<"$report")")
     users+=("$(awk -F': ' '/User time/ {u = $2} /System time/ {s = $2} END {print u + s}' <<<"$report")")
     rss+=("$(awk -F': ' '/Maximum resident set size/ {print $2}' <<<"$report")")
   done
-  if [[ $output != /dev/null ]]; then frames=$(wc -l <"$output"); else frames=$((duration * 7000)); fi
+  # The truth's count of log lines (the truth is written in the same run, a few kB).
+  frames=$(grep -m1 -o '"frames": [0-9]*' "$truth" | grep -o '[0-9]*$')
   local wall cpu peak
   wall=$(printf '%s\n' "${walls[@]}" | median)
   cpu=$(printf '%s\n' "${users[@]}" | median)
