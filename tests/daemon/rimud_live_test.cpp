@@ -112,11 +112,35 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   EXPECT_GT(stats["recorder"]["frames"].get<std::size_t>(), 0U);
   EXPECT_GT(stats["latency"]["receipt_to_push"]["count"].get<std::size_t>(), 100U);
 
+  // SIGHUP re-reads the configuration: a valid change is reported (it applies at restart),
+  // an invalid one is reported with its errors, and the daemon runs on either way.
+  const std::string original = rimu::test::read_file(cfg);
+  rimu::test::write_file(cfg, original + "[daemon]\nuser = \"\"\n[imu]\nsample_rate_hz = 200\n");
+  daemon.signal(SIGHUP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  rimu::test::write_file(cfg, original + "[imu]\nnode_count = 99\n");
+  daemon.signal(SIGHUP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  rimu::test::write_file(cfg, original);
+  client.send("?HEALTH;\n");
+  bool answered = false;
+  for (int i = 0; i < 200 && !answered; ++i) {
+    const std::string line = client.read_line(2000);
+    if (line.empty()) break;
+    answered = json::parse(line)["class"] == "HEALTH";
+  }
+  EXPECT_TRUE(answered) << "the daemon stopped answering after the SIGHUPs";
+
   daemon.signal(SIGTERM);
   ASSERT_EQ(daemon.wait(10000), 0) << daemon.err();
   ::close(writer);
   const std::string err = daemon.err();
   EXPECT_NE(err.find("SIGHUP: recorder files reopened"), std::string::npos) << err;
+  EXPECT_NE(err.find("SIGHUP: " + cfg + " unchanged"), std::string::npos) << err;
+  EXPECT_NE(err.find("SIGHUP: " + cfg + " has changed and is valid; restart rimud to apply it"), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("SIGHUP: " + cfg + " is not valid; keeping the running configuration"), std::string::npos) << err;
+  EXPECT_NE(err.find(cfg + ":"), std::string::npos) << "the invalid file's problems name it\n" << err;
   EXPECT_NE(err.find("SIGTERM: shutting down"), std::string::npos) << err;
   EXPECT_NE(::access(sock.c_str(), F_OK), 0) << "socket file left behind";
 
