@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <vector>
 
 #include <boost/asio/signal_set.hpp>
@@ -266,8 +267,10 @@ int LiveDaemon::run() {
     arm_flush();
   }
   wait_signal();
-  notifier_.ready("reading " + std::to_string(sources_.size()) + " source(s), " +
-                  std::to_string(config_.node_count) + " nodes at " + std::to_string(config_.sample_rate_hz) + " Hz");
+  std::ostringstream status;
+  status << "reading " << sources_.size() << " source(s), " << config_.node_count << " nodes at "
+         << config_.sample_rate_hz << " Hz";
+  notifier_.ready(status.str());
   std::cerr << "rimud: running (" << config_.origin << ")" << std::endl;
   io_.run();
   return 0;

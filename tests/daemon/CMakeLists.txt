@@ -35,7 +35,7 @@ endif()
 rimud_add_gtest(rimud_cli_test
   SOURCES rimud_cli_test.cpp
   LIBS rimu_daemon_test_support rimu_daemon_config
-  LABELS "daemon;e2e")
+  LABELS daemon)
 target_compile_definitions(rimud_cli_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
 add_dependencies(rimud_cli_test rimud)
@@ -56,7 +56,12 @@ endif()
 rimud_add_gtest(rimud_live_test
   SOURCES rimud_live_test.cpp
   LIBS rimu_daemon_test_support rimu_candump rimu_transport
-  LABELS "daemon;e2e")
+  LABELS daemon)
 target_compile_definitions(rimud_live_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
 add_dependencies(rimud_live_test rimud)
+
+# The recorder's files: rotation, flush, reopen, unopenable paths, candump read-back.
+rimud_add_gtest(daemon_recorder_test
+  SOURCES recorder_test.cpp
+  LIBS rimu_daemon_pipeline rimu_daemon_test_support rimu_candump)
