@@ -6,9 +6,11 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "daemon/config/config_loader.hpp"
 #include "health_shape.hpp"
@@ -190,8 +192,9 @@ TEST_F(RimudCli, JournalReplayPlaysTheTimelineBack) {
 
 TEST_F(RimudCli, ReplayServesTheHealthSocket) {
   const std::string sock = path("rimud.sock");
-  // 12 s of log at 6x: two seconds to talk to it.
-  rimu::test::RunningProcess replay({kRimud, "--replay", kSample, "--speed", "6", "--socket", sock});
+  // 12 s of log at 6x; --hold keeps the socket up after the end until SIGTERM, so a slow
+  // machine cannot make the client miss it.
+  rimu::test::RunningProcess replay({kRimud, "--replay", kSample, "--speed", "6", "--socket", sock, "--hold"});
   rimu::test::LineClient client(sock, 5000);
   ASSERT_TRUE(client.connected()) << replay.err();
   const json version = json::parse(client.read_line(2000));
@@ -222,6 +225,20 @@ TEST_F(RimudCli, ReplayServesTheHealthSocket) {
   EXPECT_EQ(stats["nodes"].size(), 7U);
   EXPECT_TRUE(stats["nodes"][0]["clock"]["drift_ppm"].is_number());
   EXPECT_TRUE(stats["latency"]["alignment_wait"]["p99_us"].is_number());
+  // Held after the log ends (the summary is written at the end), until SIGTERM.
+  for (int i = 0; i < 200 && replay.err().find("rimud: replayed") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(replay.wait(300), -1) << "a held replay must not exit on its own";
+  client.send("?HEALTH;\n");
+  json held = json::object();
+  for (int i = 0; i < 50 && held.value("class", "") != "HEALTH"; ++i) {
+    const std::string line = client.read_line(2000);
+    if (line.empty()) break;
+    held = json::parse(line);
+  }
+  EXPECT_EQ(held.value("class", ""), "HEALTH");
+  replay.signal(SIGTERM);
   EXPECT_EQ(replay.wait(20000), 0) << replay.err();
   EXPECT_NE(access(sock.c_str(), F_OK), 0) << "the socket file is removed at the end";
   const std::vector<json> lines = parse_json_lines(replay.out());
