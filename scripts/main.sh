@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The main job: build, then run rimud's FDI on the bundled reproduction of the seed paper.
+# The main job: build, then run rimud on the bundled sample log (seven cone nodes at 100 Hz,
+# a bias fault on node 4): the health timeline as JSON Lines, one HEALTH object per change
+# and a final one. No configuration needed: the embedded defaults are protocol.md's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh release
-exec build/replay/mc/rimu-mc table2 --paper
+exec build/daemon/rimud --replay daemon/samples/sample.log
