@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <set>
 #include <string>
 
@@ -12,9 +11,18 @@
 
 namespace rimu::test {
 
+// "2025-12-06T05:46:40.123456Z", character class by character class (std::regex trips a
+// GCC 12 false -Wmaybe-uninitialized in the sanitizer build).
 inline bool is_iso_time(const nlohmann::json& j) {
-  static const std::regex iso(R"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}\.\d{6}Z)");
-  return j.is_string() && std::regex_match(j.get<std::string>(), iso);
+  if (!j.is_string()) return false;
+  const std::string s = j.get<std::string>();
+  const std::string pattern = "dddd-dd-ddTdd:dd:dd.ddddddZ";
+  if (s.size() != pattern.size()) return false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const bool ok = pattern[i] == 'd' ? (s[i] >= '0' && s[i] <= '9') : s[i] == pattern[i];
+    if (!ok) return false;
+  }
+  return true;
 }
 
 inline void expect_health_shape(const nlohmann::json& h, int node_count, const std::string& where) {
