@@ -44,7 +44,7 @@ NodeIdMap::NodeIdMap(std::uint32_t base, int node_count, std::span<const NodeIdO
   }
   for (int node = 1; node <= node_count; ++node) {
     const auto slot = static_cast<std::size_t>(node - 1);
-    if (!overridden[slot]) id_by_node_[slot] = base + static_cast<std::uint32_t>(node);
+    if (!overridden[slot]) id_by_node_[slot] = base > kMaxStandardId ? base : base + static_cast<std::uint32_t>(node);
   }
   for (int node = 1; node <= node_count; ++node) {
     const std::uint32_t id = id_by_node_[static_cast<std::size_t>(node - 1)];
