@@ -129,7 +129,7 @@ ParsedRequest parse_request_line(std::string_view line) {
   nlohmann::json object;
   try {
     object = nlohmann::json::parse(argument);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e999
     return error(label + ": argument is not valid JSON (" + e.what() + ")");
   }
   if (!object.is_object()) return error(label + ": argument must be a JSON object");
