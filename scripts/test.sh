@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine and runs every test: the release build, then the same
-# tests under AddressSanitizer + UndefinedBehaviorSanitizer. Exits non-zero on any failure.
+# tests under AddressSanitizer + UndefinedBehaviorSanitizer, then every libFuzzer target for a
+# bounded time (tests/fuzz, label `fuzz`). Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -17,4 +18,12 @@ for flavour in release sanitize; do
     status=1
   fi
 done
+
+# Each fuzz target runs RIMUD_FUZZ_SECONDS (20 s) over its corpus; a crash or a broken
+# invariant fails its CTest entry and leaves the input in build-fuzz/tests/fuzz/artifacts/.
+echo "=== rimud tests: fuzz build"
+bash scripts/build.sh fuzz
+if ! ctest --test-dir build-fuzz --output-on-failure -L '^fuzz$' -j "$(nproc)" --timeout 600; then
+  status=1
+fi
 exit $status

@@ -1,0 +1,22 @@
+# Robustness tests (docs/robustness.md): bad inputs and faults the daemon handles, for the
+# rows whose component exists and had no test of its own. No daemon binary needed.
+if(TARGET rimu_daemon_pipeline)
+  rimud_add_gtest(robustness_pipeline_test
+    SOURCES pipeline_faults_test.cpp
+    LIBS rimu_daemon_pipeline
+    LABELS robustness)
+endif()
+if(TARGET rimu_daemon_pipeline AND TARGET rimu_candump)
+  rimud_add_gtest(robustness_recorder_test
+    SOURCES recorder_full_disk_test.cpp
+    LIBS rimu_daemon_pipeline rimu_candump
+    LABELS robustness)
+endif()
+# tests/server (which defines rimu_server_test_support) is added after this folder, so its
+# presence is checked by path.
+if(TARGET rimu_health_server AND EXISTS ${PROJECT_SOURCE_DIR}/tests/server/CMakeLists.txt)
+  rimud_add_gtest(robustness_server_test
+    SOURCES connect_close_test.cpp fuzz_findings_test.cpp
+    LIBS rimu_server_test_support rimu_transport_codec
+    LABELS robustness)
+endif()
