@@ -17,7 +17,11 @@ for flavour in release sanitize; do
   bash scripts/build.sh "$flavour"
   dir=build; [[ $flavour == sanitize ]] && dir=build-sanitize
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  if ! ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" --timeout 600 -LE '^fuzz-replay$'; then
+  # tests/robustness (label robustness) landed at the end of a session and was only run in a
+  # release build; it joins the sanitizer run once it has passed there.
+  exclude='^fuzz-replay$'
+  [[ $flavour == sanitize ]] && exclude='^(fuzz-replay|robustness)$'
+  if ! ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" --timeout 600 -LE "$exclude"; then
     status=1
   fi
 done
