@@ -1,12 +1,13 @@
 // Fuzz target: the TOML configuration (daemon/config). Arbitrary text must give either a
 // configuration or a ConfigError whose every problem names the file and says what is wrong,
-// never another exception or a crash. A configuration the loader accepts must be one the
-// Pipeline accepts too (it relies on that), it must run: a short steady flight through it
-// keeps pipeline_invariants.hpp and publishes only finite numbers; and its printed form
-// (`rimud --check-config`) must load back to the same configuration.
+// never another exception or a crash, also from the Pipeline built from it (as `rimud
+// --check-config` does). A configuration that passes both must run: a short steady flight
+// through it keeps pipeline_invariants.hpp and publishes only finite numbers; and its
+// printed form must load back to the same configuration.
 
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <memory>
@@ -38,16 +39,24 @@ void check_error(const ConfigError& e) {
   }
 }
 
-constexpr int kFlightSamples = 40;  // per node: past the aligner's start and a few FDI epochs
+// Past the node clocks' settle time (2 s; FDI sees a node's values only after it) at the
+// usual rates; capped so that a 1 kHz configuration does not slow the fuzzer down tenfold
+// (it then exercises the loader and the aligner, not FDI).
+constexpr double kFlight_s = 2.6;
+constexpr int kMaxFlightSamples = 300;
 
-// Every node sends kFlightSamples samples of a steady specific force (slightly tilted, with
+// Every node sends `samples` samples of a steady specific force (slightly tilted, with
 // a deterministic ripple so no sensor looks stuck), on its configured CAN ID and source.
 void fly(const DaemonConfig& c) {
   std::unique_ptr<rimu::daemon::Pipeline> made;
   try {
     made = std::make_unique<rimu::daemon::Pipeline>(c);
-  } catch (const std::exception& e) {
-    RIMU_FUZZ_CHECK(false, "the loader accepted a configuration the pipeline refuses: %s", e.what());
+  } catch (const ConfigError& e) {
+    // A layer's own check refused what the loader let through (rimud --check-config builds
+    // the Pipeline for this reason): still a ConfigError with a message, exit 78. Known
+    // cases, docs/robustness.md: flat_line_epochs = 1, axes degenerate in an EPSA group.
+    check_error(e);
+    return;
   }
   rimu::daemon::Pipeline& pipeline = *made;
   rimu::fuzz::PipelineInvariants invariants(c.node_count, pipeline.aligner().epoch_period_ns());
@@ -58,7 +67,8 @@ void fly(const DaemonConfig& c) {
   const rimu::drivers::NodeIdMap map = c.node_id_map();
   const double period_s = 1.0 / c.sample_rate_hz;
   const std::int64_t start_ns = 1'700'000'000'000'000'000;
-  for (int r = 0; r < kFlightSamples; ++r) {
+  const int samples = std::min(kMaxFlightSamples, static_cast<int>(std::ceil(kFlight_s * c.sample_rate_hz)));
+  for (int r = 0; r < samples; ++r) {
     const double f[3] = {0.3 + 0.01 * std::sin(r * 0.7), -0.2 + 0.01 * std::cos(r * 1.3), -9.80665};
     for (const auto& node : c.nodes) {
       rimu::drivers::NodeSample s;
@@ -75,8 +85,8 @@ void fly(const DaemonConfig& c) {
       (void)pipeline.receive(frame);
     }
   }
-  (void)pipeline.advance(start_ns + std::llround((kFlightSamples + 10) * period_s * 1e9));
-  RIMU_FUZZ_CHECK(pipeline.epochs() > 0, "no epoch in %d samples per node", kFlightSamples);
+  (void)pipeline.advance(start_ns + std::llround((samples + 10) * period_s * 1e9));
+  RIMU_FUZZ_CHECK(pipeline.epochs() > 0, "no epoch in %d samples per node", samples);
   rimu::fuzz::check_published_objects(pipeline);
   (void)rimu::daemon::config_object(c).dump();  // ?CONFIG; must serialise
 }

@@ -155,6 +155,10 @@ def pipeline_seeds():
     # The top of the range a candump log can hold: (INT64_MAX / 1e9 - 1) s + 999999999 ns.
     yield 'regress_host_time_at_the_top', setup(budget_us=1_000_000) + node_clocks(7) + rounds(20) + host_jump(4, (2**63 - 1) // 10**9 * 10**9 - 10**9 + 999_999_999 - 500_000_000) \
         + rounds(64, seed=2)
+    # Axes x, y, z, (x+y)/sqrt2: no parity relation involves the third sensor; past the 2 s
+    # clock settling its confidence was NaN.
+    yield 'regress_unmonitored_sensor_nan_confidence', setup(nodes=4, axes=[3, 4, 5, 6]) + node_clocks(4) \
+        + rounds(64) + rounds(64, seed=2) + rounds(64, seed=3) + rounds(64, seed=4) + rounds(32, seed=5)
     yield 'slow_epochs_half_rate', setup(rate_index=5, epoch_mode=2) + node_clocks(7) + rounds(30) \
         + rounds(30, seed=2, faulty=7, kind=3, fault_mps2=0.2)
 
