@@ -252,7 +252,7 @@ void SequentialDetector::isolate(const ResidualGeometry& g, int window, const st
   if (!fits) {
     // Nothing the sensors in use can isolate explains it (a double fault with five sensors, or
     // more than two faults).
-    if (!pairs_possible || chosen.size() == 2) d.not_isolable = !pairs_possible;
+    if (!pairs_possible) d.not_isolable = true;
     return;
   }
   if (runner_up - chosen_score < settings_.decision_margin) return;
