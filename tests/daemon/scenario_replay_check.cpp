@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon/json/iso_time.hpp"
+#include "final_state_check.hpp"
 #include "health_shape.hpp"
 #include "rimud_process.hpp"
 
@@ -90,16 +91,8 @@ TEST(ScenarioReplay, ExitsZeroWithHealthLines) {
 TEST(ScenarioReplay, FinalStateMatchesTruth) {
   const Replay& r = replay();
   ASSERT_FALSE(r.lines.empty());
-  const json& final_health = r.lines.back();
-  for (const json& node : r.truth["nodes"]) {
-    const int k = node["node"].get<int>();
-    const json& expected = node["expected"];
-    if (expected["marginal"].get<bool>()) continue;
-    const json& got = final_health["sensors"][static_cast<std::size_t>(k - 1)];
-    EXPECT_EQ(got["state"], expected["state"])
-        << "node " << k << " ends " << got["state"] << " (" << got["reason"] << "), truth says " << expected["state"]
-        << " (" << expected["reason"] << ")" << (expected["note"].get<std::string>().empty() ? "" : ": ")
-        << expected["note"].get<std::string>();
+  for (const std::string& mismatch : rimu::test::final_state_mismatches(r.truth, r.lines.back())) {
+    ADD_FAILURE() << mismatch;
   }
 }
 

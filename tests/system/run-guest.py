@@ -8,8 +8,12 @@ it is recorded in run/ttyS1-out.bin, and steps ask for host actions on it by pri
     HOST serial-expect <check> <text> <timeout_s>   wait until ttyS1 has sent <text> (C escapes
                                                     such as \\r allowed); a PASS/FAIL result
     HOST serial-send <file> [<gap_ms>]              write a --file to ttyS1, line by line
+    HOST serial-play <file>                         write an slcan --file to ttyS1 at the pace
+                                                    of its 4-digit adapter timestamps
 
-on the console. Requests run in order, one at a time. Each check is one line
+on the console. Requests run in order, one at a time. With --artifacts DIR the guest also
+gets a virtio disk; init writes a tar of what steps left in $SYSTEM_ARTIFACTS onto it, and
+it is unpacked into DIR after the run. Each check is one line
 `RESULT <name> PASS|FAIL <detail>`; the run ends with `<name>: N passed, N failed` and exits
 non-zero unless every check passed and every step ran, finished and reported.
 
@@ -25,6 +29,7 @@ import select
 import shutil
 import subprocess
 import sys
+import tarfile
 import threading
 import time
 
@@ -137,12 +142,61 @@ class SerialPeer:
                 time.sleep(gap_s)
         return True
 
+    def play(self, data, guest_gone):
+        """Sends slcan lines when their adapter timestamps (the last 4 hex digits of a t/T
+        line, milliseconds modulo 60000) say, relative to the first, as the adapter would
+        have. Lines without a timestamp go out at once. Returns (ok, lines, late_max_ms)."""
+        lines = re.findall(rb"[^\r]*\r|[^\r]+$", data)
+        start = time.monotonic()
+        first_ms = None
+        previous_ms = None
+        unwrapped_ms = 0
+        late_max_ms = 0.0
+        for line in lines:
+            stamp = slcan_timestamp_ms(line)
+            if stamp is not None:
+                if first_ms is None:
+                    first_ms = previous_ms = stamp
+                unwrapped_ms += (stamp - previous_ms) % 60000
+                previous_ms = stamp
+                due = start + unwrapped_ms / 1000.0
+                wait = due - time.monotonic()
+                if wait > 0:
+                    time.sleep(wait)
+                else:
+                    late_max_ms = max(late_max_ms, -wait * 1000.0)
+            if not self.send(line, 0, guest_gone):
+                return False, len(lines), late_max_ms
+        return True, len(lines), late_max_ms
+
     def close(self, pump_thread):
         self.stopping = True
         pump_thread.join(2)
         self.record.close()
         os.close(self.to_guest)
         os.close(self.from_guest)
+
+
+def slcan_timestamp_ms(line):
+    """The adapter timestamp of an slcan frame line (t/r: 3-digit id, T/R: 8-digit), or None."""
+    text = line.rstrip(b"\r")
+    if not text or text[:1] not in b"tTrR":
+        return None
+    id_digits = 3 if text[:1] in b"tr" else 8
+    if len(text) < 1 + id_digits + 1:
+        return None
+    try:
+        length = int(text[1 + id_digits:2 + id_digits], 16)
+    except ValueError:
+        return None
+    data_digits = 0 if text[:1] in b"rR" else 2 * length
+    stamp = text[2 + id_digits + data_digits:]
+    if len(stamp) != 4:
+        return None
+    try:
+        return int(stamp, 16)
+    except ValueError:
+        return None
 
 
 class HostRequests:
@@ -189,6 +243,17 @@ class HostRequests:
                 data = f.read()
             if not self.serial.send(data, gap_s, self.guest_gone):
                 self.tally.add(f"{where}:serial-send", False, f"guest stopped while {words[0]} was being sent", step, host=True)
+        elif verb == "serial-play":
+            if len(words) != 1:
+                raise ValueError("usage: serial-play <file>")
+            path = self.files.get(words[0])
+            if path is None:
+                raise ValueError(f"no --file named {words[0]} (have: {', '.join(sorted(self.files)) or 'none'})")
+            with open(path, "rb") as f:
+                data = f.read()
+            ok, count, late_max_ms = self.serial.play(data, self.guest_gone)
+            detail = f"{count} lines of {words[0]} played, at most {late_max_ms:.1f} ms behind their timestamps"
+            self.tally.add(f"{where}:serial-play", ok, detail if ok else f"guest stopped while {words[0]} was played", step, host=True)
         else:
             raise ValueError(f"unknown host request '{verb}'")
 
@@ -240,6 +305,34 @@ class ConsoleReader:
             t.done_s = time.monotonic() - self.boot_time
 
 
+ARTIFACT_DISK_BYTES = 64 << 20
+
+
+def unpack_artifacts(disk, out_dir, tally):
+    """The tar the guest's init wrote onto the artifact disk, unpacked into out_dir (emptied
+    first, so nothing of an earlier run passes for this one's)."""
+    if os.path.isdir(out_dir):
+        shutil.rmtree(out_dir)
+    os.makedirs(out_dir)
+    try:
+        with tarfile.open(disk, "r:") as tar:
+            members = [m for m in tar.getmembers() if m.isfile()]
+            for m in tar.getmembers():
+                if m.name.startswith("/") or ".." in m.name.split("/"):
+                    raise tarfile.TarError(f"unsafe member name {m.name!r}")
+            if hasattr(tarfile, "data_filter"):
+                tar.extractall(out_dir, filter="data")
+            else:
+                tar.extractall(out_dir)
+    except (tarfile.TarError, OSError) as e:
+        tally.add("host:artifacts", False, f"no artifacts from the guest on {disk}: {e}")
+        return
+    if not members:
+        tally.add("host:artifacts", False, f"the guest left no artifacts (empty tar on {disk})")
+        return
+    tally.add("host:artifacts", True, f"{len(members)} files in {out_dir}")
+
+
 def step_checks(tally, steps):
     """Fails for every step that did not run, finish or report, so silence is never a pass."""
     for step in steps:
@@ -268,6 +361,7 @@ def main():
     ap.add_argument("--step-timeout", type=float, default=120.0, help="one step, seconds")
     ap.add_argument("--memory", default="512M")
     ap.add_argument("--qemu", default="qemu-system-x86_64")
+    ap.add_argument("--artifacts", help="give the guest a disk for its artifacts; unpack them here")
     args = ap.parse_args()
 
     tally = Tally()
@@ -313,6 +407,12 @@ def main():
                "-kernel", args.kernel, "-initrd", args.initrd, "-append", append,
                "-serial", f"file:{console_path}",
                "-serial", f"pipe:{os.path.join(args.work_dir, 'ttyS1')}"]
+    artifact_disk = os.path.join(args.work_dir, "artifacts.img")
+    if args.artifacts:
+        # A raw disk without a file system: the guest writes one tar stream onto it.
+        with open(artifact_disk, "wb") as f:
+            f.truncate(ARTIFACT_DISK_BYTES)
+        command += ["-drive", f"file={artifact_disk},format=raw,if=virtio,cache=unsafe"]
     with open(os.path.join(args.work_dir, "qemu-command.txt"), "w") as f:
         f.write(" ".join(command) + "\n")
 
@@ -352,6 +452,8 @@ def main():
         with open(qemu_log_path, "rb") as f:
             qemu_says = f.read().decode("utf-8", "replace").strip().replace("\n", " | ")[-300:]
         tally.add("host:qemu", False, f"qemu exited {process.returncode}: {qemu_says}")
+    if args.artifacts:
+        unpack_artifacts(artifact_disk, args.artifacts, tally)
     if not tally.done:
         tally.add("guest:done", False, "the guest never printed GUEST-DONE (crash, panic or timeout)")
     step_checks(tally, steps)

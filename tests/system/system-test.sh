@@ -4,7 +4,11 @@
 # runs; it exits non-zero when the guest cannot be built or booted or any check fails.
 #
 #   system-test.sh --name NAME --work-dir DIR --steps DIR [--cache-dir DIR] [--bin FILE]...
-#                  [--file FILE]... [--timeout S] [--step-timeout S]
+#                  [--file FILE]... [--module NAME]... [--artifacts DIR] [--timeout S]
+#                  [--step-timeout S]
+#
+# --module adds a kernel module (and what it needs) to the guest; --artifacts gives the
+# guest a disk for the files its steps leave in $SYSTEM_ARTIFACTS, unpacked into DIR.
 #
 # The cache defaults to $RIMUD_GUEST_CACHE, else DIR/../guest-cache.
 set -uo pipefail
@@ -12,7 +16,7 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 name=""; work_dir=""; steps=""; cache_dir="${RIMUD_GUEST_CACHE:-}"
 timeout_s=240; step_timeout_s=120
-bins=(); files=()
+bins=(); files=(); modules=(); artifacts=()
 while (($#)); do
   case "$1" in
     --name) name="$2"; shift 2 ;;
@@ -21,6 +25,8 @@ while (($#)); do
     --cache-dir) [[ -n ${RIMUD_GUEST_CACHE:-} ]] || cache_dir="$2"; shift 2 ;;
     --bin) bins+=(--bin "$2"); shift 2 ;;
     --file) files+=(--file "$2"); shift 2 ;;
+    --module) modules+=(--module "$2"); shift 2 ;;
+    --artifacts) artifacts=(--artifacts "$2"); shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
     --step-timeout) step_timeout_s="$2"; shift 2 ;;
     *) echo "system-test: unknown argument '$1'" >&2; exit 2 ;;
@@ -35,7 +41,7 @@ mkdir -p "$work_dir"
 
 started=$(date +%s.%N)
 if ! bash "$here/build-guest.sh" --out-dir "$work_dir/guest" --cache-dir "$cache_dir" \
-      --steps "$steps" "${bins[@]}" "${files[@]}" >"$work_dir/build-guest.log" 2>&1; then
+      --steps "$steps" "${bins[@]}" "${files[@]}" "${modules[@]}" >"$work_dir/build-guest.log" 2>&1; then
   tail -n 20 "$work_dir/build-guest.log"
   echo "RESULT host:build-guest FAIL see $work_dir/build-guest.log"
   echo "$name: 0 passed, 1 failed"
@@ -47,4 +53,4 @@ echo "system-test: guest built in $(awk -v a="$started" -v b="$built" 'BEGIN { p
 exec /usr/bin/python3 "$here/run-guest.py" --name "$name" \
   --kernel "$work_dir/guest/kernel" --initrd "$work_dir/guest/initramfs.cpio.gz" \
   --work-dir "$work_dir/run" --steps "$steps" --timeout "$timeout_s" \
-  --step-timeout "$step_timeout_s" "${files[@]}"
+  --step-timeout "$step_timeout_s" "${files[@]}" "${artifacts[@]}"

@@ -1,0 +1,65 @@
+# system_daemon: the real rimud in the QEMU guest against the kernel's vcan0 and a 16550
+# ttyS1, fed by can-utils and the host (docs/system-test.md); and
+# system_daemon_replay_agreement: the same logs through `rimud --replay` on the host must
+# end in the health the guest's live runs ended in.
+if(NOT TARGET rimud OR NOT TARGET rimuctl OR NOT TARGET rimu-sim)
+  return()
+endif()
+find_package(nlohmann_json 3 REQUIRED)
+
+add_executable(rimu-notify-listen notify_listener.cpp)
+target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
+
+add_executable(rimu-health-verdict health_verdict.cpp)
+target_link_libraries(rimu-health-verdict PRIVATE nlohmann_json::nlohmann_json rimud_warnings)
+target_include_directories(rimu-health-verdict PRIVATE ${PROJECT_SOURCE_DIR})
+
+set(data ${CMAKE_CURRENT_BINARY_DIR}/data)
+set(system_daemon_scenarios healthy_static bias_single double_78_same_sign dropout_temporary)
+set(system_daemon_data)
+foreach(name IN LISTS system_daemon_scenarios ITEMS healthy_static_10s)
+  list(APPEND system_daemon_data ${data}/${name}.log ${data}/${name}.truth.json)
+endforeach()
+list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt)
+set(scenario_sources)
+foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_temporary)
+  list(APPEND scenario_sources ${PROJECT_SOURCE_DIR}/tests/scenarios/${name}.toml)
+endforeach()
+add_custom_command(
+  OUTPUT ${system_daemon_data}
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/make-data.sh $<TARGET_FILE:rimu-sim>
+          ${PROJECT_SOURCE_DIR}/tests/scenarios ${data}
+  DEPENDS rimu-sim ${CMAKE_CURRENT_SOURCE_DIR}/make-data.sh ${scenario_sources}
+  COMMENT "system test: rimu-sim scenarios for system_daemon")
+add_custom_target(system_daemon_data ALL DEPENDS ${system_daemon_data})
+add_dependencies(rimu-health-verdict system_daemon_data)
+
+set(system_daemon_files)
+foreach(f IN LISTS system_daemon_data ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
+        ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml ${CMAKE_CURRENT_SOURCE_DIR}/rimud-mixed.toml)
+  list(APPEND system_daemon_files --file ${f})
+endforeach()
+
+set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/system_daemon/artifacts)
+add_test(NAME system_daemon
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/../system-test.sh
+          --name system_daemon
+          --work-dir ${CMAKE_CURRENT_BINARY_DIR}/system_daemon
+          --cache-dir ${system_guest_cache}
+          --steps ${CMAKE_CURRENT_SOURCE_DIR}/steps
+          --module virtio_pci --module virtio_blk
+          --artifacts ${artifacts}
+          --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimuctl>
+          --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
+          ${system_daemon_files})
+set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 PROCESSORS 1
+                     FIXTURES_SETUP system_daemon_vcan)
+
+add_test(NAME system_daemon_replay_agreement
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay-agreement.sh
+          --rimud $<TARGET_FILE:rimud> --verdict $<TARGET_FILE:rimu-health-verdict>
+          --config ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml --data ${data} --artifacts ${artifacts}
+          --work-dir ${CMAKE_CURRENT_BINARY_DIR}/replay_agreement
+          ${system_daemon_scenarios})
+set_tests_properties(system_daemon_replay_agreement PROPERTIES LABELS system TIMEOUT 120
+                     FIXTURES_REQUIRED system_daemon_vcan)

@@ -1,0 +1,55 @@
+#!/bin/sh
+# Issue 7: one rimud, two kinds of source. Node 7 comes through a serial slcan adapter on
+# the 16550 ttyS1 (libserialport; the host plays the adapter: it answers the set-up and
+# sends bias_single's slcan lines of that node at their timestamps' pace), the other six
+# through vcan0 (canplayer). The final health must be the truth's and the same
+# as the all-CAN run of the same scenario (step 20).
+. "$SYSTEM_STEP_LIB"
+. "$SYSTEM_FILES/daemon-lib.sh"
+
+# Queued before rimud starts, so the set-up it sends is not missed.
+host_request serial-expect setup 'C\rS8\rO\r' 60
+host_request serial-send slcan-acks.txt
+
+write_rimud_config rimud-mixed.toml rimud.toml mixed
+if ! start_rimud rimud.toml mixed; then
+  rimud_failed_to_start mixed
+  exit 1
+fi
+start_watch watch.jsonl || fail watch "no HEALTH from rimuctl watch: $(cat watch.jsonl.err)"
+if ! wait_for 60 stats_is /sources/1/state up; then
+  fail serial_up "slcan source on ttyS1 not up in 60 s: $(json_value .stats-now.json /sources/1)"
+fi
+# The two halves start together: the host acts on the console line within its 50 ms poll,
+# canplayer starts at once. They must overlap: the fault (node 3, CAN, at 5 s) is isolated
+# with node 7 still in use.
+host_request serial-play mixed-serial.slcan
+canplayer -I "$SYSTEM_FILES/mixed-can.log" "$VCAN=can0" 2>canplayer.err; play_rc=$?
+check played "canplayer played $(count_lines "$SYSTEM_FILES/mixed-can.log") frames (rc=$play_rc $(head -c 100 canplayer.err))" -- [ "$play_rc" = 0 ]
+check silence "both halves over, the nodes go stale" -- wait_for 10 all_silent
+rimuctl --socket "$RIMUD_SOCKET" stats --json >stats.json
+stop_watch
+stop_rimud; rc=$?
+check exit "rimud exited $rc on SIGTERM" -- [ "$rc" = 0 ]
+host_request serial-expect close 'C\r' 10
+
+samples7=$(json_value stats.json /nodes/6/samples)
+check serial_samples "node 7 through ttyS1: $samples7 samples of 700, source $(json_value stats.json /sources/1/state), opened $(json_value stats.json /sources/1/opens)x, lost $(json_value stats.json /nodes/6/lost), malformed lines $(json_value stats.json /sources/1/malformed)" -- \
+  [ "${samples7:-0}" -ge 690 ]
+samples1=$(json_value stats.json /nodes/0/samples)
+check can_samples "node 1 through vcan0: $samples1 samples of 700, kernel drops $(json_value stats.json /drops/kernel)" -- \
+  [ "${samples1:-0}" -ge 690 ]
+if rimu-health-verdict before-silence watch.jsonl >mixed.final.json 2>final.err; then
+  verdict truth truth "$SYSTEM_FILES/bias_single.truth.json" mixed.final.json
+  if [ -f "$SYSTEM_ARTIFACTS/bias_single.final.json" ]; then
+    verdict same_as_all_can same "$SYSTEM_ARTIFACTS/bias_single.final.json" mixed.final.json
+  else
+    fail same_as_all_can "no final health of the all-CAN bias_single run (step 20)"
+  fi
+  keep_artifact mixed.final.json bias_single.mixed.final.json
+else
+  fail truth "no final HEALTH: $(cat final.err)"
+fi
+keep_artifact mixed.frames.log bias_single.mixed.frames.log
+keep_artifact watch.jsonl bias_single.mixed.watch.jsonl
+keep_artifact rimud-mixed.err bias_single.mixed.rimud.err
