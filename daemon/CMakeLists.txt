@@ -20,7 +20,8 @@ add_library(rimu_daemon_config STATIC
   config/config_error.cpp
   config/daemon_config.cpp
   config/config_loader.cpp
-  config/config_render.cpp)
+  config/config_render.cpp
+  config/layer_checks.cpp)
 target_link_libraries(rimu_daemon_config
   PUBLIC rimu_health rimu_alignment rimu_transport_codec nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus rimud_warnings)

@@ -1,5 +1,6 @@
 // rimud: see daemon/app/command_line.hpp for the modes, docs/daemon.md for the whole story.
 
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -45,6 +46,10 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Past a file-size limit (systemd's LimitFSIZE=, ulimit -f) the kernel sends SIGXFSZ, whose
+  // default action ends the process: the health monitor would die of its own recorder. Ignored,
+  // the write fails with EFBIG instead, and the recorder counts and reports it (STATS).
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

@@ -13,6 +13,7 @@
 
 #include <toml++/toml.h>
 
+#include "daemon/config/layer_checks.hpp"
 #include "drivers/transport/slcan_encoder.hpp"
 #include "fdi/configuration_error.hpp"
 
@@ -51,6 +52,23 @@ std::string format_number(double v) {
 std::uint32_t line_of(const toml::table& t, std::string_view key) {
   const toml::node* n = t.get(key);
   return (n != nullptr ? n->source() : t.source()).begin.line;
+}
+
+// The line of a dotted key ("fdi.sequential.decision_margin"), or of the deepest table of it
+// that the file has; 0 when the file has none of it (a default).
+std::uint32_t line_of_key(const toml::table& root, std::string_view dotted) {
+  const toml::table* t = &root;
+  std::uint32_t line = 0;
+  while (t != nullptr && !dotted.empty()) {
+    const std::size_t dot = dotted.find('.');
+    const toml::node* n = t->get(dotted.substr(0, dot));
+    if (n == nullptr) break;
+    line = n->source().begin.line;
+    if (dot == std::string_view::npos) break;
+    dotted.remove_prefix(dot + 1);
+    t = n->as_table();
+  }
+  return line;
 }
 
 std::string key_path(std::string_view prefix, std::string_view key) {
@@ -701,6 +719,30 @@ void resolve(Loader& l, const toml::table& root, DaemonConfig& c, const std::map
     }
     if (line == 0) line = line_of(root, "geometry");
     l.problem(line, key, e.what());
+    return;
+  }
+  // What the Pipeline's layers would refuse at startup, here with the key and its line.
+  for (const LayerProblem& p : check_layers(c)) {
+    if (!p.key.empty()) {
+      l.problem(line_of_key(root, p.key), p.key, p.message);
+      continue;
+    }
+    std::string key = "geometry";
+    std::uint32_t line = 0;
+    for (int k : p.nodes) {
+      const auto it = entries.find(k);
+      if (it != entries.end() && it->second.axis) {
+        key = it->second.prefix + ".axis";
+        line = it->second.axis_line;
+        break;
+      }
+    }
+    if (line == 0) {
+      // Cone axes only: the cone's settings made them.
+      key = root.get("geometry") != nullptr ? "geometry.cone_half_angle_deg" : "imu.node_count";
+      line = line_of_key(root, key);
+    }
+    l.problem(line, key, p.message);
   }
 }
 

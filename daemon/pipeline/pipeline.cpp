@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "daemon/config/config_error.hpp"
+#include "drivers/alignment/saturating_time.hpp"
 
 namespace rimu::daemon {
 namespace {
@@ -113,7 +114,7 @@ std::size_t Pipeline::receive(const drivers::ReceivedFrame& frame) {
   last_frame_ns_ = frame.host_time_ns;
   // A bus-off error frame followed 300 ms later by the restart: the epochs in between must
   // see the bus off, not the restarted bus.
-  std::size_t emitted = advance(frame.host_time_ns - 1);
+  std::size_t emitted = advance(drivers::alignment::saturating_sub(frame.host_time_ns, 1));
   router_.route(frame);
   emitted += advance(frame.host_time_ns);
   return emitted;
@@ -142,8 +143,7 @@ void Pipeline::process(const AlignedEpoch& epoch, std::int64_t now_host_ns) {
 }
 
 std::optional<std::int64_t> Pipeline::next_deadline_ns() const {
-  if (!aligner_.started()) return std::nullopt;
-  return aligner_.next_epoch_index() * aligner_.epoch_period_ns() + config_.latency_budget_us * 1000;
+  return aligner_.next_deadline_ns();
 }
 
 BusLevel Pipeline::bus_level(std::size_t i) const {

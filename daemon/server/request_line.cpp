@@ -9,14 +9,19 @@ namespace {
 
 // Client text is echoed in ERROR messages: keep it short and printable so a hostile line
 // cannot inject control characters or bloat the reply.
-std::string printable_excerpt(std::string_view text) {
-  constexpr std::size_t kMaxEcho = 40;
+// Client text echoed in an ERROR stays short and printable, whatever the client sent.
+constexpr std::size_t kMaxEcho = 40;
+// nlohmann-json's parse errors quote the token read so far, spelling each control character
+// as "<U+000A>" (8 bytes for 1): unbounded, a 4 KiB line gave a 32 KB ERROR.
+constexpr std::size_t kMaxJsonErrorEcho = 200;
+
+std::string printable_excerpt(std::string_view text, std::size_t max_bytes = kMaxEcho) {
   std::string out;
-  for (char c : text.substr(0, kMaxEcho)) {
+  for (char c : text.substr(0, max_bytes)) {
     const auto u = static_cast<unsigned char>(c);
     out += (u >= 0x20 && u < 0x7f) ? c : '?';
   }
-  if (text.size() > kMaxEcho) out += "...";
+  if (text.size() > max_bytes) out += "...";
   return out;
 }
 
@@ -130,7 +135,7 @@ ParsedRequest parse_request_line(std::string_view line) {
   try {
     object = nlohmann::json::parse(argument);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e999
-    return error(label + ": argument is not valid JSON (" + e.what() + ")");
+    return error(label + ": argument is not valid JSON (" + printable_excerpt(e.what(), kMaxJsonErrorEcho) + ")");
   }
   if (!object.is_object()) return error(label + ": argument must be a JSON object");
 

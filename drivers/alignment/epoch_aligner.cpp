@@ -1,6 +1,9 @@
 #include "drivers/alignment/epoch_aligner.hpp"
 
+#include "drivers/alignment/saturating_time.hpp"
+
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -96,26 +99,47 @@ bool EpochAligner::all_nodes_in(std::int64_t epoch_ns) const {
   return true;
 }
 
+std::optional<std::int64_t> EpochAligner::epoch_time_ns(std::int64_t index) const {
+  std::int64_t t = 0;
+  if (__builtin_mul_overflow(index, epoch_period_ns_, &t)) return std::nullopt;
+  return t;
+}
+
+std::optional<std::int64_t> EpochAligner::next_deadline_ns() const {
+  if (!started_) return std::nullopt;
+  const std::optional<std::int64_t> epoch_ns = epoch_time_ns(next_index_);
+  if (!epoch_ns) return std::nullopt;
+  return saturating_add(*epoch_ns, config_.latency_budget_ns);
+}
+
 bool EpochAligner::prepare_next_epoch(std::int64_t now_host_ns) {
   if (!started_) return false;
   const std::int64_t budget = config_.latency_budget_ns;
-  std::int64_t epoch_ns = next_index_ * epoch_period_ns_;
-  if (now_host_ns - (epoch_ns + budget) > config_.max_backlog_ns) {
+  const std::int64_t backlog = config_.max_backlog_ns;
+  // An index whose time is past the int64 range compares as the latest time: such an epoch
+  // is never due, but a host clock stepping back still resynchronises the grid from it.
+  const auto grid_ns = [&] {
+    return epoch_time_ns(next_index_).value_or(next_index_ > 0 ? kLatestTime_ns : kEarliestTime_ns);
+  };
+  std::int64_t epoch_ns = grid_ns();
+  if (saturating_sub(now_host_ns, saturating_add(epoch_ns, budget)) > backlog) {
     const std::int64_t resume =
-        floor_div(now_host_ns - budget - config_.max_backlog_ns, epoch_period_ns_) + 1;
+        floor_div(saturating_sub(saturating_sub(now_host_ns, budget), backlog), epoch_period_ns_) + 1;
     stats_.epochs_skipped += static_cast<std::uint64_t>(resume - next_index_);
     next_index_ = resume;
-  } else if (epoch_ns - now_host_ns > config_.max_backlog_ns) {
+  } else if (saturating_sub(epoch_ns, now_host_ns) > backlog) {
     // The host clock went back (CLOCK_REALTIME can be stepped): a grid ahead of it would
     // hold all output back for as long as the step.
-    next_index_ = ceil_div(now_host_ns - budget, epoch_period_ns_);
+    next_index_ = ceil_div(saturating_sub(now_host_ns, budget), epoch_period_ns_);
     ++stats_.grid_resyncs;
   }
-  epoch_ns = next_index_ * epoch_period_ns_;
+  const std::optional<std::int64_t> due_epoch_ns = epoch_time_ns(next_index_);
+  if (!due_epoch_ns) return false;  // the grid has reached the end of int64 time
+  epoch_ns = *due_epoch_ns;
   // Early only for an epoch already past: after a host clock step back the nodes' samples
   // still map onto the old timeline and would otherwise "complete" epochs far ahead of now.
   const bool complete = epoch_ns <= now_host_ns && all_nodes_in(epoch_ns);
-  if (now_host_ns < epoch_ns + budget && !complete) return false;
+  if (now_host_ns < saturating_add(epoch_ns, budget) && !complete) return false;
 
   epoch_.index = next_index_;
   epoch_.host_time_ns = epoch_ns;

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "drivers/alignment/aligned_epoch.hpp"
@@ -57,6 +58,10 @@ class EpochAligner {
   const AlignerStats& stats() const { return stats_; }
   bool started() const { return started_; }
   std::int64_t next_epoch_index() const { return next_index_; }
+  // When the next epoch is due at the latest (its time + the latency budget, saturated at
+  // the end of int64 time); nullopt before the first sample and once the grid has run past
+  // that end (year 2262), where no epoch can be emitted any more.
+  std::optional<std::int64_t> next_deadline_ns() const;
 
  private:
   struct NodeTrack {
@@ -72,6 +77,8 @@ class EpochAligner {
 
   static std::size_t index_of(int node) { return static_cast<std::size_t>(node - 1); }
   bool prepare_next_epoch(std::int64_t now_host_ns);
+  // nullopt when index * period is outside int64.
+  std::optional<std::int64_t> epoch_time_ns(std::int64_t index) const;
   bool all_nodes_in(std::int64_t epoch_ns) const;
   NodeEpoch align_node(NodeTrack& track, std::int64_t epoch_ns);
   void accept(NodeTrack& track, const NodeSample& sample, const Arrival& arrival);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <span>
 
+#include "drivers/alignment/saturating_time.hpp"
+
 namespace rimu::drivers::alignment {
 namespace {
 
@@ -40,7 +42,7 @@ std::int64_t NodeClock::span_us() const {
 }
 
 std::int64_t NodeClock::envelope_y_ns(std::int64_t x_us, std::int64_t host_ns) const {
-  return host_ns - 1000 * x_us - config_.min_receive_latency_ns;
+  return saturating_sub(saturating_sub(host_ns, 1000 * x_us), config_.min_receive_latency_ns);
 }
 
 double NodeClock::fitted_y_ns(std::int64_t x_us) const {

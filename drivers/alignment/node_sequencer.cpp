@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "drivers/alignment/saturating_time.hpp"
+
 namespace rimu::drivers::alignment {
 namespace {
 
@@ -34,7 +36,7 @@ Arrival NodeSequencer::classify(std::uint32_t raw_node_time_us, std::uint8_t cou
   if (!has_last_) return begin(raw, counter, host_time_ns, ArrivalKind::kFirst);
 
   const auto wrapped_delta = static_cast<std::int64_t>((raw - last_raw_) & kRawMask);
-  const std::int64_t host_delta_us = (host_time_ns - last_host_ns_) / 1000;
+  const std::int64_t host_delta_us = saturating_sub(host_time_ns, last_host_ns_) / 1000;
   std::int64_t delta_us = 0;  // node time since the newest accepted sample
   const bool long_silence = host_delta_us >= kHalfWrap_us;
   if (!long_silence) {

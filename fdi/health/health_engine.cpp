@@ -264,11 +264,17 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
   if (s.settings.detector == DetectorKind::sequential) {
     const SequentialDecision& d = s.sequential.update(candidates, s.core.whitened_residuals(), s.noise_scale);
     isolate = d.isolate;
+    detected = d.detected;
     suspects = d.suspects;
     kind = d.kind;
     not_isolable = d.not_isolable;
     estimates = d.fault_estimate_mps2;
-    for (int k : candidates) trust[static_cast<std::size_t>(k)] = std::clamp(1.0 - d.evidence[static_cast<std::size_t>(k)], 0.0, 1.0);
+    // A sensor that no parity relation among the candidates involves has evidence 0/0: FDI
+    // cannot check it, so it earns no confidence (and NaN would pass std::clamp).
+    for (int k : candidates) {
+      const double evidence = d.evidence[static_cast<std::size_t>(k)];
+      trust[static_cast<std::size_t>(k)] = std::isfinite(evidence) ? std::clamp(1.0 - evidence, 0.0, 1.0) : 0.0;
+    }
     if (s.settings.estimate_noise_online && !d.detected && candidates.size() >= 4 && std::isfinite(core.fd_all)) {
       const double ratio = core.fd_all / ((candidates.size() - 3) * s.reference_variance);
       s.noise_scale = std::clamp(s.noise_scale + kNoiseScaleSmoothing * (ratio - s.noise_scale), kNoiseScaleMin, kNoiseScaleMax);

@@ -29,10 +29,10 @@ using rimu::daemon::RequestLineAssembler;
 void check_parsed(std::string_view line, const ParsedRequest& parsed) {
   if (const auto* e = std::get_if<RequestError>(&parsed)) {
     RIMU_FUZZ_CHECK(!e->message.empty(), "error without a message");
-    // Bounded amplification: nlohmann-json's parse errors quote the token read so far and
-    // spell each control character as <U+000A> (8 bytes), so a reply can be ~8x its line
-    // (docs/robustness.md, findings). Past that, a hostile line could grow the reply freely.
-    RIMU_FUZZ_CHECK(e->message.size() <= 8 * line.size() + 512, "error message of %zu bytes for a %zu-byte line",
+    // Bounded whatever the line: client text is echoed as a short excerpt (40 bytes; 200 of
+    // a JSON parse error, which quotes the token as nlohmann-json spells it, "<U+000A>" for
+    // each control character: unbounded, that was 8x the line, docs/robustness.md, findings).
+    RIMU_FUZZ_CHECK(e->message.size() <= 320, "error message of %zu bytes for a %zu-byte line",
                     e->message.size(), line.size());
     // As the server sends it (health_server.cpp): it must serialise.
     const std::string sent = nlohmann::json{{"class", "ERROR"}, {"message", e->message}}.dump(

@@ -20,3 +20,29 @@ if(TARGET rimu_health_server AND EXISTS ${PROJECT_SOURCE_DIR}/tests/server/CMake
     LIBS rimu_server_test_support rimu_transport_codec
     LABELS robustness)
 endif()
+
+# Through the real binary as well as the libraries (the binary and its test support come
+# from daemon/ and tests/daemon, added before this folder).
+if(TARGET rimud AND TARGET rimu_daemon_test_support AND TARGET rimu_candump)
+  rimud_add_gtest(robustness_rimud_test
+    SOURCES end_of_time_test.cpp
+    LIBS rimu_daemon_test_support rimu_alignment rimu_transport_codec rimu_candump
+    LABELS robustness)
+  target_compile_definitions(robustness_rimud_test PRIVATE RIMUD_BINARY="$<TARGET_FILE:rimud>")
+  add_dependencies(robustness_rimud_test rimud)
+endif()
+if(TARGET rimud AND TARGET rimu_daemon_test_support AND TARGET rimu_transport)
+  # The live daemon on a FIFO bus: SIGXFSZ under a file-size limit, SIGHUP re-reads (~10 s).
+  rimud_add_gtest(robustness_rimud_live_test
+    SOURCES rimud_signals_test.cpp
+    LIBS rimu_daemon_test_support rimu_transport rimu_transport_codec rimu_fdi
+    LABELS robustness)
+  target_compile_definitions(robustness_rimud_live_test PRIVATE RIMUD_BINARY="$<TARGET_FILE:rimud>")
+  add_dependencies(robustness_rimud_live_test rimud)
+endif()
+if(TARGET rimu_daemon_pipeline)
+  rimud_add_gtest(robustness_config_test
+    SOURCES config_layer_checks_test.cpp
+    LIBS rimu_daemon_pipeline
+    LABELS robustness)
+endif()
