@@ -264,7 +264,6 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
   if (s.settings.detector == DetectorKind::sequential) {
     const SequentialDecision& d = s.sequential.update(candidates, s.core.whitened_residuals(), s.noise_scale);
     isolate = d.isolate;
-    detected = d.detected;
     suspects = d.suspects;
     kind = d.kind;
     not_isolable = d.not_isolable;
