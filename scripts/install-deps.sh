@@ -12,6 +12,7 @@ packages=(
   can-utils python3-can gnuplot-nox
   qemu-system-x86 busybox-static cpio kmod xz-utils
   systemd iproute2
+  mmdebstrap
 )
 
 missing=()

@@ -1,15 +1,30 @@
-# Installs the units with ExecStart= pointing at the installed rimud.
+# The installation: rimud and the system integration around it (units, sysusers entry, the
+# example /etc/rimud/rimud.toml, documentation). rimuctl's rule is in daemon/rimuctl/.
+#
+#   cmake --install BUILD [--prefix /usr]      (DESTDIR=... for a staging tree)
+#
+# Paths inside the units follow the prefix given at install time, so that `--prefix` and
+# DESTDIR give units that start the binary and read the configuration they were installed
+# with: /usr -> /usr/bin/rimud and /etc/rimud/rimud.toml (the units as written here),
+# /usr/local -> /usr/local/bin/rimud and /usr/local/etc/rimud/rimud.toml.
 include(GNUInstallDirs)
 set(RIMUD_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING "where systemd units are installed (relative to the prefix)")
 set(RIMUD_SYSUSERS_DIR "lib/sysusers.d" CACHE STRING "where sysusers.d files are installed (relative to the prefix)")
 
-foreach(unit rimud.service rimud.socket rimud-can@.service)
-  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${unit} text)
-  string(REPLACE "/usr/bin/rimud" "${CMAKE_INSTALL_FULL_BINDIR}/rimud" text "${text}")
-  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${unit} "${text}")
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${unit} DESTINATION ${RIMUD_SYSTEMD_UNIT_DIR})
-endforeach()
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-  rimud.service rimud.socket rimud-can@.service)
+# rimud is defined by daemon/ (added before this folder) only once all its layers exist.
+if(TARGET rimud)
+  install(TARGETS rimud RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+install(CODE "
+  set(RIMUD_UNIT_SOURCES \"${CMAKE_CURRENT_SOURCE_DIR}/rimud.service;${CMAKE_CURRENT_SOURCE_DIR}/rimud.socket;${CMAKE_CURRENT_SOURCE_DIR}/rimud-can@.service\")
+  set(RIMUD_EXAMPLE_CONFIG \"${CMAKE_CURRENT_SOURCE_DIR}/rimud.toml\")
+  set(RIMUD_BINDIR \"${CMAKE_INSTALL_BINDIR}\")
+  set(RIMUD_SYSCONFDIR \"${CMAKE_INSTALL_SYSCONFDIR}\")
+  set(RIMUD_DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")
+  set(RIMUD_UNIT_DIR \"${RIMUD_SYSTEMD_UNIT_DIR}\")")
+install(SCRIPT install-units.cmake)
 install(FILES rimud.sysusers DESTINATION ${RIMUD_SYSUSERS_DIR} RENAME rimud.conf)
-install(FILES ${PROJECT_SOURCE_DIR}/docs/protocol.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/docs/protocol.md ${PROJECT_SOURCE_DIR}/docs/configuration.md
+              ${PROJECT_SOURCE_DIR}/docs/daemon.md
+        DESTINATION ${CMAKE_INSTALL_DOCDIR})
