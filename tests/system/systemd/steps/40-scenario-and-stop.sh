@@ -1,0 +1,73 @@
+#!/bin/bash
+# Check 4: canplayer plays a rimu-sim scenario into vcan0 while the hardened rimud.service
+# reads it (AF_CAN under RestrictAddressFamilies=, no /dev, no capabilities); rimuctl health
+# during the playback shows the truth's states (six nodes ok, node 5 faulty by parity).
+# Check 5: systemctl stop right after the last frame (within the recorder's 1 s flush
+# interval): SIGTERM, clean exit (Result=success, status 0), and the recorder's files hold
+# every frame candump saw and the final HEALTH.
+. "$SYSTEM_STEP_LIB"
+log="$SYSTEM_FILES/scenario.log"
+truth="$SYSTEM_FILES/scenario.truth.json"
+frames_file=/var/lib/rimud/frames.log
+journal_file=/var/lib/rimud/health.jsonl
+
+# The recorder starts empty, so its files hold this playback only.
+systemctl stop rimud.service
+rm -f "$frames_file"* "$journal_file"*
+systemctl start rimud.service
+expect started active "$(systemctl is-active rimud.service)" "rimud.service before the playback"
+
+candump -L vcan0 >candump.log 2>candump.err &
+candump_pid=$!; track "$candump_pid"
+receivers() { awk '$1 == "vcan0" { n++ } END { exit !(n + 0 >= 2) }' /proc/net/can/rcvlist_all; }
+check receivers_bound "rimud and candump both bound to vcan0" -- wait_for 20 receivers
+
+started=$(now_s)
+canplayer -I "$log" vcan0=can0 2>canplayer.err &
+player=$!; track "$player"
+# HEALTH as the frames come: the last answer before the log ends is the one checked (after
+# it the nodes go stale, 3 sample periods later).
+while kill -0 "$player" 2>/dev/null; do
+  if rimuctl --timeout 2 health --json >poll.json 2>/dev/null && kill -0 "$player" 2>/dev/null; then
+    mv poll.json during.json
+  fi
+  sleep 0.5
+done
+wait "$player"; player_rc=$?
+played_s="$(elapsed_since "$started")"
+rimuctl --timeout 5 stats --json >stats.json 2>stats.err
+stop_started=$(now_s)
+systemctl stop rimud.service
+stop_s="$(elapsed_since "$stop_started")"
+sleep 0.5
+kill "$candump_pid" 2>/dev/null; wait "$candump_pid" 2>/dev/null
+
+log_frames="$(grep -c '^(' "$log")"
+check canplayer_played "canplayer -I scenario.log vcan0=can0: $log_frames frames in ${played_s} s (rc $player_rc)" -- [ "$player_rc" = 0 ]
+want_states="$(jq -r '[.nodes[] | .expected.state] | join(" ")' "$truth")"
+expect health_states "$want_states" "$(jq -r '[.sensors[].state] | join(" ")' during.json 2>/dev/null)" \
+  "sensor states in the last HEALTH during the playback (epoch $(jq -r .epoch during.json 2>/dev/null))"
+expect node5_reason parity_single "$(jq -r '.sensors[4].reason' during.json 2>/dev/null)" "node 5's reason"
+expect source_up "vcan0 up" "$(jq -r '.sources[0] | "\(.name) \(.state)"' stats.json 2>/dev/null)" "STATS sources[0]"
+expect samples_received "$log_frames" "$(jq -r '.frames.total.samples' stats.json 2>/dev/null)" "STATS frames.total.samples"
+expect no_kernel_drops 0 "$(jq -r '.drops.kernel' stats.json 2>/dev/null)" "STATS drops.kernel"
+
+expect stop_result success "$(prop rimud.service Result)" "rimud.service Result= after systemctl stop (took ${stop_s} s)"
+expect stop_exit_status "0 inactive" "$(prop rimud.service ExecMainStatus) $(systemctl is-active rimud.service)" "exit status, state"
+journalctl --no-pager -u rimud.service -o cat --since "-1min" >journal.txt 2>&1
+check sigterm_logged "rimud logged its SIGTERM shutdown: $(grep -m1 'SIGTERM' journal.txt)" -- grep -q "rimud: SIGTERM: shutting down" journal.txt
+
+frames_of candump.log >candump.frames
+frames_of "$frames_file" >recorded.frames 2>/dev/null
+expect recorded_every_frame "$(wc -l <candump.frames) $(md5sum <candump.frames | cut -c1-12)" \
+  "$(wc -l <recorded.frames) $(md5sum <recorded.frames | cut -c1-12)" "frames in $frames_file (count, digest) against candump's"
+during_epoch="$(jq -r .epoch during.json 2>/dev/null)"
+expect journal_has_isolation "$want_states" \
+  "$(jq -r 'select(.class == "HEALTH") | [.sensors[].state] | join(" ")' "$journal_file" 2>/dev/null | grep -m1 -x -- "$want_states")" \
+  "a HEALTH change in $journal_file with the truth's states"
+last="$(tail -n 1 "$journal_file" 2>/dev/null)"
+last_class="$(jq -r .class <<<"$last" 2>/dev/null)"; last_epoch="$(jq -r .epoch <<<"$last" 2>/dev/null)"
+final_is_later=no
+[ "$last_class" = HEALTH ] && [ "${last_epoch:-0}" -gt "${during_epoch:-0}" ] 2>/dev/null && final_is_later=yes
+expect journal_final_health yes "$final_is_later" \
+  "the last line of $journal_file is a HEALTH ($last_class) later than the last polled one (epoch $last_epoch > $during_epoch): the one written at shutdown; states $(jq -r '[.sensors[].state] | join(" ")' <<<"$last" 2>/dev/null)"
