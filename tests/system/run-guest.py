@@ -10,6 +10,13 @@ it is recorded in run/ttyS1-out.bin, and steps ask for host actions on it by pri
     HOST serial-send <file> [<gap_ms>]              write a --file to ttyS1, line by line
     HOST serial-play <file>                         write an slcan --file to ttyS1 at the pace
                                                     of its 4-digit adapter timestamps
+    HOST usb-serial-{expect,send,play} ...          the same on the USB serial adapter
+                                                    (--usb-serial); its play runs in the
+                                                    background, dropping lines while unplugged
+    HOST usb-serial-unplug [<s>] / usb-serial-plug  device_del / device_add of that adapter
+                                                    through QEMU's monitor; unplug <s> plugs it
+                                                    back <s> seconds later (the outage's length
+                                                    then does not depend on the guest's pace)
 
 on the console. Requests run in order, one at a time. With --artifacts DIR the guest also
 gets a virtio disk; init writes a tar of what steps left in $SYSTEM_ARTIFACTS onto it, and
@@ -89,6 +96,7 @@ class SerialPeer:
         self.cursor = 0           # serial-expect matches after the previous match
         self.changed = threading.Condition()
         self.stopping = False
+        self.connected = True     # False while a hot-pluggable device is unplugged
 
     def pump(self):
         """Thread body: collects whatever the guest sends on ttyS1."""
@@ -152,6 +160,7 @@ class SerialPeer:
         previous_ms = None
         unwrapped_ms = 0
         late_max_ms = 0.0
+        self.dropped = 0
         for line in lines:
             stamp = slcan_timestamp_ms(line)
             if stamp is not None:
@@ -165,6 +174,10 @@ class SerialPeer:
                     time.sleep(wait)
                 else:
                     late_max_ms = max(late_max_ms, -wait * 1000.0)
+            if not self.connected:
+                # An unplugged adapter's frames are lost, not queued for its return.
+                self.dropped += 1
+                continue
             if not self.send(line, 0, guest_gone):
                 return False, len(lines), late_max_ms
         return True, len(lines), late_max_ms
@@ -199,11 +212,53 @@ def slcan_timestamp_ms(line):
         return None
 
 
+class Monitor:
+    """QEMU's human monitor on a Unix socket: one command at a time, its output returned."""
+
+    PROMPT = b"(qemu) "
+
+    def __init__(self, path):
+        self.path = path
+        self.sock = None
+
+    def command(self, text, timeout_s=10.0):
+        import socket
+        if self.sock is None:
+            self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            self.sock.settimeout(timeout_s)
+            self.sock.connect(self.path)
+            self._read_to_prompt()  # the banner
+        self.sock.sendall(text.encode() + b"\n")
+        out = self._read_to_prompt().decode("utf-8", "replace")
+        # The monitor echoes the command (with terminal escapes); keep what follows it.
+        out = TERMINAL_ESCAPE_RE.sub("", out).replace("\r", "")
+        lines = [l for l in out.split("\n") if l.strip() and not l.startswith("(qemu)") and text not in l]
+        return " ".join(lines).strip()
+
+    def _read_to_prompt(self):
+        data = b""
+        while not data.endswith(self.PROMPT):
+            chunk = self.sock.recv(4096)
+            if not chunk:
+                raise ConnectionError("QEMU monitor closed")
+            data += chunk
+        return data
+
+    def close(self):
+        if self.sock is not None:
+            self.sock.close()
+
+
+USB_SERIAL_DEVICE = "usb-serial,chardev=usbserial,id=usbserial0,bus=xhci.0"
+
+
 class HostRequests:
     """Runs the guest's HOST requests in order on a worker thread."""
 
-    def __init__(self, serial, files, tally, guest_gone):
+    def __init__(self, serial, files, tally, guest_gone, usb_serial=None, monitor=None):
         self.serial, self.files, self.tally, self.guest_gone = serial, files, tally, guest_gone
+        self.usb_serial, self.monitor = usb_serial, monitor
+        self.background = []
         self.requests = queue.Queue()
 
     def submit(self, verb, args, step):
@@ -226,6 +281,10 @@ class HostRequests:
 
     def handle(self, verb, args, step, where):
         words = args.split()
+        if verb.startswith("usb-"):
+            if self.usb_serial is None:
+                raise ValueError("the guest has no USB serial adapter (run-guest.py --usb-serial)")
+            return self.handle_usb(verb[len("usb-"):], words, step, where)
         if verb == "serial-expect":
             if len(words) != 3:
                 raise ValueError("usage: serial-expect <check> <text> <timeout_s>")
@@ -256,6 +315,50 @@ class HostRequests:
             self.tally.add(f"{where}:serial-play", ok, detail if ok else f"guest stopped while {words[0]} was played", step, host=True)
         else:
             raise ValueError(f"unknown host request '{verb}'")
+
+    def handle_usb(self, verb, words, step, where):
+        port = self.usb_serial
+        if verb == "serial-unplug" or verb == "serial-plug":
+            command = "device_del usbserial0" if verb == "serial-unplug" else f"device_add {USB_SERIAL_DEVICE}"
+            if verb == "serial-unplug":
+                port.connected = False
+            out = self.monitor.command(command)
+            if verb == "serial-plug":
+                port.connected = True
+            self.tally.add(f"{where}:usb-{verb}", out == "", f"monitor: {command}" + (f": {out}" if out else ""), step, host=True)
+            if verb == "serial-unplug" and words:
+                time.sleep(float(words[0]))
+                self.handle_usb("serial-plug", [], step, where)
+        elif verb == "serial-expect":
+            if len(words) != 3:
+                raise ValueError("usage: usb-serial-expect <check> <text> <timeout_s>")
+            text = codecs.decode(words[1], "unicode_escape").encode("latin-1")
+            ok, why = port.expect(text, float(words[2]), self.guest_gone)
+            self.tally.add(f"{where}:{words[0]}", ok, f"ttyUSB0 sent {words[1]}" if ok else why, step, host=True)
+        elif verb in ("serial-send", "serial-play"):
+            if len(words) != 1:
+                raise ValueError(f"usage: usb-{verb} <file>")
+            path = self.files.get(words[0])
+            if path is None:
+                raise ValueError(f"no --file named {words[0]} (have: {', '.join(sorted(self.files)) or 'none'})")
+            with open(path, "rb") as f:
+                data = f.read()
+            if verb == "serial-send":
+                if not port.send(data, 0, self.guest_gone):
+                    self.tally.add(f"{where}:usb-serial-send", False, f"guest stopped while {words[0]} was being sent", step, host=True)
+                return
+
+            # In the background, so that unplug and plug requests run while it plays.
+            def play():
+                ok, count, late_max_ms = port.play(data, self.guest_gone)
+                detail = (f"{count} lines of {words[0]} played on the USB adapter, {port.dropped} dropped while "
+                          f"unplugged, at most {late_max_ms:.1f} ms behind their timestamps")
+                self.tally.add(f"{where}:usb-serial-play", ok, detail if ok else f"guest stopped while {words[0]} was played", step, host=True)
+            t = threading.Thread(target=play, daemon=True)
+            t.start()
+            self.background.append(t)
+        else:
+            raise ValueError(f"unknown host request 'usb-{verb}'")
 
 
 class ConsoleReader:
@@ -362,6 +465,8 @@ def main():
     ap.add_argument("--memory", default="512M")
     ap.add_argument("--qemu", default="qemu-system-x86_64")
     ap.add_argument("--artifacts", help="give the guest a disk for its artifacts; unpack them here")
+    ap.add_argument("--usb-serial", action="store_true",
+                    help="give the guest a hot-pluggable USB serial adapter (FTDI, /dev/ttyUSB0) on an xHCI controller")
     args = ap.parse_args()
 
     tally = Tally()
@@ -413,6 +518,18 @@ def main():
         with open(artifact_disk, "wb") as f:
             f.truncate(ARTIFACT_DISK_BYTES)
         command += ["-drive", f"file={artifact_disk},format=raw,if=virtio,cache=unsafe"]
+    usb_serial = monitor = None
+    if args.usb_serial:
+        # QEMU's usb-serial is an FTDI FT232 (the guest's ftdi_sio); the monitor socket lets
+        # the host take it away and give it back (device_del / device_add) mid-run.
+        usb_base = os.path.join(args.work_dir, "ttyUSB0")
+        usb_serial = SerialPeer(usb_base, os.path.join(args.work_dir, "ttyUSB0-out.bin"))
+        monitor_path = os.path.join(args.work_dir, "monitor.sock")
+        if os.path.exists(monitor_path):
+            os.unlink(monitor_path)
+        monitor = Monitor(monitor_path)
+        command += ["-device", "qemu-xhci,id=xhci", "-chardev", f"pipe,id=usbserial,path={usb_base}",
+                    "-device", USB_SERIAL_DEVICE, "-monitor", f"unix:{monitor_path},server=on,wait=off"]
     with open(os.path.join(args.work_dir, "qemu-command.txt"), "w") as f:
         f.write(" ".join(command) + "\n")
 
@@ -420,12 +537,15 @@ def main():
     with open(qemu_log_path, "wb") as qemu_log:
         process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=qemu_log, stderr=subprocess.STDOUT)
     guest_gone = lambda: process.poll() is not None
-    requests = HostRequests(serial, files, tally, guest_gone)
+    requests = HostRequests(serial, files, tally, guest_gone, usb_serial, monitor)
     console = ConsoleReader(console_path, tally, requests, boot_time)
     pump = threading.Thread(target=serial.pump, daemon=True)
     worker = threading.Thread(target=requests.run, daemon=True)
     pump.start()
     worker.start()
+    if usb_serial is not None:
+        usb_pump = threading.Thread(target=usb_serial.pump, daemon=True)
+        usb_pump.start()
 
     timed_out = False
     while process.poll() is None:
@@ -444,7 +564,12 @@ def main():
     elapsed_s = time.monotonic() - boot_time
     requests.finish()
     worker.join(10)
+    for t in requests.background:
+        t.join(5)
     serial.close(pump)
+    if usb_serial is not None:
+        usb_serial.close(usb_pump)
+        monitor.close()
 
     if timed_out:
         tally.add("host:timeout", False, f"guest still running after {args.timeout:.0f} s; killed")

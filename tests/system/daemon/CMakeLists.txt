@@ -20,7 +20,8 @@ set(system_daemon_data)
 foreach(name IN LISTS system_daemon_scenarios ITEMS healthy_static_10s)
   list(APPEND system_daemon_data ${data}/${name}.log ${data}/${name}.truth.json)
 endforeach()
-list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt)
+list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt
+     ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/healthy_static_15s.truth.json)
 set(scenario_sources)
 foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_temporary)
   list(APPEND scenario_sources ${PROJECT_SOURCE_DIR}/tests/scenarios/${name}.toml)
@@ -36,7 +37,8 @@ add_dependencies(rimu-health-verdict system_daemon_data)
 
 set(system_daemon_files)
 foreach(f IN LISTS system_daemon_data ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
-        ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml ${CMAKE_CURRENT_SOURCE_DIR}/rimud-mixed.toml)
+        ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml ${CMAKE_CURRENT_SOURCE_DIR}/rimud-mixed.toml
+        ${CMAKE_CURRENT_SOURCE_DIR}/rimud-usb.toml)
   list(APPEND system_daemon_files --file ${f})
 endforeach()
 
@@ -47,12 +49,14 @@ add_test(NAME system_daemon
           --work-dir ${CMAKE_CURRENT_BINARY_DIR}/system_daemon
           --cache-dir ${system_guest_cache}
           --steps ${CMAKE_CURRENT_SOURCE_DIR}/steps
-          --module virtio_pci --module virtio_blk
-          --artifacts ${artifacts}
+          --module virtio_pci --module virtio_blk --module xhci_pci --module ftdi_sio
+          --artifacts ${artifacts} --usb-serial
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimuctl>
           --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
           ${system_daemon_files})
-set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 PROCESSORS 1
+# RUN_SERIAL: the guest plays logs at real time on one emulated CPU; next to other tests
+# (CI runs ctest -j) rimud fell behind and the kernel dropped frames for it.
+set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE
                      FIXTURES_SETUP system_daemon_vcan)
 
 add_test(NAME system_daemon_replay_agreement

@@ -55,10 +55,12 @@ rimud_failed_to_start() {
   fail "$1:ready" "no READY=1 within 60 s; rimud stderr: $(tail -n 5 "rimud-$1.err" 2>/dev/null | tr '\n' ' ') notify: $(tr '\n' ' ' <"notify-$1.log" 2>/dev/null)"
 }
 
-# `start_watch FILE`: rimuctl following health (every change, and every 10th epoch) into FILE,
-# as JSON Lines; returns once the first HEALTH object arrived. WATCH_PID set.
+# `start_watch FILE`: rimuctl following health into FILE, as JSON Lines; returns once the
+# first HEALTH object arrived. WATCH_PID set. Changes only: every state change is pushed, so
+# the last object before the log's trailing silence holds the final states, and the guest's
+# one emulated CPU is not spent on JSON nobody needs.
 start_watch() {
-  rimuctl --socket "$RIMUD_SOCKET" watch --json --epochs 10 >"$1" 2>"$1.err" &
+  rimuctl --socket "$RIMUD_SOCKET" watch --json >"$1" 2>"$1.err" &
   WATCH_PID=$!; track "$WATCH_PID"
   wait_for 20 matches_at_least "$1" '"class":"HEALTH"' 1
 }

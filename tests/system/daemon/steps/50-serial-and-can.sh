@@ -11,6 +11,12 @@
 host_request serial-expect setup 'C\rS8\rO\r' 60
 host_request serial-send slcan-acks.txt
 
+# Under TCG the guest pays for every received byte and every UART interrupt; on a loaded
+# host ttyS1 read 700 lines in 14.6 s instead of 7 s at the 16550A's default trigger level
+# (8 bytes). Interrupting at 14 bytes (QEMU then hands the guest 14 at a time) halves that.
+echo 14 >/sys/class/tty/ttyS1/rx_trig_bytes 2>/dev/null
+pass rx_trigger "ttyS1 receive FIFO trigger: $(cat /sys/class/tty/ttyS1/rx_trig_bytes 2>/dev/null || echo unknown) bytes"
+
 write_rimud_config rimud-mixed.toml rimud.toml mixed
 if ! start_rimud rimud.toml mixed; then
   rimud_failed_to_start mixed
@@ -36,6 +42,12 @@ host_request serial-expect close 'C\r' 10
 samples7=$(json_value stats.json /nodes/6/samples)
 check serial_samples "node 7 through ttyS1: $samples7 samples of 700, source $(json_value stats.json /sources/1/state), opened $(json_value stats.json /sources/1/opens)x, lost $(json_value stats.json /nodes/6/lost), malformed lines $(json_value stats.json /sources/1/malformed)" -- \
   [ "${samples7:-0}" -ge 690 ]
+# The serial half must have kept real time, or the comparison says nothing about rimud: a
+# node seconds behind the others is not the scenario (its timestamps span 6.99 s).
+span() { awk -v i="$2" '$2 == i { t = substr($1, 2, length($1) - 2) + 0; if (!n++) a = t; b = t } END { printf "%.2f", b - a }' "$1"; }
+serial_span=$(span mixed.frames.log ttyS1)
+kept_pace() { awk -v s="$serial_span" 'BEGIN { exit !(s > 6.5 && s < 7.5) }'; }
+check serial_kept_pace "node 7's 700 lines read over $serial_span s (sent over 6.99 s), vcan0's frames over $(span mixed.frames.log vcan0) s" -- kept_pace
 samples1=$(json_value stats.json /nodes/0/samples)
 check can_samples "node 1 through vcan0: $samples1 samples of 700, kernel drops $(json_value stats.json /drops/kernel)" -- \
   [ "${samples1:-0}" -ge 690 ]
