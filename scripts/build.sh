@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Configures and builds one flavour of the tree: `release` (build/), `sanitize` (build-sanitize/)
-# or `fuzz` (build-fuzz/: clang, libFuzzer targets only; tests/fuzz/CMakeLists.txt).
+# Configures and builds one flavour of the tree:
+#   release   build/           g++, -O2: what ships; every test.
+#   sanitize  build-sanitize/  g++, ASan + UBSan; every test.
+#   fuzz      build-fuzz/      clang 14 with libFuzzer: only the target `fuzz_targets` (the fuzz
+#                              executables and the libraries they test, built with
+#                              -fsanitize=fuzzer-no-link,address,undefined; tests/fuzz/CMakeLists.txt).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flavour=${1:-release}
@@ -13,7 +17,7 @@ case "$flavour" in
 esac
 cmake -S . -B "$dir" -G Ninja "${flags[@]}" >/dev/null
 if [[ $flavour == fuzz ]]; then
-  # Only the fuzz targets: the rest of the tree is tested by the other two flavours.
+  # Only the fuzz targets and what they link: the rest of the tree is the other flavours'.
   cmake --build "$dir" -j "$jobs" --target fuzz_targets
 else
   cmake --build "$dir" -j "$jobs"

@@ -1,29 +1,49 @@
 #!/usr/bin/env bash
-# Sets up a fresh Debian 12 machine and runs every test: the release build, then the same
-# tests under AddressSanitizer + UndefinedBehaviorSanitizer. Exits non-zero on any failure.
-# The libFuzzer flavour (`bash scripts/build.sh fuzz`, label `fuzz`) and the corpus replays
-# (label `fuzz-replay`) are kept out of CI until two open findings are fixed: a configuration
-# the loader accepts and the pipeline refuses (tests/fuzz/corpus/config), and the pipeline
-# corpus replay exceeding its 60 s budget in release (issue 8's notes).
+# Sets up a fresh Debian 12 machine and runs every test (scripts/build.sh flavours):
+#   release   g++: every test, the fuzz corpus replays (label fuzz-replay) among them;
+#   sanitize  g++, ASan + UBSan: every test again, the corpus replays included;
+#   fuzz      clang + libFuzzer, only the fuzz targets and what they link (a fraction of a
+#             full build): each target for RIMUD_FUZZ_SECONDS (20 s) over its corpus (label
+#             fuzz) and every committed input once (fuzz-replay).
+# Prints each phase's wall time at the end (docs/performance.md, "CI time"). Exits non-zero
+# on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 # One download of the system-test guest packages serves both build trees.
 export RIMUD_GUEST_CACHE="$PWD/build-guest-cache"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 status=0
-for flavour in release sanitize; do
-  echo "=== rimud tests: $flavour build"
-  bash scripts/build.sh "$flavour"
-  dir=build; [[ $flavour == sanitize ]] && dir=build-sanitize
-  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  # tests/robustness (label robustness) landed at the end of a session and was only run in a
-  # release build; it joins the sanitizer run once it has passed there.
-  exclude='^fuzz-replay$'
-  [[ $flavour == sanitize ]] && exclude='^(fuzz-replay|robustness)$'
-  if ! ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" --timeout 600 -LE "$exclude"; then
-    status=1
+times=()
+# timed NAME COMMAND...: runs it and records its wall time; a failure fails the run at the end.
+timed() {
+  local name=$1 start=$SECONDS rc=0
+  shift
+  echo "=== rimud tests: $name"
+  "$@" || rc=$?
+  times+=("$(printf '%-16s %5d s' "$name" $((SECONDS - start)))$([[ $rc == 0 ]] || echo "  (failed, status $rc)")")
+  [[ $rc == 0 ]]
+}
+run_ctest() {
+  ctest --test-dir "$1" --output-on-failure -j "$(nproc)" --timeout 600 "${@:2}"
+}
+
+for flavour in release sanitize fuzz; do
+  dir=build
+  [[ $flavour == sanitize ]] && dir=build-sanitize
+  [[ $flavour == fuzz ]] && dir=build-fuzz
+  # A tree that did not build has nothing to test.
+  timed "$flavour build" bash scripts/build.sh "$flavour" || { status=1; continue; }
+  if [[ $flavour == fuzz ]]; then
+    # A crash or a broken invariant fails its entry and leaves the input in
+    # build-fuzz/tests/fuzz/artifacts/.
+    timed "fuzz ctest" run_ctest "$dir" -L '^fuzz(-replay)?$' || status=1
+  else
+    timed "$flavour ctest" run_ctest "$dir" || status=1
   fi
 done
 
+echo "=== rimud tests: phase times"
+printf '%s\n' "${times[@]}"
 exit $status

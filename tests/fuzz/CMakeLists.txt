@@ -2,9 +2,10 @@
 # CAN frames, health-socket requests, the TOML configuration, and whole frame sequences
 # through the pipeline. docs/robustness.md has the figures and the command lines.
 #
-# RIMUD_FUZZ=ON (clang only): each target is a libFuzzer binary, and every target of the
-# tree is built with coverage instrumentation and ASan/UBSan; CTest runs each fuzzer for a
-# bounded time over its corpus (label `fuzz`). Build only `fuzz_targets` in that tree.
+# RIMUD_FUZZ=ON (clang only; scripts/build.sh fuzz): each target is a libFuzzer binary, and
+# every target of the tree is built with coverage instrumentation and ASan/UBSan; CTest runs
+# each fuzzer for a bounded time over its corpus (label `fuzz`) and runs the committed inputs
+# once (label `fuzz-replay`). Build only `fuzz_targets` in that tree (CI does).
 # RIMUD_FUZZ=OFF (any compiler): each target is linked with replay_main.cpp instead and
 # CTest replays the committed corpus once (label `fuzz-replay`), so the seeds and every
 # regression input found so far run in the release and sanitizer builds too.
@@ -71,8 +72,14 @@ function(rimu_add_fuzz_target name)
       list(APPEND options -max_len=${ARG_MAX_LEN})
     endif()
     add_test(NAME fuzz_${name} COMMAND ${target} ${options} "${work}" "${seeds}")
-    set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 300
+    # The committed inputs once each, as libFuzzer runs a list of files (no fuzzing): the
+    # regression inputs under the sanitizers in a second or so, apart from the timed run.
+    add_test(NAME fuzz_replay_${name}
+      COMMAND sh -c "exec \"$0\" -timeout=10 -rss_limit_mb=2048 \"$1\"/*" $<TARGET_FILE:${target}> "${seeds}")
+    set_tests_properties(fuzz_${name} fuzz_replay_${name} PROPERTIES
       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+    set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 300)
+    set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS fuzz-replay TIMEOUT 60)
   else()
     target_link_libraries(${target} PRIVATE rimu_fuzz_replay_main)
     add_test(NAME fuzz_replay_${name} COMMAND ${target} "${seeds}")

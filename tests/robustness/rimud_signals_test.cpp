@@ -1,8 +1,9 @@
 // The real rimud, live, under two things that come from outside as signals: a file-size
 // limit (systemd's LimitFSIZE=, `ulimit -f`), under which the kernel sends SIGXFSZ to a
-// process that writes past it, and SIGHUP after the configuration file was edited.
-// docs/robustness.md, rows "a full disk under the recorder" and "a config that changes
-// under SIGHUP". The bus is a `kind = "virtual"` FIFO source (no vcan on this machine),
+// process that writes past it, and SIGHUP after the configuration file was edited
+// (docs/robustness.md, rows "a full disk under the recorder" and "a config that changes
+// under SIGHUP"); and what it listens on (issue 8, Security: no network listener unless
+// configured, the TCP option on loopback only). The bus is a `kind = "virtual"` FIFO source (no vcan on this machine),
 // written in real time with seven nodes' sample frames stamped by the host clock.
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <netinet/in.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -21,6 +23,10 @@
 #include <cstdlib>
 #include <memory>
 #include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -278,6 +284,70 @@ TEST(RimudSignals, SighupRereadsTheConfigurationAndSaysWhichOfThreeItIs) {
   rig.daemon().signal(SIGTERM);
   EXPECT_EQ(rig.daemon().wait(10'000), 0) << rig.daemon().err();
   (void)std::system(("rm -rf '" + notify_dir + "'").c_str());
+}
+
+// Every internet socket rimud holds, as "tcp 0100007F:BC46 0A" (file, local address, state)
+// from /proc/net/{tcp,tcp6,udp,udp6}, matched to its descriptors by inode.
+std::vector<std::string> internet_sockets_of(int pid) {
+  std::set<std::string> inodes;
+  for (const auto& fd : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd")) {
+    std::error_code ec;
+    const std::string target = std::filesystem::read_symlink(fd.path(), ec).string();
+    if (!ec && target.rfind("socket:[", 0) == 0) inodes.insert(target.substr(8, target.size() - 9));
+  }
+  std::vector<std::string> found;
+  for (const char* table : {"tcp", "tcp6", "udp", "udp6"}) {
+    std::ifstream in(std::string("/proc/net/") + table);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      std::string slot, local, remote, state, queues, timer, retransmits, uid, timeout, inode;
+      fields >> slot >> local >> remote >> state >> queues >> timer >> retransmits >> uid >> timeout >> inode;
+      if (inodes.count(inode) != 0) found.push_back(std::string(table) + " " + local + " " + state);
+    }
+  }
+  return found;
+}
+
+TEST(RimudListeners, NoNetworkSocketUnlessConfiguredAndThenOnlyLoopback) {
+  {
+    LiveRimud rig("rimud-listen", "");
+    test::LineClient client(rig.socket_path(), 5000);
+    ASSERT_TRUE(client.connected()) << rig.daemon().err();
+    ASSERT_TRUE(rig.stderr_shows("rimud: running (")) << rig.daemon().err();
+    EXPECT_TRUE(internet_sockets_of(rig.daemon().pid()).empty())
+        << "without tcp_port rimud holds an internet socket: " << ::testing::PrintToString(internet_sockets_of(rig.daemon().pid()));
+    rig.stop_feeding();
+    rig.daemon().signal(SIGTERM);
+    EXPECT_EQ(rig.daemon().wait(10'000), 0) << rig.daemon().err();
+  }
+  // A port free a moment ago.
+  const int probe = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in any{};
+  any.sin_family = AF_INET;
+  any.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(probe, reinterpret_cast<const sockaddr*>(&any), sizeof any), 0);
+  socklen_t length = sizeof any;
+  ASSERT_EQ(::getsockname(probe, reinterpret_cast<sockaddr*>(&any), &length), 0);
+  const unsigned port = ntohs(any.sin_port);
+  ::close(probe);
+  // The extra text lands in [socket] (the rig's configuration ends with that table).
+  LiveRimud rig("rimud-listen-tcp", "tcp_port = " + std::to_string(port) + "\n");
+  test::LineClient client(rig.socket_path(), 5000);
+  ASSERT_TRUE(client.connected()) << rig.daemon().err();
+  ASSERT_TRUE(rig.stderr_shows("rimud: running (")) << rig.daemon().err();
+  // 127.0.0.1 and ::1 (as /proc/net spells them), listening (0A); nothing else.
+  char v4[64];
+  char v6[96];
+  std::snprintf(v4, sizeof v4, "tcp 0100007F:%04X 0A", port);
+  std::snprintf(v6, sizeof v6, "tcp6 00000000000000000000000001000000:%04X 0A", port);
+  const std::vector<std::string> sockets = internet_sockets_of(rig.daemon().pid());
+  EXPECT_NE(std::find(sockets.begin(), sockets.end(), v4), sockets.end()) << ::testing::PrintToString(sockets);
+  for (const std::string& socket : sockets) EXPECT_TRUE(socket == v4 || socket == v6) << socket;
+  rig.stop_feeding();
+  rig.daemon().signal(SIGTERM);
+  EXPECT_EQ(rig.daemon().wait(10'000), 0) << rig.daemon().err();
 }
 
 }  // namespace
