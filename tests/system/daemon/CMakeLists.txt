@@ -50,7 +50,7 @@ add_test(NAME system_daemon
           --cache-dir ${system_guest_cache}
           --steps ${CMAKE_CURRENT_SOURCE_DIR}/steps
           --module virtio_pci --module virtio_blk --module xhci_pci --module ftdi_sio
-          --artifacts ${artifacts} --usb-serial
+          --artifacts ${artifacts} --usb-serial --timeout 420
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimuctl>
           --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
           ${system_daemon_files})

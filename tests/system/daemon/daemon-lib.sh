@@ -6,11 +6,12 @@
 RIMUD_SOCKET="$PWD/rimud.sock"
 
 # Under TCG on a loaded host the whole guest stalls now and then; canplayer then sends the
-# backlog at once, and rimud (about 0.5 ms of emulated CPU a frame, ten times candump) fell
-# more than the default 208 KiB socket buffer (~200 CAN frames) behind: the kernel dropped
-# frames for it (drops.kernel 24 and 325 in two runs at load 6). rimud does not ask for a
-# receive buffer itself (SO_RCVBUF); the guest's default is raised as an installation would.
-echo 1048576 >/proc/sys/net/core/rmem_default
+# backlog at once, and rimud (0.5 ms of emulated CPU a frame on a quiet host, 1.3 ms at load
+# 10; far more than candump) fell more than the default 208 KiB socket buffer (~200 CAN
+# frames) behind: the kernel dropped frames for it (24 and 325 in two runs at load 6; with
+# 1 MiB, 18 and 119 at load 10). rimud does not ask for a receive buffer itself (SO_RCVBUF);
+# the guest's default is raised as an installation would, to about 4,000 frames (5.7 s).
+echo 4194304 >/proc/sys/net/core/rmem_default
 NOTIFY_PATH="$PWD/notify.sock"
 
 # `write_rimud_config BASE OUT [TAG [FLUSH_MS]]`: the --file BASE (rimud-vcan.toml,
