@@ -12,6 +12,7 @@ target_link_libraries(rimu_fdi PUBLIC Eigen3::Eigen Boost::headers PRIVATE rimud
 add_library(rimu_health
   health/health_status.cpp
   health/sequential_detector.cpp
+  health/residual_bias_tracker.cpp
   health/health_engine.cpp)
 target_include_directories(rimu_health PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_health PUBLIC rimu_fdi PRIVATE rimud_warnings)

@@ -298,7 +298,8 @@ void read_fdi(Loader& l, const toml::table& root, DaemonConfig& c) {
   if (t == nullptr) return;
   l.allow_only(*t, "fdi",
                {"detector", "method", "false_alarm_probability", "dsd_threshold_sigma", "persistence_k",
-                "persistence_n", "flat_line_epochs", "estimate_noise_online", "sequential"});
+                "persistence_n", "flat_line_epochs", "estimate_noise_online", "bias_time_constant_epochs",
+                "bias_limit_mps2", "sequential"});
   fdi::HealthEngineSettings& s = c.fdi;
   std::string name;
   if (l.string(*t, "fdi", "detector", name)) {
@@ -318,6 +319,8 @@ void read_fdi(Loader& l, const toml::table& root, DaemonConfig& c) {
   l.integer(*t, "fdi", "persistence_n", s.persistence_n, 1, 64);
   l.integer(*t, "fdi", "flat_line_epochs", s.flat_line_epochs, 0, 1'000'000);
   l.boolean(*t, "fdi", "estimate_noise_online", s.estimate_noise_online);
+  l.integer(*t, "fdi", "bias_time_constant_epochs", s.bias_time_constant_epochs, 0, 100'000'000);
+  l.number(*t, "fdi", "bias_limit_mps2", s.bias_limit_mps2, 0.0, 1000.0, true);
   if (const toml::table* q = l.table(*t, "fdi", "sequential")) {
     l.allow_only(*q, "fdi.sequential",
                  {"false_detection_per_epoch", "consistency_probability", "decision_margin", "pair_penalty"});

@@ -94,6 +94,7 @@ json health_object(const Pipeline& p) {
                              {"reason", "no_data"},
                              {"since", nullptr},
                              {"fault_estimate", 0.0},
+                             {"bias_estimate", 0.0},
                              {"confidence", 0.0},
                              {"in_use", false},
                              {"isolations", 0}});
@@ -104,6 +105,7 @@ json health_object(const Pipeline& p) {
                            {"reason", fdi::to_string(s.reason)},
                            {"since", time_or_null(s.since_ns)},
                            {"fault_estimate", s.fault_estimate_mps2},
+                           {"bias_estimate", s.bias_estimate_mps2},
                            {"confidence", s.confidence},
                            {"in_use", s.in_use},
                            {"isolations", s.isolations}});

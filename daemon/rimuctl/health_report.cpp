@@ -124,13 +124,14 @@ std::string render_health_table(const nlohmann::json& health) {
   out << "specific force (m/s^2): " << vector_text(health.value("specific_force", nlohmann::json())) << "\n";
   out << "bus: " << inline_object(health.value("bus", nlohmann::json())) << "\n\n";
 
-  const std::vector<std::string> header{"id", "state", "reason", "since", "fault estimate (m/s^2)"};
+  const std::vector<std::string> header{"id", "state", "reason", "since", "fault estimate (m/s^2)", "bias (m/s^2)"};
   std::vector<std::vector<std::string>> rows;
   for (const auto& s : sensors) {
-    const auto estimate = s.is_object() && s.contains("fault_estimate") && s["fault_estimate"].is_number()
-                              ? fixed(s["fault_estimate"].get<double>(), 4)
-                              : field(s, "fault_estimate");
-    rows.push_back({field(s, "id"), state_text(field(s, "state")), field(s, "reason"), field(s, "since"), estimate});
+    auto number_or_field = [&s](const char* key) {
+      return s.is_object() && s.contains(key) && s[key].is_number() ? fixed(s[key].get<double>(), 4) : field(s, key);
+    };
+    rows.push_back({field(s, "id"), state_text(field(s, "state")), field(s, "reason"), field(s, "since"),
+                    number_or_field("fault_estimate"), number_or_field("bias_estimate")});
   }
   std::vector<std::size_t> width(header.size());
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -139,7 +140,7 @@ std::string render_health_table(const nlohmann::json& health) {
   }
   auto print_row = [&](const std::vector<std::string>& r) {
     out << pad_left(r[0], width[0]) << "  " << pad(r[1], width[1]) << "  " << pad(r[2], width[2]) << "  "
-        << pad(r[3], width[3]) << "  " << pad_left(r[4], width[4]) << "\n";
+        << pad(r[3], width[3]) << "  " << pad_left(r[4], width[4]) << "  " << pad_left(r[5], width[5]) << "\n";
   };
   print_row(header);
   for (const auto& r : rows) print_row(r);

@@ -53,6 +53,9 @@ void validate(const HealthEngineSettings& s) {
     throw ConfigurationError("health engine: persistence k = " + std::to_string(s.persistence_k) + " must be in 1..n (n = " +
                              std::to_string(s.persistence_n) + ")");
   }
+  if (!std::isfinite(s.bias_limit_mps2) || s.bias_limit_mps2 <= 0.0) {
+    throw ConfigurationError("health engine: bias limit " + std::to_string(s.bias_limit_mps2) + " m/s^2 must be positive");
+  }
   if (s.flat_line_epochs < 0 || s.flat_line_epochs == 1) {
     throw ConfigurationError("health engine: flat-line epochs = " + std::to_string(s.flat_line_epochs) +
                              " (0 disables; otherwise at least 2)");
@@ -66,10 +69,12 @@ struct HealthEngine::State {
       : n(geometry.sensor_count()),
         settings(s),
         core(geometry, noise, core_settings(s)),
-        sequential(geometry, noise, s.sequential) {
+        sequential(geometry, noise, s.sequential),
+        bias(geometry.sensor_count(), s.bias_time_constant_epochs) {
     validate(s);
     for (int k = 0; k < n; ++k) {
       axes[static_cast<std::size_t>(k)] = geometry.axis(k);
+      whitening[static_cast<std::size_t>(k)] = noise.whitening(k);
       weight[static_cast<std::size_t>(k)] = noise.whitening(k) * noise.whitening(k);
     }
     reference_variance = noise.reference_sigma_mps2() * noise.reference_sigma_mps2();
@@ -120,6 +125,42 @@ struct HealthEngine::State {
     return confirmed;
   }
 
+  // A tracked bias past the bound is a fault: of the sensor a lone bias explains best (for a
+  // lone bias that is the one with the largest estimate), with the bias it implies. That bias's
+  // residual pattern leaves the others' estimates, so they do not carry it once it is out.
+  SensorSet judge_bias_drift(SensorSet sensors, FaultClass& kind) {
+    bool beyond = false;
+    for (int k : sensors) beyond = beyond || std::abs(bias.estimate_mps2(k)) > settings.bias_limit_mps2;
+    if (!beyond) return {};
+    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+    for (int k : sensors) gram += weight[static_cast<std::size_t>(k)] * axes[static_cast<std::size_t>(k)] * axes[static_cast<std::size_t>(k)].transpose();
+    Symmetric3 inverse;
+    if (!invert_symmetric(gram, inverse)) return {};
+    int worst = -1;
+    double worst_score = -1.0;
+    for (int k : sensors) {
+      const auto i = static_cast<std::size_t>(k);
+      const double own = 1.0 - weight[i] * axes[i].dot(inverse.times(axes[i]));  // 1 - leverage
+      const double b = bias.estimate_mps2(k);
+      const double score = own > 1e-9 ? weight[i] * b * b / own : 0.0;
+      if (score > worst_score) {
+        worst_score = score;
+        worst = k;
+      }
+    }
+    const auto w = static_cast<std::size_t>(worst);
+    const Eigen::Vector3d spread = weight[w] * inverse.times(axes[w]);
+    for (int j : sensors) {
+      const auto i = static_cast<std::size_t>(j);
+      residual_mps2[i] = (j == worst ? 1.0 : 0.0) - axes[i].dot(spread);
+    }
+    drift_estimate_mps2 = bias.estimate_mps2(worst) / residual_mps2[w];
+    bias.remove(std::span<const double>(residual_mps2.data(), static_cast<std::size_t>(n)), sensors, drift_estimate_mps2);
+    drift_isolated = worst;
+    kind = FaultClass::fault1;
+    return SensorSet{}.with(worst);
+  }
+
   // Weighted least squares over the sensors finally in use this epoch.
   void estimate_specific_force() {
     Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
@@ -144,10 +185,13 @@ struct HealthEngine::State {
   HealthEngineSettings settings;
   ExtendedParitySpace core;
   SequentialDetector sequential;
+  ResidualBiasTracker bias;
   HealthStatus status;
   EpochResult core_result;
   std::array<Eigen::Vector3d, kMaxSensors> axes{};
-  std::array<double, kMaxSensors> weight{};  // w_k^2
+  std::array<double, kMaxSensors> whitening{};  // w_k
+  std::array<double, kMaxSensors> weight{};     // w_k^2
+  std::array<double, kMaxSensors> residual_mps2{};  // scratch: the core's residuals, unwhitened
   double reference_variance = 0.0;
   double noise_scale = 1.0;
 
@@ -164,6 +208,9 @@ struct HealthEngine::State {
   int persistence_filled = 0;
   SensorSet persistence_set;
   SensorSet suspects;
+
+  int drift_isolated = -1;  // this epoch's bias_drift isolation, if any
+  double drift_estimate_mps2 = 0.0;
 };
 
 HealthEngine::HealthEngine(const Geometry& geometry, const NoiseModel& noise, const HealthEngineSettings& settings)
@@ -200,7 +247,8 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
     SensorHealth& h = st.sensors[i];
     h.in_use = false;
     const bool fresh = r.status == ReadingStatus::fresh && std::isfinite(r.value_mps2);
-    if (fresh) s.values[i] = r.value_mps2;
+    // FDI and the specific force see the values less the tracked bias.
+    if (fresh) s.values[i] = r.value_mps2 - s.bias.estimate_mps2(k);
     switch (r.status) {
       case ReadingStatus::stale: ++h.epochs_stale; break;
       case ReadingStatus::invalid: ++h.epochs_invalid; break;
@@ -210,7 +258,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
     if (h.state == SensorState::faulty) {
       if (fresh) {
         // The latest magnitude: its residual against the healthy sensors' estimate.
-        const double residual = r.value_mps2 - s.axes[i].dot(st.specific_force_mps2);
+        const double residual = s.values[i] - s.axes[i].dot(st.specific_force_mps2);
         if (st.specific_force_valid) h.fault_estimate_mps2 += kFaultEstimateSmoothing * (residual - h.fault_estimate_mps2);
       }
       continue;
@@ -257,6 +305,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
   SensorSet isolate;
   SensorSet suspects;
   FaultClass kind = FaultClass::none;
+  bool detected = false;
   bool not_isolable = false;
   std::array<double, kMaxSensors> estimates{};
   std::array<double, kMaxSensors> trust{};
@@ -264,6 +313,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
   if (s.settings.detector == DetectorKind::sequential) {
     const SequentialDecision& d = s.sequential.update(candidates, s.core.whitened_residuals(), s.noise_scale);
     isolate = d.isolate;
+    detected = d.detected;
     suspects = d.suspects;
     kind = d.kind;
     not_isolable = d.not_isolable;
@@ -284,6 +334,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
     isolate = s.persistent(isolating ? core.isolated : SensorSet{}, candidates);
     suspects = s.suspects;
     kind = core.fault_class;
+    detected = core.fault_class != FaultClass::none;
     not_isolable = core.fault_class == FaultClass::not_isolable;
     estimates = core.fault_estimate_mps2;
     for (int k : candidates) {
@@ -292,7 +343,24 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
     }
   }
 
-  if (!isolate.empty()) {
+  // Learn biases only from epochs nothing is detected in, so a fault is never learnt while it
+  // is being judged; a latched sensor leaves the candidates and its estimate stays put.
+  if (s.bias.enabled() && !detected && isolate.empty() && candidates.size() >= 4) {
+    const std::span<const double> whitened = s.core.whitened_residuals();
+    for (int k : candidates) {
+      const auto i = static_cast<std::size_t>(k);
+      s.residual_mps2[i] = whitened[i] / s.whitening[i];
+    }
+    s.bias.learn(candidates, std::span<const double>(s.residual_mps2.data(), static_cast<std::size_t>(s.n)));
+    if (isolate.empty()) isolate = s.judge_bias_drift(candidates, kind);
+  }
+
+  if (s.drift_isolated >= 0) {
+    s.latch(s.drift_isolated, HealthReason::bias_drift, s.drift_estimate_mps2, time_ns);
+    st.last_fault_class = FaultClass::fault1;
+    candidates = candidates.without(isolate);
+    s.drift_isolated = -1;
+  } else if (!isolate.empty()) {
     const HealthReason reason = isolate.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
     for (int k : isolate) s.latch(k, reason, estimates[static_cast<std::size_t>(k)], time_ns);
     st.last_fault_class = kind;
@@ -317,6 +385,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
   }
   for (int k = 0; k < s.n; ++k) {
     SensorHealth& h = st.sensors[static_cast<std::size_t>(k)];
+    h.bias_estimate_mps2 = s.bias.estimate_mps2(k);
     if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid) h.confidence = 0.0;
   }
   // The core already fitted the candidates; reuse its estimate when it used the same set.

@@ -12,6 +12,7 @@
 #include "fdi/geometry.hpp"
 #include "fdi/health/sequential_detector.hpp"
 #include "fdi/health/health_status.hpp"
+#include "fdi/health/residual_bias_tracker.hpp"
 #include "fdi/noise_model.hpp"
 
 namespace rimu::fdi {
@@ -42,6 +43,11 @@ struct HealthEngineSettings {
   static constexpr int kDefaultPersistenceK = 3;            // epsa / modified-epsa: isolate when
   static constexpr int kDefaultPersistenceN = 5;            // named in k of the last n epochs
   static constexpr int kDefaultFlatLineEpochs = 50;         // identical values before "stuck"
+  // Bias tracking (residual_bias_tracker.hpp): 2000 epochs is 30 times the longest detection
+  // window, so a fault being judged is at most 3 % absorbed, while the bias walk left in the
+  // residual stays near 0.06 sigma at 100 Hz and 0.03 sigma at 1 kHz (docs/fdi.md).
+  static constexpr int kDefaultBiasTimeConstantEpochs = 2000;
+  static constexpr double kDefaultBiasLimitMps2 = 0.03;
 
   DetectorKind detector = DetectorKind::sequential;
   EpsaSettings epsa;  // per-epoch core settings (false-alarm probability, T2)
@@ -50,6 +56,8 @@ struct HealthEngineSettings {
   int flat_line_epochs = kDefaultFlatLineEpochs;  // 0 disables the check
   SequentialSettings sequential;  // the sequential detector's thresholds
   bool estimate_noise_online = false;  // scale the configured sigmas from healthy parity, bounded
+  int bias_time_constant_epochs = kDefaultBiasTimeConstantEpochs;  // 0: no tracking (the paper's parity)
+  double bias_limit_mps2 = kDefaultBiasLimitMps2;  // a tracked (parity-visible) bias past this is a fault
 };
 
 class HealthEngine {

@@ -34,6 +34,7 @@ enum class HealthReason : std::uint8_t {
   node_self_test_failed,  // node flag: self-test failed
   node_over_temperature,  // node flag: over-temperature
   non_finite,             // a value that is NaN or infinite reached the engine
+  bias_drift,             // its tracked bias walked past the configured bound
 };
 
 // How much fault detection and isolation the sensors in use still allow.
@@ -61,6 +62,7 @@ struct SensorHealth {
   HealthReason reason = HealthReason::none;
   std::int64_t since_ns = 0;         // epoch time at which the state was entered
   double fault_estimate_mps2 = 0.0;  // latest least-squares fault magnitude (0 when none)
+  double bias_estimate_mps2 = 0.0;   // tracked slow bias, subtracted before FDI (0: tracking off)
   double confidence = 1.0;           // in [0, 1]: how sure the engine is of `state`
   bool in_use = false;               // took part in this epoch's FDI
   std::uint64_t epochs_in_use = 0;

@@ -93,6 +93,8 @@ false_alarm_probability = 0.01
 persistence_k = 2
 persistence_n = 4
 flat_line_epochs = 0
+bias_time_constant_epochs = 5000
+bias_limit_mps2 = 0.04
 
 [fdi.sequential]
 decision_margin = 10.5
@@ -148,6 +150,8 @@ TEST(ConfigFile, EveryTableIsRead) {
   EXPECT_DOUBLE_EQ(c.fdi.epsa.false_alarm_probability, 0.01);
   EXPECT_EQ(c.fdi.persistence_k, 2);
   EXPECT_EQ(c.fdi.flat_line_epochs, 0);
+  EXPECT_EQ(c.fdi.bias_time_constant_epochs, 5000);
+  EXPECT_DOUBLE_EQ(c.fdi.bias_limit_mps2, 0.04);
   ASSERT_EQ(c.sources.size(), 2U);
   EXPECT_EQ(c.sources[0].name, "can1");
   EXPECT_EQ(c.sources[1].name, "ttyUSB0");
@@ -197,7 +201,8 @@ bool same(const DaemonConfig& a, const DaemonConfig& b) {
       f.sequential.false_detection_per_epoch != g.sequential.false_detection_per_epoch ||
       f.sequential.consistency_probability != g.sequential.consistency_probability ||
       f.sequential.decision_margin != g.sequential.decision_margin ||
-      f.sequential.pair_penalty != g.sequential.pair_penalty || f.estimate_noise_online != g.estimate_noise_online) {
+      f.sequential.pair_penalty != g.sequential.pair_penalty || f.estimate_noise_online != g.estimate_noise_online ||
+      f.bias_time_constant_epochs != g.bias_time_constant_epochs || f.bias_limit_mps2 != g.bias_limit_mps2) {
     return false;
   }
   if (a.sources.size() != b.sources.size() || a.nodes.size() != b.nodes.size()) return false;
@@ -307,6 +312,8 @@ TEST(ConfigErrors, OutOfRange) {
   expect_problem("[geometry]\ncone_half_angle_deg = 0\n", 2, "geometry.cone_half_angle_deg", "out of range");
   expect_problem("[noise]\nsigma_mps2 = 0\n", 2, "noise.sigma_mps2", "out of range");
   expect_problem("[fdi]\nfalse_alarm_probability = 1.5\n", 2, "fdi.false_alarm_probability", "out of range");
+  expect_problem("[fdi]\nbias_time_constant_epochs = -1\n", 2, "fdi.bias_time_constant_epochs", "out of range");
+  expect_problem("[fdi]\nbias_limit_mps2 = 0\n", 2, "fdi.bias_limit_mps2", "out of range");
   expect_problem("[fdi]\npersistence_k = 6\npersistence_n = 5\n", 2, "fdi.persistence_k", "above");
   expect_problem("[[node]]\nid = 8\n", 2, "node[0].id", "out of range [1, 7]");
   expect_problem("[[node]]\nid = 1\ncan_id = 0x800\n", 3, "node[0].can_id", "out of range");

@@ -42,6 +42,7 @@ inline void expect_health_shape(const nlohmann::json& h, int node_count, const s
     EXPECT_TRUE(s["reason"].is_string());
     EXPECT_TRUE(s["since"].is_null() || is_iso_time(s["since"])) << s["since"];
     EXPECT_TRUE(s["fault_estimate"].is_number());
+    EXPECT_TRUE(s["bias_estimate"].is_number());
     EXPECT_TRUE(s["confidence"].is_number());
   }
   ASSERT_TRUE(h["fault"].is_object());

@@ -6,3 +6,4 @@ rimud_add_gtest(fdi_threshold_statistics_test SOURCES threshold_statistics_test.
 # White-box: the group tables and their cache.
 rimud_add_gtest(fdi_parity_group_table_test SOURCES parity_group_table_test.cpp LIBS rimu_fdi)
 rimud_add_gtest(fdi_health_engine_test SOURCES health_engine_test.cpp LIBS rimu_health)
+rimud_add_gtest(fdi_bias_tracking_test SOURCES bias_tracking_test.cpp LIBS rimu_health)

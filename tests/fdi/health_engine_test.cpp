@@ -8,58 +8,10 @@
 
 #include "fdi/configuration_error.hpp"
 #include "fdi/health/health_engine.hpp"
+#include "tests/fdi/health_rig.hpp"
 
 namespace rimu::fdi {
 namespace {
-
-constexpr double kSigma = 0.01;
-constexpr std::int64_t kPeriodNs = 10'000'000;  // 100 Hz
-
-// Drives an engine with noisy cone measurements; faults and reading states are set per test.
-class Rig {
- public:
-  explicit Rig(HealthEngineSettings settings = {}, std::uint64_t seed = 1)
-      : geometry_(Geometry::cone()), engine_(geometry_, NoiseModel::uniform(7, kSigma), settings), rng_(seed), readings_(7) {}
-
-  const HealthStatus& step() {
-    ++epoch_;
-    const Eigen::Vector3d x(0.3 * std::sin(0.02 * static_cast<double>(epoch_)), 0.1, 9.81);
-    for (int k = 0; k < 7; ++k) {
-      auto& r = readings_[static_cast<std::size_t>(k)];
-      if (frozen_[static_cast<std::size_t>(k)]) continue;
-      r.value_mps2 = geometry_.axis(k).dot(x) + kSigma * normal_(rng_) + bias[static_cast<std::size_t>(k)];
-    }
-    return engine_.update(time_ns(), readings_);
-  }
-  const HealthStatus& run(int epochs) {
-    for (int e = 1; e < epochs; ++e) step();
-    return step();
-  }
-  std::int64_t time_ns() const { return static_cast<std::int64_t>(epoch_) * kPeriodNs + 1'700'000'000'000'000'000; }
-  SensorReading& reading(int k) { return readings_[static_cast<std::size_t>(k)]; }
-  void freeze(int k) { frozen_[static_cast<std::size_t>(k)] = true; }
-  HealthEngine& engine() { return engine_; }
-  const SensorHealth& sensor(int k) const { return engine_.status().sensors[static_cast<std::size_t>(k)]; }
-
-  std::array<double, 7> bias{};
-
- private:
-  Geometry geometry_;
-  HealthEngine engine_;
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_;
-  std::vector<SensorReading> readings_;
-  std::array<bool, 7> frozen_{};
-  std::uint64_t epoch_ = 0;
-};
-
-SensorSet faulty_set(const HealthStatus& s) {
-  SensorSet f;
-  for (int k = 0; k < s.sensor_count; ++k) {
-    if (s.sensors[static_cast<std::size_t>(k)].state == SensorState::faulty) f = f.with(k);
-  }
-  return f;
-}
 
 TEST(HealthEngine, HealthyStartIsAllOkWithFullCapability) {
   Rig rig;
@@ -333,6 +285,7 @@ TEST(HealthEngine, RefusesBadSettingsAndReadingCounts) {
 TEST(HealthNames, RoundTripAndAreStable) {
   EXPECT_EQ(to_string(SensorState::suspect), "suspect");
   EXPECT_EQ(to_string(HealthReason::flat_line), "flat_line");
+  EXPECT_EQ(to_string(HealthReason::bias_drift), "bias_drift");
   EXPECT_EQ(to_string(FdiCapability::detection_only), "detection_only");
   for (DetectorKind k : {DetectorKind::epsa, DetectorKind::modified_epsa, DetectorKind::sequential}) {
     DetectorKind parsed{};

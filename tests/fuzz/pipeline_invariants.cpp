@@ -26,7 +26,8 @@ bool reason_fits(SensorState s, HealthReason r) {
     case SensorState::ok:
     case SensorState::suspect: return r == HealthReason::none;
     case SensorState::faulty:
-      return r == HealthReason::parity_single || r == HealthReason::parity_double || r == HealthReason::flat_line;
+      return r == HealthReason::parity_single || r == HealthReason::parity_double || r == HealthReason::flat_line ||
+             r == HealthReason::bias_drift;
     case SensorState::stale: return r == HealthReason::no_data;
     case SensorState::invalid:
       return r == HealthReason::no_measurement || r == HealthReason::node_saturated ||

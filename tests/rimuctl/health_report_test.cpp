@@ -11,7 +11,7 @@ nlohmann::json sample_health() {
     "sensors":[
       {"id":1,"state":"ok","reason":"none","since":"2025-12-06T05:40:00.000000Z","fault_estimate":0.0},
       {"id":2,"state":"suspect","reason":"parity_single","since":"2025-12-06T05:46:39.000000Z","fault_estimate":0.051},
-      {"id":3,"state":"faulty","reason":"parity_double","since":"2025-12-06T05:46:40.000000Z","fault_estimate":-1.25},
+      {"id":3,"state":"faulty","reason":"parity_double","since":"2025-12-06T05:46:40.000000Z","fault_estimate":-1.25,"bias_estimate":0.0031},
       {"id":4,"state":"stale","reason":"no_data","since":"2025-12-06T05:46:30.000000Z"}
     ],
     "fault":{"capability":"single_only","not_isolable":false},
@@ -27,9 +27,9 @@ TEST(HealthReport, TableShowsEverySensorAndFlagsTheUnhealthy) {
   EXPECT_NE(table.find("specific force (m/s^2): [0.0100, -0.0200, 9.8100]"), std::string::npos) << table;
   EXPECT_NE(table.find("bus: sources=[error= level=ok name=can0 state=up; error=no device level=bus_off name=slcan state=retrying], state=ok"),
             std::string::npos) << table;
-  EXPECT_NE(table.find("id  state    reason         since                        fault estimate (m/s^2)"),
+  EXPECT_NE(table.find("id  state    reason         since                        fault estimate (m/s^2)  bias (m/s^2)"),
             std::string::npos) << table;
-  EXPECT_NE(table.find(" 3  FAULTY   parity_double  2025-12-06T05:46:40.000000Z                 -1.2500"),
+  EXPECT_NE(table.find(" 3  FAULTY   parity_double  2025-12-06T05:46:40.000000Z                 -1.2500        0.0031"),
             std::string::npos) << table;
   EXPECT_NE(table.find(" 1  ok       none"), std::string::npos) << table;
   EXPECT_NE(table.find(" 4  STALE    no_data        2025-12-06T05:46:30.000000Z                       -"),

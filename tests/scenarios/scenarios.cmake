@@ -20,6 +20,7 @@ set(RIMU_SCENARIOS
   healthy_static
   healthy_dynamic
   healthy_trajectory
+  healthy_bias_walk
   bias_single
   ramp_single
   stuck_static
