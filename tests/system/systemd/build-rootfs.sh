@@ -41,29 +41,40 @@ for tool in mmdebstrap dpkg-query ldd flock sha256sum; do
 done
 [[ $(id -u) -eq 0 ]] || die "mmdebstrap needs root here (its root mode: chroot and mounts for maintainer scripts)"
 
-# The package holding a library: dpkg knows each file by the path its package ships, which on
-# a merged-/usr system may be the /lib or the /usr/lib spelling, of the link or its target.
-package_owning() {
-  local lib="$1" real candidate owner
-  real="$(readlink -f "$lib")"
-  for candidate in "$lib" "$real" "${lib#/usr}" "${real#/usr}" "/usr${lib#/usr}" "/usr${real#/usr}"; do
-    owner="$(dpkg -S "$candidate" 2>/dev/null | head -n 1 | cut -d: -f1)" || owner=""
-    if [[ -n $owner ]]; then echo "$owner"; return 0; fi
-  done
-  return 1
-}
-
-# The packages that own a binary's libraries on this machine (the same Debian release, so the
-# same packages exist on the mirror).
+# The packages that own the binaries' libraries on this machine (the same Debian release, so
+# the same packages exist on the mirror). dpkg knows each file by the path its package ships,
+# which on a merged-/usr system may be the /lib or the /usr/lib spelling, of the link or of
+# its target: all spellings go to one dpkg -S (each call reads dpkg's whole file database).
+libs=()
 for bin in "${binaries[@]}"; do
   [[ -x $bin ]] || die "no such executable: $bin"
   listing="$(LC_ALL=C ldd "$bin")" || die "ldd $bin failed"
   grep -q 'not found' <<<"$listing" && die "$bin needs libraries this machine lacks: $(grep 'not found' <<<"$listing" | tr -s ' \t\n' ' ')"
-  while read -r lib; do
-    owner="$(package_owning "$lib")" || die "no Debian package owns $lib (needed by $bin)"
-    packages+=("$owner")
-  done < <(awk '/=> \// { print $3 } /^[ \t]+\/[^ ]+ \(/ { print $1 }' <<<"$listing" | sort -u)
+  mapfile -t -O "${#libs[@]}" libs < <(awk '/=> \// { print $3 } /^[ \t]+\/[^ ]+ \(/ { print $1 }' <<<"$listing")
 done
+if ((${#libs[@]})); then
+  declare -A spellings=()
+  candidates=()
+  for lib in $(printf '%s\n' "${libs[@]}" | sort -u); do
+    real="$(readlink -f "$lib")"
+    spellings[$lib]="$lib $real ${lib#/usr} ${real#/usr} /usr${lib#/usr} /usr${real#/usr}"
+    candidates+=(${spellings[$lib]})
+  done
+  declare -A owner_of=()
+  while IFS= read -r line; do
+    # "package:arch: /path" (or "package: /path"); diversions and multiple owners aside.
+    path="${line##*: }"; pkg="${line%%: *}"; pkg="${pkg%%:*}"
+    [[ $line == *": /"* && $pkg != *,* ]] && owner_of[$path]="$pkg"
+  done < <(dpkg -S $(printf '%s\n' "${candidates[@]}" | sort -u) 2>/dev/null)
+  for lib in "${!spellings[@]}"; do
+    owner=""
+    for candidate in ${spellings[$lib]}; do
+      [[ -n ${owner_of[$candidate]:-} ]] && { owner="${owner_of[$candidate]}"; break; }
+    done
+    [[ -n $owner ]] || die "no Debian package owns $lib (needed by ${binaries[*]})"
+    packages+=("$owner")
+  done
+fi
 mapfile -t packages < <(printf '%s\n' "${packages[@]}" | LC_ALL=C sort -u)
 
 sources="$(/usr/bin/python3 "$here/apt-sources.py" "$suite")" || die "cannot read the apt sources for $suite"

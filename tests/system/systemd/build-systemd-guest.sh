@@ -7,14 +7,17 @@
 # kernel unpacks concatenated archives in order), booted with /init -> /sbin/init (systemd).
 #
 #   build-systemd-guest.sh --out-dir DIR --build-dir BUILD --steps DIR
-#       [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]...
+#       [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--dropin FILE]
 #
+# --dropin installs FILE as a drop-in for rimud.service (/etc/systemd/system/rimud.service.d/),
+# to try the checks against a changed unit (docs/system-test.md shows one).
 # Writes DIR/kernel, DIR/initramfs.cpio and DIR/manifest.txt.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 out_dir=""; build_dir=""; steps_dir=""; guest_cache=""; rootfs_cache=""
 files=()
+dropin=""
 
 die() { echo "build-systemd-guest: error: $*" >&2; exit 1; }
 log() { echo "build-systemd-guest: $*" >&2; }
@@ -27,14 +30,15 @@ while (($#)); do
     --guest-cache) guest_cache="$2"; shift 2 ;;
     --rootfs-cache) rootfs_cache="$2"; shift 2 ;;
     --file) files+=("$2"); shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --dropin) dropin="$2"; shift 2 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
 [[ -n $out_dir && -n $build_dir && -n $steps_dir ]] || die "--out-dir, --build-dir and --steps are required"
 [[ -f $build_dir/cmake_install.cmake ]] || die "$build_dir is not a configured build tree (no cmake_install.cmake)"
 [[ -d $steps_dir ]] || die "no such steps directory: $steps_dir"
-for f in "${files[@]}"; do [[ -f $f ]] || die "no such file: $f"; done
+for f in "${files[@]}" ${dropin:+"$dropin"}; do [[ -f $f ]] || die "no such file: $f"; done
 for tool in cmake cpio depmod systemctl gzip; do
   command -v "$tool" >/dev/null || die "'$tool' is not installed (run scripts/install-deps.sh)"
 done
@@ -117,6 +121,7 @@ for s in "$steps_dir"/*.sh; do
   install -D -m 0755 "$s" "$stage/usr/lib/rimud-system-test/steps/${s##*/}"
 done
 for f in "${files[@]}"; do install -D -m 0644 "$f" "$stage/usr/lib/rimud-system-test/files/${f##*/}"; done
+[[ -z $dropin ]] || install -D -m 0644 "$dropin" "$stage/etc/systemd/system/rimud.service.d/${dropin##*/}"
 # Quieter, faster boot: no login prompts on the console the results come back on, no timers.
 # (Masks are links to /dev/null in /etc, exactly what `systemctl mask` makes.)
 mkdir -p "$stage/etc/systemd/system"
@@ -161,6 +166,7 @@ stage_done image
   echo "modules=$(cd "$moddir" && ls | tr '\n' ' ')"
   echo "steps=$(cd "$steps_dir" && ls | tr '\n' ' ')"
   for f in "${files[@]}"; do echo "file=$f"; done
+  [[ -z $dropin ]] || echo "dropin=$dropin"
   echo "initramfs_bytes=$(stat -c %s "$out_dir/initramfs.cpio") (base $(stat -c %s "$rootfs/base.cpio"), this run $(stat -c %s "$out_dir/payload.cpio"))"
   sed 's/^/seconds_/; s/ /=/' "$timing"
 } >"$out_dir/manifest.txt"

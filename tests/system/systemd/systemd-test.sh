@@ -8,7 +8,8 @@
 #       [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--timeout S] [--step-timeout S]
 #
 # $RIMUD_GUEST_CACHE, when set, holds both caches (the rootfs in its systemd-rootfs/), so
-# several build trees share one download.
+# several build trees share one download. $RIMUD_SYSTEMD_TEST_DROPIN names a drop-in for
+# rimud.service to put in the guest (to see which checks a unit change breaks).
 set -uo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -43,7 +44,8 @@ mkdir -p "$work_dir"
 
 started=$(date +%s.%N)
 if ! bash "$here/build-systemd-guest.sh" --out-dir "$work_dir/guest" --build-dir "$build_dir" --steps "$steps" \
-      --guest-cache "$guest_cache" --rootfs-cache "$rootfs_cache" "${files[@]}" >"$work_dir/build-guest.log" 2>&1; then
+      --guest-cache "$guest_cache" --rootfs-cache "$rootfs_cache" "${files[@]}" \
+      ${RIMUD_SYSTEMD_TEST_DROPIN:+--dropin "$RIMUD_SYSTEMD_TEST_DROPIN"} >"$work_dir/build-guest.log" 2>&1; then
   tail -n 20 "$work_dir/build-guest.log"
   echo "RESULT host:build-guest FAIL see $work_dir/build-guest.log"
   echo "$name: 0 passed, 1 failed"

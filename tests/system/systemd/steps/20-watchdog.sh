@@ -1,8 +1,8 @@
 #!/bin/bash
 # Check 2: the watchdog. rimud sends WATCHDOG=1 from its epoch loop; stopped with SIGSTOP it
 # sends nothing, and systemd must kill it and start a new one within WatchdogSec (+ RestartSec
-# and a margin for the emulated machine). First the control: left alone with frames flowing,
-# rimud outlives WatchdogSec without a restart (05-silent-bus has the control without frames).
+# and a margin for the emulated machine). The controls, rimud left alone outliving WatchdogSec,
+# are in 05-silent-bus (no frames) and 40-scenario-and-stop (frames).
 . "$SYSTEM_STEP_LIB"
 log="$SYSTEM_FILES/scenario.log"
 
@@ -12,13 +12,12 @@ expect watchdog_sec 10s "$watchdog" "rimud.service WatchdogUSec"
 expect restart_sec 2s "$(prop rimud.service RestartUSec)" "rimud.service RestartUSec"
 watchdog_s=10 restart_s=2
 
-# Frames flowing: the scenario log, looped, for the rest of the step.
+# Frames flowing (the scenario log, looped, for the rest of the step), so that rimud is
+# sending keep-alives from its epochs when it is stopped. 40-scenario-and-stop has the
+# control: 12 s of frames without a restart.
 canplayer -l i -I "$log" vcan0=can0 2>canplayer.err &
 track $!
-pid1="$(rimud_pid)"; restarts1="$(prop rimud.service NRestarts)"
-sleep $((watchdog_s + 2))
-expect busy_same_process "$pid1 $restarts1" "$(rimud_pid) $(prop rimud.service NRestarts)" \
-  "MainPID and NRestarts after $((watchdog_s + 2)) s of frames"
+sleep 2
 
 # Stopped: no more keep-alives.
 pid="$(rimud_pid)"; restarts="$(prop rimud.service NRestarts)"
