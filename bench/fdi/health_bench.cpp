@@ -42,10 +42,11 @@ void BM_CoreModifiedEpsa7(benchmark::State& state) {
   }
 }
 
-void run_engine(benchmark::State& state, DetectorKind kind) {
+void run_engine(benchmark::State& state, DetectorKind kind, bool track_bias = true) {
   const Geometry g = Geometry::cone();
   HealthEngineSettings settings;
   settings.detector = kind;
+  if (!track_bias) settings.bias_time_constant_epochs = 0;
   HealthEngine engine(g, NoiseModel::uniform(7, kSigma), settings);
   const auto rec = healthy_recording(g);
   std::size_t e = 0;
@@ -59,10 +60,13 @@ void run_engine(benchmark::State& state, DetectorKind kind) {
 
 void BM_HealthEngineSequential7(benchmark::State& s) { run_engine(s, DetectorKind::sequential); }
 void BM_HealthEngineModifiedEpsa7(benchmark::State& s) { run_engine(s, DetectorKind::modified_epsa); }
+// What bias tracking (docs/fdi.md section 6) costs: the same without it.
+void BM_HealthEngineSequential7NoBiasTracking(benchmark::State& s) { run_engine(s, DetectorKind::sequential, false); }
 
 BENCHMARK(BM_CoreModifiedEpsa7);
 BENCHMARK(BM_HealthEngineSequential7);
 BENCHMARK(BM_HealthEngineModifiedEpsa7);
+BENCHMARK(BM_HealthEngineSequential7NoBiasTracking);
 
 }  // namespace
 
