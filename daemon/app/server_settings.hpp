@@ -1,6 +1,7 @@
 #pragma once
 // The health socket's settings from the configuration's [socket] table.
 
+#include <iostream>
 #include <string>
 
 #include "daemon/config/daemon_config.hpp"
@@ -21,6 +22,8 @@ inline HealthServerSettings server_settings(const DaemonConfig& c) {
   s.admin_groups = c.socket.admin_groups;
   s.max_clients = c.socket.max_clients;
   s.release = RIMUD_VERSION;
+  // Refused and dropped clients, failed accepts: an operator reads them in the journal.
+  s.on_event = [](const std::string& text) { std::cerr << "rimud: health socket: " << text << std::endl; };
   return s;
 }
 

@@ -165,4 +165,34 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   (void)std::system(("rm -rf '" + dir + "'").c_str());
 }
 
+TEST(RimudLive, HealthSocketEventsReachTheLog) {
+  const std::string dir = rimu::test::make_temp_dir("rimud-events");
+  const std::string fifo = dir + "/bus.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string sock = dir + "/rimud.sock";
+  const std::string cfg = dir + "/rimud.toml";
+  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
+                                  "[socket]\npath = \"" + sock + "\"\nmax_clients = 1\n");
+  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
+  rimu::test::LineClient first(sock, 5000);
+  ASSERT_TRUE(first.connected()) << daemon.err();
+  EXPECT_EQ(json::parse(first.read_line(2000))["class"], "VERSION");
+  rimu::test::LineClient second(sock, 5000);
+  ASSERT_TRUE(second.connected()) << daemon.err();
+  const std::string expected = "rimud: health socket: ";
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (daemon.err().find("refused: 1 clients connected") == std::string::npos && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const std::string err = daemon.err();
+  const std::size_t at = err.find("refused: 1 clients connected");
+  ASSERT_NE(at, std::string::npos) << err;
+  EXPECT_NE(err.rfind(expected, at), std::string::npos) << err;
+  first.send("?HEALTH;\n");
+  EXPECT_EQ(json::parse(first.read_line(2000))["class"], "HEALTH") << "the first client is still served";
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
+  (void)std::system(("rm -rf '" + dir + "'").c_str());
+}
+
 }  // namespace
