@@ -114,6 +114,7 @@ awk '/^\[recorder\]/ { r = 1; next } /^\[/ { r = 0 } r && /^enabled = true/ { fo
 # The test's units: the CAN interface as a vcan, and the steps' runner.
 install -D -m 0644 "$here/guest/rimud-vcan@.service" "$stage/etc/systemd/system/rimud-vcan@.service"
 install -D -m 0644 "$here/guest/rimud-system-test.service" "$stage/etc/systemd/system/rimud-system-test.service"
+install -D -m 0644 "$here/guest/50-rimud-system-test.conf" "$stage/etc/sysctl.d/50-rimud-system-test.conf"
 install -D -m 0755 "$here/guest/run-steps.sh" "$stage/usr/lib/rimud-system-test/run-steps.sh"
 install -D -m 0644 "$here/guest/step-lib.sh" "$stage/usr/lib/rimud-system-test/step-lib.sh"
 for s in "$steps_dir"/*.sh; do

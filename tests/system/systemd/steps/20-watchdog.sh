@@ -23,7 +23,7 @@ sleep 2
 pid="$(rimud_pid)"; restarts="$(prop rimud.service NRestarts)"
 stopped_at=$(now_s)
 kill -STOP "$pid"
-limit_s=$((watchdog_s + restart_s + 10))
+limit_s=$((watchdog_s + restart_s + 15))
 # Waits for both a new MainPID and the unit active again (it may be activating a moment).
 restarted() { main_pid_differs "$pid" && is_state rimud.service active; }
 took=""
@@ -32,7 +32,7 @@ new_pid="$(rimud_pid)"
 new_process=no
 [ -n "$new_pid" ] && [ "$new_pid" != 0 ] && [ "$new_pid" != "$pid" ] && new_process=yes
 expect restarted_with_new_pid yes "$new_process" "a new main process: MainPID $pid -> $new_pid"
-expect_at_most restarted_within_limit "${took:-}" "$limit_s" "seconds from SIGSTOP until a new rimud was active (WatchdogSec $watchdog_s s + RestartSec + 10 s)"
+expect_at_most restarted_within_limit "${took:-}" "$limit_s" "seconds from SIGSTOP until a new rimud was active (WatchdogSec $watchdog_s s + RestartSec + 15 s: rimud itself takes 1-5 s to start under TCG)"
 expect nrestarts_grew "$((restarts + 1))" "$(prop rimud.service NRestarts)" "NRestarts"
 expect active_again active "$(systemctl is-active rimud.service)" "is-active after the restart"
 journalctl --no-pager -u rimud.service -o cat --since "-2min" >journal.txt 2>&1

@@ -4,7 +4,7 @@
 # during the playback shows the truth's states (six nodes ok, node 5 faulty by parity).
 # Check 5: systemctl stop right after the last frame (within the recorder's 1 s flush
 # interval): SIGTERM, clean exit (Result=success, status 0), and the recorder's files hold
-# every frame candump saw and the final HEALTH.
+# every frame rimud received and the final HEALTH.
 . "$SYSTEM_STEP_LIB"
 log="$SYSTEM_FILES/scenario.log"
 truth="$SYSTEM_FILES/scenario.truth.json"
@@ -17,10 +17,8 @@ rm -f "$frames_file"* "$journal_file"*
 systemctl start rimud.service
 expect started active "$(systemctl is-active rimud.service)" "rimud.service before the playback"
 
-candump -L vcan0 >candump.log 2>candump.err &
-candump_pid=$!; track "$candump_pid"
-receivers() { awk '$1 == "vcan0" { n++ } END { exit !(n + 0 >= 2) }' /proc/net/can/rcvlist_all; }
-check receivers_bound "rimud and candump both bound to vcan0" -- wait_for 20 receivers
+receivers() { awk '$1 == "vcan0" { n++ } END { exit !(n + 0 >= 1) }' /proc/net/can/rcvlist_all; }
+check receiver_bound "rimud's CAN_RAW socket bound to vcan0" -- wait_for 20 receivers
 
 pid_before="$(rimud_pid)"; restarts_before="$(prop rimud.service NRestarts)"
 started=$(now_s)
@@ -41,8 +39,6 @@ pid_after="$(rimud_pid)"; restarts_after="$(prop rimud.service NRestarts)"
 stop_started=$(now_s)
 systemctl stop rimud.service
 stop_s="$(elapsed_since "$stop_started")"
-sleep 0.5
-kill "$candump_pid" 2>/dev/null; wait "$candump_pid" 2>/dev/null
 
 log_frames="$(grep -c '^(' "$log")"
 check canplayer_played "canplayer -I scenario.log vcan0=can0: $log_frames frames in ${played_s} s (rc $player_rc)" -- [ "$player_rc" = 0 ]
@@ -55,9 +51,10 @@ expect health_states "$want_states" "$(jq -r '[.sensors[].state] | join(" ")' du
   "sensor states in the last HEALTH during the playback (epoch $(jq -r .epoch during.json 2>/dev/null))"
 expect node5_reason parity_single "$(jq -r '.sensors[4].reason' during.json 2>/dev/null)" "node 5's reason"
 expect source_up "vcan0 up" "$(jq -r '.sources[0] | "\(.name) \(.state)"' stats.json 2>/dev/null)" "STATS sources[0]"
-# The emulated CPU, shared with canplayer, candump and rimuctl on a loaded host, may fall
-# behind a burst: the kernel then drops frames at rimud's socket and counts them
-# (SO_RXQ_OVFL). Every frame is accounted for, either way.
+# The emulated CPU, shared with canplayer and rimuctl on a loaded host, may fall behind a
+# burst: the kernel then drops frames at rimud's socket and counts them (SO_RXQ_OVFL). The
+# guest's 4 MiB default receive buffer (guest/50-rimud-system-test.conf) absorbs what was
+# seen; every frame is accounted for either way, and a few per cent may be dropped.
 samples="$(jq -r '.frames.total.samples' stats.json 2>/dev/null)"
 kernel_drops="$(jq -r '.drops.kernel' stats.json 2>/dev/null)"
 expect samples_accounted "$log_frames" "$((samples + kernel_drops))" \
@@ -69,21 +66,20 @@ expect stop_exit_status "0 inactive" "$(prop rimud.service ExecMainStatus) $(sys
 journalctl --no-pager -u rimud.service -o cat --since "-1min" >journal.txt 2>&1
 check sigterm_logged "rimud logged its SIGTERM shutdown: $(grep -m1 'SIGTERM' journal.txt)" -- grep -q "rimud: SIGTERM: shutting down" journal.txt
 
-# Flushed at SIGTERM: the recording holds every frame rimud received (the frames candump saw
-# less those the kernel dropped at rimud's socket), in candump's order.
-frames_of candump.log >candump.frames
+# Flushed at SIGTERM: the recording holds every frame rimud received (the log's frames less
+# those the kernel dropped at rimud's socket), in the log's order.
+frames_of "$log" >played.frames
 frames_of "$frames_file" >recorded.frames 2>/dev/null
-expect candump_saw_all "$log_frames" "$(wc -l <candump.frames)" "frames candump received"
 expect recorded_every_received "$((log_frames - kernel_drops))" "$(wc -l <recorded.frames)" \
-  "frames in $frames_file, against those rimud received ($log_frames - $kernel_drops dropped)"
-# In order: each recorded frame found in candump's list after the previous one.
+  "frames in $frames_file, against those rimud received ($log_frames played - $kernel_drops dropped)"
+# In order: each recorded frame found in the played list after the previous one.
 in_order="$(awk 'NR == FNR { want[NR] = $0; n = NR; next }
                  { while (i < n && want[++i] != $0) continue; if (want[i] != $0) bad++ }
-                 END { printf "%s", (bad ? "no" : "yes") }' candump.frames recorded.frames)"
-expect recorded_in_order yes "$in_order" "the recording is candump's frames, in order, less the dropped ones"
+                 END { printf "%s", (bad ? "no" : "yes") }' played.frames recorded.frames)"
+expect recorded_in_order yes "$in_order" "the recording is the played frames, in order, less the dropped ones"
 if [ "$kernel_drops" = 0 ]; then
-  expect recorded_same_frames "$(md5sum <candump.frames | cut -c1-12)" "$(md5sum <recorded.frames | cut -c1-12)" \
-    "digest of the recorded frames against candump's (no drops)"
+  expect recorded_same_frames "$(md5sum <played.frames | cut -c1-12)" "$(md5sum <recorded.frames | cut -c1-12)" \
+    "digest of the recorded frames against the played ones (no drops)"
 fi
 during_epoch="$(jq -r .epoch during.json 2>/dev/null)"
 expect journal_has_isolation "$want_states" \
