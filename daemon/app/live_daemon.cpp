@@ -76,6 +76,7 @@ class LiveDaemon {
         service_(pipeline_, nullptr),
         deadline_timer_(io_),
         flush_timer_(io_),
+        watchdog_timer_(io_),
         signals_(io_, SIGTERM, SIGINT, SIGHUP) {}
 
   int run();
@@ -85,6 +86,7 @@ class LiveDaemon {
   void on_epoch(const EpochReport& report);
   void arm_deadline();
   void arm_flush();
+  void arm_watchdog();
   void wait_signal();
   void on_hangup();
   void shutdown(const char* why);
@@ -103,6 +105,9 @@ class LiveDaemon {
   boost::asio::steady_timer deadline_timer_;
   std::optional<std::int64_t> armed_deadline_ns_;
   boost::asio::steady_timer flush_timer_;
+  boost::asio::steady_timer watchdog_timer_;
+  std::uint64_t frames_since_ping_ = 0;
+  std::uint64_t epochs_since_ping_ = 0;
   boost::asio::signal_set signals_;
   std::int64_t trigger_ns_ = 0;
   bool stopping_ = false;
@@ -111,6 +116,7 @@ class LiveDaemon {
 
 void LiveDaemon::on_frame(const drivers::ReceivedFrame& frame) {
   if (recorder_) recorder_->record_frame(frame);
+  ++frames_since_ping_;
   trigger_ns_ = frame.host_time_ns;
   pipeline_.receive(frame);
   arm_deadline();
@@ -118,7 +124,7 @@ void LiveDaemon::on_frame(const drivers::ReceivedFrame& frame) {
 
 void LiveDaemon::on_epoch(const EpochReport& report) {
   outputs_.on_epoch(report);
-  notifier_.watchdog();
+  ++epochs_since_ping_;
   pipeline_.record_push_latency(realtime_now_ns() - trigger_ns_);
 }
 
@@ -145,6 +151,22 @@ void LiveDaemon::arm_flush() {
     if (ec || stopping_) return;
     if (recorder_) recorder_->flush();
     arm_flush();
+  });
+}
+
+// The keep-alive comes from a timer on the loop that does all the work, so a blocked loop
+// misses it; and it is withheld while frames arrive but no epoch comes out, a pipeline that
+// has stopped. A silent bus (nodes not powered yet, every node gone) is no stall: the loop
+// answers the socket and reports the sensors stale, so it keeps systemd's watchdog fed.
+void LiveDaemon::arm_watchdog() {
+  if (!notifier_.watchdog_enabled()) return;
+  watchdog_timer_.expires_after(std::chrono::microseconds(notifier_.watchdog_interval_us()));
+  watchdog_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (ec || stopping_) return;
+    if (epochs_since_ping_ > 0 || frames_since_ping_ == 0) notifier_.watchdog();
+    epochs_since_ping_ = 0;
+    frames_since_ping_ = 0;
+    arm_watchdog();
   });
 }
 
@@ -192,6 +214,7 @@ void LiveDaemon::shutdown(const char* why) {
   for (auto& s : sources_) s->stop();
   deadline_timer_.cancel();
   flush_timer_.cancel();
+  watchdog_timer_.cancel();
   if (recorder_) {
     outputs_.write_final();
     recorder_->flush();
@@ -271,6 +294,8 @@ int LiveDaemon::run() {
   status << "reading " << sources_.size() << " source(s), " << config_.node_count << " nodes at "
          << config_.sample_rate_hz << " Hz";
   notifier_.ready(status.str());
+  notifier_.watchdog();
+  arm_watchdog();
   std::cerr << "rimud: running (" << config_.origin << ")" << std::endl;
   io_.run();
   return 0;

@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -192,6 +195,50 @@ TEST(RimudLive, HealthSocketEventsReachTheLog) {
   EXPECT_EQ(json::parse(first.read_line(2000))["class"], "HEALTH") << "the first client is still served";
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
+  (void)std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+// systemd's side of sd_notify: a datagram socket; WATCHDOG_USEC as a unit's WatchdogSec=1s.
+TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
+  const std::string dir = rimu::test::make_temp_dir("rimud-watchdog");
+  const std::string fifo = dir + "/bus.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string cfg = dir + "/rimud.toml";
+  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
+                                  "[socket]\npath = \"" + dir + "/rimud.sock\"\n");
+  const std::string notify_path = dir + "/notify";
+  const int notify = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(notify, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", notify_path.c_str());
+  ASSERT_EQ(::bind(notify, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
+  ::setenv("NOTIFY_SOCKET", notify_path.c_str(), 1);
+  ::setenv("WATCHDOG_USEC", "1000000", 1);
+  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
+  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("WATCHDOG_USEC");
+
+  // No frame ever comes: nodes not powered yet. Four seconds is four WatchdogSec.
+  int pings = 0;
+  bool ready = false;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+  while (std::chrono::steady_clock::now() < until) {
+    pollfd p{notify, POLLIN, 0};
+    if (::poll(&p, 1, 100) != 1) continue;
+    char message[512];
+    const ssize_t n = ::recv(notify, message, sizeof message - 1, 0);
+    if (n <= 0) continue;
+    const std::string text(message, static_cast<std::size_t>(n));
+    ready = ready || text.find("READY=1") != std::string::npos;
+    if (text.find("WATCHDOG=1") != std::string::npos) ++pings;
+  }
+  EXPECT_TRUE(ready) << daemon.err();
+  // Every half WatchdogSec (sd_watchdog_enabled(3)): about 8 in 4 s; 6 leaves room for a slow box.
+  EXPECT_GE(pings, 6) << daemon.err();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
+  ::close(notify);
   (void)std::system(("rm -rf '" + dir + "'").c_str());
 }
 
