@@ -42,15 +42,30 @@ foreach(f IN LISTS system_daemon_data ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/daemon-l
   list(APPEND system_daemon_files --file ${f})
 endforeach()
 
+# Under the sanitizers rimud needs 2 to 4 times real time of the guest's emulated CPU (17 s
+# for dropout_temporary's 9 s): the vcan steps still hold (the kernel queues for it), but the
+# serial ones measure the emulator, not rimud (700 slcan lines read in 16-32 s instead of
+# 7 s). So the sanitizer build's guest runs steps 10-40 only; docs/system-test.md says so.
+set(system_daemon_steps ${CMAKE_CURRENT_SOURCE_DIR}/steps)
+set(system_daemon_usb --module xhci_pci --module ftdi_sio --usb-serial)
+if(RIMUD_SANITIZE)
+  set(system_daemon_steps ${CMAKE_CURRENT_BINARY_DIR}/steps-sanitize)
+  file(REMOVE_RECURSE ${system_daemon_steps})
+  foreach(step IN ITEMS 10-readiness 20-scenarios 30-vcan-down-up 40-sigkill-recorder)
+    configure_file(steps/${step}.sh ${system_daemon_steps}/${step}.sh COPYONLY)
+  endforeach()
+  set(system_daemon_usb)
+endif()
+
 set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/system_daemon/artifacts)
 add_test(NAME system_daemon
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/../system-test.sh
           --name system_daemon
           --work-dir ${CMAKE_CURRENT_BINARY_DIR}/system_daemon
           --cache-dir ${system_guest_cache}
-          --steps ${CMAKE_CURRENT_SOURCE_DIR}/steps
-          --module virtio_pci --module virtio_blk --module xhci_pci --module ftdi_sio
-          --artifacts ${artifacts} --usb-serial --timeout 420
+          --steps ${system_daemon_steps}
+          --module virtio_pci --module virtio_blk ${system_daemon_usb}
+          --artifacts ${artifacts} --timeout 420
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimuctl>
           --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
           ${system_daemon_files})

@@ -32,6 +32,11 @@ fi
 host_request serial-play mixed-serial.slcan
 canplayer -I "$SYSTEM_FILES/mixed-can.log" "$VCAN=can0" 2>canplayer.err; play_rc=$?
 check played "canplayer played $(count_lines "$SYSTEM_FILES/mixed-can.log") frames (rc=$play_rc $(head -c 100 canplayer.err))" -- [ "$play_rc" = 0 ]
+# The sanitizer build needs more emulated CPU than real time gives it (17 s for dropout's
+# 9 s in step 20): then rimud is still reading both halves when canplayer ends, and the
+# kernel and QEMU hold what it has not read. It is judged once it has read everything.
+drained() { stats_at_least /nodes/0/samples 700 && stats_at_least /nodes/6/samples 700; }
+check drained "rimud read all 700 samples of nodes 1 and 7" -- wait_for 60 drained
 check silence "both halves over, the nodes go stale" -- wait_for 10 all_silent
 rimuctl --socket "$RIMUD_SOCKET" stats --json >stats.json
 stop_watch
