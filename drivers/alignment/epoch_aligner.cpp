@@ -187,7 +187,7 @@ NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
     out.specific_force_mps2 = left.specific_force_mps2;
   } else if (cursor == h.end()) {
     // Nothing after the epoch yet, and the deadline has passed.
-    if (epoch_ns - left_ns > stale_window_ns_) return out;  // stale
+    if (saturating_sub(epoch_ns, left_ns) > stale_window_ns_) return out;  // stale
     out.state = NodeEpochState::kMissing;
     out.flags |= kEpochLate;
     return out;
@@ -203,8 +203,9 @@ NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
     if (!left.has_value || !right.has_value) out.flags |= kEpochNoValue;
     out.has_value = left.has_value && right.has_value;
     if (out.has_value) {
-      const double w = static_cast<double>(epoch_ns - left_ns) /
-                       static_cast<double>(instant(cursor) - left_ns);
+      // Saturating: after a host clock step a bracket can span most of the int64 range.
+      const double w = static_cast<double>(saturating_sub(epoch_ns, left_ns)) /
+                       static_cast<double>(saturating_sub(instant(cursor), left_ns));
       out.specific_force_mps2 =
           left.specific_force_mps2 + w * (right.specific_force_mps2 - left.specific_force_mps2);
     }
