@@ -22,7 +22,8 @@ install(CODE "
   set(RIMUD_BINDIR \"${CMAKE_INSTALL_BINDIR}\")
   set(RIMUD_SYSCONFDIR \"${CMAKE_INSTALL_SYSCONFDIR}\")
   set(RIMUD_DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")
-  set(RIMUD_UNIT_DIR \"${RIMUD_SYSTEMD_UNIT_DIR}\")")
+  set(RIMUD_UNIT_DIR \"${RIMUD_SYSTEMD_UNIT_DIR}\")
+  set(RIMUD_UNIT_WORK_DIR \"${CMAKE_CURRENT_BINARY_DIR}/units-for-install\")")
 install(SCRIPT install-units.cmake)
 install(FILES rimud.sysusers DESTINATION ${RIMUD_SYSUSERS_DIR} RENAME rimud.conf)
 install(FILES ${PROJECT_SOURCE_DIR}/docs/protocol.md ${PROJECT_SOURCE_DIR}/docs/configuration.md

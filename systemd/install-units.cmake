@@ -28,7 +28,9 @@ else()
   set(sysconfdir "${CMAKE_INSTALL_PREFIX}/${RIMUD_SYSCONFDIR}")
 endif()
 
-set(generated "${CMAKE_CURRENT_BINARY_DIR}/rimud-units-for-install")
+# In the build tree (an install script's CMAKE_CURRENT_BINARY_DIR is wherever cmake --install
+# was started).
+set(generated "${RIMUD_UNIT_WORK_DIR}")
 file(MAKE_DIRECTORY "${generated}")
 foreach(unit IN LISTS RIMUD_UNIT_SOURCES)
   file(READ "${unit}" text)
