@@ -82,7 +82,8 @@ echo "soak: $duration s at $rate Hz, 7 nodes, seed $seed: $frames log lines" \
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:quarantine_size_mb=16:log_path=$work/asan"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$work/ubsan"
 start=$SECONDS
-"$rimud" --replay "$work/soak.log" --speed max > "$work/health.jsonl" 2> "$work/stderr" &
+printf '[imu]\nsample_rate_hz = %s\n' "$rate" > "$work/rimud.toml"  # the rest at its defaults
+"$rimud" --config "$work/rimud.toml" --replay "$work/soak.log" --speed max > "$work/health.jsonl" 2> "$work/stderr" &
 pid=$!
 : > "$work/rss"
 while kill -0 "$pid" 2>/dev/null; do
