@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -191,6 +192,7 @@ TEST(EndOfTime, RimudReplaysALogDated2262WithALongBudgetAndExits) {
   const auto lines = test::parse_json_lines(rimud.out());
   ASSERT_FALSE(lines.empty());
   EXPECT_GE(lines.back()["epoch"].get<int>(), 80) << lines.back().dump();
+  (void)std::system(("rm -rf '" + dir + "'").c_str());
 }
 
 }  // namespace
