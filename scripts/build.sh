@@ -11,8 +11,9 @@ flavour=${1:-release}
 jobs=$(nproc)
 case "$flavour" in
   release)  dir=build;          flags=(-DCMAKE_BUILD_TYPE=Release) ;;
-  sanitize) dir=build-sanitize; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DRIMUD_SANITIZE=ON -DRIMUD_BUILD_BENCH=OFF) ;;
-  fuzz)     dir=build-fuzz;     flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DRIMUD_FUZZ=ON -DRIMUD_BUILD_BENCH=OFF) ;;
+  # -g1: line tables only (sanitizer reports keep file:line), a good part of the CI budget less.
+  sanitize) dir=build-sanitize; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" -DRIMUD_SANITIZE=ON -DRIMUD_BUILD_BENCH=OFF) ;;
+  fuzz)     dir=build-fuzz;     flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" -DCMAKE_CXX_COMPILER=clang++ -DRIMUD_FUZZ=ON -DRIMUD_BUILD_BENCH=OFF) ;;
   *) echo "build.sh: unknown flavour '$flavour' (release|sanitize|fuzz)" >&2; exit 2 ;;
 esac
 cmake -S . -B "$dir" -G Ninja "${flags[@]}" >/dev/null
