@@ -21,7 +21,8 @@ foreach(name IN LISTS system_daemon_scenarios ITEMS healthy_static_10s)
   list(APPEND system_daemon_data ${data}/${name}.log ${data}/${name}.truth.json)
 endforeach()
 list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt
-     ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/healthy_static_15s.truth.json)
+     ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/healthy_static_15s.log
+     ${data}/healthy_static_15s.truth.json)
 set(scenario_sources)
 foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_temporary)
   list(APPEND scenario_sources ${PROJECT_SOURCE_DIR}/tests/scenarios/${name}.toml)
@@ -48,6 +49,7 @@ endforeach()
 # 7 s). So the sanitizer build's guest runs steps 10-40 only; docs/system-test.md says so.
 set(system_daemon_steps ${CMAKE_CURRENT_SOURCE_DIR}/steps)
 set(system_daemon_usb --module xhci_pci --module ftdi_sio --usb-serial)
+set(system_daemon_mixed --mixed ${CMAKE_CURRENT_SOURCE_DIR}/rimud-mixed.toml bias_single)
 if(RIMUD_SANITIZE)
   set(system_daemon_steps ${CMAKE_CURRENT_BINARY_DIR}/steps-sanitize)
   file(REMOVE_RECURSE ${system_daemon_steps})
@@ -55,6 +57,7 @@ if(RIMUD_SANITIZE)
     configure_file(steps/${step}.sh ${system_daemon_steps}/${step}.sh COPYONLY)
   endforeach()
   set(system_daemon_usb)
+  set(system_daemon_mixed)
 endif()
 
 set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/system_daemon/artifacts)
@@ -79,6 +82,6 @@ add_test(NAME system_daemon_replay_agreement
           --rimud $<TARGET_FILE:rimud> --verdict $<TARGET_FILE:rimu-health-verdict>
           --config ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml --data ${data} --artifacts ${artifacts}
           --work-dir ${CMAKE_CURRENT_BINARY_DIR}/replay_agreement
-          ${system_daemon_scenarios})
+          ${system_daemon_mixed} ${system_daemon_scenarios})
 set_tests_properties(system_daemon_replay_agreement PROPERTIES LABELS system TIMEOUT 120
                      FIXTURES_REQUIRED system_daemon_vcan)

@@ -132,3 +132,10 @@ compare_recorded() {
   fi
   compare_lines "$1" "$1.want" "$1.got" "frames ($(basename "$3") against $(basename "$2"), $(cat "$1.skipped") of $(count_lines "$1.all") missing, kernel drops ${4:-0})"
 }
+
+# `after_outage WATCH PATTERN OUT`: the watcher's objects after the last one matching
+# PATTERN (a source retrying), so that a verdict on "the nodes came back" cannot be
+# satisfied by an object from before the outage.
+after_outage() {
+  awk -v p="$2" 'index($0, p) { n = NR } { line[NR] = $0 } END { for (i = n + 1; n > 0 && i <= NR; i++) print line[i] }' "$1" >"$3"
+}

@@ -10,13 +10,16 @@
 # timestamps carry the guest's TCG stalls (bursts after a gap), so its replay can end on an
 # epoch the deadline emitted just before the last burst, with nodes stale.
 #   truth      and that health is the scenario truth's
+# With --mixed CONFIG NAME: the recording of step 50's mixed run (vcan0 and ttyS1 frames,
+# NAME.mixed.frames.log) replayed with that run's configuration ends in its live health.
 #
 #   replay-agreement.sh --rimud BIN --verdict BIN --config TOML --data DIR --artifacts DIR
-#                       --work-dir DIR SCENARIO...
+#                       --work-dir DIR [--mixed CONFIG NAME] SCENARIO...
 #
 # RIMUD_SYSTEM_CORRUPT_EXPECTED=1 changes the expected side of every check (all must fail).
 set -uo pipefail
 rimud=""; verdict_bin=""; config=""; data=""; artifacts=""; work=""; scenarios=()
+mixed_config=""; mixed_name=""
 while (($#)); do
   case "$1" in
     --rimud) rimud="$2"; shift 2 ;;
@@ -25,6 +28,7 @@ while (($#)); do
     --data) data="$2"; shift 2 ;;
     --artifacts) artifacts="$2"; shift 2 ;;
     --work-dir) work="$2"; shift 2 ;;
+    --mixed) mixed_config="$2"; mixed_name="$3"; shift 3 ;;
     -*) echo "replay-agreement: unknown option '$1'" >&2; exit 2 ;;
     *) scenarios+=("$1"); shift ;;
   esac
@@ -49,10 +53,10 @@ judge() {  # NAME MODE EXPECTED ACTUAL
     result "$1" FAIL "$(basename "$4") against $(basename "$3"): $(tr '\n' ';' <<<"$out")"
   fi
 }
-# `replay NAME LOG`: rimud --replay's output in $work/NAME.jsonl, its final health (above)
+# `replay NAME LOG [CONFIG]`: rimud --replay's output in $work/NAME.jsonl, its final health (above)
 # in $work/NAME.final.json.
 replay() {
-  if ! "$rimud" --replay "$2" --speed max --config "$config" >"$work/$1.jsonl" 2>"$work/$1.err"; then
+  if ! "$rimud" --replay "$2" --speed max --config "${3:-$config}" >"$work/$1.jsonl" 2>"$work/$1.err"; then
     result "$1" FAIL "rimud --replay $2 failed: $(tail -n 3 "$work/$1.err" | tr '\n' ' ')"
     return 1
   fi
@@ -77,5 +81,15 @@ for name in "${scenarios[@]}"; do
     result "$name:recording" FAIL "no $artifacts/$name.frames.log (rimud's recording of the live run)"
   fi
 done
+if [[ -n $mixed_name ]]; then
+  live="$artifacts/$mixed_name.mixed.final.json"
+  recording="$artifacts/$mixed_name.mixed.frames.log"
+  if [[ -f $live && -f $recording ]]; then
+    replay "$mixed_name.mixed.recording" "$recording" "$mixed_config" &&
+      judge "$mixed_name:mixed_recording" same "$live" "$work/$mixed_name.mixed.recording.final.json"
+  else
+    result "$mixed_name:mixed_recording" FAIL "no $live or $recording (step 50 of system_daemon)"
+  fi
+fi
 echo "system_daemon_replay_agreement: $passed passed, $failed failed"
 [[ $failed == 0 && $passed -gt 0 ]]

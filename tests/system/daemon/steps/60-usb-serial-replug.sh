@@ -60,7 +60,8 @@ more_after() { [ "${samples_end:-0}" -ge $((samples_gone + 200)) ]; }
 check reads_again "node 7: $samples_gone samples when the adapter went, $samples_end at the end" -- more_after
 opens_twice() { [ "$(json_value stats.json /sources/1/opens)" -ge 2 ]; }
 check opened_again "source opened $(json_value stats.json /sources/1/opens) times, $(json_value stats.json /sources/1/failures) failures" -- opens_twice
-if rimu-health-verdict before-silence watch.jsonl >final.json 2>final.err; then
+after_outage watch.jsonl '"name":"ttyUSB0","state":"retrying"' after-outage.jsonl
+if rimu-health-verdict before-silence after-outage.jsonl >final.json 2>final.err; then
   verdict node7_back_ok truth "$SYSTEM_FILES/healthy_static_15s.truth.json" final.json
 else
   fail node7_back_ok "no final HEALTH: $(cat final.err)"
