@@ -7,6 +7,7 @@
 // Pure and deterministic: time is an argument (replay passes a log's own receive timestamps
 // as "now"), nothing reads a clock, and after construction nothing allocates.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -66,7 +67,7 @@ class EpochAligner {
  private:
   struct NodeTrack {
     explicit NodeTrack(const AlignerConfig& c)
-        : sequencer(1e6 / c.sample_rate_hz), clock(c.clock) {}
+        : sequencer(1e6 / c.sample_rate_hz), clock(clock_config_for(c)) {}
     NodeSequencer sequencer;
     NodeClock clock;
     SampleHistory history;
@@ -76,6 +77,19 @@ class EpochAligner {
   };
 
   static std::size_t index_of(int node) { return static_cast<std::size_t>(node - 1); }
+  // A node whose samples keep arriving later than its clock model says (their path got slower
+  // after an outage, a reconnect through a buffering adapter) by more than the epochs can wait
+  // misses every epoch: the model starts again at that point instead of leaving the node stale
+  // until the old, faster arrivals leave the fit window (32 s).
+  static NodeClockConfig clock_config_for(const AlignerConfig& c) {
+    NodeClockConfig clock = c.clock;
+    const auto period_ns = static_cast<std::int64_t>(1e9 / c.sample_rate_hz);
+    const std::int64_t can_wait_ns = std::max<std::int64_t>(c.latency_budget_ns, c.stale_after_periods * period_ns);
+    clock.step_forward_ns = std::min(clock.step_forward_ns, std::max<std::int64_t>(can_wait_ns, kMinClockStepForward_ns));
+    return clock;
+  }
+  // Below this a burst of bus congestion would restart clock models that are right.
+  static constexpr std::int64_t kMinClockStepForward_ns = 20'000'000;
   bool prepare_next_epoch(std::int64_t now_host_ns);
   // nullopt when index * period is outside int64.
   std::optional<std::int64_t> epoch_time_ns(std::int64_t index) const;

@@ -242,4 +242,58 @@ TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
   (void)std::system(("rm -rf '" + dir + "'").c_str());
 }
 
+// A bus outage (an interface down, a harness unplugged): no frame for 3 s, then the nodes'
+// frames again as real time has got to, or 300 ms later than that for the rest of the run (a
+// slower path after the outage: the clock models must start again, or every epoch misses the
+// nodes until the faster arrivals leave the fit window; found by system_daemon's vcan0
+// down/up). The timer reports every node stale meanwhile; afterwards they must be ok.
+void run_outage(std::int64_t slower_after_ns) {
+  const std::string dir = rimu::test::make_temp_dir("rimud-outage");
+  const std::string fifo = dir + "/bus.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string sock = dir + "/rimud.sock";
+  const std::string cfg = dir + "/rimud.toml";
+  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
+                                  "[socket]\npath = \"" + sock + "\"\n");
+  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
+  rimu::test::LineClient client(sock, 5000);
+  ASSERT_TRUE(client.connected()) << daemon.err();
+  EXPECT_EQ(json::parse(client.read_line(2000))["class"], "VERSION");
+  const int writer = ::open(fifo.c_str(), O_WRONLY | O_CLOEXEC);
+  ASSERT_GE(writer, 0);
+  // Log seconds [0, 3) and [6, 11), each frame sent when its log time has passed in real time.
+  rimu::replay::CandumpReader reader(kSample);
+  rimu::replay::CandumpRecord rec;
+  std::int64_t first_ns = -1;
+  const auto start = std::chrono::steady_clock::now();
+  while (reader.next(rec)) {
+    if (first_ns < 0) first_ns = rec.time_ns;
+    const std::int64_t at_ns = rec.time_ns - first_ns;
+    if (at_ns >= 3'000'000'000 && at_ns < 6'000'000'000) continue;
+    if (at_ns >= 11'000'000'000) break;
+    const std::int64_t send_ns = at_ns >= 6'000'000'000 ? at_ns + slower_after_ns : at_ns;
+    std::this_thread::sleep_until(start + std::chrono::nanoseconds(send_ns));
+    const rimu::drivers::VirtualRecord r = rimu::drivers::to_virtual_record(rec.frame, realtime_ns());
+    ASSERT_EQ(::write(writer, r.data(), r.size()), static_cast<ssize_t>(r.size()));
+  }
+  client.send("?HEALTH;\n");
+  json health = json::object();
+  for (int i = 0; i < 50 && health.value("class", "") != "HEALTH"; ++i) {
+    const std::string line = client.read_line(2000);
+    if (line.empty()) break;
+    health = json::parse(line);
+  }
+  ASSERT_EQ(health.value("class", ""), "HEALTH") << daemon.err();
+  for (int k : {0, 1, 3, 4, 5, 6}) {
+    EXPECT_EQ(health["sensors"][static_cast<std::size_t>(k)]["state"], "ok") << "sensor " << k + 1 << ": " << health.dump();
+  }
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
+  ::close(writer);
+  (void)std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+TEST(RimudLive, NodesAreFreshAgainAfterABusOutage) { run_outage(0); }
+TEST(RimudLive, NodesAreFreshAgainAfterAnOutageThatLeavesTheirPathSlower) { run_outage(300'000'000); }
+
 }  // namespace
