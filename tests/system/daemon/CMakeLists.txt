@@ -46,14 +46,16 @@ endforeach()
 # Under the sanitizers rimud needs 2 to 4 times real time of the guest's emulated CPU (17 s
 # for dropout_temporary's 9 s): the vcan steps still hold (the kernel queues for it), but the
 # serial ones measure the emulator, not rimud (700 slcan lines read in 16-32 s instead of
-# 7 s). So the sanitizer build's guest runs steps 10-40 only; docs/system-test.md says so.
+# 7 s). So the sanitizer build's guest runs steps 10, 20 and 40 only; docs/system-test.md
+# says so. 30-vcan-down-up is left out too: under ASan its outage phase (five rimuctl calls,
+# each an ASan start under TCG) outlasted its 15 s log, so nothing was left to come back on.
 set(system_daemon_steps ${CMAKE_CURRENT_SOURCE_DIR}/steps)
 set(system_daemon_usb --module xhci_pci --module ftdi_sio --usb-serial)
 set(system_daemon_mixed --mixed ${CMAKE_CURRENT_SOURCE_DIR}/rimud-mixed.toml bias_single)
 if(RIMUD_SANITIZE)
   set(system_daemon_steps ${CMAKE_CURRENT_BINARY_DIR}/steps-sanitize)
   file(REMOVE_RECURSE ${system_daemon_steps})
-  foreach(step IN ITEMS 10-readiness 20-scenarios 30-vcan-down-up 40-sigkill-recorder)
+  foreach(step IN ITEMS 10-readiness 20-scenarios 40-sigkill-recorder)
     configure_file(steps/${step}.sh ${system_daemon_steps}/${step}.sh COPYONLY)
   endforeach()
   set(system_daemon_usb)
