@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -125,18 +126,30 @@ struct HealthEngine::State {
     return confirmed;
   }
 
+  // The weighted Gram matrix of `sensors`' axes, inverted; false when they do not span 3-D.
+  bool invert_gram(SensorSet sensors, Symmetric3& inverse) const {
+    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+    for (int k : sensors) {
+      const auto i = static_cast<std::size_t>(k);
+      gram += weight[i] * axes[i] * axes[i].transpose();
+    }
+    return invert_symmetric(gram, inverse);
+  }
+
+  struct LoneBias {
+    int sensor = -1;
+    double bias_mps2 = 0.0;
+  };
+
   // A tracked bias past the bound is a fault: of the sensor a lone bias explains best (for a
   // lone bias that is the one with the largest estimate), with the bias it implies. That bias's
   // residual pattern leaves the others' estimates, so they do not carry it once it is out.
-  SensorSet judge_bias_drift(SensorSet sensors, FaultClass& kind) {
+  std::optional<LoneBias> judge_bias_drift(SensorSet sensors) {
     bool beyond = false;
     for (int k : sensors) beyond = beyond || std::abs(bias.estimate_mps2(k)) > settings.bias_limit_mps2;
-    if (!beyond) return {};
-    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
-    for (int k : sensors) gram += weight[static_cast<std::size_t>(k)] * axes[static_cast<std::size_t>(k)] * axes[static_cast<std::size_t>(k)].transpose();
     Symmetric3 inverse;
-    if (!invert_symmetric(gram, inverse)) return {};
-    int worst = -1;
+    if (!beyond || !invert_gram(sensors, inverse)) return std::nullopt;
+    LoneBias worst;
     double worst_score = -1.0;
     for (int k : sensors) {
       const auto i = static_cast<std::size_t>(k);
@@ -145,33 +158,31 @@ struct HealthEngine::State {
       const double score = own > 1e-9 ? weight[i] * b * b / own : 0.0;
       if (score > worst_score) {
         worst_score = score;
-        worst = k;
+        worst.sensor = k;
       }
     }
-    const auto w = static_cast<std::size_t>(worst);
+    // Column `worst` of the residual projector: the residual pattern of a unit bias on it.
+    const auto w = static_cast<std::size_t>(worst.sensor);
     const Eigen::Vector3d spread = weight[w] * inverse.times(axes[w]);
+    std::array<double, kMaxSensors> pattern{};
     for (int j : sensors) {
       const auto i = static_cast<std::size_t>(j);
-      residual_mps2[i] = (j == worst ? 1.0 : 0.0) - axes[i].dot(spread);
+      pattern[i] = (j == worst.sensor ? 1.0 : 0.0) - axes[i].dot(spread);
     }
-    drift_estimate_mps2 = bias.estimate_mps2(worst) / residual_mps2[w];
-    bias.remove(std::span<const double>(residual_mps2.data(), static_cast<std::size_t>(n)), sensors, drift_estimate_mps2);
-    drift_isolated = worst;
-    kind = FaultClass::fault1;
-    return SensorSet{}.with(worst);
+    worst.bias_mps2 = bias.estimate_mps2(worst.sensor) / pattern[w];
+    bias.remove(std::span<const double>(pattern.data(), static_cast<std::size_t>(n)), sensors, worst.bias_mps2);
+    return worst;
   }
 
   // Weighted least squares over the sensors finally in use this epoch.
   void estimate_specific_force() {
-    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
     Eigen::Vector3d moment = Eigen::Vector3d::Zero();
     for (int k : status.in_use) {
       const auto i = static_cast<std::size_t>(k);
-      gram += weight[i] * axes[i] * axes[i].transpose();
       moment += weight[i] * values[i] * axes[i];
     }
     Symmetric3 inverse;
-    status.specific_force_valid = status.in_use.size() >= 3 && invert_symmetric(gram, inverse);
+    status.specific_force_valid = status.in_use.size() >= 3 && invert_gram(status.in_use, inverse);
     if (!status.specific_force_valid) {
       status.specific_force_mps2.setZero();
       status.specific_force_covariance.setZero();
@@ -208,9 +219,6 @@ struct HealthEngine::State {
   int persistence_filled = 0;
   SensorSet persistence_set;
   SensorSet suspects;
-
-  int drift_isolated = -1;  // this epoch's bias_drift isolation, if any
-  double drift_estimate_mps2 = 0.0;
 };
 
 HealthEngine::HealthEngine(const Geometry& geometry, const NoiseModel& noise, const HealthEngineSettings& settings)
@@ -345,6 +353,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
 
   // Learn biases only from epochs nothing is detected in, so a fault is never learnt while it
   // is being judged; a latched sensor leaves the candidates and its estimate stays put.
+  std::optional<State::LoneBias> drift;
   if (s.bias.enabled() && !detected && isolate.empty() && candidates.size() >= 4) {
     const std::span<const double> whitened = s.core.whitened_residuals();
     for (int k : candidates) {
@@ -352,14 +361,13 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
       s.residual_mps2[i] = whitened[i] / s.whitening[i];
     }
     s.bias.learn(candidates, std::span<const double>(s.residual_mps2.data(), static_cast<std::size_t>(s.n)));
-    if (isolate.empty()) isolate = s.judge_bias_drift(candidates, kind);
+    drift = s.judge_bias_drift(candidates);
   }
 
-  if (s.drift_isolated >= 0) {
-    s.latch(s.drift_isolated, HealthReason::bias_drift, s.drift_estimate_mps2, time_ns);
+  if (drift) {
+    s.latch(drift->sensor, HealthReason::bias_drift, drift->bias_mps2, time_ns);
     st.last_fault_class = FaultClass::fault1;
-    candidates = candidates.without(isolate);
-    s.drift_isolated = -1;
+    candidates = candidates.without(drift->sensor);
   } else if (!isolate.empty()) {
     const HealthReason reason = isolate.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
     for (int k : isolate) s.latch(k, reason, estimates[static_cast<std::size_t>(k)], time_ns);
