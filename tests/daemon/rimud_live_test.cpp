@@ -17,6 +17,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <functional>
+#include <optional>
 #include <thread>
 
 #include <sys/stat.h>
@@ -45,17 +47,66 @@ std::int64_t realtime_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+// A scratch directory with a FIFO for a `kind = "virtual"` source, and rimud's configuration
+// naming it and a health socket; `more_config` follows the [socket] table's path line.
+struct FifoBus {
+  explicit FifoBus(const std::string& stem)
+      : dir(rimu::test::make_temp_dir(stem)), fifo(dir + "/bus.fifo"), sock(dir + "/rimud.sock"), cfg(dir + "/rimud.toml") {
+    EXPECT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  }
+  void write_config(const std::string& more_config = "") const {
+    rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
+                                    "[socket]\npath = \"" + sock + "\"\n" + more_config);
+  }
+  void remove() const { (void)std::system(("rm -rf '" + dir + "'").c_str()); }
+
+  std::string dir;
+  std::string fifo;
+  std::string sock;
+  std::string cfg;
+};
+
+struct Played {
+  std::size_t frames = 0;
+  bool write_failed = false;
+};
+
+// The sample's frames up to log time until_ns into the FIFO, stamped with the host clock as
+// they go. send_at_ns(log time) says when, from now, a frame goes out, or nullopt to leave it
+// out (an outage).
+Played play_sample(int writer, std::int64_t until_ns,
+                   const std::function<std::optional<std::int64_t>(std::int64_t)>& send_at_ns) {
+  Played played;
+  rimu::replay::CandumpReader reader(kSample);
+  rimu::replay::CandumpRecord rec;
+  std::int64_t first_ns = -1;
+  const auto start = std::chrono::steady_clock::now();
+  while (reader.next(rec)) {
+    if (first_ns < 0) first_ns = rec.time_ns;
+    const std::int64_t at_ns = rec.time_ns - first_ns;
+    if (at_ns > until_ns) break;
+    const std::optional<std::int64_t> send_ns = send_at_ns(at_ns);
+    if (!send_ns) continue;
+    std::this_thread::sleep_until(start + std::chrono::nanoseconds(*send_ns));
+    const rimu::drivers::VirtualRecord r = rimu::drivers::to_virtual_record(rec.frame, realtime_ns());
+    if (::write(writer, r.data(), r.size()) != static_cast<ssize_t>(r.size())) {
+      played.write_failed = true;
+      break;
+    }
+    ++played.frames;
+  }
+  return played;
+}
+
 TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
-  const std::string dir = rimu::test::make_temp_dir("rimud-live");
-  const std::string fifo = dir + "/bus.fifo";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const std::string sock = dir + "/rimud.sock";
-  const std::string frames = dir + "/frames.log";
-  const std::string journal = dir + "/health.jsonl";
-  const std::string cfg = dir + "/rimud.toml";
-  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
-                                  "[socket]\npath = \"" + sock + "\"\n" + "[recorder]\nenabled = true\nframes_path = \"" +
-                                  frames + "\"\njournal_path = \"" + journal + "\"\nflush_interval_ms = 200\n");
+  const FifoBus bus("rimud-live");
+  const std::string& fifo = bus.fifo;
+  const std::string& sock = bus.sock;
+  const std::string& cfg = bus.cfg;
+  const std::string frames = bus.dir + "/frames.log";
+  const std::string journal = bus.dir + "/health.jsonl";
+  bus.write_config("[recorder]\nenabled = true\nframes_path = \"" + frames + "\"\njournal_path = \"" + journal +
+                   "\"\nflush_interval_ms = 200\n");
 
   rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
   rimu::test::LineClient client(sock, 5000);
@@ -68,19 +119,7 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   ASSERT_GE(writer, 0);
   std::atomic<std::size_t> fed{0};
   std::thread feeder([&] {
-    rimu::replay::CandumpReader reader(kSample);
-    rimu::replay::CandumpRecord rec;
-    std::int64_t first_ns = -1;
-    const auto start = std::chrono::steady_clock::now();
-    while (reader.next(rec)) {
-      if (first_ns < 0) first_ns = rec.time_ns;
-      const std::int64_t at_ns = rec.time_ns - first_ns;
-      if (static_cast<double>(at_ns) > kFeedSeconds * 1e9) break;
-      std::this_thread::sleep_until(start + std::chrono::nanoseconds(at_ns));
-      const rimu::drivers::VirtualRecord r = rimu::drivers::to_virtual_record(rec.frame, realtime_ns());
-      if (::write(writer, r.data(), r.size()) != static_cast<ssize_t>(r.size())) return;
-      ++fed;
-    }
+    fed = play_sample(writer, static_cast<std::int64_t>(kFeedSeconds * 1e9), [](std::int64_t at_ns) { return at_ns; }).frames;
   });
 
   // Halfway, logrotate moves the frame log away and sends SIGHUP.
@@ -159,28 +198,23 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   ASSERT_GE(entries.size(), 2U);
   for (const json& e : entries) rimu::test::expect_health_shape(e, 7, "journal");
   EXPECT_EQ(entries.back()["sensors"][2]["state"], "faulty");
-  rimu::test::write_file(dir + "/all.log", before + after);
-  const auto replayed = rimu::test::run_process({kRimud, "--replay", dir + "/all.log", "--speed", "max", "--config", cfg});
+  rimu::test::write_file(bus.dir + "/all.log", before + after);
+  const auto replayed = rimu::test::run_process({kRimud, "--replay", bus.dir + "/all.log", "--speed", "max", "--config", cfg});
   ASSERT_EQ(replayed.exit_status, 0) << replayed.err;
   const std::vector<json> timeline = rimu::test::parse_json_lines(replayed.out);
   ASSERT_FALSE(timeline.empty());
   EXPECT_EQ(timeline.back()["sensors"][2]["state"], "faulty");
-  (void)std::system(("rm -rf '" + dir + "'").c_str());
+  bus.remove();
 }
 
 TEST(RimudLive, HealthSocketEventsReachTheLog) {
-  const std::string dir = rimu::test::make_temp_dir("rimud-events");
-  const std::string fifo = dir + "/bus.fifo";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const std::string sock = dir + "/rimud.sock";
-  const std::string cfg = dir + "/rimud.toml";
-  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
-                                  "[socket]\npath = \"" + sock + "\"\nmax_clients = 1\n");
-  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
-  rimu::test::LineClient first(sock, 5000);
+  const FifoBus bus("rimud-events");
+  bus.write_config("max_clients = 1\n");
+  rimu::test::RunningProcess daemon({kRimud, "--config", bus.cfg});
+  rimu::test::LineClient first(bus.sock, 5000);
   ASSERT_TRUE(first.connected()) << daemon.err();
   EXPECT_EQ(json::parse(first.read_line(2000))["class"], "VERSION");
-  rimu::test::LineClient second(sock, 5000);
+  rimu::test::LineClient second(bus.sock, 5000);
   ASSERT_TRUE(second.connected()) << daemon.err();
   const std::string expected = "rimud: health socket: ";
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -195,18 +229,14 @@ TEST(RimudLive, HealthSocketEventsReachTheLog) {
   EXPECT_EQ(json::parse(first.read_line(2000))["class"], "HEALTH") << "the first client is still served";
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
-  (void)std::system(("rm -rf '" + dir + "'").c_str());
+  bus.remove();
 }
 
 // systemd's side of sd_notify: a datagram socket; WATCHDOG_USEC as a unit's WatchdogSec=1s.
 TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
-  const std::string dir = rimu::test::make_temp_dir("rimud-watchdog");
-  const std::string fifo = dir + "/bus.fifo";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const std::string cfg = dir + "/rimud.toml";
-  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
-                                  "[socket]\npath = \"" + dir + "/rimud.sock\"\n");
-  const std::string notify_path = dir + "/notify";
+  const FifoBus bus("rimud-watchdog");
+  bus.write_config();
+  const std::string notify_path = bus.dir + "/notify";
   const int notify = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   ASSERT_GE(notify, 0);
   sockaddr_un address{};
@@ -215,7 +245,7 @@ TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
   ASSERT_EQ(::bind(notify, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
   ::setenv("NOTIFY_SOCKET", notify_path.c_str(), 1);
   ::setenv("WATCHDOG_USEC", "1000000", 1);
-  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
+  rimu::test::RunningProcess daemon({kRimud, "--config", bus.cfg});
   ::unsetenv("NOTIFY_SOCKET");
   ::unsetenv("WATCHDOG_USEC");
 
@@ -239,7 +269,7 @@ TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
   ::close(notify);
-  (void)std::system(("rm -rf '" + dir + "'").c_str());
+  bus.remove();
 }
 
 // A bus outage (an interface down, a harness unplugged): no frame for 3 s, then the nodes'
@@ -248,34 +278,20 @@ TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
 // nodes until the faster arrivals leave the fit window; found by system_daemon's vcan0
 // down/up). The timer reports every node stale meanwhile; afterwards they must be ok.
 void run_outage(std::int64_t slower_after_ns) {
-  const std::string dir = rimu::test::make_temp_dir("rimud-outage");
-  const std::string fifo = dir + "/bus.fifo";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const std::string sock = dir + "/rimud.sock";
-  const std::string cfg = dir + "/rimud.toml";
-  rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
-                                  "[socket]\npath = \"" + sock + "\"\n");
-  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
-  rimu::test::LineClient client(sock, 5000);
+  const FifoBus bus("rimud-outage");
+  bus.write_config();
+  rimu::test::RunningProcess daemon({kRimud, "--config", bus.cfg});
+  rimu::test::LineClient client(bus.sock, 5000);
   ASSERT_TRUE(client.connected()) << daemon.err();
   EXPECT_EQ(json::parse(client.read_line(2000))["class"], "VERSION");
-  const int writer = ::open(fifo.c_str(), O_WRONLY | O_CLOEXEC);
+  const int writer = ::open(bus.fifo.c_str(), O_WRONLY | O_CLOEXEC);
   ASSERT_GE(writer, 0);
-  // Log seconds [0, 3) and [6, 11), each frame sent when its log time has passed in real time.
-  rimu::replay::CandumpReader reader(kSample);
-  rimu::replay::CandumpRecord rec;
-  std::int64_t first_ns = -1;
-  const auto start = std::chrono::steady_clock::now();
-  while (reader.next(rec)) {
-    if (first_ns < 0) first_ns = rec.time_ns;
-    const std::int64_t at_ns = rec.time_ns - first_ns;
-    if (at_ns >= 3'000'000'000 && at_ns < 6'000'000'000) continue;
-    if (at_ns >= 11'000'000'000) break;
-    const std::int64_t send_ns = at_ns >= 6'000'000'000 ? at_ns + slower_after_ns : at_ns;
-    std::this_thread::sleep_until(start + std::chrono::nanoseconds(send_ns));
-    const rimu::drivers::VirtualRecord r = rimu::drivers::to_virtual_record(rec.frame, realtime_ns());
-    ASSERT_EQ(::write(writer, r.data(), r.size()), static_cast<ssize_t>(r.size()));
-  }
+  // Log seconds [0, 3) and [6, 11], each frame sent when its log time has passed in real time.
+  const Played played = play_sample(writer, 11'000'000'000, [&](std::int64_t at_ns) -> std::optional<std::int64_t> {
+    if (at_ns >= 3'000'000'000 && at_ns < 6'000'000'000) return std::nullopt;
+    return at_ns >= 6'000'000'000 ? at_ns + slower_after_ns : at_ns;
+  });
+  ASSERT_FALSE(played.write_failed) << daemon.err();
   client.send("?HEALTH;\n");
   json health = json::object();
   for (int i = 0; i < 50 && health.value("class", "") != "HEALTH"; ++i) {
@@ -290,7 +306,7 @@ void run_outage(std::int64_t slower_after_ns) {
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
   ::close(writer);
-  (void)std::system(("rm -rf '" + dir + "'").c_str());
+  bus.remove();
 }
 
 TEST(RimudLive, NodesAreFreshAgainAfterABusOutage) { run_outage(0); }
