@@ -13,6 +13,7 @@ packages=(
   qemu-system-x86 busybox-static cpio kmod xz-utils
   systemd iproute2
   mmdebstrap
+  time
 )
 
 missing=()
