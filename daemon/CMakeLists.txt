@@ -3,6 +3,15 @@
 rimud_add_subdirectory_if_present(server)
 rimud_add_subdirectory_if_present(rimuctl)
 
+find_package(tomlplusplus 3 REQUIRED)
+
+# Strict TOML reading (unknown keys refused, types and ranges checked, complaints with key and
+# line): the configuration reads through it, and so do the tools' own files (rimu-sim's
+# scenarios). A tool may link it; it links nothing of the daemon.
+add_library(rimu_strict_toml STATIC config/strict_toml.cpp)
+target_include_directories(rimu_strict_toml PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rimu_strict_toml PUBLIC tomlplusplus::tomlplusplus PRIVATE rimud_warnings)
+
 # The pipeline needs the alignment and the health engine; until both are in the tree there
 # is nothing of rimud to build (the server and rimuctl still build on their own).
 if(NOT (TARGET rimu_alignment AND TARGET rimu_health AND TARGET rimu_transport AND TARGET rimu_candump
@@ -11,7 +20,6 @@ if(NOT (TARGET rimu_alignment AND TARGET rimu_health AND TARGET rimu_transport A
   return()
 endif()
 
-find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 

@@ -1,7 +1,8 @@
 #pragma once
-// One table of a scenario file, read strictly: every key must be one the format knows, every
-// value must have the right type and lie in its range, and each complaint names the file, the
-// line, the table and the key (ScenarioError).
+// One table of a scenario file, read strictly (daemon/config/strict_toml.hpp, in the
+// scenario files' wording): every key must be one the format knows, every value must have the
+// right type and lie in its range, and the first complaint is thrown as a ScenarioError naming
+// the file, the line, the table and the key.
 
 #include <cstdint>
 #include <initializer_list>
@@ -12,21 +13,12 @@
 
 #include <toml++/toml.h>
 
+#include "daemon/config/strict_toml.hpp"
 #include "replay/sim/scenario_error.hpp"
 
 namespace rimu::sim {
 
-struct NumberRange {
-  double min = 0.0;
-  double max = 0.0;
-  bool min_inclusive = true;
-  bool max_inclusive = true;
-
-  bool contains(double v) const {
-    return (min_inclusive ? v >= min : v > min) && (max_inclusive ? v <= max : v < max);
-  }
-  std::string describe() const;
-};
+using strict_toml::NumberRange;
 
 class TomlSection {
  public:
@@ -62,8 +54,20 @@ class TomlSection {
   [[noreturn]] void fail_at(int line, std::string_view key, const std::string& message) const;
 
  private:
-  const toml::node* find(std::string_view key) const;
+  // Throws the first complaint: a scenario file is fixed one mistake at a time.
+  class ThrowFirst final : public strict_toml::ComplaintSink {
+   public:
+    explicit ThrowFirst(const std::string* file) : file_(file) {}
+    [[noreturn]] void complain(std::uint32_t line, std::string_view table_name, std::string_view key,
+                               std::string message) override;
 
+   private:
+    const std::string* file_;
+  };
+
+  strict_toml::StrictTable strict() const;
+
+  mutable ThrowFirst sink_;
   const toml::table* table_;
   std::string label_;
   const std::string* file_;
