@@ -27,12 +27,19 @@ find_package(CLI11 REQUIRED)
 add_library(rimu_daemon_config STATIC
   config/config_error.cpp
   config/daemon_config.cpp
+  config/config_reading.cpp
+  config/settings_tables.cpp
+  config/service_tables.cpp
+  config/node_tables.cpp
+  config/source_tables.cpp
+  config/config_resolve.cpp
+  config/layer_problem_keys.cpp
   config/config_loader.cpp
   config/config_render.cpp
   config/layer_checks.cpp)
 target_link_libraries(rimu_daemon_config
   PUBLIC rimu_health rimu_alignment rimu_transport_codec nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus rimud_warnings)
+  PRIVATE rimu_strict_toml rimud_warnings)
 
 # The pipeline and what it produces: sources -> router -> aligner -> health engine, the
 # HEALTH/STATS objects, the recorder. No I/O of its own except the recorder's files.

@@ -1,0 +1,88 @@
+// [socket], [recorder] and [daemon]: how rimud serves its results, records, and runs.
+#include <cstdlib>
+#include <string>
+
+#include "daemon/config/config_steps.hpp"
+
+namespace rimu::daemon {
+namespace {
+
+constexpr std::size_t kMaxUnixPathBytes = 107;  // sun_path holds 108 with the terminating NUL
+
+// TOML has octal integers (0o660); a string "0660" is accepted too, as chmod spells it.
+void read_socket_mode(const StrictTable& t, SocketConfig& s) {
+  const toml::node* n = t.get("mode");
+  if (n == nullptr) return;
+  std::int64_t mode = -1;
+  if (const auto* i = n->as_integer()) {
+    mode = i->get();
+  } else if (const auto* str = n->as_string()) {
+    const std::string& text = str->get();
+    char* end = nullptr;
+    const long parsed = std::strtol(text.c_str(), &end, 8);
+    if (!text.empty() && end != nullptr && *end == '\0') mode = parsed;
+  } else {
+    t.complain_about(*n, "mode", t.dialect().wrong_type("an octal integer (0o660) or string (\"0660\")", n->type()));
+    mode = static_cast<std::int64_t>(s.mode);
+  }
+  if (mode < 0 || mode > 0777) {
+    t.complain_about(*n, "mode", "is not a permission mode (0 to 0o777)");
+  } else {
+    s.mode = static_cast<unsigned>(mode);
+  }
+}
+
+void read_socket(const StrictTable& root, DaemonConfig& c) {
+  const std::optional<StrictTable> t = child_table(root, "socket");
+  if (!t) return;
+  SocketConfig& s = c.socket;
+  t->allow_only({"enabled", "path", "mode", "group", "tcp_port", "admin_groups", "max_clients"});
+  assign_if(s.enabled, t->boolean("enabled"));
+  if (assign_if(s.path, t->string("path"))) {
+    if (s.path.empty() || s.path.size() > kMaxUnixPathBytes || s.path.find('\0') != std::string::npos) {
+      t->complain_about(*t->get("path"), "path",
+                        "'" + s.path + "' is not a usable Unix socket path (1 to " +
+                            std::to_string(kMaxUnixPathBytes) + " bytes)");
+    }
+  }
+  read_socket_mode(*t, s);
+  assign_if(s.group, t->string("group"));
+  assign_if(s.tcp_port, t->integer("tcp_port", 0, 65535));
+  if (std::optional<std::vector<std::string>> groups = t->string_list("admin_groups")) {
+    s.admin_groups = std::move(*groups);
+  }
+  assign_if(s.max_clients, t->integer("max_clients", 1, 65536));
+}
+
+void read_recorder(const StrictTable& root, DaemonConfig& c) {
+  const std::optional<StrictTable> t = child_table(root, "recorder");
+  if (!t) return;
+  RecorderConfig& r = c.recorder;
+  t->allow_only({"enabled", "frames_path", "frames_max_bytes", "frames_keep", "journal_path", "flush_interval_ms"});
+  assign_if(r.enabled, t->boolean("enabled"));
+  assign_if(r.frames_path, t->string("frames_path"));
+  assign_if(r.frames_max_bytes, t->integer("frames_max_bytes", 4096, std::int64_t{1} << 40));
+  assign_if(r.frames_keep, t->integer("frames_keep", 1, 1000));
+  assign_if(r.journal_path, t->string("journal_path"));
+  assign_if(r.flush_interval_ms, t->integer("flush_interval_ms", 1, kMaxFlushInterval_ms));
+  if (r.enabled && r.frames_path.empty() && r.journal_path.empty()) {
+    t->complain_at(t->line(), "", "enabled, but frames_path and journal_path are both empty");
+  }
+}
+
+void read_daemon(const StrictTable& root, DaemonConfig& c) {
+  const std::optional<StrictTable> t = child_table(root, "daemon");
+  if (!t) return;
+  t->allow_only({"user"});
+  assign_if(c.user, t->string("user"));
+}
+
+}  // namespace
+
+void read_service_settings(const StrictTable& root, DaemonConfig& c) {
+  read_socket(root, c);
+  read_recorder(root, c);
+  read_daemon(root, c);
+}
+
+}  // namespace rimu::daemon
