@@ -42,6 +42,17 @@ NodeConfig node_with_entry(const DaemonConfig& c, const fdi::Geometry& cone, int
   return n;
 }
 
+void claim_can_id(ProblemList& problems, std::map<std::uint32_t, int>& node_by_can_id, const NodeConfig& n,
+                  const IdOrigin& origin) {
+  if (const auto dup = node_by_can_id.find(n.can_id); dup != node_by_can_id.end()) {
+    problems.add(origin.line, origin.key,
+                 "node " + std::to_string(n.id) + " and node " + std::to_string(dup->second) + " both use CAN id " +
+                     std::to_string(n.can_id));
+  } else {
+    node_by_can_id.emplace(n.can_id, n.id);
+  }
+}
+
 bool same_device(const SourceConfig& a, const SourceConfig& b) {
   if (a.kind != b.kind) return false;
   switch (a.kind) {
@@ -142,13 +153,7 @@ void resolve_nodes(ProblemList& problems, const toml::table& root, DaemonConfig&
     } else {
       n.can_id = c.can_base_id + static_cast<std::uint32_t>(k);
     }
-    if (const auto dup = node_by_can_id.find(n.can_id); dup != node_by_can_id.end()) {
-      problems.add(origin.line, origin.key,
-                   "node " + std::to_string(k) + " and node " + std::to_string(dup->second) + " both use CAN id " +
-                       std::to_string(n.can_id));
-    } else {
-      node_by_can_id.emplace(n.can_id, k);
-    }
+    claim_can_id(problems, node_by_can_id, n, origin);
     c.nodes.push_back(n);
   }
 }
