@@ -9,8 +9,8 @@ add_library(rimu_daemon_test_support STATIC rimud_process.cpp)
 target_link_libraries(rimu_daemon_test_support PUBLIC nlohmann_json::nlohmann_json GTest::gtest PRIVATE rimud_warnings)
 
 rimud_add_gtest(daemon_config_test
-  SOURCES config_test.cpp
-  LIBS rimu_daemon_config)
+  SOURCES config_test.cpp strict_toml_test.cpp
+  LIBS rimu_daemon_config rimu_strict_toml)
 
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
 # requiring the fixture that generates its log and truth (tests/scenarios/).
