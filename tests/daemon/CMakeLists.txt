@@ -40,6 +40,13 @@ target_compile_definitions(rimud_cli_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
 add_dependencies(rimud_cli_test rimud)
 
+# `rimud --check-config` on broken configurations: every message word for word, with its line
+# and exit status (tests/check_messages.py; --record rewrites the file from the binary).
+add_test(NAME daemon.check_config_messages
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/check_messages.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/check_config_messages.txt $<TARGET_FILE:rimud> --check-config {})
+set_tests_properties(daemon.check_config_messages PROPERTIES LABELS daemon TIMEOUT 120)
+
 # The committed sample log: it replays to its truth, and it is what its scenario generates.
 if(TARGET daemon_scenario_replay_check)
   set(samples ${PROJECT_SOURCE_DIR}/daemon/samples)

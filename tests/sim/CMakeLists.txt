@@ -23,6 +23,13 @@ target_compile_definitions(sim_scenario_library_test PRIVATE
   RIMU_SCENARIO_NAMES="${rimu_scenario_names_csv}")
 add_dependencies(sim_scenario_library_test rimu-sim)
 
+# `rimu-sim --check` on broken scenarios: every message word for word, with its line and exit
+# status (tests/check_messages.py; --record rewrites the file from the binary).
+add_test(NAME sim.scenario_messages
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/check_messages.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/scenario_messages.txt $<TARGET_FILE:rimu-sim> --check {})
+set_tests_properties(sim.scenario_messages PROPERTIES LABELS sim TIMEOUT 120)
+
 # python3-can is a Debian package: Debian's interpreter, not whatever python3 is first on PATH.
 # Without it the test fails (naming the path), it is not skipped.
 find_program(RIMU_SIM_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
