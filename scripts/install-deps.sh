@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package that building rimud and running all of its tests needs.
+# Installs the Debian 12 packages rimud needs:
+#   install-deps.sh          everything that building rimud and running all of its tests needs;
+#   install-deps.sh --build  only what building rimud and its tools needs (scripts/main.sh).
 # Idempotent: a second run on a machine that has them all does no network work.
 set -euo pipefail
 
-packages=(
+build_packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libboost-dev libboost-math-dev
   libserialport-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libsystemd-dev
+)
+packages=(
+  "${build_packages[@]}"
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   can-utils python3-can gnuplot-nox
@@ -15,6 +20,12 @@ packages=(
   mmdebstrap
   time
 )
+
+case "${1:-}" in
+  "") ;;
+  --build) packages=("${build_packages[@]}") ;;
+  *) echo "install-deps: unknown argument '$1' (none, or --build)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

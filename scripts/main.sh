@@ -4,6 +4,8 @@
 # and a final one. No configuration needed: the embedded defaults are protocol.md's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
-bash scripts/build.sh release
+# Only what building rimud needs, and only rimud and what it links: the tests' packages and
+# targets are scripts/test.sh's.
+bash scripts/install-deps.sh --build
+bash scripts/build.sh daemon
 exec build/daemon/rimud --replay daemon/samples/sample.log
