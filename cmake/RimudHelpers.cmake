@@ -5,11 +5,30 @@ macro(rimud_add_subdirectory_if_present dir)
   endif()
 endmacro()
 
-# One GoogleTest executable per test file; CTest sees each TEST as its own entry.
+# The GoogleTest executables: one per test area (tests/<area>/), plus one of their own for
+# white-box suites and for tests that replace global operator new. CTest still sees each TEST
+# as its own entry (gtest discovery), so fewer executables cost no resolution; what they save
+# is a link and a discovery run each (docs/performance.md, "CI time").
+#
+# Test code is compiled at -O1 whatever the flavour: the code under test keeps the flavour's
+# optimisation (it is built in its own libraries), and -O1 compiles the test bodies about a
+# third faster than -O3. The heavy headers nearly every test includes are precompiled once
+# (rimud_test_pch, tests/CMakeLists.txt) and reused by every test executable: the same options on both sides is
+# what lets GCC take the precompiled header.
+set(RIMUD_TEST_COMPILE_OPTIONS -O1)
+
+# rimud_add_gtest(name SOURCES ... LIBS ... [LABELS ...] [NO_PCH]): NO_PCH for a test
+# whose includes must come first (one that defines macros before any header, or counts
+# allocations and so must see exactly its own translation units).
 function(rimud_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_PCH" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main rimud_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
+                        Eigen3::Eigen rimud_warnings)
+  target_compile_options(${name} PRIVATE ${RIMUD_TEST_COMPILE_OPTIONS})
+  if(NOT ARG_NO_PCH)
+    target_precompile_headers(${name} REUSE_FROM rimud_test_pch)
+  endif()
   set(labels unit)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})

@@ -1,7 +1,3 @@
-rimud_add_gtest(candump_test
-  SOURCES candump_line_test.cpp candump_reader_test.cpp
-  LIBS rimu_candump)
-
 # The real tools. They are in scripts/install-deps.sh; without them the test fails (with the
 # tool's path in the message) rather than being skipped.
 find_program(RIMU_LOG2ASC log2asc)
@@ -13,8 +9,9 @@ foreach(tool RIMU_LOG2ASC RIMU_ASC2LOG RIMU_DEBIAN_PYTHON)
     set(${tool} "/missing/${tool}")
   endif()
 endforeach()
-rimud_add_gtest(candump_tools_test
-  SOURCES candump_tools_test.cpp
+# The line codec and the reader, and both against the real tools.
+rimud_add_gtest(candump_test
+  SOURCES candump_line_test.cpp candump_reader_test.cpp candump_tools_test.cpp
   LIBS rimu_candump)
-target_compile_definitions(candump_tools_test PRIVATE
+target_compile_definitions(candump_test PRIVATE
   RIMU_LOG2ASC="${RIMU_LOG2ASC}" RIMU_ASC2LOG="${RIMU_ASC2LOG}" RIMU_DEBIAN_PYTHON="${RIMU_DEBIAN_PYTHON}")

@@ -8,9 +8,18 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(rimu_daemon_test_support STATIC rimud_process.cpp)
 target_link_libraries(rimu_daemon_test_support PUBLIC nlohmann_json::nlohmann_json GTest::gtest PRIVATE rimud_warnings)
 
-rimud_add_gtest(daemon_config_test
-  SOURCES config_test.cpp strict_toml_test.cpp
-  LIBS rimu_daemon_config rimu_strict_toml)
+# The configuration and its strict TOML reader, the recorder's files (rotation, flush, reopen,
+# unopenable paths, candump read-back), and the binary: --check-config, exit statuses, replay
+# output, malformed lines, journal replay, a replay serving the socket, the live daemon on a
+# FIFO virtual source (signals, recorder, socket).
+rimud_add_gtest(daemon_test
+  SOURCES config_test.cpp strict_toml_test.cpp recorder_test.cpp rimud_cli_test.cpp rimud_live_test.cpp
+  LIBS rimu_daemon_config rimu_strict_toml rimu_daemon_pipeline rimu_daemon_test_support rimu_candump
+       rimu_transport
+  LABELS daemon)
+target_compile_definitions(daemon_test PRIVATE
+  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
+add_dependencies(daemon_test rimud)
 
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
 # requiring the fixture that generates its log and truth (tests/scenarios/).
@@ -18,7 +27,9 @@ if(TARGET rimu-sim AND EXISTS ${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cm
   include(${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cmake)
   add_executable(daemon_scenario_replay_check scenario_replay_check.cpp)
   target_link_libraries(daemon_scenario_replay_check PRIVATE rimu_daemon_test_support rimu_daemon_pipeline
-                        GTest::gtest rimud_warnings)
+                        GTest::gtest Eigen3::Eigen rimud_warnings)
+  target_compile_options(daemon_scenario_replay_check PRIVATE ${RIMUD_TEST_COMPILE_OPTIONS})
+  target_precompile_headers(daemon_scenario_replay_check REUSE_FROM rimud_test_pch)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/scenario_configs)
   file(MAKE_DIRECTORY ${work})
   foreach(name IN LISTS RIMU_SCENARIOS)
@@ -29,23 +40,6 @@ if(TARGET rimu-sim AND EXISTS ${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cm
       FIXTURES_REQUIRED rimu_scenario_${name} LABELS "daemon;e2e" TIMEOUT 120)
   endforeach()
 endif()
-
-# The binary: --check-config, exit statuses, replay output, malformed lines, journal replay,
-# a replay serving the socket.
-rimud_add_gtest(rimud_cli_test
-  SOURCES rimud_cli_test.cpp
-  LIBS rimu_daemon_test_support rimu_daemon_config
-  LABELS daemon)
-target_compile_definitions(rimud_cli_test PRIVATE
-  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
-add_dependencies(rimud_cli_test rimud)
-
-# `rimud --check-config` on broken configurations: every message word for word, with its line
-# and exit status (tests/check_messages.py; --record rewrites the file from the binary).
-add_test(NAME daemon.check_config_messages
-  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/check_messages.py
-          ${CMAKE_CURRENT_SOURCE_DIR}/check_config_messages.txt $<TARGET_FILE:rimud> --check-config {})
-set_tests_properties(daemon.check_config_messages PROPERTIES LABELS daemon TIMEOUT 120)
 
 # The committed sample log: it replays to its truth, and it is what its scenario generates.
 if(TARGET daemon_scenario_replay_check)
@@ -59,16 +53,9 @@ if(TARGET daemon_scenario_replay_check)
   set_tests_properties(daemon.sample.replay daemon.sample.regenerates PROPERTIES LABELS "daemon;e2e" TIMEOUT 60)
 endif()
 
-# The live daemon on a FIFO virtual source: signals, recorder, socket (about 6 s).
-rimud_add_gtest(rimud_live_test
-  SOURCES rimud_live_test.cpp
-  LIBS rimu_daemon_test_support rimu_candump rimu_transport
-  LABELS daemon)
-target_compile_definitions(rimud_live_test PRIVATE
-  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
-add_dependencies(rimud_live_test rimud)
-
-# The recorder's files: rotation, flush, reopen, unopenable paths, candump read-back.
-rimud_add_gtest(daemon_recorder_test
-  SOURCES recorder_test.cpp
-  LIBS rimu_daemon_pipeline rimu_daemon_test_support rimu_candump)
+# `rimud --check-config` on broken configurations: every message word for word, with its line
+# and exit status (tests/check_messages.py; --record rewrites the file from the binary).
+add_test(NAME daemon.check_config_messages
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/check_messages.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/check_config_messages.txt $<TARGET_FILE:rimud> --check-config {})
+set_tests_properties(daemon.check_config_messages PROPERTIES LABELS daemon TIMEOUT 120)

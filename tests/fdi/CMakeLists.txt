@@ -1,9 +1,8 @@
-# Black-box: the public API of fdi/ only.
-rimud_add_gtest(fdi_geometry_test SOURCES geometry_test.cpp LIBS rimu_fdi)
-rimud_add_gtest(fdi_parity_matrix_test SOURCES parity_matrix_test.cpp LIBS rimu_fdi)
-rimud_add_gtest(fdi_epsa_test SOURCES epsa_test.cpp LIBS rimu_fdi)
-rimud_add_gtest(fdi_threshold_statistics_test SOURCES threshold_statistics_test.cpp LIBS rimu_fdi)
+# Black-box: the public API of fdi/ only (geometry, parity matrix, EPSA, thresholds, the health
+# engine and its bias tracking).
+rimud_add_gtest(fdi_test
+  SOURCES geometry_test.cpp parity_matrix_test.cpp epsa_test.cpp threshold_statistics_test.cpp
+          health_engine_test.cpp bias_tracking_test.cpp
+  LIBS rimu_fdi rimu_health)
 # White-box: the group tables and their cache.
-rimud_add_gtest(fdi_parity_group_table_test SOURCES parity_group_table_test.cpp LIBS rimu_fdi)
-rimud_add_gtest(fdi_health_engine_test SOURCES health_engine_test.cpp LIBS rimu_health)
-rimud_add_gtest(fdi_bias_tracking_test SOURCES bias_tracking_test.cpp LIBS rimu_health)
+rimud_add_gtest(fdi_whitebox_test SOURCES parity_group_table_test.cpp LIBS rimu_fdi)

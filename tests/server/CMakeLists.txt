@@ -1,41 +1,12 @@
 add_library(rimu_server_test_support STATIC server_test_support.cpp)
 target_link_libraries(rimu_server_test_support PUBLIC rimu_health_server PRIVATE rimud_warnings)
 
-# Pure: the request grammar and the line assembler.
-rimud_add_gtest(server_request_line_test
-  SOURCES request_line_test.cpp request_line_assembler_test.cpp
-  LIBS rimu_health_server
-  LABELS server)
-
-
-# The server over real Unix and TCP sockets, with a scripted HealthProvider.
-rimud_add_gtest(server_protocol_test
-  SOURCES health_server_protocol_test.cpp
-  LIBS rimu_server_test_support
-  LABELS server)
-rimud_add_gtest(server_limits_test
-  SOURCES health_server_limits_test.cpp
-  LIBS rimu_server_test_support
-  LABELS server)
-rimud_add_gtest(server_socket_file_test
-  SOURCES socket_file_test.cpp
-  LIBS rimu_server_test_support
-  LABELS server)
-rimud_add_gtest(server_reset_authorisation_test
-  SOURCES reset_authorisation_test.cpp
-  LIBS rimu_server_test_support
-  LABELS server)
-rimud_add_gtest(server_socket_activation_test
-  SOURCES socket_activation_test.cpp
-  LIBS rimu_server_test_support
-  LABELS server)
-
-# systemd notification and privilege drop.
-rimud_add_gtest(server_service_notifier_test
-  SOURCES service_notifier_test.cpp
-  LIBS rimu_service
-  LABELS server)
-rimud_add_gtest(server_privilege_drop_test
-  SOURCES privilege_drop_test.cpp
-  LIBS rimu_service rimu_server_test_support
+# The request grammar and the line assembler (pure); the server over real Unix and TCP
+# sockets with a scripted HealthProvider (protocol, limits, socket file, reset authorisation,
+# socket activation); systemd notification and privilege drop.
+rimud_add_gtest(server_test
+  SOURCES request_line_test.cpp request_line_assembler_test.cpp health_server_protocol_test.cpp
+          health_server_limits_test.cpp socket_file_test.cpp reset_authorisation_test.cpp
+          socket_activation_test.cpp service_notifier_test.cpp privilege_drop_test.cpp
+  LIBS rimu_server_test_support rimu_health_server rimu_service
   LABELS server)

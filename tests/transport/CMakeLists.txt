@@ -1,14 +1,10 @@
-# Pure codec, bus state, slcan, routing: black-box tests of the public API.
-rimud_add_gtest(transport_codec_test
+# Black-box tests of the public API: the pure codec, bus state, slcan, routing, backoff; the
+# sources in a real io_context (virtual source over socketpairs, SocketCAN and serial on a
+# machine without CAN or UART).
+rimud_add_gtest(transport_test
   SOURCES node_id_map_test.cpp sample_codec_test.cpp bus_state_test.cpp slcan_test.cpp
-          sample_router_test.cpp retry_backoff_test.cpp
-  LIBS rimu_transport_codec)
-
-# Sources in a real io_context: virtual source over socketpairs, SocketCAN and serial on a
-# machine without CAN or UART.
-rimud_add_gtest(transport_source_test
-  SOURCES virtual_source_test.cpp device_source_test.cpp
-  LIBS rimu_transport)
+          sample_router_test.cpp retry_backoff_test.cpp virtual_source_test.cpp device_source_test.cpp
+  LIBS rimu_transport_codec rimu_transport)
 
 # White-box: the recvmsg / control-message / kernel-struct layer of the SocketCAN source.
 rimud_add_gtest(transport_socketcan_whitebox_test
