@@ -4,6 +4,7 @@ add_library(rimu_fdi
   thresholds.cpp
   parity_matrix.cpp
   parity_group_table.cpp
+  parity_coverage.cpp
   extended_parity_space.cpp)
 target_include_directories(rimu_fdi PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_fdi PUBLIC Eigen3::Eigen Boost::headers PRIVATE rimud_warnings)

@@ -61,12 +61,14 @@ ExtendedParitySpace::ExtendedParitySpace(const Geometry& geometry, const NoiseMo
                                          const EpsaSettings& settings)
     : n_(geometry.sensor_count()), settings_(settings), cache_(weighted(geometry, noise)) {
   if (noise.sensor_count() != n_) {
-    throw ConfigurationError("EPSA: geometry has " + std::to_string(n_) + " sensors but the noise model " +
-                             std::to_string(noise.sensor_count()));
+    throw ConfigurationError(Setting::sensor_sigmas, "EPSA: geometry has " + std::to_string(n_) +
+                                                         " sensors but the noise model " +
+                                                         std::to_string(noise.sensor_count()));
   }
   if (!std::isfinite(settings.dsd_threshold_sigma) || settings.dsd_threshold_sigma < 0.0) {
-    throw ConfigurationError("EPSA: DSD threshold T2 = " + std::to_string(settings.dsd_threshold_sigma) +
-                             " sigma must be finite and non-negative");
+    throw ConfigurationError(Setting::dsd_threshold_sigma,
+                             "EPSA: DSD threshold T2 = " + std::to_string(settings.dsd_threshold_sigma) +
+                                 " sigma must be finite and non-negative");
   }
   reference_sigma_mps2_ = noise.reference_sigma_mps2();
   weighted_axes_ = weighted(geometry, noise);
@@ -83,7 +85,8 @@ ExtendedParitySpace::ExtendedParitySpace(const Geometry& geometry, const NoiseMo
   }
   const ParityGroupTable& full = cache_.table(SensorSet::first(n_));
   if (!full.all_usable || (n_ >= 5 && !full.without_one_usable) || (n_ >= 6 && !full.without_two_usable)) {
-    throw ConfigurationError("EPSA: some group of the configured axes does not span three dimensions");
+    throw ConfigurationError(Setting::parity_groups,
+                             "EPSA: some group of the configured axes does not span three dimensions");
   }
 }
 

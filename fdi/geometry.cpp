@@ -13,8 +13,9 @@ namespace {
 
 void require_sensor_count(int n) {
   if (n < kMinSensors || n > kMaxSensors) {
-    throw ConfigurationError("geometry: " + std::to_string(n) + " sensors; parity-space FDI needs " +
-                             std::to_string(kMinSensors) + " to " + std::to_string(kMaxSensors));
+    throw ConfigurationError(Setting::sensor_axes,
+                             "geometry: " + std::to_string(n) + " sensors; parity-space FDI needs " +
+                                 std::to_string(kMinSensors) + " to " + std::to_string(kMaxSensors));
   }
 }
 
@@ -27,8 +28,8 @@ constexpr double kRankTolerance = 1e-9;
 Geometry Geometry::cone(int sensor_count, double half_angle_deg) {
   require_sensor_count(sensor_count);
   if (!std::isfinite(half_angle_deg) || half_angle_deg <= 0.0 || half_angle_deg >= 180.0) {
-    throw ConfigurationError("geometry: cone half-angle " + std::to_string(half_angle_deg) +
-                             " deg is outside (0, 180)");
+    throw ConfigurationError(Setting::sensor_axes, "geometry: cone half-angle " + std::to_string(half_angle_deg) +
+                                                       " deg is outside (0, 180)");
   }
   const double a = half_angle_deg * std::numbers::pi / 180.0;
   std::array<std::array<double, 3>, kMaxSensors> axes{};
@@ -47,14 +48,15 @@ Geometry Geometry::from_axes(std::span<const std::array<double, 3>> axes) {
     const auto& a = axes[static_cast<std::size_t>(k)];
     for (int c = 0; c < 3; ++c) {
       if (!std::isfinite(a[static_cast<std::size_t>(c)])) {
-        throw ConfigurationError("geometry: axis of sensor " + std::to_string(k + 1) +
-                                 " has a non-finite component " + std::to_string(c));
+        throw ConfigurationError(Setting::sensor_axes, "geometry: axis of sensor " + std::to_string(k + 1) +
+                                                           " has a non-finite component " + std::to_string(c));
       }
       h(k, c) = a[static_cast<std::size_t>(c)];
     }
     const double norm = h.row(k).norm();
     if (!(norm > 0.0)) {
-      throw ConfigurationError("geometry: axis of sensor " + std::to_string(k + 1) + " is the zero vector");
+      throw ConfigurationError(Setting::sensor_axes,
+                               "geometry: axis of sensor " + std::to_string(k + 1) + " is the zero vector");
     }
     h.row(k) /= norm;
   }
@@ -63,8 +65,9 @@ Geometry Geometry::from_axes(std::span<const std::array<double, 3>> axes) {
   const Eigen::Vector3d s = svd.singularValues();
   const int rank = static_cast<int>((s.array() > kRankTolerance * s(0)).count());
   if (rank < 3) {
-    throw ConfigurationError("geometry: the " + std::to_string(n) + " axes are rank-deficient (rank " +
-                             std::to_string(rank) + " of 3): the specific force is not observable");
+    throw ConfigurationError(Setting::sensor_axes, "geometry: the " + std::to_string(n) +
+                                                       " axes are rank-deficient (rank " + std::to_string(rank) +
+                                                       " of 3): the specific force is not observable");
   }
   return Geometry(h);
 }

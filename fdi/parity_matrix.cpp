@@ -21,8 +21,9 @@ constexpr double kRankTolerance = 1e-9;
 ParityMatrix::ParityMatrix(const AxisMatrix& h) {
   const int n = static_cast<int>(h.rows());
   if (n < kMinSensors || n > kMaxSensors) {
-    throw ConfigurationError("parity matrix: " + std::to_string(n) + " sensors (need " +
-                             std::to_string(kMinSensors) + " to " + std::to_string(kMaxSensors) + ")");
+    throw ConfigurationError(Setting::sensor_axes, "parity matrix: " + std::to_string(n) + " sensors (need " +
+                                                       std::to_string(kMinSensors) + " to " +
+                                                       std::to_string(kMaxSensors) + ")");
   }
   // An orthonormal basis N of the left null space of H from a Householder QR (accurate to
   // rounding even for ill-conditioned H, unlike a Cholesky of I - H (H^T H)^-1 H^T), then the
@@ -33,7 +34,8 @@ ParityMatrix::ParityMatrix(const AxisMatrix& h) {
   const double scale = r_h.cwiseAbs().maxCoeff();
   for (int c = 0; c < 3; ++c) {
     if (!(std::abs(r_h(c, c)) > kRankTolerance * scale)) {
-      throw ConfigurationError("parity matrix: the " + std::to_string(n) + " axes do not span three dimensions");
+      throw ConfigurationError(Setting::sensor_axes,
+                               "parity matrix: the " + std::to_string(n) + " axes do not span three dimensions");
     }
   }
   const Eigen::MatrixXd q_h = qr_h.householderQ();
@@ -46,8 +48,8 @@ ParityMatrix::ParityMatrix(const AxisMatrix& h) {
   for (int i = 0; i < rows; ++i) {
     const double pivot = v(i, i);
     if (!(std::abs(pivot) > kPivotTolerance)) {
-      throw ConfigurationError("parity matrix: sensor " + std::to_string(i + 1) +
-                               " adds no parity given sensors before it; reorder the axes");
+      throw ConfigurationError(Setting::sensor_axes, "parity matrix: sensor " + std::to_string(i + 1) +
+                                                         " adds no parity given sensors before it; reorder the axes");
     }
     if (pivot < 0.0) v.row(i) *= -1.0;
     for (int j = 0; j < i; ++j) v(i, j) = 0.0;  // exact zeros where rounding left ~1e-17

@@ -1,23 +1,14 @@
 #include "daemon/config/layer_checks.hpp"
 
-#include <cmath>
 #include <cstdio>
-#include <string_view>
-
-#include <Eigen/Dense>
+#include <optional>
 
 #include "drivers/alignment/aligner_config.hpp"
-#include "fdi/configuration_error.hpp"
 #include "fdi/health/health_engine.hpp"
-#include "fdi/parity_group_table.hpp"
+#include "fdi/parity_coverage.hpp"
 
 namespace rimu::daemon {
 namespace {
-
-// W_kk below this (of at most 1) is a sensor no relation involves, up to rounding.
-constexpr double kUnmonitoredTolerance = 1e-9;
-// |h_i x h_j| below this (0.2 arc-seconds) is one axis as far as any accelerometer can tell.
-constexpr double kSharedAxisTolerance = 1e-6;
 
 std::string axis_text(const Eigen::Vector3d& a) {
   char buf[96];
@@ -25,29 +16,7 @@ std::string axis_text(const Eigen::Vector3d& a) {
   return buf;
 }
 
-// The engine's messages start with the setting they are about; the key of each.
-std::string key_of_engine_message(std::string_view m) {
-  struct Prefix {
-    std::string_view text;
-    const char* key;
-  };
-  static constexpr Prefix kPrefixes[] = {
-      {"health engine: flat-line", "fdi.flat_line_epochs"},
-      {"health engine: persistence n", "fdi.persistence_n"},
-      {"health engine: persistence k", "fdi.persistence_k"},
-      {"health engine: bias limit", "fdi.bias_limit_mps2"},
-      {"sequential detector: false-isolation", "fdi.sequential.false_detection_per_epoch"},
-      {"sequential detector: consistency", "fdi.sequential.consistency_probability"},
-      {"sequential detector: decision margin", "fdi.sequential.decision_margin"},
-      {"threshold: false-alarm", "fdi.false_alarm_probability"},
-      {"EPSA: DSD", "fdi.dsd_threshold_sigma"},
-      {"noise model", "noise.sigma_mps2"},
-  };
-  for (const Prefix& p : kPrefixes) {
-    if (m.substr(0, p.text.size()) == p.text) return p.key;
-  }
-  return "fdi";
-}
+std::string node_text(int sensor) { return std::to_string(sensor + 1); }
 
 std::string key_of_aligner_message(std::string_view m) {
   if (m.find("latency_budget") != std::string_view::npos) return "alignment.latency_budget_us";
@@ -58,94 +27,111 @@ std::string key_of_aligner_message(std::string_view m) {
   return "alignment";
 }
 
-// Which of EPSA's groups (all, all but one, all but two) has a singular Gram matrix, on the
-// whitened axes the engine uses: the nodes left out name where the geometry is too thin.
-LayerProblem degenerate_epsa_group(const DaemonConfig& config, const std::string& engine_message) {
+LayerProblem coverage_problem(const fdi::Geometry& geometry, const fdi::CoverageFinding& f) {
+  using fdi::CoverageProblem;
+  switch (f.problem) {
+    case CoverageProblem::same_axis:
+    case CoverageProblem::opposite_axis:
+      return LayerProblem{"",
+                          {f.sensor + 1, f.other + 1},
+                          "node " + node_text(f.sensor) +
+                              (f.problem == CoverageProblem::opposite_axis ? " has the opposite axis of node "
+                                                                           : " has the same axis as node ") +
+                              node_text(f.other) + " (" + axis_text(geometry.axis(f.sensor)) +
+                              "): a fault of one cannot be told from a fault of the other, and with other nodes out "
+                              "FDI could check neither"};
+    case CoverageProblem::in_no_parity_relation:
+      return LayerProblem{"",
+                          {f.sensor + 1},
+                          "node " + node_text(f.sensor) + " (axis " + axis_text(geometry.axis(f.sensor)) +
+                              ") is in no parity relation: without it the other axes do not span three dimensions, so "
+                              "no fault of it could ever be detected"};
+    case CoverageProblem::thin_group_of_all:
+    case CoverageProblem::thin_group_without_one:
+    case CoverageProblem::thin_group_without_two: break;  // epsa_group_problem tells these, with the engine's refusal
+  }
+  return LayerProblem{"geometry", {}, "unexpected parity coverage finding"};
+}
+
+// Which of EPSA's groups (all, all but one, all but two) the engine refused the geometry for:
+// the nodes left out name where the geometry is too thin.
+LayerProblem epsa_group_problem(const DaemonConfig& config, const std::string& engine_message) {
   const fdi::Geometry geometry = config.geometry();
-  const fdi::NoiseModel noise = config.noise_model();
   const int n = geometry.sensor_count();
-  std::array<Eigen::Vector3d, fdi::kMaxSensors> weighted{};
-  for (int k = 0; k < n; ++k) weighted[static_cast<std::size_t>(k)] = noise.whitening(k) * geometry.axis(k);
-  fdi::ParityGroupCache cache(weighted);
-  const fdi::ParityGroupTable& t = cache.table(fdi::SensorSet::first(n));
+  const std::optional<fdi::CoverageFinding> thin = fdi::find_thin_epsa_group(geometry, config.noise_model());
   LayerProblem p;
   const std::string tail = " (" + engine_message + ")";
-  if (!t.all_usable) {
+  const auto all_nodes = [&] {
     for (int k = 1; k <= n; ++k) p.nodes.push_back(k);
-    p.message = "the axes of all " + std::to_string(n) +
-                " nodes together are too close to a plane for EPSA's group of all sensors" + tail;
+  };
+  if (!thin) {
+    all_nodes();
+    p.message = engine_message;
     return p;
   }
-  for (int k = 0; k < n; ++k) {
-    if (!t.without_invertible[static_cast<std::size_t>(k)]) {
-      p.nodes = {k + 1};
-      p.message = "without node " + std::to_string(k + 1) +
+  switch (thin->problem) {
+    case fdi::CoverageProblem::thin_group_without_one:
+      p.nodes = {thin->sensor + 1};
+      p.message = "without node " + node_text(thin->sensor) +
                   " the other axes are too close to a plane for EPSA's leave-one-out group" + tail;
       return p;
-    }
+    case fdi::CoverageProblem::thin_group_without_two:
+      p.nodes = {thin->sensor + 1, thin->other + 1};
+      p.message = "without nodes " + node_text(thin->sensor) + " and " + node_text(thin->other) +
+                  " the other axes are too close to a plane for EPSA's leave-two-out group" + tail;
+      return p;
+    case fdi::CoverageProblem::thin_group_of_all:
+    case fdi::CoverageProblem::same_axis:
+    case fdi::CoverageProblem::opposite_axis:
+    case fdi::CoverageProblem::in_no_parity_relation: break;
   }
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < j; ++i) {
-      if (!t.without_pair_invertible[static_cast<std::size_t>(fdi::pair_index(i, j))]) {
-        p.nodes = {i + 1, j + 1};
-        p.message = "without nodes " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
-                    " the other axes are too close to a plane for EPSA's leave-two-out group" + tail;
-        return p;
-      }
-    }
-  }
-  for (int k = 1; k <= n; ++k) p.nodes.push_back(k);
-  p.message = engine_message;
+  all_nodes();
+  p.message = "the axes of all " + std::to_string(n) +
+              " nodes together are too close to a plane for EPSA's group of all sensors" + tail;
   return p;
 }
 
 }  // namespace
 
+std::string_view toml_key_of(fdi::Setting setting) {
+  using fdi::Setting;
+  // No default: -Wswitch names a Setting added to fdi/ without a key here.
+  switch (setting) {
+    case Setting::sensor_axes: return "geometry";
+    case Setting::sensor_sigmas: return "noise.sigma_mps2";
+    case Setting::parity_groups: return "geometry";
+    case Setting::false_alarm_probability: return "fdi.false_alarm_probability";
+    case Setting::dsd_threshold_sigma: return "fdi.dsd_threshold_sigma";
+    case Setting::persistence_n: return "fdi.persistence_n";
+    case Setting::persistence_k: return "fdi.persistence_k";
+    case Setting::flat_line_epochs: return "fdi.flat_line_epochs";
+    case Setting::bias_time_constant_epochs: return "fdi.bias_time_constant_epochs";
+    case Setting::bias_limit_mps2: return "fdi.bias_limit_mps2";
+    case Setting::sequential_false_detection_per_epoch: return "fdi.sequential.false_detection_per_epoch";
+    case Setting::sequential_consistency_probability: return "fdi.sequential.consistency_probability";
+    case Setting::sequential_decision_margin: return "fdi.sequential.decision_margin";
+    case Setting::sequential_pair_penalty: return "fdi.sequential.pair_penalty";
+  }
+  return "fdi";  // not a Setting fdi/ throws
+}
+
 std::vector<LayerProblem> check_parity_coverage(const fdi::Geometry& geometry) {
   std::vector<LayerProblem> problems;
-  const int n = geometry.sensor_count();
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < j; ++i) {
-      if (geometry.axis(i).cross(geometry.axis(j)).norm() < kSharedAxisTolerance) {
-        const bool opposite = geometry.axis(i).dot(geometry.axis(j)) < 0.0;
-        problems.push_back(LayerProblem{
-            "",
-            {j + 1, i + 1},
-            "node " + std::to_string(j + 1) + (opposite ? " has the opposite axis of node " : " has the same axis as node ") +
-                std::to_string(i + 1) + " (" + axis_text(geometry.axis(j)) +
-                "): a fault of one cannot be told from a fault of the other, and with other nodes out "
-                "FDI could check neither"});
-      }
-    }
-  }
-  const Eigen::MatrixXd h = geometry.axes();
-  const Eigen::Matrix3d gram_inverse = (h.transpose() * h).inverse();
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d a = geometry.axis(k);
-    const double w_kk = 1.0 - a.dot(gram_inverse * a);
-    if (!(w_kk > kUnmonitoredTolerance)) {
-      problems.push_back(LayerProblem{
-          "",
-          {k + 1},
-          "node " + std::to_string(k + 1) + " (axis " + axis_text(a) +
-              ") is in no parity relation: without it the other axes do not span three dimensions, so "
-              "no fault of it could ever be detected"});
-    }
-  }
+  for (const fdi::CoverageFinding& f : fdi::check_parity_coverage(geometry))
+    problems.push_back(coverage_problem(geometry, f));
   return problems;
 }
 
 std::vector<LayerProblem> check_layers(const DaemonConfig& config) {
-  std::vector<LayerProblem> problems = check_parity_coverage(config.geometry());
+  std::vector<LayerProblem> problems = daemon::check_parity_coverage(config.geometry());
   if (!problems.empty()) return problems;  // the engine would only restate them, less clearly
   try {
     (void)fdi::HealthEngine(config.geometry(), config.noise_model(), config.fdi);
   } catch (const fdi::ConfigurationError& e) {
-    const std::string_view m = e.what();
-    if (m.substr(0, 16) == "EPSA: some group") {
-      problems.push_back(degenerate_epsa_group(config, e.what()));
+    if (e.setting() == fdi::Setting::parity_groups) {
+      problems.push_back(epsa_group_problem(config, e.what()));
     } else {
-      problems.push_back(LayerProblem{key_of_engine_message(m), {}, e.what()});
+      problems.push_back(LayerProblem{std::string(toml_key_of(e.setting())), {}, e.what()});
     }
   }
   if (std::string error = drivers::alignment::describe_config_error(config.aligner_config()); !error.empty()) {

@@ -5,9 +5,11 @@
 // relation involves, which FDI could never check (its confidence was 0/0).
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "daemon/config/daemon_config.hpp"
+#include "fdi/configuration_error.hpp"
 #include "fdi/geometry.hpp"
 
 namespace rimu::daemon {
@@ -18,11 +20,12 @@ struct LayerProblem {
   std::string message;
 };
 
-// Every sensor in some parity relation of the full set (W = I - H (H^T H)^-1 H^T has a
-// non-zero diagonal entry for it) and no two nodes on one axis (or opposite ones): a fault of
-// one of them cannot be told from the other's, and with other nodes out the pair is all that
-// is left to monitor them.
+// fdi::check_parity_coverage's findings (every sensor in some parity relation, no two nodes
+// on one axis or opposite ones), told in nodes.
 std::vector<LayerProblem> check_parity_coverage(const fdi::Geometry& geometry);
+
+// The TOML key of the setting an fdi::ConfigurationError is about ("fdi.flat_line_epochs").
+std::string_view toml_key_of(fdi::Setting setting);
 
 // check_parity_coverage, then the health engine and the aligner built exactly as the
 // Pipeline builds them; their refusals, each with the key it is about.

@@ -47,19 +47,24 @@ EpsaSettings core_settings(const HealthEngineSettings& s) {
 
 void validate(const HealthEngineSettings& s) {
   if (s.persistence_n < 1 || s.persistence_n > kMaxPersistenceWindow) {
-    throw ConfigurationError("health engine: persistence n = " + std::to_string(s.persistence_n) + " is outside 1.." +
-                             std::to_string(kMaxPersistenceWindow));
+    throw ConfigurationError(Setting::persistence_n,
+                             "health engine: persistence n = " + std::to_string(s.persistence_n) + " is outside 1.." +
+                                 std::to_string(kMaxPersistenceWindow));
   }
   if (s.persistence_k < 1 || s.persistence_k > s.persistence_n) {
-    throw ConfigurationError("health engine: persistence k = " + std::to_string(s.persistence_k) + " must be in 1..n (n = " +
-                             std::to_string(s.persistence_n) + ")");
+    throw ConfigurationError(Setting::persistence_k,
+                             "health engine: persistence k = " + std::to_string(s.persistence_k) +
+                                 " must be in 1..n (n = " + std::to_string(s.persistence_n) + ")");
   }
   if (!std::isfinite(s.bias_limit_mps2) || s.bias_limit_mps2 <= 0.0) {
-    throw ConfigurationError("health engine: bias limit " + std::to_string(s.bias_limit_mps2) + " m/s^2 must be positive");
+    throw ConfigurationError(
+        Setting::bias_limit_mps2,
+        "health engine: bias limit " + std::to_string(s.bias_limit_mps2) + " m/s^2 must be positive");
   }
   if (s.flat_line_epochs < 0 || s.flat_line_epochs == 1) {
-    throw ConfigurationError("health engine: flat-line epochs = " + std::to_string(s.flat_line_epochs) +
-                             " (0 disables; otherwise at least 2)");
+    throw ConfigurationError(Setting::flat_line_epochs,
+                             "health engine: flat-line epochs = " + std::to_string(s.flat_line_epochs) +
+                                 " (0 disables; otherwise at least 2)");
   }
 }
 

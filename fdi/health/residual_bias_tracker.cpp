@@ -10,8 +10,9 @@ namespace rimu::fdi {
 ResidualBiasTracker::ResidualBiasTracker(int sensor_count, int time_constant_epochs)
     : sensor_count_(sensor_count), time_constant_epochs_(time_constant_epochs) {
   if (time_constant_epochs < 0) {
-    throw ConfigurationError("health engine: bias time constant " + std::to_string(time_constant_epochs) +
-                             " epochs must be 0 (off) or positive");
+    throw ConfigurationError(Setting::bias_time_constant_epochs, "health engine: bias time constant " +
+                                                                     std::to_string(time_constant_epochs) +
+                                                                     " epochs must be 0 (off) or positive");
   }
 }
 

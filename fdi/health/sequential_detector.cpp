@@ -29,16 +29,23 @@ SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseMode
                                        const SequentialSettings& settings)
     : n_(geometry.sensor_count()), settings_(settings), geometries_(kGeometryCapacity) {
   if (!(settings.false_detection_per_epoch > 0.0 && settings.false_detection_per_epoch < 1.0)) {
-    throw ConfigurationError("sequential detector: false-isolation probability per epoch " +
-                             std::to_string(settings.false_detection_per_epoch) + " is outside (0, 1)");
+    throw ConfigurationError(Setting::sequential_false_detection_per_epoch,
+                             "sequential detector: false-isolation probability per epoch " +
+                                 std::to_string(settings.false_detection_per_epoch) + " is outside (0, 1)");
   }
   if (!(settings.consistency_probability > 0.0 && settings.consistency_probability < 1.0)) {
-    throw ConfigurationError("sequential detector: consistency probability " +
-                             std::to_string(settings.consistency_probability) + " is outside (0, 1)");
+    throw ConfigurationError(Setting::sequential_consistency_probability,
+                             "sequential detector: consistency probability " +
+                                 std::to_string(settings.consistency_probability) + " is outside (0, 1)");
   }
-  if (!(settings.decision_margin >= 0.0) || !(settings.pair_penalty >= 0.0) || !std::isfinite(settings.decision_margin) ||
-      !std::isfinite(settings.pair_penalty)) {
-    throw ConfigurationError("sequential detector: decision margin and pair penalty must be finite and non-negative");
+  // One message for both (it predates the typed setting); the setting tells them apart.
+  constexpr const char* kMarginMessage =
+      "sequential detector: decision margin and pair penalty must be finite and non-negative";
+  if (!(settings.decision_margin >= 0.0) || !std::isfinite(settings.decision_margin)) {
+    throw ConfigurationError(Setting::sequential_decision_margin, kMarginMessage);
+  }
+  if (!(settings.pair_penalty >= 0.0) || !std::isfinite(settings.pair_penalty)) {
+    throw ConfigurationError(Setting::sequential_pair_penalty, kMarginMessage);
   }
   reference_variance_ = noise.reference_sigma_mps2() * noise.reference_sigma_mps2();
   for (int k = 0; k < n_; ++k) {

@@ -11,6 +11,9 @@ target_link_libraries(rimu_daemon_test_support PUBLIC nlohmann_json::nlohmann_js
 rimud_add_gtest(daemon_config_test
   SOURCES config_test.cpp
   LIBS rimu_daemon_config)
+rimud_add_gtest(daemon_setting_keys_test
+  SOURCES setting_keys_test.cpp
+  LIBS rimu_daemon_config)
 
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
 # requiring the fixture that generates its log and truth (tests/scenarios/).
