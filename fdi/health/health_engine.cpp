@@ -197,6 +197,218 @@ struct HealthEngine::State {
     status.specific_force_covariance = reference_variance * inverse.matrix();
   }
 
+  // update()'s stages, in the order it runs them. Each reads what the earlier ones left in
+  // `epoch` (this epoch's scratch) and the status.
+
+  void begin_epoch(std::int64_t time_ns) {
+    epoch = Epoch{};
+    epoch.trust.fill(1.0);
+    for (int k = 0; k < n; ++k) {
+      const SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
+      epoch.before[static_cast<std::size_t>(k)] = {h.state, h.reason};
+    }
+    epoch.capability_before = status.capability;
+    epoch.not_isolable_before = status.fault_present_not_isolable;
+    status.time_ns = time_ns;
+    ++status.epoch;
+    status.isolated_this_epoch = {};
+  }
+
+  // Exclusion: stale and invalid sensors leave FDI without blame; a latched fault stays. What
+  // is left, less the flat-lined, are this epoch's candidates.
+  void exclude(std::span<const SensorReading> readings, std::int64_t time_ns) {
+    for (int k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      const SensorReading& r = readings[i];
+      SensorHealth& h = status.sensors[i];
+      h.in_use = false;
+      const bool fresh = r.status == ReadingStatus::fresh && std::isfinite(r.value_mps2);
+      // FDI and the specific force see the values less the tracked bias.
+      if (fresh) values[i] = r.value_mps2 - bias.estimate_mps2(k);
+      switch (r.status) {
+        case ReadingStatus::stale: ++h.epochs_stale; break;
+        case ReadingStatus::invalid: ++h.epochs_invalid; break;
+        case ReadingStatus::missing: ++h.epochs_missing; break;
+        case ReadingStatus::fresh: break;
+      }
+      if (h.state == SensorState::faulty) {
+        if (fresh) track_fault_estimate(k);
+        continue;
+      }
+      if (r.status == ReadingStatus::stale) {
+        enter(h, SensorState::stale, HealthReason::no_data, time_ns);
+        flat_count[i] = 0;
+        continue;
+      }
+      if (r.status == ReadingStatus::invalid) {
+        enter(h, SensorState::invalid, invalid_reason(r.flags), time_ns);
+        continue;
+      }
+      if (r.status == ReadingStatus::fresh && !std::isfinite(r.value_mps2)) {
+        enter(h, SensorState::invalid, HealthReason::non_finite, time_ns);
+        continue;
+      }
+      if (r.status == ReadingStatus::missing) continue;  // keeps its state: nothing to say this epoch
+      if (h.state == SensorState::stale || h.state == SensorState::invalid) enter(h, SensorState::ok, HealthReason::none, time_ns);
+      if (flat_lined(k, r.value_mps2)) {
+        latch(k, HealthReason::flat_line, 0.0, time_ns);
+        status.last_fault_class = FaultClass::fault1;
+        continue;
+      }
+      epoch.candidates = epoch.candidates.with(k);
+    }
+  }
+
+  // A latched sensor's latest magnitude: its residual against the healthy sensors' estimate.
+  void track_fault_estimate(int k) {
+    const auto i = static_cast<std::size_t>(k);
+    SensorHealth& h = status.sensors[i];
+    const double residual = values[i] - axes[i].dot(status.specific_force_mps2);
+    if (status.specific_force_valid) h.fault_estimate_mps2 += kFaultEstimateSmoothing * (residual - h.fault_estimate_mps2);
+  }
+
+  // Flat line (PX4's "value equal" check): a live sensor's noise never repeats exactly.
+  bool flat_lined(int k, double value_mps2) {
+    if (settings.flat_line_epochs <= 0) return false;
+    const auto i = static_cast<std::size_t>(k);
+    if (flat_count[i] > 0 && value_mps2 == flat_value[i]) {
+      ++flat_count[i];
+    } else {
+      flat_count[i] = 1;
+      flat_value[i] = value_mps2;
+    }
+    return flat_count[i] >= settings.flat_line_epochs;
+  }
+
+  // Per-epoch core: parity, EPSA groups, DSD against the previous epoch's in-use values.
+  void evaluate_core() {
+    const EpochInput input{std::span<const double>(values.data(), static_cast<std::size_t>(n)), epoch.candidates,
+                           std::span<const double>(previous_values.data(), static_cast<std::size_t>(n)),
+                           previous_in_use};
+    core.evaluate(input, core_result);
+  }
+
+  void decide_sequentially() {
+    const SequentialDecision& d = sequential.update(epoch.candidates, core.whitened_residuals(), noise_scale);
+    epoch.isolate = d.isolate;
+    epoch.detected = d.detected;
+    epoch.suspects = d.suspects;
+    epoch.kind = d.kind;
+    epoch.not_isolable = d.not_isolable;
+    epoch.estimates = d.fault_estimate_mps2;
+    // A sensor that no parity relation among the candidates involves has evidence 0/0: FDI
+    // cannot check it, so it earns no confidence (and NaN would pass std::clamp).
+    for (int k : epoch.candidates) {
+      const double evidence = d.evidence[static_cast<std::size_t>(k)];
+      epoch.trust[static_cast<std::size_t>(k)] = std::isfinite(evidence) ? std::clamp(1.0 - evidence, 0.0, 1.0) : 0.0;
+    }
+  }
+
+  // EPSA / Modified-EPSA: the core's verdict, isolated once named in k of the last n epochs.
+  void decide_by_persistence() {
+    const EpochResult& c = core_result;
+    const bool isolating =
+        c.fault_class == FaultClass::fault1 || c.fault_class == FaultClass::fault2 || c.fault_class == FaultClass::fault3;
+    epoch.isolate = persistent(isolating ? c.isolated : SensorSet{}, epoch.candidates);
+    epoch.suspects = suspects;
+    epoch.kind = c.fault_class;
+    epoch.detected = c.fault_class != FaultClass::none;
+    epoch.not_isolable = c.fault_class == FaultClass::not_isolable;
+    epoch.estimates = c.fault_estimate_mps2;
+    for (int k : epoch.candidates) {
+      epoch.trust[static_cast<std::size_t>(k)] =
+          1.0 - static_cast<double>(persistence_count[static_cast<std::size_t>(k)]) / settings.persistence_k;
+    }
+  }
+
+  // The sequential detector's sigma scale, from epochs it detects nothing in.
+  void learn_noise_scale() {
+    const int size = epoch.candidates.size();
+    if (!settings.estimate_noise_online || epoch.detected || size < 4 || !std::isfinite(core_result.fd_all)) return;
+    const double ratio = core_result.fd_all / ((size - 3) * reference_variance);
+    noise_scale = std::clamp(noise_scale + kNoiseScaleSmoothing * (ratio - noise_scale), kNoiseScaleMin, kNoiseScaleMax);
+  }
+
+  // Learn biases only from epochs nothing is detected in, so a fault is never learnt while it
+  // is being judged; a latched sensor leaves the candidates and its estimate stays put.
+  void learn_bias() {
+    if (!bias.enabled() || epoch.detected || !epoch.isolate.empty() || epoch.candidates.size() < 4) return;
+    const std::span<const double> whitened = core.whitened_residuals();
+    for (int k : epoch.candidates) {
+      const auto i = static_cast<std::size_t>(k);
+      residual_mps2[i] = whitened[i] / whitening[i];
+    }
+    bias.learn(epoch.candidates, std::span<const double>(residual_mps2.data(), static_cast<std::size_t>(n)));
+    epoch.drift = judge_bias_drift(epoch.candidates);
+  }
+
+  // A bias drift, else the detector's isolation, is latched and leaves the candidates.
+  void latch_isolated(std::int64_t time_ns) {
+    if (epoch.drift) {
+      latch(epoch.drift->sensor, HealthReason::bias_drift, epoch.drift->bias_mps2, time_ns);
+      status.last_fault_class = FaultClass::fault1;
+      epoch.candidates = epoch.candidates.without(epoch.drift->sensor);
+    } else if (!epoch.isolate.empty()) {
+      const HealthReason reason = epoch.isolate.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
+      for (int k : epoch.isolate) latch(k, reason, epoch.estimates[static_cast<std::size_t>(k)], time_ns);
+      status.last_fault_class = epoch.kind;
+      epoch.candidates = epoch.candidates.without(epoch.isolate);
+    }
+  }
+
+  // The candidates left are the sensors in use: their state, confidence and what FDI can do.
+  void publish_in_use(std::int64_t time_ns) {
+    const SensorSet in_use = epoch.candidates;
+    status.in_use = in_use;
+    status.capability = capability_for(in_use.size());
+    status.fault_present_not_isolable = epoch.not_isolable;
+    for (int k : in_use) {
+      const auto i = static_cast<std::size_t>(k);
+      SensorHealth& h = status.sensors[i];
+      h.in_use = true;
+      ++h.epochs_in_use;
+      if (epoch.suspects.contains(k)) {
+        enter(h, SensorState::suspect, HealthReason::none, time_ns);
+        ++h.epochs_suspect;
+      } else {
+        enter(h, SensorState::ok, HealthReason::none, time_ns);
+      }
+      h.confidence = epoch.trust[i];
+    }
+    for (int k = 0; k < n; ++k) {
+      SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
+      h.bias_estimate_mps2 = bias.estimate_mps2(k);
+      if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid) h.confidence = 0.0;
+    }
+  }
+
+  // The core already fitted the candidates; reuse its estimate when it used the same set.
+  void update_specific_force() {
+    const EpochResult& c = core_result;
+    if (c.isolated.empty() && c.available == status.in_use && c.specific_force_valid) {
+      status.specific_force_valid = true;
+      status.specific_force_mps2 = c.specific_force_mps2;
+      status.specific_force_covariance = c.specific_force_covariance;
+    } else {
+      estimate_specific_force();
+    }
+  }
+
+  // The next epoch's DSD differences against this one's values and sensors in use.
+  void remember_epoch() {
+    previous_values = values;
+    previous_in_use = status.in_use;
+  }
+
+  void detect_change() {
+    status.changed = status.capability != epoch.capability_before ||
+                     status.fault_present_not_isolable != epoch.not_isolable_before;
+    for (int k = 0; k < n && !status.changed; ++k) {
+      const SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
+      status.changed = epoch.before[static_cast<std::size_t>(k)] != std::pair{h.state, h.reason};
+    }
+  }
+
   int n;
   HealthEngineSettings settings;
   ExtendedParitySpace core;
@@ -224,6 +436,22 @@ struct HealthEngine::State {
   int persistence_filled = 0;
   SensorSet persistence_set;
   SensorSet suspects;
+
+  // This epoch's scratch, handed from stage to stage (a member, so update() never allocates).
+  struct Epoch {
+    std::array<std::pair<SensorState, HealthReason>, kMaxSensors> before{};  // for `changed`
+    FdiCapability capability_before = FdiCapability::none;
+    bool not_isolable_before = false;
+    SensorSet candidates;  // sensors FDI judges this epoch; after latching, the ones in use
+    SensorSet isolate;     // the detector's verdict
+    SensorSet suspects;
+    FaultClass kind = FaultClass::none;
+    bool detected = false;
+    bool not_isolable = false;
+    std::array<double, kMaxSensors> estimates{};  // fault magnitude of each isolated sensor
+    std::array<double, kMaxSensors> trust{};      // confidence of each candidate
+    std::optional<LoneBias> drift;
+  } epoch;
 };
 
 HealthEngine::HealthEngine(const Geometry& geometry, const NoiseModel& noise, const HealthEngineSettings& settings)
@@ -242,183 +470,22 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
     throw std::invalid_argument("health engine: " + std::to_string(readings.size()) + " readings for " +
                                 std::to_string(s.n) + " sensors");
   }
-  HealthStatus& st = s.status;
-  std::array<std::pair<SensorState, HealthReason>, kMaxSensors> before{};
-  for (int k = 0; k < s.n; ++k) before[static_cast<std::size_t>(k)] = {st.sensors[static_cast<std::size_t>(k)].state, st.sensors[static_cast<std::size_t>(k)].reason};
-  const FdiCapability capability_before = st.capability;
-  const bool not_isolable_before = st.fault_present_not_isolable;
-
-  st.time_ns = time_ns;
-  ++st.epoch;
-  st.isolated_this_epoch = {};
-
-  // Exclusion: stale and invalid sensors leave FDI without blame; a latched fault stays.
-  SensorSet candidates;
-  for (int k = 0; k < s.n; ++k) {
-    const auto i = static_cast<std::size_t>(k);
-    const SensorReading& r = readings[i];
-    SensorHealth& h = st.sensors[i];
-    h.in_use = false;
-    const bool fresh = r.status == ReadingStatus::fresh && std::isfinite(r.value_mps2);
-    // FDI and the specific force see the values less the tracked bias.
-    if (fresh) s.values[i] = r.value_mps2 - s.bias.estimate_mps2(k);
-    switch (r.status) {
-      case ReadingStatus::stale: ++h.epochs_stale; break;
-      case ReadingStatus::invalid: ++h.epochs_invalid; break;
-      case ReadingStatus::missing: ++h.epochs_missing; break;
-      case ReadingStatus::fresh: break;
-    }
-    if (h.state == SensorState::faulty) {
-      if (fresh) {
-        // The latest magnitude: its residual against the healthy sensors' estimate.
-        const double residual = s.values[i] - s.axes[i].dot(st.specific_force_mps2);
-        if (st.specific_force_valid) h.fault_estimate_mps2 += kFaultEstimateSmoothing * (residual - h.fault_estimate_mps2);
-      }
-      continue;
-    }
-    if (r.status == ReadingStatus::stale) {
-      s.enter(h, SensorState::stale, HealthReason::no_data, time_ns);
-      s.flat_count[i] = 0;
-      continue;
-    }
-    if (r.status == ReadingStatus::invalid) {
-      s.enter(h, SensorState::invalid, invalid_reason(r.flags), time_ns);
-      continue;
-    }
-    if (r.status == ReadingStatus::fresh && !std::isfinite(r.value_mps2)) {
-      s.enter(h, SensorState::invalid, HealthReason::non_finite, time_ns);
-      continue;
-    }
-    if (r.status == ReadingStatus::missing) continue;  // keeps its state: nothing to say this epoch
-    if (h.state == SensorState::stale || h.state == SensorState::invalid) s.enter(h, SensorState::ok, HealthReason::none, time_ns);
-    // Flat line (PX4's "value equal" check): a live sensor's noise never repeats exactly.
-    if (s.settings.flat_line_epochs > 0) {
-      if (s.flat_count[i] > 0 && r.value_mps2 == s.flat_value[i]) {
-        ++s.flat_count[i];
-      } else {
-        s.flat_count[i] = 1;
-        s.flat_value[i] = r.value_mps2;
-      }
-      if (s.flat_count[i] >= s.settings.flat_line_epochs) {
-        s.latch(k, HealthReason::flat_line, 0.0, time_ns);
-        st.last_fault_class = FaultClass::fault1;
-        continue;
-      }
-    }
-    candidates = candidates.with(k);
-  }
-
-  // Per-epoch core: parity, EPSA groups, DSD against the previous epoch's in-use values.
-  const EpochInput input{std::span<const double>(s.values.data(), static_cast<std::size_t>(s.n)), candidates,
-                         std::span<const double>(s.previous_values.data(), static_cast<std::size_t>(s.n)),
-                         s.previous_in_use};
-  s.core.evaluate(input, s.core_result);
-  const EpochResult& core = s.core_result;
-
-  SensorSet isolate;
-  SensorSet suspects;
-  FaultClass kind = FaultClass::none;
-  bool detected = false;
-  bool not_isolable = false;
-  std::array<double, kMaxSensors> estimates{};
-  std::array<double, kMaxSensors> trust{};
-  trust.fill(1.0);
+  s.begin_epoch(time_ns);
+  s.exclude(readings, time_ns);
+  s.evaluate_core();
   if (s.settings.detector == DetectorKind::sequential) {
-    const SequentialDecision& d = s.sequential.update(candidates, s.core.whitened_residuals(), s.noise_scale);
-    isolate = d.isolate;
-    detected = d.detected;
-    suspects = d.suspects;
-    kind = d.kind;
-    not_isolable = d.not_isolable;
-    estimates = d.fault_estimate_mps2;
-    // A sensor that no parity relation among the candidates involves has evidence 0/0: FDI
-    // cannot check it, so it earns no confidence (and NaN would pass std::clamp).
-    for (int k : candidates) {
-      const double evidence = d.evidence[static_cast<std::size_t>(k)];
-      trust[static_cast<std::size_t>(k)] = std::isfinite(evidence) ? std::clamp(1.0 - evidence, 0.0, 1.0) : 0.0;
-    }
-    if (s.settings.estimate_noise_online && !d.detected && candidates.size() >= 4 && std::isfinite(core.fd_all)) {
-      const double ratio = core.fd_all / ((candidates.size() - 3) * s.reference_variance);
-      s.noise_scale = std::clamp(s.noise_scale + kNoiseScaleSmoothing * (ratio - s.noise_scale), kNoiseScaleMin, kNoiseScaleMax);
-    }
+    s.decide_sequentially();
+    s.learn_noise_scale();
   } else {
-    const bool isolating = core.fault_class == FaultClass::fault1 || core.fault_class == FaultClass::fault2 ||
-                           core.fault_class == FaultClass::fault3;
-    isolate = s.persistent(isolating ? core.isolated : SensorSet{}, candidates);
-    suspects = s.suspects;
-    kind = core.fault_class;
-    detected = core.fault_class != FaultClass::none;
-    not_isolable = core.fault_class == FaultClass::not_isolable;
-    estimates = core.fault_estimate_mps2;
-    for (int k : candidates) {
-      trust[static_cast<std::size_t>(k)] =
-          1.0 - static_cast<double>(s.persistence_count[static_cast<std::size_t>(k)]) / s.settings.persistence_k;
-    }
+    s.decide_by_persistence();
   }
-
-  // Learn biases only from epochs nothing is detected in, so a fault is never learnt while it
-  // is being judged; a latched sensor leaves the candidates and its estimate stays put.
-  std::optional<State::LoneBias> drift;
-  if (s.bias.enabled() && !detected && isolate.empty() && candidates.size() >= 4) {
-    const std::span<const double> whitened = s.core.whitened_residuals();
-    for (int k : candidates) {
-      const auto i = static_cast<std::size_t>(k);
-      s.residual_mps2[i] = whitened[i] / s.whitening[i];
-    }
-    s.bias.learn(candidates, std::span<const double>(s.residual_mps2.data(), static_cast<std::size_t>(s.n)));
-    drift = s.judge_bias_drift(candidates);
-  }
-
-  if (drift) {
-    s.latch(drift->sensor, HealthReason::bias_drift, drift->bias_mps2, time_ns);
-    st.last_fault_class = FaultClass::fault1;
-    candidates = candidates.without(drift->sensor);
-  } else if (!isolate.empty()) {
-    const HealthReason reason = isolate.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
-    for (int k : isolate) s.latch(k, reason, estimates[static_cast<std::size_t>(k)], time_ns);
-    st.last_fault_class = kind;
-    candidates = candidates.without(isolate);
-  }
-
-  st.in_use = candidates;
-  st.capability = capability_for(candidates.size());
-  st.fault_present_not_isolable = not_isolable;
-  for (int k : candidates) {
-    const auto i = static_cast<std::size_t>(k);
-    SensorHealth& h = st.sensors[i];
-    h.in_use = true;
-    ++h.epochs_in_use;
-    if (suspects.contains(k)) {
-      s.enter(h, SensorState::suspect, HealthReason::none, time_ns);
-      ++h.epochs_suspect;
-    } else {
-      s.enter(h, SensorState::ok, HealthReason::none, time_ns);
-    }
-    h.confidence = trust[i];
-  }
-  for (int k = 0; k < s.n; ++k) {
-    SensorHealth& h = st.sensors[static_cast<std::size_t>(k)];
-    h.bias_estimate_mps2 = s.bias.estimate_mps2(k);
-    if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid) h.confidence = 0.0;
-  }
-  // The core already fitted the candidates; reuse its estimate when it used the same set.
-  if (core.isolated.empty() && core.available == candidates && core.specific_force_valid) {
-    st.specific_force_valid = true;
-    st.specific_force_mps2 = core.specific_force_mps2;
-    st.specific_force_covariance = core.specific_force_covariance;
-  } else {
-    s.estimate_specific_force();
-  }
-
-  s.previous_values = s.values;
-  s.previous_in_use = candidates;
-
-  st.changed = st.capability != capability_before || st.fault_present_not_isolable != not_isolable_before;
-  for (int k = 0; k < s.n && !st.changed; ++k) {
-    const SensorHealth& h = st.sensors[static_cast<std::size_t>(k)];
-    st.changed = before[static_cast<std::size_t>(k)] != std::pair{h.state, h.reason};
-  }
-  return st;
+  s.learn_bias();
+  s.latch_isolated(time_ns);
+  s.publish_in_use(time_ns);
+  s.update_specific_force();
+  s.remember_epoch();
+  s.detect_change();
+  return s.status;
 }
 
 bool HealthEngine::reset(int sensor, std::int64_t time_ns) {
