@@ -1,0 +1,271 @@
+// SequentialDetector, the health engine's default detector, black-box: its public API fed
+// the whitened parity residuals the per-epoch core computes (as HealthEngine feeds it), on
+// the paper's 7-sensor cone with noise from fixed seeds.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "fdi/configuration_error.hpp"
+#include "fdi/extended_parity_space.hpp"
+#include "fdi/health/sequential_detector.hpp"
+
+namespace rimu::fdi {
+namespace {
+
+constexpr double kSigma = 0.01;  // m/s^2
+constexpr int kCone = 7;
+
+// Measurements of a moving vehicle, faults added per sensor, turned into the detector's input.
+class SequentialRig {
+ public:
+  explicit SequentialRig(SequentialSettings settings = {}, std::uint64_t seed = 1, int sensors = kCone)
+      : geometry_(Geometry::cone(sensors)),
+        noise_(NoiseModel::uniform(sensors, kSigma)),
+        core_(geometry_, noise_, EpsaSettings{Method::epsa}),
+        detector_(geometry_, noise_, settings),
+        rng_(seed),
+        values_(static_cast<std::size_t>(sensors)),
+        available_(SensorSet::first(sensors)) {}
+
+  const SequentialDecision& step(double noise_scale = 1.0) {
+    ++epoch_;
+    const double t_s = 0.01 * static_cast<double>(epoch_);
+    const Eigen::Vector3d specific_force(0.5 * std::sin(1.3 * t_s), 0.2 * std::cos(0.7 * t_s), 9.81);
+    for (int k = 0; k < geometry_.sensor_count(); ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      values_[i] = geometry_.axis(k).dot(specific_force) + kSigma * normal_(rng_) + fault_mps2[i];
+    }
+    core_.evaluate(EpochInput{values_, available_}, result_);
+    return detector_.update(available_, core_.whitened_residuals(), noise_scale);
+  }
+
+  // Epochs until `isolate` is non-empty (its decision left in `last`), or -1 within `limit`.
+  int epochs_to_isolation(int limit) {
+    for (int e = 1; e <= limit; ++e) {
+      last = step();
+      if (!last.isolate.empty()) return e;
+    }
+    return -1;
+  }
+
+  void set_available(SensorSet s) { available_ = s; }
+  SequentialDetector& detector() { return detector_; }
+
+  std::array<double, kMaxSensors> fault_mps2{};
+  SequentialDecision last;
+
+ private:
+  Geometry geometry_;
+  NoiseModel noise_;
+  ExtendedParitySpace core_;
+  SequentialDetector detector_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_;
+  std::vector<double> values_;
+  SensorSet available_;
+  EpochResult result_;
+  std::int64_t epoch_ = 0;
+};
+
+TEST(SequentialDetector, HealthyDataIsNeverIsolatedAtTheDefaultFalseDetectionLevel) {
+  // 1e-8 per epoch: over 3 x 20000 epochs an isolation, or even a detection, would be a bug.
+  for (std::uint64_t seed : {1U, 2U, 3U}) {
+    SequentialRig rig({}, seed);
+    int detected = 0;
+    for (int e = 0; e < 20000; ++e) {
+      const SequentialDecision& d = rig.step();
+      ASSERT_TRUE(d.isolate.empty()) << "seed " << seed << " epoch " << e;
+      detected += d.detected;
+      for (int k = 0; k < kCone; ++k) {
+        ASSERT_TRUE(std::isfinite(d.evidence[static_cast<std::size_t>(k)]));
+        ASSERT_GE(d.evidence[static_cast<std::size_t>(k)], 0.0);
+      }
+    }
+    EXPECT_EQ(detected, 0) << "seed " << seed;
+  }
+}
+
+TEST(SequentialDetector, ALooserFalseDetectionLevelDetectsHealthyDataAtMostThatOften) {
+  // The windows share the probability (Bonferroni), so the rate stays below it, but not at 0:
+  // a detector that never detects anything would pass the test above.
+  SequentialSettings settings;
+  settings.false_detection_per_epoch = 0.05;
+  SequentialRig rig(settings, 7);
+  constexpr int kEpochs = 20000;
+  int detected = 0;
+  for (int e = 0; e < kEpochs; ++e) detected += rig.step().detected;
+  EXPECT_GT(detected, 0);
+  EXPECT_LT(detected, static_cast<int>(0.05 * kEpochs));
+}
+
+TEST(SequentialDetector, ALargeStepIsIsolatedToItsSensorAtOnce) {
+  for (int faulty = 0; faulty < kCone; ++faulty) {
+    SequentialRig rig({}, 10 + static_cast<std::uint64_t>(faulty));
+    for (int e = 0; e < 100; ++e) ASSERT_TRUE(rig.step().isolate.empty());
+    rig.fault_mps2[static_cast<std::size_t>(faulty)] = 50.0 * kSigma;
+    ASSERT_EQ(rig.epochs_to_isolation(1), 1) << "sensor " << faulty + 1;
+    EXPECT_EQ(rig.last.isolate, SensorSet{faulty});
+    EXPECT_EQ(rig.last.kind, FaultClass::fault1);
+    EXPECT_EQ(rig.last.window_epochs, 1);
+    EXPECT_NEAR(rig.last.fault_estimate_mps2[static_cast<std::size_t>(faulty)], 50.0 * kSigma, 5.0 * kSigma);
+    EXPECT_GT(rig.last.confidence, 0.99);
+  }
+}
+
+TEST(SequentialDetector, ASmallStepIsIsolatedToItsSensorOnceTheWindowsHaveGathered) {
+  // 2 sigma: invisible in one epoch, isolated as the longer windows average the noise away.
+  for (std::uint64_t seed : {21U, 22U, 23U, 24U}) {
+    SequentialRig rig({}, seed);
+    for (int e = 0; e < 100; ++e) ASSERT_TRUE(rig.step().isolate.empty());
+    rig.fault_mps2[3] = 2.0 * kSigma;
+    const int epochs = rig.epochs_to_isolation(200);
+    // About 25 epochs on these seeds: the window where 2 sigma reaches the thresholds.
+    ASSERT_GT(epochs, 0) << "seed " << seed;
+    EXPECT_GE(epochs, 8) << "seed " << seed;
+    EXPECT_LE(epochs, 48) << "seed " << seed;
+    EXPECT_EQ(rig.last.isolate, SensorSet{3}) << "seed " << seed;
+    EXPECT_EQ(rig.last.kind, FaultClass::fault1);
+    EXPECT_GT(rig.last.window_epochs, 1);
+    EXPECT_NEAR(rig.last.fault_estimate_mps2[3], 2.0 * kSigma, 1.0 * kSigma);
+  }
+}
+
+TEST(SequentialDetector, ADoubleFaultIsIsolatedAsThePair) {
+  // Neighbours on the cone (the hardest pair to tell from others) and non-neighbours, with
+  // the same and with opposite signs.
+  const std::array<std::array<int, 2>, 3> pairs{{{0, 1}, {0, 3}, {2, 5}}};
+  for (const auto& p : pairs) {
+    for (const double sign : {1.0, -1.0}) {
+      SequentialRig rig({}, 31);
+      for (int e = 0; e < 100; ++e) ASSERT_TRUE(rig.step().isolate.empty());
+      rig.fault_mps2[static_cast<std::size_t>(p[0])] = 20.0 * kSigma;
+      rig.fault_mps2[static_cast<std::size_t>(p[1])] = sign * 20.0 * kSigma;
+      const int epochs = rig.epochs_to_isolation(64);
+      ASSERT_GT(epochs, 0) << p[0] + 1 << "," << p[1] + 1 << " sign " << sign;
+      EXPECT_EQ(rig.last.isolate, (SensorSet{p[0], p[1]})) << p[0] + 1 << "," << p[1] + 1 << " sign " << sign;
+      EXPECT_EQ(rig.last.kind, FaultClass::fault2);
+      EXPECT_NEAR(rig.last.fault_estimate_mps2[static_cast<std::size_t>(p[0])], 20.0 * kSigma, 5.0 * kSigma);
+      EXPECT_NEAR(rig.last.fault_estimate_mps2[static_cast<std::size_t>(p[1])], sign * 20.0 * kSigma, 5.0 * kSigma);
+    }
+  }
+}
+
+TEST(SequentialDetector, RestartForgetsTheGatheredEvidence) {
+  // The small step of above, isolated within 64 epochs when left alone; restarted every 4
+  // epochs, the windows never grow long enough to see it.
+  SequentialRig left_alone({}, 41);
+  SequentialRig restarted({}, 41);
+  left_alone.fault_mps2[3] = restarted.fault_mps2[3] = 2.0 * kSigma;
+  ASSERT_GT(left_alone.epochs_to_isolation(200), 0);
+  for (int e = 0; e < 400; ++e) {
+    if (e % 4 == 0) restarted.detector().restart();
+    const SequentialDecision& d = restarted.step();
+    ASSERT_TRUE(d.isolate.empty()) << "epoch " << e;
+    ASSERT_LE(d.window_epochs, 4);
+  }
+}
+
+TEST(SequentialDetector, ADifferentSensorSetRestartsTheWindows) {
+  // Evidence gathered with sensor 7 in use is not carried into epochs without it: the same
+  // 2 sigma step takes as long to isolate from the change as from a fresh start.
+  SequentialRig rig({}, 51);
+  rig.fault_mps2[3] = 2.0 * kSigma;
+  for (int e = 0; e < 3; ++e) ASSERT_TRUE(rig.step().isolate.empty());
+  rig.set_available(SensorSet::first(6));
+  const SequentialDecision& d = rig.step();
+  EXPECT_TRUE(d.isolate.empty());
+  EXPECT_FALSE(d.detected) << "one epoch of a 2 sigma step after the restart";
+  EXPECT_EQ(d.evidence[6], 0.0);  // not in use: no evidence
+}
+
+TEST(SequentialDetector, FourSensorsDetectButCannotIsolate) {
+  SequentialRig rig({}, 61, 4);
+  for (int e = 0; e < 50; ++e) ASSERT_FALSE(rig.step().detected);
+  rig.fault_mps2[1] = 50.0 * kSigma;
+  const SequentialDecision& d = rig.step();
+  EXPECT_TRUE(d.detected);
+  EXPECT_TRUE(d.isolate.empty());
+  EXPECT_TRUE(d.not_isolable);
+}
+
+TEST(SequentialDetector, FiveSensorsDoNotMistakeADoubleFaultForASingle) {
+  // With five sensors a pair has no parity left to confirm it: detected, not isolable, and
+  // above all no innocent sensor latched.
+  SequentialRig rig({}, 71, 5);
+  for (int e = 0; e < 50; ++e) ASSERT_FALSE(rig.step().detected);
+  rig.fault_mps2[0] = 40.0 * kSigma;
+  rig.fault_mps2[2] = -40.0 * kSigma;
+  int not_isolable = 0;
+  for (int e = 0; e < 64; ++e) {
+    const SequentialDecision& d = rig.step();
+    EXPECT_TRUE(d.detected);
+    EXPECT_TRUE(d.isolate.empty()) << "epoch " << e << " latched " << d.isolate.lowest() + 1;
+    not_isolable += d.not_isolable;
+  }
+  EXPECT_GT(not_isolable, 0);
+}
+
+TEST(SequentialDetector, FewerThanFourSensorsGiveNoDecision) {
+  SequentialRig rig({}, 81);
+  rig.fault_mps2[0] = 100.0 * kSigma;
+  rig.set_available(SensorSet{0, 1, 2});
+  for (int e = 0; e < 10; ++e) {
+    const SequentialDecision& d = rig.step();
+    EXPECT_FALSE(d.detected);
+    EXPECT_TRUE(d.isolate.empty());
+    EXPECT_FALSE(d.not_isolable);
+  }
+}
+
+TEST(SequentialDetector, ALargerNoiseScaleHidesAFaultTheConfiguredSigmaShows) {
+  // noise_scale multiplies sigma^2: at 4 (twice sigma) a 5 sigma step is no longer sure in one
+  // epoch, at 1 it is.
+  SequentialRig nominal({}, 91);
+  SequentialRig scaled({}, 91);
+  nominal.fault_mps2[5] = scaled.fault_mps2[5] = 8.0 * kSigma;
+  EXPECT_TRUE(nominal.step(1.0).detected);
+  EXPECT_FALSE(scaled.step(4.0).detected);
+}
+
+TEST(SequentialDetector, RefusesSettingsOutsideTheirRangeNamingTheSetting) {
+  const Geometry cone = Geometry::cone();
+  const NoiseModel noise = NoiseModel::uniform(kCone, kSigma);
+  const auto refused = [&](SequentialSettings s) -> Setting {
+    try {
+      (void)SequentialDetector(cone, noise, s);
+    } catch (const ConfigurationError& e) {
+      return e.setting();
+    }
+    ADD_FAILURE() << "accepted";
+    return Setting::sensor_axes;
+  };
+  for (const double p : {0.0, 1.0, -0.1, std::nan("")}) {
+    SequentialSettings s;
+    s.false_detection_per_epoch = p;
+    EXPECT_EQ(refused(s), Setting::sequential_false_detection_per_epoch) << p;
+    s = {};
+    s.consistency_probability = p;
+    EXPECT_EQ(refused(s), Setting::sequential_consistency_probability) << p;
+  }
+  for (const double bad : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    SequentialSettings s;
+    s.decision_margin = bad;
+    EXPECT_EQ(refused(s), Setting::sequential_decision_margin) << bad;
+    s = {};
+    s.pair_penalty = bad;
+    EXPECT_EQ(refused(s), Setting::sequential_pair_penalty) << bad;
+  }
+  SequentialSettings zero_margins;
+  zero_margins.decision_margin = 0.0;
+  zero_margins.pair_penalty = 0.0;
+  EXPECT_NO_THROW(SequentialDetector(cone, noise, zero_margins));
+}
+
+}  // namespace
+}  // namespace rimu::fdi
