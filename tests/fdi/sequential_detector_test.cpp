@@ -156,6 +156,33 @@ TEST(SequentialDetector, ADoubleFaultIsIsolatedAsThePair) {
   }
 }
 
+TEST(SequentialDetector, TheDecisionMarginHoldsIsolationBackWhileACompetitorStillFits) {
+  // A margin no explanation can beat: a small step is isolated only once every competing
+  // explanation is rejected outright: never earlier than with the default margin, on some
+  // seeds later, and still to the right sensor.
+  SequentialSettings cautious;
+  cautious.decision_margin = 1e9;
+  int held_back = 0;
+  for (std::uint64_t seed = 41; seed < 49; ++seed) {
+    SequentialRig free({}, seed);
+    SequentialRig held(cautious, seed);  // the same noise, epoch by epoch
+    free.fault_mps2[4] = held.fault_mps2[4] = 2.0 * kSigma;
+    const int free_epochs = free.epochs_to_isolation(400);
+    ASSERT_GT(free_epochs, 0) << "seed " << seed;
+    int held_epochs = -1;
+    for (int e = 1; e <= 400 && held_epochs < 0; ++e) {
+      const SequentialDecision& d = held.step();
+      if (!d.isolate.empty()) {
+        held_epochs = e;
+        EXPECT_EQ(d.isolate, SensorSet{4}) << "seed " << seed;
+      }
+    }
+    ASSERT_GE(held_epochs, free_epochs) << "seed " << seed;
+    held_back += held_epochs > free_epochs;
+  }
+  EXPECT_GT(held_back, 0);
+}
+
 TEST(SequentialDetector, RestartForgetsTheGatheredEvidence) {
   // The small step of above, isolated within 64 epochs when left alone; restarted every 4
   // epochs, the windows never grow long enough to see it.
