@@ -8,3 +8,5 @@ rimud_add_gtest(fdi_parity_group_table_test SOURCES parity_group_table_test.cpp 
 rimud_add_gtest(fdi_health_engine_test SOURCES health_engine_test.cpp LIBS rimu_health)
 rimud_add_gtest(fdi_bias_tracking_test SOURCES bias_tracking_test.cpp LIBS rimu_health)
 rimud_add_gtest(fdi_sequential_detector_test SOURCES sequential_detector_test.cpp LIBS rimu_health)
+# Counts allocations with a replaced global operator new: its own executable.
+rimud_add_gtest(fdi_allocations_test SOURCES fdi_allocations_test.cpp LIBS rimu_health)
