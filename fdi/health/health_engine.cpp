@@ -201,8 +201,16 @@ struct HealthEngine::State {
   // `epoch` (this epoch's scratch) and the status.
 
   void begin_epoch(std::int64_t time_ns) {
-    epoch = Epoch{};
+    // Field by field rather than `epoch = Epoch{}`: `before` is written below and
+    // `estimates` by either decision stage, so only the rest needs clearing.
+    epoch.candidates = {};
+    epoch.isolate = {};
+    epoch.suspects = {};
+    epoch.kind = FaultClass::none;
+    epoch.detected = false;
+    epoch.not_isolable = false;
     epoch.trust.fill(1.0);
+    epoch.drift.reset();
     for (int k = 0; k < n; ++k) {
       const SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
       epoch.before[static_cast<std::size_t>(k)] = {h.state, h.reason};
