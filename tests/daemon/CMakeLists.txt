@@ -13,7 +13,7 @@ target_link_libraries(rimu_daemon_test_support PUBLIC nlohmann_json::nlohmann_js
 # output, malformed lines, journal replay, a replay serving the socket, the live daemon on a
 # FIFO virtual source (signals, recorder, socket).
 rimud_add_gtest(daemon_test
-  SOURCES config_test.cpp strict_toml_test.cpp recorder_test.cpp rimud_cli_test.cpp rimud_live_test.cpp
+  SOURCES config_test.cpp strict_toml_test.cpp setting_keys_test.cpp recorder_test.cpp rimud_cli_test.cpp rimud_live_test.cpp
   LIBS rimu_daemon_config rimu_strict_toml rimu_daemon_pipeline rimu_daemon_test_support rimu_candump
        rimu_transport
   LABELS daemon)
