@@ -56,6 +56,27 @@ TEST(TrialRandom, GaussianHasZeroMeanAndUnitVariance) {
   EXPECT_NEAR(beyond_three, 540, 120);
 }
 
+// The first draws of one trial, recorded before the generator moved to tools/random: every
+// figure rimu-mc prints is computed from these streams, so a change here changes them all.
+TEST(TrialRandom, FirstDrawsOfAFixedSeedAndTrialArePinned) {
+  TrialRandom r(42, 7);
+  EXPECT_EQ(r.next(), 0x288439a8e1597adeULL);
+  EXPECT_EQ(r.next(), 0x076f68cc322b2a29ULL);
+  EXPECT_EQ(r.next(), 0x23fbf922f231f4ccULL);
+  EXPECT_EQ(r.next(), 0x8841cc3abd0c844dULL);
+  EXPECT_EQ(r.uniform(), 0x1.29c7ecc6c762fp-1);
+  EXPECT_EQ(r.uniform(), 0x1.c10e96cab31a6p-1);
+  EXPECT_EQ(r.uniform(), 0x1.5bc7b31c034ecp-3);
+  EXPECT_EQ(r.gaussian(), 0x1.de3b692818806p+0);
+  EXPECT_EQ(r.gaussian(), -0x1.f05b97ca4f101p+0);  // the spare of the pair
+  EXPECT_EQ(r.gaussian(), -0x1.60f01b2c29fa3p-1);
+  EXPECT_TRUE(r.coin());
+  EXPECT_TRUE(r.coin());
+  EXPECT_FALSE(r.coin());
+  EXPECT_FALSE(r.coin());
+  EXPECT_EQ(TrialRandom(0, 0).next(), 0xfb5405f7bd79c540ULL);
+}
+
 TEST(TrialRandom, CoinIsFair) {
   TrialRandom r(5, 0);
   int heads = 0;

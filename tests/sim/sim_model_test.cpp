@@ -51,6 +51,28 @@ TEST(RandomStream, IsDeterministicPerSeedPurposeAndIndex) {
   EXPECT_NE(first, other_seed.next());
 }
 
+// The first draws of one stream, recorded before the generator moved to tools/random: every
+// log rimu-sim writes is computed from these streams, so a change here changes them all.
+TEST(RandomStream, FirstDrawsOfAFixedSeedPurposeAndIndexArePinned) {
+  RandomStream r(7, RandomPurpose::node_sensor, 3);
+  EXPECT_EQ(r.next(), 0x60ae8714b0337f18ULL);
+  EXPECT_EQ(r.next(), 0x034375f6cdc3f3c9ULL);
+  EXPECT_EQ(r.next(), 0xfbc2af1930cffc35ULL);
+  EXPECT_EQ(r.next(), 0xf1c0cdabf93d0181ULL);
+  EXPECT_EQ(r.uniform(), 0x1.3e659ca424418p-3);
+  EXPECT_EQ(r.uniform(), 0x1.1280bb208f468p-1);
+  EXPECT_EQ(r.uniform(), 0x1.33e0c948fa9b4p-2);
+  EXPECT_EQ(r.uniform(-2.0, 5.0), 0x1.3d946ee7f680ap+0);
+  EXPECT_EQ(r.below(10), 4U);
+  EXPECT_EQ(r.below(10), 6U);
+  EXPECT_EQ(r.below(10), 2U);
+  EXPECT_EQ(r.exponential(0.5), 0x1.99bb21a18c7p-2);
+  EXPECT_EQ(r.normal(), -0x1.2c6106e2b3c3ep-4);
+  EXPECT_EQ(r.normal(), 0x1.59c7d2e083824p-2);  // the spare of the pair
+  EXPECT_EQ(r.normal(), -0x1.65ca1cbe6c156p-1);
+  EXPECT_EQ(RandomStream(1, RandomPurpose::background, 0).next(), 0x2a1761056dcb2eb5ULL);
+}
+
 TEST(RandomStream, DistributionsHaveTheirMoments) {
   RandomStream r(1, RandomPurpose::node_sensor, 1);
   std::vector<double> n;
