@@ -8,7 +8,6 @@
 
 #include <chrono>
 #include <csignal>
-#include <ctime>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -26,6 +25,7 @@
 #include "daemon/recorder/recorder.hpp"
 #include "daemon/server/privilege_drop.hpp"
 #include "daemon/server/service_notifier.hpp"
+#include "drivers/transport/host_clock.hpp"
 #include "drivers/transport/serial_slcan_source.hpp"
 #include "drivers/transport/socketcan_source.hpp"
 #include "drivers/transport/virtual_source.hpp"
@@ -33,11 +33,7 @@
 namespace rimu::daemon {
 namespace {
 
-std::int64_t realtime_now_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+using drivers::realtime_now_ns;
 
 std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, const SourceConfig& s,
                                                   std::uint16_t index) {

@@ -9,16 +9,11 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
-#include <ctime>
+
+#include "drivers/transport/host_clock.hpp"
 
 namespace rimu::drivers {
 namespace {
-
-std::int64_t realtime_now_ns() {
-  struct timespec ts {};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 std::string serialport_error(sp_return result) {
   switch (result) {
