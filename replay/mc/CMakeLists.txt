@@ -10,7 +10,7 @@ add_library(rimu_mc
   online_experiment.cpp
   command_line.cpp)
 target_include_directories(rimu_mc PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rimu_mc PUBLIC rimu_fdi rimu_health Threads::Threads PRIVATE rimud_warnings)
+target_link_libraries(rimu_mc PUBLIC rimu_fdi rimu_health rimu_random Threads::Threads PRIVATE rimud_warnings)
 
 add_executable(rimu-mc main.cpp)
 target_link_libraries(rimu-mc PRIVATE rimu_mc rimud_warnings)

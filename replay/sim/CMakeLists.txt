@@ -25,7 +25,7 @@ add_library(rimu_sim STATIC
   command_line.cpp)
 target_include_directories(rimu_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_sim
-  PUBLIC rimu_transport_codec rimu_candump rimu_fdi tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+  PUBLIC rimu_transport_codec rimu_candump rimu_fdi rimu_random tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
   PRIVATE CLI11::CLI11 rimud_warnings)
 
 add_executable(rimu-sim main.cpp)
