@@ -12,6 +12,7 @@ target_link_libraries(rimu_transport_codec PUBLIC rimu_driver_types PRIVATE rimu
 pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 add_library(rimu_transport STATIC
   frame_source.cpp
+  reopening_source.cpp
   socketcan_receive.cpp
   socketcan_source.cpp
   serial_slcan_source.cpp

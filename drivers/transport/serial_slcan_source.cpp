@@ -7,7 +7,6 @@
 
 #include <array>
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 
 #include "drivers/transport/host_clock.hpp"
@@ -33,21 +32,17 @@ std::string serialport_error(sp_return result) {
 
 }  // namespace
 
-struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource::Impl> {
-  Impl(boost::asio::io_context& io, SerialSlcanConfig cfg, SerialSlcanSource* o)
-      : config(std::move(cfg)), stream(io), retry_timer(io), backoff(config.retry), owner(o) {}
+struct SerialSlcanSource::Impl final : ReopeningSource::Device {
+  Impl(boost::asio::io_context& io, SerialSlcanConfig cfg)
+      : Device(io, cfg.retry), config(std::move(cfg)), stream(io) {}
 
-  ~Impl() { close_port(); }
+  ~Impl() override { close_port(); }
 
   SerialSlcanConfig config;
   sp_port* port = nullptr;
   boost::asio::posix::stream_descriptor stream;  // a dup of the port's descriptor
-  boost::asio::steady_timer retry_timer;
-  RetryBackoff backoff;
   SlcanParser parser;
   std::array<std::byte, 512> buffer{};
-  SerialSlcanSource* owner;  // null once the source is gone
-  bool running = false;
 
   void close_port() {
     boost::system::error_code ignored;
@@ -59,22 +54,17 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
     }
   }
 
-  void open() {
-    // A retry that was already queued when stop() and start() ran finds the port open.
-    if (!running || port != nullptr) return;
-    const std::string error = try_open();
-    if (!error.empty()) {
-      fail(error);
-      return;
+  bool is_open() const override { return port != nullptr; }
+  void close() override { close_port(); }
+  void start_reading() override { read_some(); }
+  void before_stop() override {
+    if (port != nullptr) {
+      // Close the CAN channel so the adapter stops sending into a port nobody reads.
+      (void)sp_blocking_write(port, kSlcanCloseCommand, std::strlen(kSlcanCloseCommand), 100);
     }
-    backoff.reset();
-    parser.reset();
-    ++owner->mutable_counters().opens;
-    owner->set_status(SourceStatus{SourceState::up, {}, 0, 0});
-    read_some();
   }
 
-  std::string try_open() {
+  std::string try_open() override {
     const std::string& path = config.port;
     sp_return r = sp_get_port_by_name(path.c_str(), &port);
     if (r != SP_OK) {
@@ -151,26 +141,15 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
       close_port();
       return path + ": adding the descriptor to the event loop failed: " + ec.message();
     }
+    parser.reset();  // a fresh connection starts between lines
     return {};
-  }
-
-  void fail(const std::string& error) {
-    close_port();
-    ++owner->mutable_counters().failures;
-    const std::int64_t delay_ms = backoff.next_delay_ms();
-    owner->set_status(SourceStatus{SourceState::retrying, error, backoff.failures(), delay_ms});
-    retry_timer.expires_after(std::chrono::milliseconds(delay_ms));
-    retry_timer.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
-      if (ec || self->owner == nullptr) return;
-      self->open();
-    });
   }
 
   void read_some() {
     stream.async_read_some(
         boost::asio::buffer(buffer),
-        [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
-          if (self->owner == nullptr || !self->running || ec == boost::asio::error::operation_aborted) {
+        [self = shared_as<Impl>()](const boost::system::error_code& ec, std::size_t n) {
+          if (!self->attached() || !self->running() || ec == boost::asio::error::operation_aborted) {
             return;
           }
           if (ec) {
@@ -184,48 +163,24 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
 
   void on_bytes(std::size_t n) {
     const std::int64_t t = realtime_now_ns();
-    SourceCounters& c = owner->mutable_counters();
+    SourceCounters& c = counters();
     c.bytes += n;
-    const std::uint16_t index = owner->index();
+    const std::uint16_t index = source_index();
     parser.feed(std::span<const std::byte>(buffer.data(), n), [&](const SlcanFrame& f) {
-      if (owner != nullptr && running) owner->deliver(ReceivedFrame{f.frame, t, index});
+      if (attached() && running()) deliver(ReceivedFrame{f.frame, t, index});
     });
-    if (owner == nullptr || !running) return;
-    owner->mutable_counters().malformed = parser.counters().dropped_total();
+    if (!attached() || !running()) return;
+    counters().malformed = parser.counters().dropped_total();
     read_some();
   }
 };
 
 SerialSlcanSource::SerialSlcanSource(boost::asio::io_context& io, SerialSlcanConfig config,
                                      std::uint16_t index)
-    : FrameSource(config.port, index),
-      impl_(std::make_shared<Impl>(io, std::move(config), this)) {}
+    : SerialSlcanSource(std::make_shared<Impl>(io, std::move(config)), index) {}
 
-SerialSlcanSource::~SerialSlcanSource() {
-  drop_handlers();
-  stop();
-  impl_->owner = nullptr;
-}
-
-void SerialSlcanSource::start() {
-  if (impl_->running) return;
-  impl_->owner = this;
-  impl_->running = true;
-  impl_->backoff.reset();
-  impl_->open();
-}
-
-void SerialSlcanSource::stop() {
-  if (!impl_->running) return;
-  impl_->running = false;
-  impl_->retry_timer.cancel();
-  if (impl_->port != nullptr) {
-    // Close the CAN channel so the adapter stops sending into a port nobody reads.
-    (void)sp_blocking_write(impl_->port, kSlcanCloseCommand, std::strlen(kSlcanCloseCommand), 100);
-  }
-  impl_->close_port();
-  set_status(SourceStatus{SourceState::stopped, {}, 0, 0});
-}
+SerialSlcanSource::SerialSlcanSource(std::shared_ptr<Impl> impl, std::uint16_t index)
+    : ReopeningSource(impl->config.port, index, impl), impl_(std::move(impl)) {}
 
 const SlcanCounters& SerialSlcanSource::slcan_counters() const { return impl_->parser.counters(); }
 

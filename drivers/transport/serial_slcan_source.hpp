@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "drivers/transport/frame_source.hpp"
+#include "drivers/transport/reopening_source.hpp"
 #include "drivers/transport/retry_backoff.hpp"
 #include "drivers/transport/slcan_encoder.hpp"
 #include "drivers/transport/slcan_parser.hpp"
@@ -23,13 +23,9 @@ struct SerialSlcanConfig {
   int setup_write_timeout_ms = 500;         // for the C/Sn/O sequence
 };
 
-class SerialSlcanSource final : public FrameSource {
+class SerialSlcanSource final : public ReopeningSource {
  public:
   SerialSlcanSource(boost::asio::io_context& io, SerialSlcanConfig config, std::uint16_t index);
-  ~SerialSlcanSource() override;
-
-  void start() override;
-  void stop() override;
 
   // The parser's counts: frames, adapter replies, dropped lines by reason (cumulative over
   // reconnects).
@@ -37,6 +33,7 @@ class SerialSlcanSource final : public FrameSource {
 
  private:
   struct Impl;
+  SerialSlcanSource(std::shared_ptr<Impl> impl, std::uint16_t index);
   std::shared_ptr<Impl> impl_;
 };
 

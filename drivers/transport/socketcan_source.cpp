@@ -7,7 +7,6 @@
 #include <sys/socket.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 
 #include "drivers/transport/can_raw_protocol.hpp"
@@ -21,35 +20,24 @@ std::string errno_text(int err) { return std::strerror(err); }
 
 }  // namespace
 
-struct SocketCanSource::Impl : std::enable_shared_from_this<SocketCanSource::Impl> {
-  Impl(boost::asio::io_context& io, SocketCanConfig cfg, SocketCanSource* o)
-      : config(std::move(cfg)), socket(io), retry_timer(io), backoff(config.retry), owner(o) {}
+struct SocketCanSource::Impl final : ReopeningSource::Device {
+  Impl(boost::asio::io_context& io, SocketCanConfig cfg)
+      : Device(io, cfg.retry), config(std::move(cfg)), socket(io) {}
 
   SocketCanConfig config;
   socketcan::CanRawProtocol::socket socket;
-  boost::asio::steady_timer retry_timer;
-  RetryBackoff backoff;
-  SocketCanSource* owner;  // null once stopped: late handlers then do nothing
-  bool running = false;
   std::optional<std::uint32_t> last_drop_counter;
   std::uint64_t without_kernel_time = 0;
 
-  void open() {
-    // A retry that was already queued when stop() and start() ran finds the socket open.
-    if (!running || socket.is_open()) return;
-    std::string error = try_open();
-    if (!error.empty()) {
-      fail(error);
-      return;
-    }
-    backoff.reset();
-    ++owner->mutable_counters().opens;
-    owner->set_status(SourceStatus{SourceState::up, {}, 0, 0});
-    wait_readable();
+  bool is_open() const override { return socket.is_open(); }
+  void close() override {
+    boost::system::error_code ignored;
+    socket.close(ignored);
   }
+  void start_reading() override { wait_readable(); }
 
   // Empty on success, otherwise what failed, naming the interface and the step.
-  std::string try_open() {
+  std::string try_open() override {
     const std::string& name = config.interface;
     boost::system::error_code ec;
     socket.open(socketcan::CanRawProtocol{}, ec);
@@ -111,23 +99,10 @@ struct SocketCanSource::Impl : std::enable_shared_from_this<SocketCanSource::Imp
     return text;
   }
 
-  void fail(const std::string& error) {
-    boost::system::error_code ignored;
-    socket.close(ignored);
-    ++owner->mutable_counters().failures;
-    const std::int64_t delay_ms = backoff.next_delay_ms();
-    owner->set_status(SourceStatus{SourceState::retrying, error, backoff.failures(), delay_ms});
-    retry_timer.expires_after(std::chrono::milliseconds(delay_ms));
-    retry_timer.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
-      if (ec || self->owner == nullptr) return;
-      self->open();
-    });
-  }
-
   void wait_readable() {
     socket.async_wait(boost::asio::socket_base::wait_read,
-                      [self = shared_from_this()](const boost::system::error_code& ec) {
-                        if (self->owner == nullptr || ec == boost::asio::error::operation_aborted) return;
+                      [self = shared_as<Impl>()](const boost::system::error_code& ec) {
+                        if (!self->attached() || ec == boost::asio::error::operation_aborted) return;
                         if (ec) {
                           self->fail(self->config.interface + ": wait for frames failed: " + ec.message());
                           return;
@@ -139,8 +114,8 @@ struct SocketCanSource::Impl : std::enable_shared_from_this<SocketCanSource::Imp
   void drain() {
     for (int i = 0; i < config.max_frames_per_wakeup; ++i) {
       const socketcan::KernelReceive r = socketcan::receive_kernel_frame(socket.native_handle());
-      if (owner == nullptr) return;
-      SourceCounters& c = owner->mutable_counters();
+      if (!attached()) return;
+      SourceCounters& c = counters();
       c.bytes += r.bytes;
       if (r.truncated) ++c.truncated;
       if (r.drop_counter) {
@@ -155,8 +130,8 @@ struct SocketCanSource::Impl : std::enable_shared_from_this<SocketCanSource::Imp
             ++without_kernel_time;
             t = realtime_now_ns();
           }
-          owner->deliver(ReceivedFrame{r.frame, t, owner->index()});
-          if (owner == nullptr || !running) return;  // the callback stopped us
+          deliver(ReceivedFrame{r.frame, t, source_index()});
+          if (!attached() || !running()) return;  // the callback stopped us
           break;
         }
         case socketcan::ReceiveOutcome::malformed:
@@ -174,39 +149,18 @@ struct SocketCanSource::Impl : std::enable_shared_from_this<SocketCanSource::Imp
       }
     }
     // A full batch: let the other sources' handlers run before reading on.
-    boost::asio::post(socket.get_executor(), [self = shared_from_this()] {
-      if (self->owner != nullptr && self->running) self->drain();
+    boost::asio::post(socket.get_executor(), [self = shared_as<Impl>()] {
+      if (self->attached() && self->running()) self->drain();
     });
   }
 };
 
 SocketCanSource::SocketCanSource(boost::asio::io_context& io, SocketCanConfig config,
                                  std::uint16_t index)
-    : FrameSource(config.interface, index),
-      impl_(std::make_shared<Impl>(io, std::move(config), this)) {}
+    : SocketCanSource(std::make_shared<Impl>(io, std::move(config)), index) {}
 
-SocketCanSource::~SocketCanSource() {
-  drop_handlers();
-  stop();
-  impl_->owner = nullptr;
-}
-
-void SocketCanSource::start() {
-  if (impl_->running) return;
-  impl_->owner = this;
-  impl_->running = true;
-  impl_->backoff.reset();
-  impl_->open();
-}
-
-void SocketCanSource::stop() {
-  if (!impl_->running) return;
-  impl_->running = false;
-  boost::system::error_code ignored;
-  impl_->retry_timer.cancel();
-  impl_->socket.close(ignored);
-  set_status(SourceStatus{SourceState::stopped, {}, 0, 0});
-}
+SocketCanSource::SocketCanSource(std::shared_ptr<Impl> impl, std::uint16_t index)
+    : ReopeningSource(impl->config.interface, index, impl), impl_(std::move(impl)) {}
 
 std::uint64_t SocketCanSource::frames_without_kernel_time() const {
   return impl_->without_kernel_time;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/transport/frame_source.hpp"
+#include "drivers/transport/reopening_source.hpp"
 #include "drivers/transport/retry_backoff.hpp"
 
 namespace rimu::drivers {
@@ -24,19 +24,16 @@ struct SocketCanConfig {
   int max_frames_per_wakeup = 64;     // then yield to the other sources in the io_context
 };
 
-class SocketCanSource final : public FrameSource {
+class SocketCanSource final : public ReopeningSource {
  public:
   SocketCanSource(boost::asio::io_context& io, SocketCanConfig config, std::uint16_t index);
-  ~SocketCanSource() override;
-
-  void start() override;
-  void stop() override;
 
   // Frames whose host time fell back to the host clock because no SCM_TIMESTAMPNS came.
   std::uint64_t frames_without_kernel_time() const;
 
  private:
   struct Impl;
+  SocketCanSource(std::shared_ptr<Impl> impl, std::uint16_t index);
   std::shared_ptr<Impl> impl_;
 };
 
