@@ -1,5 +1,6 @@
 # rimud: the daemon composes the layers. The socket server and rimuctl come first (daemon-
 # socket's folders); the pipeline, configuration, recorder, replay and main are daemon-core's.
+rimud_add_subdirectory_if_present(protocol)
 rimud_add_subdirectory_if_present(server)
 rimud_add_subdirectory_if_present(rimuctl)
 
@@ -23,7 +24,7 @@ add_library(rimu_daemon_config STATIC
   config/config_render.cpp
   config/layer_checks.cpp)
 target_link_libraries(rimu_daemon_config
-  PUBLIC rimu_health rimu_alignment rimu_transport_codec nlohmann_json::nlohmann_json
+  PUBLIC rimu_health rimu_alignment rimu_transport_codec rimu_health_protocol nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus rimud_warnings)
 
 # The pipeline and what it produces: sources -> router -> aligner -> health engine, the

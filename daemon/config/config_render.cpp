@@ -4,6 +4,8 @@
 
 #include <toml++/toml.h>
 
+#include "daemon/protocol/health_protocol.hpp"
+
 namespace rimu::daemon {
 namespace {
 
@@ -139,7 +141,7 @@ nlohmann::json config_object(const DaemonConfig& c) {
                          {"source", n.source}});
   }
   return json{
-      {"class", "CONFIG"},
+      {protocol::kClassKey, protocol::kClassConfig},
       {"origin", c.origin},
       {"imu", {{"node_count", c.node_count}, {"sample_rate_hz", c.sample_rate_hz}}},
       {"alignment",

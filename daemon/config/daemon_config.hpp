@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/protocol/health_protocol.hpp"
 #include "drivers/alignment/aligner_config.hpp"
 #include "drivers/transport/node_id_map.hpp"
 #include "fdi/extended_parity_space.hpp"
@@ -28,7 +29,7 @@ inline constexpr double kDefaultSigma_mps2 = 0.01;  // the seed paper's sensor n
 inline constexpr const char* kDefaultSourceName = "can0";
 inline constexpr int kDefaultSerialBaud = 115200;           // protocol.md: 115200 8N1
 inline constexpr std::uint32_t kDefaultSlcanBitrate_bps = 1'000'000;  // protocol.md: S8
-inline constexpr const char* kDefaultSocketPath = "/run/rimud/rimud.sock";
+inline constexpr const char* kDefaultSocketPath = protocol::kDefaultSocketPath;
 inline constexpr unsigned kDefaultSocketMode = 0660;
 inline constexpr std::size_t kDefaultMaxClients = 256;
 inline constexpr const char* kDefaultFramesPath = "/var/lib/rimud/frames.log";

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "daemon/protocol/health_protocol.hpp"
 #include "daemon/json/iso_time.hpp"
 
 namespace rimu::daemon {
@@ -120,7 +121,7 @@ json health_object(const Pipeline& p) {
     for (int i = 0; i < 3; ++i) force_sigma.push_back(std::sqrt(std::max(0.0, h.specific_force_covariance(i, i))));
   }
   return json{
-      {"class", "HEALTH"},
+      {protocol::kClassKey, protocol::kClassHealth},
       {"time", known ? json(iso_time_string(h.time_ns)) : json(nullptr)},
       {"epoch", known ? h.epoch : 0},
       {"method", fdi::to_string(p.config().fdi.detector)},
@@ -204,7 +205,7 @@ json stats_object(const Pipeline& p) {
   }
   const drivers::alignment::AlignerStats& as = a.stats();
   return json{
-      {"class", "STATS"},
+      {protocol::kClassKey, protocol::kClassStats},
       {"time", p.has_health() ? json(iso_time_string(p.health().time_ns)) : json(nullptr)},
       {"epochs", p.epochs()},
       {"health_changes", p.health_changes()},

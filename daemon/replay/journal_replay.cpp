@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "daemon/json/iso_time.hpp"
+#include "daemon/protocol/health_protocol.hpp"
 
 namespace rimu::daemon {
 
@@ -72,7 +73,7 @@ void JournalReplay::run_batch() {
         note("not a JSON object");
         continue;
       }
-      if (object.value("class", "") != "HEALTH") {
+      if (object.value(protocol::kClassKey, "") != protocol::kClassHealth) {
         note("not a HEALTH object");
         continue;
       }

@@ -4,6 +4,8 @@
 #include <boost/asio/read_until.hpp>
 #include <boost/asio/write.hpp>
 
+#include "daemon/protocol/health_protocol.hpp"
+
 namespace rimu::rimuctl {
 namespace {
 
@@ -35,12 +37,12 @@ HealthConnection::HealthConnection(std::string socket_path, std::chrono::millise
   }
   if (result) throw ConnectionError(describe_connect_failure(result));
   version_ = next_object(timeout_);
-  if (version_.value("class", "") != "VERSION") {
+  if (version_.value(protocol::kClassKey, "") != protocol::kClassVersion) {
     throw ConnectionError(path_ + " did not greet with a VERSION object (is it rimud?): " + version_.dump());
   }
-  if (version_.value("proto_major", 0) != 1) {
+  if (version_.value("proto_major", 0) != protocol::kProtoMajor) {
     throw ConnectionError(path_ + " speaks protocol " + std::to_string(version_.value("proto_major", 0)) +
-                          ", this rimuctl protocol 1");
+                          ", this rimuctl protocol " + std::to_string(protocol::kProtoMajor));
   }
 }
 
@@ -99,10 +101,10 @@ nlohmann::json HealthConnection::request(std::string_view request_line, std::str
   send(request_line);
   while (true) {
     nlohmann::json reply = next_object(timeout_);
-    const std::string cls = reply.value("class", "");
+    const std::string cls = reply.value(protocol::kClassKey, "");
     if (cls == expected_class) return reply;
-    if (cls == "ERROR") throw DaemonError(reply.value("message", reply.dump()));
-    if (cls == "HEALTH") continue;  // pushed to a watcher, not our answer
+    if (cls == protocol::kClassError) throw DaemonError(reply.value("message", reply.dump()));
+    if (cls == protocol::kClassHealth) continue;  // pushed to a watcher, not our answer
     throw ConnectionError("rimud at " + path_ + " answered " + std::string(request_line) + " with class '" + cls +
                           "', expected " + std::string(expected_class));
   }

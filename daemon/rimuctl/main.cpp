@@ -7,12 +7,11 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "daemon/protocol/health_protocol.hpp"
 #include "daemon/rimuctl/health_connection.hpp"
 #include "daemon/rimuctl/health_report.hpp"
 
 namespace {
-
-constexpr const char* kDefaultSocket = "/run/rimud/rimud.sock";
 
 // CLI11's PositiveNumber prints DBL_MAX as the upper bound; these say what is meant. They
 // run before conversion, so they parse the text themselves and reject what does not parse.
@@ -39,7 +38,7 @@ int main(int argc, char** argv) {
   CLI::App app{"rimuctl: query and control a running rimud over its health socket"};
   app.require_subcommand(1);
   app.fallthrough();  // global options may follow the subcommand too
-  std::string socket_path = kDefaultSocket;
+  std::string socket_path = rimu::protocol::kDefaultSocketPath;
   double timeout_s = 5.0;
   app.add_option("--socket", socket_path, "rimud's health socket")->capture_default_str();
   app.add_option("--timeout", timeout_s, "seconds to wait for each reply")
@@ -73,29 +72,34 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const auto timeout = std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000.0));
+  namespace protocol = rimu::protocol;
   try {
     HealthConnection connection(socket_path, timeout);
     if (health->parsed()) {
-      const auto object = connection.request("?HEALTH;", "HEALTH");
+      const auto object = connection.request(protocol::request_line(protocol::kRequestHealth), protocol::kClassHealth);
       std::cout << (health_json ? object.dump() + "\n" : rimu::rimuctl::render_health_table(object));
     } else if (stats->parsed()) {
-      const auto object = connection.request("?STATS;", "STATS");
+      const auto object = connection.request(protocol::request_line(protocol::kRequestStats), protocol::kClassStats);
       std::cout << (stats_json ? object.dump() + "\n" : rimu::rimuctl::render_flat(object));
     } else if (config->parsed()) {
-      const auto object = connection.request("?CONFIG;", "CONFIG");
+      const auto object = connection.request(protocol::request_line(protocol::kRequestConfig), protocol::kClassConfig);
       std::cout << (config_json ? object.dump() + "\n" : rimu::rimuctl::render_flat(object));
     } else if (reset->parsed()) {
-      const auto object = connection.request("?RESET={\"sensor\":" + std::to_string(reset_sensor) + "};", "RESET");
+      const auto object = connection.request(
+          protocol::request_line(protocol::kRequestReset, "{\"sensor\":" + std::to_string(reset_sensor) + "}"),
+          protocol::kClassReset);
       std::cout << object.value("message", "sensor " + std::to_string(reset_sensor) + " reset") << "\n";
     } else if (watch->parsed()) {
       const auto ack = connection.request(
-          "?WATCH={\"enable\":true,\"epochs\":" + std::to_string(watch_epochs) + "};", "WATCH");
+          protocol::request_line(protocol::kRequestWatch,
+                                 "{\"enable\":true,\"epochs\":" + std::to_string(watch_epochs) + "}"),
+          protocol::kClassWatch);
       (void)ack;
       for (std::size_t seen = 0; watch_count == 0 || seen < watch_count;) {
         const auto object = connection.next_object(std::nullopt);
-        const std::string cls = object.value("class", "");
-        if (cls == "ERROR") throw rimu::rimuctl::DaemonError(object.value("message", object.dump()));
-        if (cls != "HEALTH") continue;
+        const std::string cls = object.value(protocol::kClassKey, "");
+        if (cls == protocol::kClassError) throw rimu::rimuctl::DaemonError(object.value("message", object.dump()));
+        if (cls != protocol::kClassHealth) continue;
         ++seen;
         std::cout << (watch_json ? object.dump() : rimu::rimuctl::render_health_line(object)) << std::endl;
       }

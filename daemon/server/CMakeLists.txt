@@ -11,7 +11,7 @@ add_library(rimu_health_server STATIC
   health_server.cpp)
 target_include_directories(rimu_health_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_health_server
-  PUBLIC Boost::headers nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC rimu_health_protocol Boost::headers nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::RIMU_SERVER_SYSTEMD rimud_warnings)
 
 # The daemon's side of systemd and of being started as root: sd_notify/watchdog, privilege drop.

@@ -17,6 +17,7 @@
 #include <boost/asio/generic/stream_protocol.hpp>
 #include <boost/asio/steady_timer.hpp>
 
+#include "daemon/protocol/health_protocol.hpp"
 #include "daemon/server/activation_sockets.hpp"
 #include "daemon/server/client_session.hpp"
 #include "daemon/server/peer_authoriser.hpp"
@@ -26,8 +27,6 @@
 namespace rimu::daemon {
 namespace {
 
-constexpr int kProtoMajor = 1;
-constexpr int kProtoMinor = 0;
 // Accept failing with EMFILE/ENFILE would otherwise spin: the pending connection stays ready.
 constexpr std::chrono::milliseconds kAcceptRetryDelay{100};
 // Descriptors rimud needs besides its clients: sources, listeners, epoll, timers, logs.
@@ -40,19 +39,13 @@ SharedLine line_of(const nlohmann::json& object) {
 }
 
 SharedLine error_line(const std::string& message) {
-  return line_of(nlohmann::json{{"class", "ERROR"}, {"message", message}});
+  return line_of(nlohmann::json{{protocol::kClassKey, protocol::kClassError}, {"message", message}});
 }
 
 std::string request_label(RequestKind kind) {
-  switch (kind) {
-    case RequestKind::version: return "?VERSION";
-    case RequestKind::health: return "?HEALTH";
-    case RequestKind::watch: return "?WATCH";
-    case RequestKind::stats: return "?STATS";
-    case RequestKind::config: return "?CONFIG";
-    case RequestKind::reset: return "?RESET";
-  }
-  return "?";
+  std::string label(1, protocol::kRequestMark);
+  label += request_word(kind);
+  return label;
 }
 
 int listen_on_loopback(int family, std::uint16_t port) {
@@ -197,10 +190,10 @@ void HealthServer::Impl::start() {
                                    ? getegid()
                                    : resolve_group(settings_.unix_group, "health socket " + settings_.unix_path);
     raise_descriptor_limit(settings_.max_clients);
-    version_line_ = line_of({{"class", "VERSION"},
+    version_line_ = line_of({{protocol::kClassKey, protocol::kClassVersion},
                              {"release", settings_.release},
-                             {"proto_major", kProtoMajor},
-                             {"proto_minor", kProtoMinor}});
+                             {"proto_major", protocol::kProtoMajor},
+                             {"proto_minor", protocol::kProtoMinor}});
 
     bool have_unix = false;
     bool have_tcp = false;
@@ -380,7 +373,7 @@ void HealthServer::Impl::handle_request_line(ClientSession& session, std::string
 }
 
 nlohmann::json HealthServer::Impl::watch_object(const WatchState& watch) const {
-  return {{"class", "WATCH"}, {"enable", watch.enabled}, {"epochs", watch.every_epochs}};
+  return {{protocol::kClassKey, protocol::kClassWatch}, {"enable", watch.enabled}, {"epochs", watch.every_epochs}};
 }
 
 nlohmann::json HealthServer::Impl::server_object() const {
@@ -440,7 +433,7 @@ void HealthServer::Impl::answer(ClientSession& session, const Request& request) 
         session.send(error_line("?RESET sensor " + std::to_string(sensor) + ": " + outcome.message));
         return;
       }
-      session.send(line_of({{"class", "RESET"}, {"sensor", sensor}, {"message", outcome.message}}));
+      session.send(line_of({{protocol::kClassKey, protocol::kClassReset}, {"sensor", sensor}, {"message", outcome.message}}));
       return;
     }
   }

@@ -23,6 +23,8 @@
 #include <boost/asio/io_context.hpp>
 #include <nlohmann/json.hpp>
 
+#include "daemon/protocol/health_protocol.hpp"
+
 namespace rimu::daemon {
 
 // SO_PEERCRED of a Unix-socket peer; known=false for TCP peers (they are never admins).
@@ -52,14 +54,14 @@ class HealthProvider {
 };
 
 struct HealthServerSettings {
-  std::string unix_path = "/run/rimud/rimud.sock";
+  std::string unix_path = protocol::kDefaultSocketPath;
   unsigned unix_mode = 0660;
   std::string unix_group;                 // empty = process group
   std::optional<std::uint16_t> tcp_port;  // loopback only (127.0.0.1 and ::1); off by default
   std::vector<std::string> admin_groups;  // ?RESET allowed for uid 0 and members of these
   std::size_t max_clients = 256;
-  std::size_t max_request_bytes = 4096;
-  std::size_t max_pending_bytes_per_client = 1 << 20;  // a watcher past this is dropped
+  std::size_t max_request_bytes = protocol::kDefaultMaxRequestBytes;
+  std::size_t max_pending_bytes_per_client = protocol::kDefaultMaxPendingBytesPerClient;
   std::string release;                                 // VERSION.release
 
   // Additions beyond the agreed interface (defaulted, so existing initialisers still compile):

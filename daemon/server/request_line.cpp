@@ -4,6 +4,8 @@
 #include <limits>
 #include <utility>
 
+#include "daemon/protocol/health_protocol.hpp"
+
 namespace rimu::daemon {
 namespace {
 
@@ -38,9 +40,12 @@ struct NamedKind {
   RequestKind kind;
 };
 constexpr std::array kKinds{
-    NamedKind{"VERSION", RequestKind::version}, NamedKind{"HEALTH", RequestKind::health},
-    NamedKind{"WATCH", RequestKind::watch},     NamedKind{"STATS", RequestKind::stats},
-    NamedKind{"CONFIG", RequestKind::config},   NamedKind{"RESET", RequestKind::reset},
+    NamedKind{protocol::kRequestVersion, RequestKind::version},
+    NamedKind{protocol::kRequestHealth, RequestKind::health},
+    NamedKind{protocol::kRequestWatch, RequestKind::watch},
+    NamedKind{protocol::kRequestStats, RequestKind::stats},
+    NamedKind{protocol::kRequestConfig, RequestKind::config},
+    NamedKind{protocol::kRequestReset, RequestKind::reset},
 };
 
 std::optional<RequestKind> kind_named(std::string_view name) {
@@ -103,10 +108,17 @@ std::variant<ResetArguments, RequestError> reset_arguments(const nlohmann::json&
 
 }  // namespace
 
+std::string_view request_word(RequestKind kind) {
+  for (const auto& k : kKinds) {
+    if (k.kind == kind) return k.name;
+  }
+  return {};
+}
+
 ParsedRequest parse_request_line(std::string_view line) {
   std::string_view text = trim(line);
   if (text.empty()) return EmptyLine{};
-  if (text.front() != '?') {
+  if (text.front() != protocol::kRequestMark) {
     return error("not a request: \"" + printable_excerpt(text) + "\" (requests start with '?')");
   }
   const auto name_end = text.find_first_of("=;", 1);

@@ -39,4 +39,7 @@ using ParsedRequest = std::variant<Request, EmptyLine, RequestError>;
 
 ParsedRequest parse_request_line(std::string_view line);
 
+// The word that names the request in a line ("HEALTH" for ?HEALTH).
+std::string_view request_word(RequestKind kind);
+
 }  // namespace rimu::daemon
