@@ -43,7 +43,8 @@ target_link_libraries(rimu_daemon_pipeline
 # Replays (candump log, health journal) in the io_context.
 add_library(rimu_daemon_replay STATIC
   replay/log_replay.cpp
-  replay/journal_replay.cpp)
+  replay/journal_replay.cpp
+  ${PROJECT_SOURCE_DIR}/replay/playback_pacer.cpp)
 target_link_libraries(rimu_daemon_replay
   PUBLIC rimu_daemon_pipeline rimu_transport rimu_candump nlohmann_json::nlohmann_json
   PRIVATE rimud_warnings)

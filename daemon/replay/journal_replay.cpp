@@ -19,7 +19,7 @@ bool looks_like_journal(const std::string& path) {
 }
 
 JournalReplay::JournalReplay(boost::asio::io_context& io, const std::string& path, ReplaySpeed speed)
-    : io_(io), path_(path), in_(path), speed_(speed), timer_(io) {
+    : path_(path), in_(path), pacer_(io, speed, [this] { run_batch(); }) {
   if (!in_) throw std::runtime_error(path + ": cannot open");
 }
 
@@ -27,12 +27,12 @@ void JournalReplay::start(std::function<void(const nlohmann::json&)> on_health, 
   on_health_ = std::move(on_health);
   on_end_ = std::move(on_end);
   running_ = true;
-  boost::asio::post(io_, [this] { run_batch(); });
+  pacer_.yield();
 }
 
 void JournalReplay::stop() {
   running_ = false;
-  timer_.cancel();
+  pacer_.cancel();
 }
 
 void JournalReplay::note(const std::string& reason) {
@@ -87,30 +87,15 @@ void JournalReplay::run_batch() {
       pending_ = std::move(object);
       pending_time_ns_ = *time;
       have_pending_ = true;
-      if (!started_clock_) {
-        started_clock_ = true;
-        first_time_ns_ = pending_time_ns_;
-        wall_start_ = std::chrono::steady_clock::now();
-      }
     }
-    if (!speed_.max) {
-      const double elapsed_ns = static_cast<double>(pending_time_ns_ - first_time_ns_);
-      const auto due = wall_start_ + std::chrono::nanoseconds(static_cast<std::int64_t>(elapsed_ns / speed_.factor));
-      if (due > std::chrono::steady_clock::now() + std::chrono::milliseconds(1)) {
-        timer_.expires_at(due);
-        timer_.async_wait([this](const boost::system::error_code& ec) {
-          if (!ec) run_batch();
-        });
-        return;
-      }
-    }
+    if (!pacer_.due(pending_time_ns_)) return;
     have_pending_ = false;
     ++counts_.health_objects;
     last_ = pending_;
     if (on_health_) on_health_(last_);
     if (!running_) return;
   }
-  boost::asio::post(io_, [this] { run_batch(); });
+  pacer_.yield();
 }
 
 }  // namespace rimu::daemon

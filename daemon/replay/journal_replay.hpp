@@ -5,7 +5,6 @@
 // Lines that are not HEALTH objects are counted and reported with their line number, never
 // fatal.
 
-#include <chrono>
 #include <cstdint>
 #include <fstream>
 #include <functional>
@@ -14,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "daemon/replay/log_replay.hpp"
 #include "drivers/transport/asio.hpp"
+#include "replay/playback_pacer.hpp"
 
 namespace rimu::daemon {
 
@@ -56,11 +55,9 @@ class JournalReplay {
   void run_batch();
   void note(const std::string& reason);
 
-  boost::asio::io_context& io_;
   std::string path_;
   std::ifstream in_;
-  ReplaySpeed speed_;
-  boost::asio::steady_timer timer_;
+  PlaybackPacer pacer_;
   std::function<void(const nlohmann::json&)> on_health_;
   std::function<void()> on_end_;
   JournalCounts counts_;
@@ -69,10 +66,7 @@ class JournalReplay {
   nlohmann::json pending_;
   std::int64_t pending_time_ns_ = 0;
   bool have_pending_ = false;
-  bool started_clock_ = false;
   bool running_ = false;
-  std::int64_t first_time_ns_ = 0;
-  std::chrono::steady_clock::time_point wall_start_;
 };
 
 }  // namespace rimu::daemon

@@ -5,7 +5,6 @@
 // faster, max = as fast as the pipeline goes), in the io_context, in batches, so that a
 // socket served at the same time stays responsive. Constant memory whatever the log length.
 
-#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -15,16 +14,9 @@
 #include "drivers/transport/asio.hpp"
 #include "drivers/transport/virtual_source.hpp"
 #include "replay/candump/candump_reader.hpp"
+#include "replay/playback_pacer.hpp"
 
 namespace rimu::daemon {
-
-struct ReplaySpeed {
-  bool max = false;
-  double factor = 1.0;  // when !max: log seconds per wall second
-
-  // "1", "10", "0.5", "max". Throws std::invalid_argument naming the text.
-  static ReplaySpeed parse(std::string_view text);
-};
 
 struct LogReplayCounts {
   std::uint64_t frames_injected = 0;
@@ -57,12 +49,10 @@ class LogReplay {
   void run_batch();
   int source_for(std::string_view interface);
 
-  boost::asio::io_context& io_;
   replay::CandumpReader reader_;
   std::vector<drivers::VirtualSource*> sources_;
   std::vector<std::vector<std::string>> aliases_;
-  ReplaySpeed speed_;
-  boost::asio::steady_timer timer_;
+  PlaybackPacer pacer_;
   std::function<void()> on_end_;
   LogReplayCounts counts_;
   bool running_ = false;
@@ -70,7 +60,6 @@ class LogReplay {
   replay::CandumpRecord pending_;
   std::string last_interface_;
   int last_source_ = -1;
-  std::chrono::steady_clock::time_point wall_start_;
 };
 
 }  // namespace rimu::daemon

@@ -12,6 +12,11 @@ rimud_add_gtest(daemon_config_test
   SOURCES config_test.cpp
   LIBS rimu_daemon_config)
 
+rimud_add_gtest(daemon_playback_pacer_test
+  SOURCES playback_pacer_test.cpp
+  LIBS rimu_daemon_replay
+  LABELS daemon)
+
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
 # requiring the fixture that generates its log and truth (tests/scenarios/).
 if(TARGET rimu-sim AND EXISTS ${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cmake)
