@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
+#include "daemon/protocol/health_protocol.hpp"
+
 namespace rimu::daemon {
 namespace {
 
@@ -33,6 +37,23 @@ TEST(RequestLine, PlainRequestsWithAndWithoutSemicolon) {
   EXPECT_EQ(expect_request("?CONFIG;").kind, RequestKind::config);
   EXPECT_EQ(expect_request("?VERSION;").kind, RequestKind::version);
   EXPECT_EQ(expect_request("?WATCH;").kind, RequestKind::watch);
+}
+
+// What rimuctl sends (protocol::request_line of the shared words) is what the server parses.
+TEST(RequestLine, EachKindsWordIsTheProtocolsAndParsesBack) {
+  const std::pair<RequestKind, const char*> kinds[] = {
+      {RequestKind::version, protocol::kRequestVersion}, {RequestKind::health, protocol::kRequestHealth},
+      {RequestKind::watch, protocol::kRequestWatch},     {RequestKind::stats, protocol::kRequestStats},
+      {RequestKind::config, protocol::kRequestConfig},
+  };
+  for (const auto& [kind, word] : kinds) {
+    EXPECT_EQ(request_word(kind), word);
+    EXPECT_EQ(expect_request(protocol::request_line(word)).kind, kind) << word;
+  }
+  EXPECT_EQ(request_word(RequestKind::reset), protocol::kRequestReset);
+  EXPECT_EQ(protocol::request_line(protocol::kRequestReset, R"({"sensor":3})"), R"(?RESET={"sensor":3};)");
+  EXPECT_EQ(expect_request(protocol::request_line(protocol::kRequestReset, R"({"sensor":3})")).kind,
+            RequestKind::reset);
 }
 
 TEST(RequestLine, EmptyAndBlankLinesAreIgnored) {
