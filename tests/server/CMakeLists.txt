@@ -7,6 +7,14 @@ rimud_add_gtest(server_request_line_test
   LIBS rimu_health_server
   LABELS server)
 
+# docs/protocol.md names what daemon/protocol/health_protocol.hpp defines.
+rimud_add_gtest(server_protocol_document_test
+  SOURCES protocol_document_test.cpp
+  LIBS rimu_health_protocol
+  LABELS server)
+target_compile_definitions(server_protocol_document_test PRIVATE
+  RIMU_PROTOCOL_DOC="${PROJECT_SOURCE_DIR}/docs/protocol.md")
+
 
 # The server over real Unix and TCP sockets, with a scripted HealthProvider.
 rimud_add_gtest(server_protocol_test
