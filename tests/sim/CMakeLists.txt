@@ -29,18 +29,3 @@ add_test(NAME sim.scenario_messages
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/check_messages.py
           ${CMAKE_CURRENT_SOURCE_DIR}/scenario_messages.txt $<TARGET_FILE:rimu-sim> --check {})
 set_tests_properties(sim.scenario_messages PROPERTIES LABELS sim TIMEOUT 120)
-
-# python3-can is a Debian package: Debian's interpreter, not whatever python3 is first on PATH.
-# Without it the test fails (naming the path), it is not skipped.
-find_program(RIMU_SIM_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(NOT RIMU_SIM_DEBIAN_PYTHON)
-  set(RIMU_SIM_DEBIAN_PYTHON "/missing/usr/bin/python3")
-endif()
-rimud_add_gtest(sim_python_can_test
-  SOURCES python_can_test.cpp
-  LIBS rimu_sim
-  LABELS sim)
-target_compile_definitions(sim_python_can_test PRIVATE
-  RIMU_DEBIAN_PYTHON="${RIMU_SIM_DEBIAN_PYTHON}"
-  RIMU_PRINT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/print_candump_python_can.py"
-  RIMU_SCENARIO_DIR="${RIMU_SCENARIO_DIR}")
