@@ -13,7 +13,7 @@ build_packages=(
 packages=(
   "${build_packages[@]}"
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
   can-utils python3-can gnuplot-nox
   qemu-system-x86 busybox-static cpio kmod xz-utils
   systemd iproute2

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Sets up a fresh Debian 12 machine and runs every test (scripts/build.sh flavours):
+# Sets up a fresh Debian 12 machine and runs every test: first the format check
+# (scripts/check-format.sh), then the scripts/build.sh flavours:
 #   release   g++: every test, the fuzz corpus replays (label fuzz-replay) among them;
 #   sanitize  g++, ASan + UBSan: every test again, the corpus replays included;
 #   fuzz      clang + libFuzzer, only the fuzz targets and what they link (a fraction of a
@@ -28,6 +29,9 @@ timed() {
 run_ctest() {
   ctest --test-dir "$1" --output-on-failure -j "$(nproc)" --timeout 600 "${@:2}"
 }
+
+# The cheapest check first: a tree clang-format would change fails here in seconds.
+timed "format" bash scripts/check-format.sh || status=1
 
 for flavour in release sanitize fuzz; do
   dir=build
