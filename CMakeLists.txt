@@ -38,6 +38,7 @@ rimud_add_subdirectory_if_present(fdi)
 rimud_add_subdirectory_if_present(drivers)
 rimud_add_subdirectory_if_present(replay)
 rimud_add_subdirectory_if_present(daemon)
+rimud_add_subdirectory_if_present(tools)
 rimud_add_subdirectory_if_present(systemd)
 
 if(RIMUD_BUILD_TESTS)

@@ -1,7 +1,7 @@
 # rimud: the daemon composes the layers. The socket server and rimuctl come first (daemon-
 # socket's folders); the pipeline, configuration, recorder, replay and main are daemon-core's.
 rimud_add_subdirectory_if_present(server)
-rimud_add_subdirectory_if_present(rimuctl)
+rimud_add_subdirectory_if_present(service)
 
 # The pipeline needs the alignment and the health engine; until both are in the tree there
 # is nothing of rimud to build (the server and rimuctl still build on their own).
@@ -31,20 +31,11 @@ target_link_libraries(rimu_daemon_config
 add_library(rimu_daemon_pipeline STATIC
   pipeline/latency_histogram.cpp
   pipeline/pipeline.cpp
-  json/iso_time.cpp
   json/health_json.cpp
   recorder/rotating_file.cpp
   recorder/recorder.cpp)
 target_link_libraries(rimu_daemon_pipeline
-  PUBLIC rimu_daemon_config rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json
-  PRIVATE rimud_warnings)
-
-# Replays (candump log, health journal) in the io_context.
-add_library(rimu_daemon_replay STATIC
-  replay/log_replay.cpp
-  replay/journal_replay.cpp)
-target_link_libraries(rimu_daemon_replay
-  PUBLIC rimu_daemon_pipeline rimu_transport rimu_candump nlohmann_json::nlohmann_json
+  PUBLIC rimu_daemon_config rimu_replay rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json
   PRIVATE rimud_warnings)
 
 # The application: command line, the live daemon, the replay run, the socket's provider.
@@ -56,7 +47,7 @@ add_library(rimu_daemon_app STATIC
   app/live_daemon.cpp)
 target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rimu_daemon_app
-  PUBLIC rimu_daemon_replay rimu_daemon_pipeline rimu_health_server rimu_service
+  PUBLIC rimu_replay rimu_daemon_pipeline rimu_health_server rimu_service
   PRIVATE CLI11::CLI11 rimud_warnings)
 
 add_executable(rimud app/main.cpp)

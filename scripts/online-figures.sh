@@ -18,7 +18,7 @@ while (($#)); do
   esac
 done
 
-mc=$build_dir/replay/mc/rimu-mc
+mc=$build_dir/tools/mc/rimu-mc
 if [[ ! -x $mc ]]; then
   [[ -f $build_dir/build.ninja ]] || cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$build_dir" --target rimu-mc
@@ -56,5 +56,5 @@ for pair in 1-2 1-4 1; do
     awk -F, -v m="$method" 'NR == 1 || $1 == m' "$figures/online_sweep_$pair.csv" >"$figures/online_sweep_${pair}_$method.csv"
   done
 done
-gnuplot -e "dir='$figures'" replay/mc/online.gp
+gnuplot -e "dir='$figures'" tools/mc/online.gp
 echo "online-figures.sh: wrote $figures/online_*.csv and $figures/online_*.png"

@@ -22,7 +22,7 @@ while (($#)); do
   esac
 done
 
-mc=$build_dir/replay/mc/rimu-mc
+mc=$build_dir/tools/mc/rimu-mc
 if [[ ! -x $mc ]]; then
   [[ -f $build_dir/build.ninja ]] || cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$build_dir" --target rimu-mc
@@ -40,9 +40,9 @@ done
 "$mc" paper-quotes >"$figures/paper_quotes.csv"
 
 if ((plots)); then
-  gnuplot -e "dir='$figures'" replay/mc/figures.gp
+  gnuplot -e "dir='$figures'" tools/mc/figures.gp
 fi
 
-"$mc" report --template replay/mc/reproduction.md.in >"$out_dir/reproduction.md.tmp"
+"$mc" report --template tools/mc/reproduction.md.in >"$out_dir/reproduction.md.tmp"
 mv "$out_dir/reproduction.md.tmp" "$out_dir/reproduction.md"
 echo "reproduce-paper.sh: wrote $figures/*.csv$( ((plots)) && echo ', *.png') and $out_dir/reproduction.md"

@@ -7,14 +7,14 @@
 #
 #   bash scripts/soak.sh SIM_BUILD SANITIZED_BUILD [DURATION_S] [RATE_HZ] [SEED]
 #
-# SIM_BUILD holds replay/sim/rimu-sim (any build; release is quicker), SANITIZED_BUILD
+# SIM_BUILD holds tools/sim/rimu-sim (any build; release is quicker), SANITIZED_BUILD
 # daemon/rimud built with -DRIMUD_SANITIZE=ON (scripts/build.sh sanitize: build-sanitize).
 # Defaults: 3600 s at 100 Hz, seed 1. The log (about 115 MB at 100 Hz) goes to a temporary
 # directory, removed afterwards; SOAK_KEEP=DIR keeps the scenario, the truth, rimud's health
 # lines and stderr and the RSS samples there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-sim=${1:?SIM_BUILD}/replay/sim/rimu-sim
+sim=${1:?SIM_BUILD}/tools/sim/rimu-sim
 rimud=${2:?SANITIZED_BUILD}/daemon/rimud
 duration=${3:-3600}
 rate=${4:-100}

@@ -1,5 +1,5 @@
 # The installation: rimud and the system integration around it (units, sysusers entry, the
-# example /etc/rimud/rimud.toml, documentation). rimuctl's rule is in daemon/rimuctl/.
+# example /etc/rimud/rimud.toml, documentation). rimuctl's rule is in tools/rimuctl/.
 #
 #   cmake --install BUILD [--prefix /usr]      (DESTDIR=... for a staging tree)
 #

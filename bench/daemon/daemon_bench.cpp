@@ -30,7 +30,7 @@
 #include "daemon/json/health_json.hpp"
 #include "daemon/pipeline/pipeline.hpp"
 #include "drivers/transport/sample_codec.hpp"
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/virtual_source.hpp"
 #include "replay/candump/candump_reader.hpp"
 
 namespace {

@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-build}
 duration_s=${2:-3600}
-sim=$build/replay/sim/rimu-sim
+sim=$build/tools/sim/rimu-sim
 rimud=$build/daemon/rimud
 for b in "$sim" "$rimud"; do [[ -x $b ]] || { echo "long_healthy_flight.sh: $b not built" >&2; exit 2; }; done
 work=$(mktemp -d "${TMPDIR:-/tmp}/rimud-long-flight.XXXXXX")

@@ -17,7 +17,7 @@ here=$(cd "$(dirname "$0")/../.." && pwd)
 work=$(mktemp -d /tmp/rimud-bench.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 log=$work/bench.log
-"$build/replay/sim/rimu-sim" "$here/tests/scenarios/healthy_dynamic.toml" --rate-hz 1000 --duration-s "$seconds" -o "$log"
+"$build/tools/sim/rimu-sim" "$here/tests/scenarios/healthy_dynamic.toml" --rate-hz 1000 --duration-s "$seconds" -o "$log"
 printf '[imu]\nsample_rate_hz = 1000\n' > "$work/rimud.toml"
 frames=$(grep -c '^(' "$log")
 echo "log: $seconds s, 7 nodes, 1 kHz: $frames frames, $(du -h "$log" | cut -f1)"

@@ -4,8 +4,8 @@
 #include <benchmark/benchmark.h>
 
 #include "fdi/noise_model.hpp"
-#include "replay/mc/experiments.hpp"
-#include "replay/mc/paper_preset.hpp"
+#include "tools/mc/experiments.hpp"
+#include "tools/mc/paper_preset.hpp"
 
 namespace rimu::mc {
 namespace {

@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:?usage: time-rimu-mc.sh BUILD_DIR [RUNS]}
 runs=${2:-21}
-mc=$build/replay/mc/rimu-mc
+mc=$build/tools/mc/rimu-mc
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/../.."
 build=${1:-build}
 runs=${2:-5}
 output=${3:-/tmp/rimu-sim-long-run.$$.log}
-sim="$build/replay/sim/rimu-sim"
+sim="$build/tools/sim/rimu-sim"
 [[ -x $sim ]] || { echo "long_run.sh: $sim not built" >&2; exit 2; }
 scenario=$(mktemp /tmp/rimu-sim-long-run.XXXXXX.toml)
 truth=$(mktemp /tmp/rimu-sim-long-run.XXXXXX.json)

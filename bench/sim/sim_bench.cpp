@@ -10,10 +10,10 @@
 #include <string>
 
 #include "replay/candump/candump_writer.hpp"
-#include "replay/sim/output_file.hpp"
-#include "replay/sim/recorder.hpp"
-#include "replay/sim/scenario_file.hpp"
-#include "replay/sim/simulation.hpp"
+#include "tools/sim/output_file.hpp"
+#include "tools/sim/recorder.hpp"
+#include "tools/sim/scenario_file.hpp"
+#include "tools/sim/simulation.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "daemon/replay/log_replay.hpp"
+#include "replay/log_replay.hpp"
 
 namespace rimu::daemon {
 

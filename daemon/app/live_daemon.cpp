@@ -24,11 +24,11 @@
 #include "daemon/config/config_render.hpp"
 #include "daemon/pipeline/pipeline.hpp"
 #include "daemon/recorder/recorder.hpp"
-#include "daemon/server/privilege_drop.hpp"
-#include "daemon/server/service_notifier.hpp"
+#include "daemon/service/privilege_drop.hpp"
+#include "daemon/service/service_notifier.hpp"
 #include "drivers/transport/serial_slcan_source.hpp"
 #include "drivers/transport/socketcan_source.hpp"
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/virtual_source.hpp"
 
 namespace rimu::daemon {
 namespace {

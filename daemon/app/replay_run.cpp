@@ -13,9 +13,9 @@
 #include "daemon/app/server_settings.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/json/health_json.hpp"
-#include "daemon/replay/journal_replay.hpp"
-#include "daemon/replay/log_replay.hpp"
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/journal_replay.hpp"
+#include "replay/log_replay.hpp"
+#include "replay/virtual_source.hpp"
 
 namespace rimu::daemon {
 namespace {

@@ -39,7 +39,7 @@ inline constexpr int kDefaultFramesKeep = 4;
 inline constexpr std::int64_t kDefaultFlushInterval_ms = 1000;
 inline constexpr std::int64_t kMaxFlushInterval_ms = 1000;
 
-// virtual_stream: VirtualRecords (drivers/transport/virtual_source.hpp) read from a FIFO;
+// virtual_stream: VirtualRecords (replay/virtual_source.hpp) read from a FIFO;
 // for tests and for measuring the live path without CAN hardware.
 enum class SourceKind : std::uint8_t { socketcan, slcan, virtual_stream };
 const char* to_string(SourceKind kind);

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "daemon/json/iso_time.hpp"
+#include "replay/iso_time.hpp"
 
 namespace rimu::daemon {
 namespace {

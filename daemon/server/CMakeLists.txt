@@ -13,10 +13,3 @@ target_include_directories(rimu_health_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_health_server
   PUBLIC Boost::headers nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::RIMU_SERVER_SYSTEMD rimud_warnings)
-
-# The daemon's side of systemd and of being started as root: sd_notify/watchdog, privilege drop.
-add_library(rimu_service STATIC
-  service_notifier.cpp
-  privilege_drop.cpp)
-target_include_directories(rimu_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rimu_service PRIVATE PkgConfig::RIMU_SERVER_SYSTEMD rimud_warnings)

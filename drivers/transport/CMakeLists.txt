@@ -14,8 +14,7 @@ add_library(rimu_transport STATIC
   frame_source.cpp
   socketcan_receive.cpp
   socketcan_source.cpp
-  serial_slcan_source.cpp
-  virtual_source.cpp)
+  serial_slcan_source.cpp)
 target_link_libraries(rimu_transport
   PUBLIC rimu_transport_codec Boost::headers Threads::Threads
   PRIVATE PkgConfig::LIBSERIALPORT rimud_warnings)

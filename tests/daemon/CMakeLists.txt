@@ -55,7 +55,7 @@ endif()
 # The live daemon on a FIFO virtual source: signals, recorder, socket (about 6 s).
 rimud_add_gtest(rimud_live_test
   SOURCES rimud_live_test.cpp
-  LIBS rimu_daemon_test_support rimu_candump rimu_transport
+  LIBS rimu_daemon_test_support rimu_candump rimu_transport rimu_replay
   LABELS daemon)
 target_compile_definitions(rimud_live_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")

@@ -24,7 +24,7 @@
 #include <sys/stat.h>
 #include <ctime>
 
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/virtual_source.hpp"
 #include "health_shape.hpp"
 #include "replay/candump/candump_reader.hpp"
 #include "rimud_process.hpp"

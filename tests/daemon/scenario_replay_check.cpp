@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "daemon/json/iso_time.hpp"
+#include "replay/iso_time.hpp"
 #include "final_state_check.hpp"
 #include "health_shape.hpp"
 #include "rimud_process.hpp"

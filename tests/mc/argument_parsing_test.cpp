@@ -1,4 +1,4 @@
-#include "replay/mc/argument_parsing.hpp"
+#include "tools/mc/argument_parsing.hpp"
 
 #include <string>
 

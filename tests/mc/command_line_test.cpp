@@ -1,4 +1,4 @@
-#include "replay/mc/command_line.hpp"
+#include "tools/mc/command_line.hpp"
 
 #include <sstream>
 #include <string>

@@ -1,4 +1,4 @@
-#include "replay/mc/monte_carlo.hpp"
+#include "tools/mc/monte_carlo.hpp"
 
 #include <numeric>
 #include <stdexcept>
@@ -7,7 +7,7 @@
 
 #include "fdi/configuration_error.hpp"
 #include "fdi/noise_model.hpp"
-#include "replay/mc/experiments.hpp"
+#include "tools/mc/experiments.hpp"
 
 namespace rimu::mc {
 namespace {

@@ -1,4 +1,4 @@
-#include "replay/mc/reproduction_report.hpp"
+#include "tools/mc/reproduction_report.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "replay/mc/paper_reference.hpp"
+#include "tools/mc/paper_reference.hpp"
 
 namespace rimu::mc {
 namespace {

@@ -1,4 +1,4 @@
-#include "replay/mc/trial_model.hpp"
+#include "tools/mc/trial_model.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "replay/mc/trial_random.hpp"
+#include "tools/mc/trial_random.hpp"
 
 #include <cmath>
 #include <cstdint>

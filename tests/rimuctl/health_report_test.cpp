@@ -1,4 +1,4 @@
-#include "daemon/rimuctl/health_report.hpp"
+#include "tools/rimuctl/health_report.hpp"
 
 #include <gtest/gtest.h>
 

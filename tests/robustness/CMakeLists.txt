@@ -31,12 +31,12 @@ if(TARGET rimud AND TARGET rimu_daemon_test_support AND TARGET rimu_candump)
   target_compile_definitions(robustness_rimud_test PRIVATE RIMUD_BINARY="$<TARGET_FILE:rimud>")
   add_dependencies(robustness_rimud_test rimud)
 endif()
-if(TARGET rimud AND TARGET rimu_daemon_test_support AND TARGET rimu_transport)
+if(TARGET rimud AND TARGET rimu_daemon_test_support AND TARGET rimu_replay)
   # The live daemon on a FIFO bus: SIGXFSZ under a file-size limit, SIGHUP re-reads, the
   # sockets it listens on (about 6 s).
   rimud_add_gtest(robustness_rimud_live_test
     SOURCES rimud_signals_test.cpp
-    LIBS rimu_daemon_test_support rimu_transport rimu_transport_codec rimu_fdi
+    LIBS rimu_daemon_test_support rimu_replay rimu_transport rimu_transport_codec rimu_fdi
     LABELS robustness)
   target_compile_definitions(robustness_rimud_live_test PRIVATE RIMUD_BINARY="$<TARGET_FILE:rimud>")
   add_dependencies(robustness_rimud_live_test rimud)

@@ -33,7 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/virtual_source.hpp"
 #include "tests/daemon/rimud_process.hpp"
 #include "tests/robustness/node_traffic.hpp"
 

@@ -1,6 +1,6 @@
 // Started as root, rimud becomes its configured user; the drop is checked in a child process
 // (it cannot be undone in the test process itself).
-#include "daemon/server/privilege_drop.hpp"
+#include "daemon/service/privilege_drop.hpp"
 
 #include <grp.h>
 #include <pwd.h>

@@ -1,6 +1,6 @@
 // sd_notify over a real datagram socket standing in for systemd's NOTIFY_SOCKET: the
 // messages a Type=notify service must send, and the watchdog's rate limit.
-#include "daemon/server/service_notifier.hpp"
+#include "daemon/service/service_notifier.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/socket.h>

@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "replay/sim/command_line.hpp"
+#include "tools/sim/command_line.hpp"
 #include "sim_test_support.hpp"
 
 namespace rimu::sim {

@@ -7,7 +7,7 @@
 #include <functional>
 
 #include "drivers/node_sample.hpp"
-#include "replay/sim/expected_health.hpp"
+#include "tools/sim/expected_health.hpp"
 
 namespace rimu::sim {
 namespace {

@@ -12,9 +12,9 @@
 #include "drivers/transport/bus_state.hpp"
 #include "replay/candump/candump_line.hpp"
 #include "replay/candump/candump_reader.hpp"
-#include "replay/sim/recorder.hpp"
-#include "replay/sim/scenario_file.hpp"
-#include "replay/sim/simulation.hpp"
+#include "tools/sim/recorder.hpp"
+#include "tools/sim/scenario_file.hpp"
+#include "tools/sim/simulation.hpp"
 #include "sim_test_support.hpp"
 
 namespace rimu::sim {

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "fdi/geometry.hpp"
-#include "replay/sim/scenario_error.hpp"
-#include "replay/sim/scenario_file.hpp"
+#include "tools/sim/scenario_error.hpp"
+#include "tools/sim/scenario_file.hpp"
 #include "sim_test_support.hpp"
 
 namespace rimu::sim {

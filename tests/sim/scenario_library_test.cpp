@@ -26,8 +26,8 @@
 #include "drivers/transport/sample_codec.hpp"
 #include "drivers/transport/slcan_parser.hpp"
 #include "replay/candump/candump_reader.hpp"
-#include "replay/sim/scenario_file.hpp"
-#include "replay/sim/simulation.hpp"
+#include "tools/sim/scenario_file.hpp"
+#include "tools/sim/simulation.hpp"
 #include "sim_test_support.hpp"
 
 namespace rimu::sim {

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "replay/sim/scenario_file.hpp"
-#include "replay/sim/simulation.hpp"
+#include "tools/sim/scenario_file.hpp"
+#include "tools/sim/simulation.hpp"
 
 namespace rimu::sim::testing {
 

@@ -10,8 +10,8 @@
 
 #include "drivers/transport/node_id_map.hpp"
 #include "drivers/transport/sample_codec.hpp"
-#include "replay/sim/motion_model.hpp"
-#include "replay/sim/simulation.hpp"
+#include "tools/sim/motion_model.hpp"
+#include "tools/sim/simulation.hpp"
 #include "sim_test_support.hpp"
 
 namespace rimu::sim {

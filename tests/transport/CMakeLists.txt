@@ -8,7 +8,7 @@ rimud_add_gtest(transport_codec_test
 # machine without CAN or UART.
 rimud_add_gtest(transport_source_test
   SOURCES virtual_source_test.cpp device_source_test.cpp
-  LIBS rimu_transport)
+  LIBS rimu_transport rimu_replay)
 
 # White-box: the recvmsg / control-message / kernel-struct layer of the SocketCAN source.
 rimud_add_gtest(transport_socketcan_whitebox_test

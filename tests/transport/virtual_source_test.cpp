@@ -1,6 +1,6 @@
 // Black-box: the virtual source, by direct injection and over a real socketpair read inside
 // the io_context, feeding the router into NodeSamples.
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/virtual_source.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/socket.h>

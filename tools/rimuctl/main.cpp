@@ -1,0 +1,111 @@
+// rimuctl: a person's (and a script's) view of a running rimud, over the health socket.
+// Exit status: 0 done, 1 rimud refused or reported an error, 2 rimud could not be reached.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include "tools/rimuctl/health_connection.hpp"
+#include "tools/rimuctl/health_report.hpp"
+
+namespace {
+
+constexpr const char* kDefaultSocket = "/run/rimud/rimud.sock";
+
+// CLI11's PositiveNumber prints DBL_MAX as the upper bound; these say what is meant. They
+// run before conversion, so they parse the text themselves and reject what does not parse.
+const CLI::Validator kPositiveSeconds(
+    [](std::string& text) {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      return (end != text.c_str() && *end == '\0' && v > 0.0) ? std::string() : "must be a number of seconds above 0";
+    },
+    "SECONDS>0");
+const CLI::Validator kSensorNumber(
+    [](std::string& text) {
+      char* end = nullptr;
+      const long v = std::strtol(text.c_str(), &end, 10);
+      return (end != text.c_str() && *end == '\0' && v >= 1) ? std::string() : "must be a sensor number, from 1";
+    },
+    ">=1");
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using rimu::rimuctl::HealthConnection;
+
+  CLI::App app{"rimuctl: query and control a running rimud over its health socket"};
+  app.require_subcommand(1);
+  app.fallthrough();  // global options may follow the subcommand too
+  std::string socket_path = kDefaultSocket;
+  double timeout_s = 5.0;
+  app.add_option("--socket", socket_path, "rimud's health socket")->capture_default_str();
+  app.add_option("--timeout", timeout_s, "seconds to wait for each reply")
+      ->capture_default_str()
+      ->check(kPositiveSeconds);
+
+  bool health_json = false;
+  auto* health = app.add_subcommand("health", "per-sensor health now (a table; --json for scripts)");
+  health->add_flag("--json", health_json, "print the HEALTH object as JSON");
+
+  bool watch_json = false;
+  unsigned watch_epochs = 0;
+  std::size_t watch_count = 0;
+  auto* watch = app.add_subcommand("watch", "follow health: a line per change (and per N epochs)");
+  watch->add_flag("--json", watch_json, "print each HEALTH object as JSON");
+  watch->add_option("--epochs", watch_epochs, "also every Nth epoch (0: changes only)")->capture_default_str();
+  watch->add_option("--count", watch_count, "stop after this many objects (0: never)")->capture_default_str();
+
+  bool stats_json = false;
+  auto* stats = app.add_subcommand("stats", "counters: frames, drops, bus, clocks, latency");
+  stats->add_flag("--json", stats_json, "print the STATS object as JSON");
+
+  bool config_json = false;
+  auto* config = app.add_subcommand("config", "the configuration rimud is running with");
+  config->add_flag("--json", config_json, "print the CONFIG object as JSON");
+
+  int reset_sensor = 0;
+  auto* reset = app.add_subcommand("reset", "clear the latched fault of sensor N (root or admin group)");
+  reset->add_option("N", reset_sensor, "sensor number, from 1")->required()->check(kSensorNumber);
+
+  CLI11_PARSE(app, argc, argv);
+
+  const auto timeout = std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000.0));
+  try {
+    HealthConnection connection(socket_path, timeout);
+    if (health->parsed()) {
+      const auto object = connection.request("?HEALTH;", "HEALTH");
+      std::cout << (health_json ? object.dump() + "\n" : rimu::rimuctl::render_health_table(object));
+    } else if (stats->parsed()) {
+      const auto object = connection.request("?STATS;", "STATS");
+      std::cout << (stats_json ? object.dump() + "\n" : rimu::rimuctl::render_flat(object));
+    } else if (config->parsed()) {
+      const auto object = connection.request("?CONFIG;", "CONFIG");
+      std::cout << (config_json ? object.dump() + "\n" : rimu::rimuctl::render_flat(object));
+    } else if (reset->parsed()) {
+      const auto object = connection.request("?RESET={\"sensor\":" + std::to_string(reset_sensor) + "};", "RESET");
+      std::cout << object.value("message", "sensor " + std::to_string(reset_sensor) + " reset") << "\n";
+    } else if (watch->parsed()) {
+      const auto ack = connection.request(
+          "?WATCH={\"enable\":true,\"epochs\":" + std::to_string(watch_epochs) + "};", "WATCH");
+      (void)ack;
+      for (std::size_t seen = 0; watch_count == 0 || seen < watch_count;) {
+        const auto object = connection.next_object(std::nullopt);
+        const std::string cls = object.value("class", "");
+        if (cls == "ERROR") throw rimu::rimuctl::DaemonError(object.value("message", object.dump()));
+        if (cls != "HEALTH") continue;
+        ++seen;
+        std::cout << (watch_json ? object.dump() : rimu::rimuctl::render_health_line(object)) << std::endl;
+      }
+    }
+  } catch (const rimu::rimuctl::DaemonError& e) {
+    std::cerr << "rimuctl: rimud at " << socket_path << ": " << e.what() << "\n";
+    return 1;
+  } catch (const rimu::rimuctl::ConnectionError& e) {
+    std::cerr << "rimuctl: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
