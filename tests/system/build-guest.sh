@@ -5,8 +5,10 @@
 # (apt-get download, unpacked with dpkg-deb); the .debs and the unpacked kernel are cached
 # in --cache-dir, so a second run needs no network.
 #
-#   build-guest.sh --out-dir DIR [--cache-dir DIR] [--steps DIR] [--bin FILE]... [--file FILE]...
+#   build-guest.sh --out-dir DIR --steps DIR [--cache-dir DIR] [--bin FILE]... [--file FILE]...
 #                  [--module NAME]...
+#
+# --steps is required (an empty directory for a guest without steps).
 #
 # Writes DIR/kernel (the uncompressed PVH vmlinux when the image has one, else the bzImage),
 # DIR/initramfs.cpio.gz and DIR/manifest.txt (what went in).
@@ -23,6 +25,7 @@ modules=(can can-raw vcan)
 user_packages=(busybox-static can-utils iproute2)
 
 die() { echo "build-guest: error: $*" >&2; exit 1; }
+usage="usage: build-guest.sh --out-dir DIR --steps DIR [--cache-dir DIR] [--bin FILE]... [--file FILE]... [--module NAME]..."
 log() { echo "build-guest: $*" >&2; }
 
 while (($#)); do
@@ -37,13 +40,16 @@ while (($#)); do
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
-[[ -n $out_dir ]] || die "--out-dir is required"
+missing=()
+[[ -n $out_dir ]] || missing+=(--out-dir)
+[[ -n $steps_dir ]] || missing+=(--steps)
+((${#missing[@]} == 0)) || die "missing ${missing[*]}"$'\n'"$usage"
 [[ -n $cache_dir ]] || cache_dir="$out_dir/../guest-cache"
 for tool in apt-get apt-cache dpkg-deb cpio gzip xz ldd modinfo readelf flock; do
   command -v "$tool" >/dev/null || die "'$tool' is not installed (run scripts/install-deps.sh)"
 done
 for f in "${bins[@]}" "${files[@]}"; do [[ -f $f ]] || die "no such file: $f"; done
-[[ -z $steps_dir || -d $steps_dir ]] || die "no such steps directory: $steps_dir"
+[[ -d $steps_dir ]] || die "no such steps directory: $steps_dir"
 
 mkdir -p "$out_dir" "$cache_dir/debs"
 out_dir="$(cd "$out_dir" && pwd)"

@@ -20,6 +20,7 @@ files=()
 dropin=""
 
 die() { echo "build-systemd-guest: error: $*" >&2; exit 1; }
+usage="usage: build-systemd-guest.sh --out-dir DIR --build-dir BUILD --steps DIR [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--dropin FILE]"
 log() { echo "build-systemd-guest: $*" >&2; }
 
 while (($#)); do
@@ -35,7 +36,11 @@ while (($#)); do
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
-[[ -n $out_dir && -n $build_dir && -n $steps_dir ]] || die "--out-dir, --build-dir and --steps are required"
+missing=()
+[[ -n $out_dir ]] || missing+=(--out-dir)
+[[ -n $build_dir ]] || missing+=(--build-dir)
+[[ -n $steps_dir ]] || missing+=(--steps)
+((${#missing[@]} == 0)) || die "missing ${missing[*]}"$'\n'"$usage"
 [[ -f $build_dir/cmake_install.cmake ]] || die "$build_dir is not a configured build tree (no cmake_install.cmake)"
 [[ -d $steps_dir ]] || die "no such steps directory: $steps_dir"
 for f in "${files[@]}" ${dropin:+"$dropin"}; do [[ -f $f ]] || die "no such file: $f"; done
@@ -58,7 +63,7 @@ stage_done() {
 # 1. Kernel and modules: the busybox harness's builder, which downloads and caches them. Its
 # initramfs is not booted here; the modules are taken out of it.
 kernel_guest="$out_dir/kernel-guest"
-# An empty steps directory: build-guest.sh (today) fails without --steps.
+# An empty steps directory: build-guest.sh requires --steps.
 mkdir -p "$out_dir/kernel-guest-steps"
 bash "$here/../build-guest.sh" --out-dir "$kernel_guest" --cache-dir "$guest_cache" --steps "$out_dir/kernel-guest-steps" \
   >"$out_dir/build-guest.log" 2>&1 ||
