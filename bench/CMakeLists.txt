@@ -1,7 +1,4 @@
-file(GLOB children LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
-list(SORT children)
-foreach(child IN LISTS children)
-  if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${child}")
-    rimud_add_subdirectory_if_present(${child})
-  endif()
+# Google Benchmark programs, one folder per area (bench/README.md).
+foreach(area alignment daemon fdi mc server sim transport)
+  add_subdirectory(${area})
 endforeach()

@@ -1,10 +1,3 @@
-# Folders are owned by different pieces of work and appear over time; a missing one is not an error.
-macro(rimud_add_subdirectory_if_present dir)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
-    add_subdirectory(${dir})
-  endif()
-endmacro()
-
 # One GoogleTest executable per test file; CTest sees each TEST as its own entry.
 function(rimud_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})

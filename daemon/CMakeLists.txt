@@ -1,15 +1,15 @@
-# rimud: the daemon composes the layers. The socket server and rimuctl come first (daemon-
-# socket's folders); the pipeline, configuration, recorder, replay and main are daemon-core's.
-rimud_add_subdirectory_if_present(server)
-rimud_add_subdirectory_if_present(service)
+# rimud composes fdi/, drivers/ and replay/ (daemon/README.md); it never includes tools/.
+add_subdirectory(server)
+add_subdirectory(service)
 
-# The pipeline needs the alignment and the health engine; until both are in the tree there
-# is nothing of rimud to build (the server and rimuctl still build on their own).
-if(NOT (TARGET rimu_alignment AND TARGET rimu_health AND TARGET rimu_transport AND TARGET rimu_candump
-        AND TARGET rimu_health_server AND TARGET rimu_service))
-  message(STATUS "rimud: a layer it composes is missing; rimud not built")
-  return()
-endif()
+# The layers come from folders added before this one; without one rimud cannot be built, and
+# the configure step says which.
+foreach(layer rimu_fdi rimu_health rimu_alignment rimu_transport rimu_candump rimu_replay
+              rimu_health_server rimu_service)
+  if(NOT TARGET ${layer})
+    message(FATAL_ERROR "daemon/: rimud needs the library ${layer}, which no folder added before daemon/ defines")
+  endif()
+endforeach()
 
 find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -52,3 +52,4 @@ target_link_libraries(rimu_daemon_app
 
 add_executable(rimud app/main.cpp)
 target_link_libraries(rimud PRIVATE rimu_daemon_app rimud_warnings)
+install(TARGETS rimud RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

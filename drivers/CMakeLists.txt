@@ -2,6 +2,5 @@
 add_library(rimu_driver_types INTERFACE)
 target_include_directories(rimu_driver_types INTERFACE ${PROJECT_SOURCE_DIR})
 
-foreach(child transport alignment)
-  rimud_add_subdirectory_if_present(${child})
-endforeach()
+add_subdirectory(transport)
+add_subdirectory(alignment)

@@ -1,5 +1,6 @@
-# The installation: rimud and the system integration around it (units, sysusers entry, the
-# example /etc/rimud/rimud.toml, documentation). rimuctl's rule is in tools/rimuctl/.
+# The system integration around rimud (units, sysusers entry, the example
+# /etc/rimud/rimud.toml, documentation); each program installs from its own folder (rimud
+# from daemon/, rimuctl from tools/rimuctl/).
 #
 #   cmake --install BUILD [--prefix /usr]      (DESTDIR=... for a staging tree)
 #
@@ -7,14 +8,8 @@
 # DESTDIR give units that start the binary and read the configuration they were installed
 # with: /usr -> /usr/bin/rimud and /etc/rimud/rimud.toml (the units as written here),
 # /usr/local -> /usr/local/bin/rimud and /usr/local/etc/rimud/rimud.toml.
-include(GNUInstallDirs)
 set(RIMUD_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING "where systemd units are installed (relative to the prefix)")
 set(RIMUD_SYSUSERS_DIR "lib/sysusers.d" CACHE STRING "where sysusers.d files are installed (relative to the prefix)")
-
-# rimud is defined by daemon/ (added before this folder) only once all its layers exist.
-if(TARGET rimud)
-  install(TARGETS rimud RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
 
 install(CODE "
   set(RIMUD_UNIT_SOURCES \"${CMAKE_CURRENT_SOURCE_DIR}/rimud.service;${CMAKE_CURRENT_SOURCE_DIR}/rimud.socket;${CMAKE_CURRENT_SOURCE_DIR}/rimud-can@.service\")

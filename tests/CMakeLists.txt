@@ -1,7 +1,5 @@
-file(GLOB children LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
-list(SORT children)
-foreach(child IN LISTS children)
-  if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${child}")
-    rimud_add_subdirectory_if_present(${child})
-  endif()
+# GoogleTest suites and CTest scripts, one folder per area (tests/README.md).
+foreach(area alignment candump daemon fdi fuzz layers mc rimuctl robustness scenarios server sim
+             system systemd transport)
+  add_subdirectory(${area})
 endforeach()

@@ -1,6 +1,3 @@
-if(NOT TARGET rimud)
-  return()
-endif()
 rimud_add_benchmark(daemon_bench
   SOURCES daemon_bench.cpp
   LIBS rimu_daemon_app rimu_daemon_pipeline rimu_candump)

@@ -1,8 +1,4 @@
 # rimud: configuration, JSON, recorder, pipeline, and end to end through the real binary.
-if(NOT TARGET rimud)
-  return()
-endif()
-
 find_package(nlohmann_json 3 REQUIRED)
 
 add_library(rimu_daemon_test_support STATIC rimud_process.cpp)
@@ -14,21 +10,19 @@ rimud_add_gtest(daemon_config_test
 
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
 # requiring the fixture that generates its log and truth (tests/scenarios/).
-if(TARGET rimu-sim AND EXISTS ${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cmake)
-  include(${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cmake)
-  add_executable(daemon_scenario_replay_check scenario_replay_check.cpp)
-  target_link_libraries(daemon_scenario_replay_check PRIVATE rimu_daemon_test_support rimu_daemon_pipeline
-                        GTest::gtest rimud_warnings)
-  set(work ${CMAKE_CURRENT_BINARY_DIR}/scenario_configs)
-  file(MAKE_DIRECTORY ${work})
-  foreach(name IN LISTS RIMU_SCENARIOS)
-    rimu_scenario_outputs(${name} log truth slcan)
-    add_test(NAME daemon.replay.${name}
-      COMMAND daemon_scenario_replay_check $<TARGET_FILE:rimud> ${log} ${truth} ${work})
-    set_tests_properties(daemon.replay.${name} PROPERTIES
-      FIXTURES_REQUIRED rimu_scenario_${name} LABELS "daemon;e2e" TIMEOUT 120)
-  endforeach()
-endif()
+include(${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cmake)
+add_executable(daemon_scenario_replay_check scenario_replay_check.cpp)
+target_link_libraries(daemon_scenario_replay_check PRIVATE rimu_daemon_test_support rimu_daemon_pipeline
+                      GTest::gtest rimud_warnings)
+set(work ${CMAKE_CURRENT_BINARY_DIR}/scenario_configs)
+file(MAKE_DIRECTORY ${work})
+foreach(name IN LISTS RIMU_SCENARIOS)
+  rimu_scenario_outputs(${name} log truth slcan)
+  add_test(NAME daemon.replay.${name}
+    COMMAND daemon_scenario_replay_check $<TARGET_FILE:rimud> ${log} ${truth} ${work})
+  set_tests_properties(daemon.replay.${name} PROPERTIES
+    FIXTURES_REQUIRED rimu_scenario_${name} LABELS "daemon;e2e" TIMEOUT 120)
+endforeach()
 
 # The binary: --check-config, exit statuses, replay output, malformed lines, journal replay,
 # a replay serving the socket.
@@ -41,16 +35,14 @@ target_compile_definitions(rimud_cli_test PRIVATE
 add_dependencies(rimud_cli_test rimud)
 
 # The committed sample log: it replays to its truth, and it is what its scenario generates.
-if(TARGET daemon_scenario_replay_check)
-  set(samples ${PROJECT_SOURCE_DIR}/daemon/samples)
-  add_test(NAME daemon.sample.replay
-    COMMAND daemon_scenario_replay_check $<TARGET_FILE:rimud> ${samples}/sample.log ${samples}/sample.truth.json
-            ${CMAKE_CURRENT_BINARY_DIR}/scenario_configs)
-  add_test(NAME daemon.sample.regenerates
-    COMMAND sh -c "\"$1\" \"$2/sample.toml\" -o \"$3/sample.log\" && cmp \"$3/sample.log\" \"$2/sample.log\""
-            sh $<TARGET_FILE:rimu-sim> ${samples} ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(daemon.sample.replay daemon.sample.regenerates PROPERTIES LABELS "daemon;e2e" TIMEOUT 60)
-endif()
+set(samples ${PROJECT_SOURCE_DIR}/daemon/samples)
+add_test(NAME daemon.sample.replay
+  COMMAND daemon_scenario_replay_check $<TARGET_FILE:rimud> ${samples}/sample.log ${samples}/sample.truth.json
+          ${CMAKE_CURRENT_BINARY_DIR}/scenario_configs)
+add_test(NAME daemon.sample.regenerates
+  COMMAND sh -c "\"$1\" \"$2/sample.toml\" -o \"$3/sample.log\" && cmp \"$3/sample.log\" \"$2/sample.log\""
+          sh $<TARGET_FILE:rimu-sim> ${samples} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(daemon.sample.replay daemon.sample.regenerates PROPERTIES LABELS "daemon;e2e" TIMEOUT 60)
 
 # The live daemon on a FIFO virtual source: signals, recorder, socket (about 6 s).
 rimud_add_gtest(rimud_live_test

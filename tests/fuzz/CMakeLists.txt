@@ -92,15 +92,10 @@ endfunction()
 rimu_add_fuzz_target(candump SOURCES candump_fuzz.cpp LIBS rimu_candump DICT dict/candump.dict MAX_LEN 16384)
 rimu_add_fuzz_target(slcan SOURCES slcan_fuzz.cpp LIBS rimu_transport_codec DICT dict/slcan.dict)
 rimu_add_fuzz_target(sample_codec SOURCES sample_codec_fuzz.cpp LIBS rimu_transport_codec)
-if(TARGET rimu_health_server)
-  rimu_add_fuzz_target(request_line SOURCES request_line_fuzz.cpp LIBS rimu_health_server
-                       DICT dict/request_line.dict)
-endif()
-# The configuration and the pipeline need the daemon's libraries (daemon/CMakeLists.txt
-# builds them only when every layer is in the tree).
-if(TARGET rimu_daemon_pipeline)
-  rimu_add_fuzz_target(config SOURCES config_fuzz.cpp pipeline_invariants.cpp published_objects.cpp
-                       LIBS rimu_daemon_pipeline DICT dict/config.dict)
-  rimu_add_fuzz_target(pipeline SOURCES pipeline_fuzz.cpp frame_script.cpp pipeline_invariants.cpp
-                       published_objects.cpp LIBS rimu_daemon_pipeline)
-endif()
+rimu_add_fuzz_target(request_line SOURCES request_line_fuzz.cpp LIBS rimu_health_server
+                     DICT dict/request_line.dict)
+# The configuration and the pipeline, through the daemon's libraries.
+rimu_add_fuzz_target(config SOURCES config_fuzz.cpp pipeline_invariants.cpp published_objects.cpp
+                     LIBS rimu_daemon_pipeline DICT dict/config.dict)
+rimu_add_fuzz_target(pipeline SOURCES pipeline_fuzz.cpp frame_script.cpp pipeline_invariants.cpp
+                     published_objects.cpp LIBS rimu_daemon_pipeline)

@@ -40,8 +40,9 @@ add_test(NAME system_drivers
           ${system_drivers_files})
 set_tests_properties(system_drivers PROPERTIES LABELS system TIMEOUT 600 PROCESSORS 1)
 
-# rimud itself in the guest (uses system_guest_cache).
+# rimud itself in the guest (uses system_guest_cache), and under systemd.
 add_subdirectory(daemon)
+add_subdirectory(systemd)
 
 # The guest's step helpers, on the host under the same busybox sh: fast, no QEMU.
 find_program(RIMUD_BUSYBOX busybox)

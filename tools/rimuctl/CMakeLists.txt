@@ -8,4 +8,4 @@ target_link_libraries(rimu_rimuctl PUBLIC Boost::headers nlohmann_json::nlohmann
 
 add_executable(rimuctl main.cpp)
 target_link_libraries(rimuctl PRIVATE rimu_rimuctl CLI11::CLI11 rimud_warnings)
-install(TARGETS rimuctl RUNTIME DESTINATION bin)
+install(TARGETS rimuctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

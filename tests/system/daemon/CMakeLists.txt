@@ -2,9 +2,6 @@
 # ttyS1, fed by can-utils and the host (docs/system-test.md); and
 # system_daemon_replay_agreement: the same logs through `rimud --replay` on the host must
 # end in the health the guest's live runs ended in.
-if(NOT TARGET rimud OR NOT TARGET rimuctl OR NOT TARGET rimu-sim)
-  return()
-endif()
 find_package(nlohmann_json 3 REQUIRED)
 
 add_executable(rimu-notify-listen notify_listener.cpp)

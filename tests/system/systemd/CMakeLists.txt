@@ -2,13 +2,6 @@
 # with systemd as PID 1) in QEMU, installed by `cmake --install` of this build tree. See
 # docs/system-test.md, "The systemd guest".
 
-if(NOT (TARGET rimud AND TARGET rimuctl AND TARGET rimu-sim))
-  # Not silently absent: the entry exists and fails, saying why.
-  add_test(NAME system_systemd COMMAND sh -c "echo 'system_systemd: rimud, rimuctl or rimu-sim is not built in this tree'; exit 1")
-  set_tests_properties(system_systemd PROPERTIES LABELS "system;systemd-guest")
-  return()
-endif()
-
 # The scenario the guest plays into vcan0, and its truth (made by rimu-sim at build time).
 set(systemd_guest_data
   ${CMAKE_CURRENT_BINARY_DIR}/data/scenario.log
