@@ -1,6 +1,6 @@
 #include "replay/iso_time.hpp"
 
-namespace rimu::daemon {
+namespace rimu::replay {
 namespace {
 
 constexpr std::int64_t kMicrosPerDay = 86'400'000'000;
@@ -101,4 +101,4 @@ std::optional<std::int64_t> parse_iso_time(std::string_view s) {
   return (seconds * 1'000'000 + micro) * 1000;
 }
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

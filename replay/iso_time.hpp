@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace rimu::daemon {
+namespace rimu::replay {
 
 inline constexpr std::size_t kIsoTimeLength = 27;  // "YYYY-MM-DDTHH:MM:SS.uuuuuuZ"
 
@@ -26,4 +26,4 @@ inline std::string iso_time_string(std::int64_t time_ns) { return std::string(is
 // The inverse, for exactly that form (a journal being replayed); nullopt for anything else.
 std::optional<std::int64_t> parse_iso_time(std::string_view text);
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

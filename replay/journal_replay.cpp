@@ -4,7 +4,7 @@
 
 #include "replay/iso_time.hpp"
 
-namespace rimu::daemon {
+namespace rimu::replay {
 
 bool looks_like_journal(const std::string& path) {
   std::ifstream in(path);
@@ -112,4 +112,4 @@ void JournalReplay::run_batch() {
   boost::asio::post(io_, [this] { run_batch(); });
 }
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

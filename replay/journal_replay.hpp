@@ -17,7 +17,7 @@
 #include "replay/log_replay.hpp"
 #include "drivers/transport/asio.hpp"
 
-namespace rimu::daemon {
+namespace rimu::replay {
 
 struct JournalProblem {
   std::uint64_t line_number = 0;
@@ -75,4 +75,4 @@ class JournalReplay {
   std::chrono::steady_clock::time_point wall_start_;
 };
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

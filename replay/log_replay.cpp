@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace rimu::daemon {
+namespace rimu::replay {
 
 ReplaySpeed ReplaySpeed::parse(std::string_view text) {
   if (text == "max") return ReplaySpeed{true, 0.0};
@@ -18,7 +18,7 @@ ReplaySpeed ReplaySpeed::parse(std::string_view text) {
 }
 
 LogReplay::LogReplay(boost::asio::io_context& io, const std::string& log_path,
-                     std::vector<drivers::VirtualSource*> sources, std::vector<std::vector<std::string>> source_aliases,
+                     std::vector<VirtualSource*> sources, std::vector<std::vector<std::string>> source_aliases,
                      ReplaySpeed speed)
     : io_(io),
       reader_(log_path),
@@ -103,4 +103,4 @@ void LogReplay::run_batch() {
   boost::asio::post(io_, [this] { run_batch(); });
 }
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

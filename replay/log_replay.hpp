@@ -16,7 +16,7 @@
 #include "replay/virtual_source.hpp"
 #include "replay/candump/candump_reader.hpp"
 
-namespace rimu::daemon {
+namespace rimu::replay {
 
 struct ReplaySpeed {
   bool max = false;
@@ -43,7 +43,7 @@ class LogReplay {
   // sources[i] is the virtual source of the configured source i; source_aliases[i] are the
   // log interface names that go to it (its name, its interface). With one source, frames of
   // any interface go to it. Throws std::runtime_error when the log cannot be opened.
-  LogReplay(boost::asio::io_context& io, const std::string& log_path, std::vector<drivers::VirtualSource*> sources,
+  LogReplay(boost::asio::io_context& io, const std::string& log_path, std::vector<VirtualSource*> sources,
             std::vector<std::vector<std::string>> source_aliases, ReplaySpeed speed);
 
   // Starts reading; on_end is called (in the io_context) after the last frame.
@@ -59,7 +59,7 @@ class LogReplay {
 
   boost::asio::io_context& io_;
   replay::CandumpReader reader_;
-  std::vector<drivers::VirtualSource*> sources_;
+  std::vector<VirtualSource*> sources_;
   std::vector<std::vector<std::string>> aliases_;
   ReplaySpeed speed_;
   boost::asio::steady_timer timer_;
@@ -73,4 +73,4 @@ class LogReplay {
   std::chrono::steady_clock::time_point wall_start_;
 };
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <string>
 
-namespace rimu::drivers {
+namespace rimu::replay {
 namespace {
 
 constexpr std::uint8_t kFlagExtended = 1;
@@ -16,7 +16,7 @@ constexpr std::size_t kHeaderSize = 16;
 
 }  // namespace
 
-VirtualRecord to_virtual_record(const CanFrame& frame, std::int64_t host_time_ns) {
+VirtualRecord to_virtual_record(const drivers::CanFrame& frame, std::int64_t host_time_ns) {
   VirtualRecord r{};
   const auto t = static_cast<std::uint64_t>(host_time_ns);
   for (std::size_t i = 0; i < 8; ++i) r[i] = static_cast<std::byte>(t >> (8 * i));
@@ -30,18 +30,18 @@ VirtualRecord to_virtual_record(const CanFrame& frame, std::int64_t host_time_ns
   return r;
 }
 
-std::optional<CanFrame> from_virtual_record(std::span<const std::byte, kVirtualRecordSize> r,
+std::optional<drivers::CanFrame> from_virtual_record(std::span<const std::byte, kVirtualRecordSize> r,
                                             std::int64_t& host_time_ns) {
   if (static_cast<std::uint8_t>(r[15]) != kVirtualRecordMagic) return std::nullopt;
   const auto flags = static_cast<std::uint8_t>(r[12]);
   if (flags & ~(kFlagExtended | kFlagRemote | kFlagError | kFlagFd)) return std::nullopt;
-  CanFrame f;
+  drivers::CanFrame f;
   f.extended = (flags & kFlagExtended) != 0;
   f.remote = (flags & kFlagRemote) != 0;
   f.error = (flags & kFlagError) != 0;
   f.fd = (flags & kFlagFd) != 0;
   f.length = static_cast<std::uint8_t>(r[13]);
-  if (f.length > (f.fd ? CanFrame::kMaxFdData : CanFrame::kMaxClassicData)) return std::nullopt;
+  if (f.length > (f.fd ? drivers::CanFrame::kMaxFdData : drivers::CanFrame::kMaxClassicData)) return std::nullopt;
   f.fd_flags = static_cast<std::uint8_t>(r[14]);
   std::uint64_t t = 0;
   for (std::size_t i = 0; i < 8; ++i) t |= static_cast<std::uint64_t>(r[i]) << (8 * i);
@@ -65,7 +65,7 @@ struct VirtualSource::Impl : std::enable_shared_from_this<VirtualSource::Impl> {
     boost::system::error_code ignored;
     stream.close(ignored);
     attached = false;
-    owner->set_status(SourceStatus{SourceState::down, owner->name() + ": " + why, 0, 0});
+    owner->set_status(drivers::SourceStatus{drivers::SourceState::down, owner->name() + ": " + why, 0, 0});
   }
 
   void read_some() {
@@ -94,7 +94,7 @@ struct VirtualSource::Impl : std::enable_shared_from_this<VirtualSource::Impl> {
     std::size_t offset = 0;
     while (filled - offset >= kVirtualRecordSize) {
       std::int64_t t = 0;
-      const std::optional<CanFrame> frame = from_virtual_record(
+      const std::optional<drivers::CanFrame> frame = from_virtual_record(
           std::span<const std::byte, kVirtualRecordSize>(buffer.data() + offset, kVirtualRecordSize), t);
       offset += kVirtualRecordSize;
       if (!frame) {
@@ -103,7 +103,7 @@ struct VirtualSource::Impl : std::enable_shared_from_this<VirtualSource::Impl> {
             std::to_string(owner->counters().frames) + " frames");
         return;
       }
-      owner->deliver(ReceivedFrame{*frame, t, owner->index()});
+      owner->deliver(drivers::ReceivedFrame{*frame, t, owner->index()});
       if (owner == nullptr || !running) return;
     }
     std::memmove(buffer.data(), buffer.data() + offset, filled - offset);
@@ -113,7 +113,7 @@ struct VirtualSource::Impl : std::enable_shared_from_this<VirtualSource::Impl> {
 };
 
 VirtualSource::VirtualSource(boost::asio::io_context& io, std::string name, std::uint16_t index)
-    : FrameSource(std::move(name), index), impl_(std::make_shared<Impl>(io, this)) {}
+    : drivers::FrameSource(std::move(name), index), impl_(std::make_shared<Impl>(io, this)) {}
 
 VirtualSource::~VirtualSource() {
   drop_handlers();
@@ -125,7 +125,7 @@ void VirtualSource::start() {
   if (impl_->running) return;
   impl_->running = true;
   ++mutable_counters().opens;
-  set_status(SourceStatus{SourceState::up, {}, 0, 0});
+  set_status(drivers::SourceStatus{drivers::SourceState::up, {}, 0, 0});
   if (impl_->attached) impl_->read_some();
 }
 
@@ -135,12 +135,12 @@ void VirtualSource::stop() {
   boost::system::error_code ignored;
   impl_->stream.close(ignored);
   impl_->attached = false;
-  set_status(SourceStatus{SourceState::stopped, {}, 0, 0});
+  set_status(drivers::SourceStatus{drivers::SourceState::stopped, {}, 0, 0});
 }
 
-void VirtualSource::inject(const CanFrame& frame, std::int64_t host_time_ns) {
+void VirtualSource::inject(const drivers::CanFrame& frame, std::int64_t host_time_ns) {
   if (!impl_->running) return;
-  deliver(ReceivedFrame{frame, host_time_ns, index()});
+  deliver(drivers::ReceivedFrame{frame, host_time_ns, index()});
 }
 
 void VirtualSource::attach_stream(int fd) {
@@ -150,11 +150,11 @@ void VirtualSource::attach_stream(int fd) {
   impl_->stream.assign(fd, ec);
   if (ec) {
     ::close(fd);
-    set_status(SourceStatus{SourceState::down, name() + ": cannot read descriptor: " + ec.message(), 0, 0});
+    set_status(drivers::SourceStatus{drivers::SourceState::down, name() + ": cannot read descriptor: " + ec.message(), 0, 0});
     return;
   }
   impl_->attached = true;
   if (impl_->running) impl_->read_some();
 }
 
-}  // namespace rimu::drivers
+}  // namespace rimu::replay

@@ -13,7 +13,7 @@
 
 #include "drivers/transport/frame_source.hpp"
 
-namespace rimu::drivers {
+namespace rimu::replay {
 
 // One frame on the virtual source's stream, little-endian:
 //   0..7 host_time_ns (int64)   8..11 id   12 flags (1 extended, 2 remote, 4 error, 8 fd)
@@ -22,12 +22,12 @@ inline constexpr std::size_t kVirtualRecordSize = 80;
 inline constexpr std::uint8_t kVirtualRecordMagic = 0xA5;
 using VirtualRecord = std::array<std::byte, kVirtualRecordSize>;
 
-VirtualRecord to_virtual_record(const CanFrame& frame, std::int64_t host_time_ns);
+VirtualRecord to_virtual_record(const drivers::CanFrame& frame, std::int64_t host_time_ns);
 // nullopt for a record whose magic byte, flags or length are wrong.
-std::optional<CanFrame> from_virtual_record(std::span<const std::byte, kVirtualRecordSize> record,
+std::optional<drivers::CanFrame> from_virtual_record(std::span<const std::byte, kVirtualRecordSize> record,
                                             std::int64_t& host_time_ns);
 
-class VirtualSource final : public FrameSource {
+class VirtualSource final : public drivers::FrameSource {
  public:
   VirtualSource(boost::asio::io_context& io, std::string name, std::uint16_t index);
   ~VirtualSource() override;
@@ -37,9 +37,9 @@ class VirtualSource final : public FrameSource {
   void stop() override;
 
   // Delivers one frame now, in the caller's thread (which must be the io_context's, or the
-  // io_context must not be running). Ignored unless started. ReceivedFrame::source is
+  // io_context must not be running). Ignored unless started. drivers::ReceivedFrame::source is
   // overwritten with this source's index.
-  void inject(const CanFrame& frame, std::int64_t host_time_ns);
+  void inject(const drivers::CanFrame& frame, std::int64_t host_time_ns);
 
   // Reads VirtualRecords from a stream descriptor, which the source takes over and closes.
   // The source goes down (no retry) at end of stream, on a read error, or on a bad record
@@ -51,4 +51,4 @@ class VirtualSource final : public FrameSource {
   std::shared_ptr<Impl> impl_;
 };
 
-}  // namespace rimu::drivers
+}  // namespace rimu::replay

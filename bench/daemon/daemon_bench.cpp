@@ -87,7 +87,7 @@ void BM_ReplayCore(benchmark::State& state) {
     state.PauseTiming();
     boost::asio::io_context io;
     auto pipeline = std::make_unique<Pipeline>(config);
-    rimu::drivers::VirtualSource source(io, "can0", 0);
+    rimu::replay::VirtualSource source(io, "can0", 0);
     source.on_frame([&](const ReceivedFrame& f) { pipeline->receive(f); });
     source.start();
     std::istringstream stream(log);
@@ -136,7 +136,7 @@ void feed_nodes(int fd, double seconds, std::atomic<bool>& stop) {
   std::normal_distribution<double> noise(0.0, 0.01);
   const auto start = std::chrono::steady_clock::now();
   const auto ticks = static_cast<int>(seconds * 1000.0);
-  std::vector<rimu::drivers::VirtualRecord> batch;
+  std::vector<rimu::replay::VirtualRecord> batch;
   for (int tick = 0; tick < ticks && !stop; ++tick) {
     std::this_thread::sleep_until(start + std::chrono::microseconds(1000 * tick));
     batch.clear();
@@ -147,9 +147,9 @@ void feed_nodes(int fd, double seconds, std::atomic<bool>& stop) {
       s.counter = static_cast<std::uint8_t>(tick);
       s.has_value = true;
       s.specific_force_mps2 = 9.80665 * cone.axis(k - 1).z() + noise(rng);
-      batch.push_back(rimu::drivers::to_virtual_record(rimu::drivers::encode_sample(s, map), realtime_ns()));
+      batch.push_back(rimu::replay::to_virtual_record(rimu::drivers::encode_sample(s, map), realtime_ns()));
     }
-    const auto bytes = static_cast<std::size_t>(batch.size() * rimu::drivers::kVirtualRecordSize);
+    const auto bytes = static_cast<std::size_t>(batch.size() * rimu::replay::kVirtualRecordSize);
     if (::write(fd, batch.data(), bytes) != static_cast<ssize_t>(bytes)) return;
   }
 }
@@ -180,7 +180,7 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
     });
     int fds[2];
     ::socketpair(AF_UNIX, SOCK_STREAM, 0, fds);
-    rimu::drivers::VirtualSource source(io, "can0", 0);
+    rimu::replay::VirtualSource source(io, "can0", 0);
     source.on_frame([&](const ReceivedFrame& f) {
       trigger_ns = f.host_time_ns;
       pipeline.receive(f);

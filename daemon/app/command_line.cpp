@@ -44,7 +44,7 @@ std::optional<int> parse_command_line(int argc, const char* const* argv, Command
   if (*socket_opt) out.socket_path = socket_path;
   if (*speed_opt) {
     try {
-      out.speed = ReplaySpeed::parse(speed);
+      out.speed = replay::ReplaySpeed::parse(speed);
     } catch (const std::invalid_argument& e) {
       std::cerr << "rimud: " << e.what() << "\n";
       return kExitUsage;

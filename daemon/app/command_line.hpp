@@ -21,7 +21,7 @@ struct CommandLine {
   std::optional<std::string> config_path;
   std::optional<std::string> check_config_path;
   std::optional<std::string> replay_path;
-  ReplaySpeed speed;
+  replay::ReplaySpeed speed;
   std::optional<std::string> socket_path;
   bool hold = false;
 };

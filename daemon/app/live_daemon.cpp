@@ -42,7 +42,7 @@ std::int64_t realtime_now_ns() {
 std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, const SourceConfig& s,
                                                   std::uint16_t index) {
   if (s.kind == SourceKind::virtual_stream) {
-    auto source = std::make_unique<drivers::VirtualSource>(io, s.name, index);
+    auto source = std::make_unique<replay::VirtualSource>(io, s.name, index);
     // Read-write (fifo(7): never blocks on Linux), so the FIFO neither holds the start up
     // waiting for a writer nor reads as ended between one writer and the next.
     const int fd = ::open(s.path.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);

@@ -20,7 +20,7 @@
 namespace rimu::daemon {
 namespace {
 
-nlohmann::json replay_stats(const std::string& path, const LogReplay& replay) {
+nlohmann::json replay_stats(const std::string& path, const replay::LogReplay& replay) {
   const replay::CandumpReadCounts& c = replay.reader().counts();
   return nlohmann::json{{"log", path},
                         {"finished", replay.counts().finished},
@@ -61,7 +61,7 @@ class ReplayLifetime {
 
 int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   boost::asio::io_context io;
-  std::optional<JournalReplay> replay;
+  std::optional<replay::JournalReplay> replay;
   try {
     replay.emplace(io, *cl.replay_path, cl.speed);
   } catch (const std::exception& e) {
@@ -72,13 +72,13 @@ int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   // A journal has no pipeline behind it: the socket serves the recorded objects.
   class JournalService final : public HealthProvider {
    public:
-    JournalService(const JournalReplay& r, std::string path) : r_(r), path_(std::move(path)) {}
+    JournalService(const replay::JournalReplay& r, std::string path) : r_(r), path_(std::move(path)) {}
     nlohmann::json health() override {
       if (!r_.last_health().is_null()) return r_.last_health();
       return nlohmann::json{{"class", "HEALTH"}, {"time", nullptr}, {"epoch", 0}, {"sensors", nlohmann::json::array()}};
     }
     nlohmann::json stats() override {
-      const JournalCounts& c = r_.counts();
+      const replay::JournalCounts& c = r_.counts();
       return nlohmann::json{{"class", "STATS"},
                             {"replay",
                              {{"journal", path_},
@@ -93,7 +93,7 @@ int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     }
 
    private:
-    const JournalReplay& r_;
+    const replay::JournalReplay& r_;
     std::string path_;
   } service(*replay, *cl.replay_path);
 
@@ -115,7 +115,7 @@ int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     if (ended) return;
     ended = true;
     replay->stop();
-    const JournalCounts& c = replay->counts();
+    const replay::JournalCounts& c = replay->counts();
     err << "rimud: replayed journal " << *cl.replay_path << ": " << c.lines << " lines, " << c.health_objects
         << " HEALTH objects, " << c.malformed << " malformed lines\n"
         << replay->problem_report();
@@ -149,7 +149,7 @@ int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
 
 int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   const std::string& path = *cl.replay_path;
-  if (looks_like_journal(path)) return replay_journal(cl, out, err);
+  if (replay::looks_like_journal(path)) return replay_journal(cl, out, err);
 
   DaemonConfig config;
   try {
@@ -169,12 +169,12 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
 
   // One virtual source per configured source: the log's frames take the path a live
   // source's frames take.
-  std::vector<std::unique_ptr<drivers::VirtualSource>> sources;
-  std::vector<drivers::VirtualSource*> targets;
+  std::vector<std::unique_ptr<replay::VirtualSource>> sources;
+  std::vector<replay::VirtualSource*> targets;
   std::vector<std::vector<std::string>> aliases;
   for (std::size_t i = 0; i < config.sources.size(); ++i) {
     const SourceConfig& s = config.sources[i];
-    auto source = std::make_unique<drivers::VirtualSource>(io, s.name, static_cast<std::uint16_t>(i));
+    auto source = std::make_unique<replay::VirtualSource>(io, s.name, static_cast<std::uint16_t>(i));
     source->on_frame([&p = *pipeline](const drivers::ReceivedFrame& f) { p.receive(f); });
     source->on_status([&p = *pipeline, i](const std::string&, const drivers::SourceStatus& st) {
       p.note_source_status(static_cast<std::uint16_t>(i), st);
@@ -188,7 +188,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     sources.push_back(std::move(source));
   }
 
-  std::optional<LogReplay> replay;
+  std::optional<replay::LogReplay> replay;
   try {
     replay.emplace(io, path, targets, aliases, cl.speed);
   } catch (const std::exception& e) {
@@ -220,7 +220,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     replay->stop();
     // No flush past the last frame: epochs after the nodes' last samples would only say
     // "stale" about a log that merely ended. The final state is the last epoch's.
-    const LogReplayCounts& rc = replay->counts();
+    const replay::LogReplayCounts& rc = replay->counts();
     outputs.write_final();
     if (server) server->publish(health_object(*pipeline), true, pipeline->epochs());
     const replay::CandumpReadCounts& c = replay->reader().counts();

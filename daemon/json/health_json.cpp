@@ -9,7 +9,7 @@ namespace {
 
 using nlohmann::json;
 
-json time_or_null(std::int64_t ns) { return ns == 0 ? json(nullptr) : json(iso_time_string(ns)); }
+json time_or_null(std::int64_t ns) { return ns == 0 ? json(nullptr) : json(replay::iso_time_string(ns)); }
 
 json frame_counts(const drivers::FrameCounts& f) {
   return json{{"samples", f.samples},
@@ -121,7 +121,7 @@ json health_object(const Pipeline& p) {
   }
   return json{
       {"class", "HEALTH"},
-      {"time", known ? json(iso_time_string(h.time_ns)) : json(nullptr)},
+      {"time", known ? json(replay::iso_time_string(h.time_ns)) : json(nullptr)},
       {"epoch", known ? h.epoch : 0},
       {"method", fdi::to_string(p.config().fdi.detector)},
       {"sensors", std::move(sensors)},
@@ -205,7 +205,7 @@ json stats_object(const Pipeline& p) {
   const drivers::alignment::AlignerStats& as = a.stats();
   return json{
       {"class", "STATS"},
-      {"time", p.has_health() ? json(iso_time_string(p.health().time_ns)) : json(nullptr)},
+      {"time", p.has_health() ? json(replay::iso_time_string(p.health().time_ns)) : json(nullptr)},
       {"epochs", p.epochs()},
       {"health_changes", p.health_changes()},
       {"epochs_skipped", as.epochs_skipped},

@@ -88,7 +88,7 @@ Played play_sample(int writer, std::int64_t until_ns,
     const std::optional<std::int64_t> send_ns = send_at_ns(at_ns);
     if (!send_ns) continue;
     std::this_thread::sleep_until(start + std::chrono::nanoseconds(*send_ns));
-    const rimu::drivers::VirtualRecord r = rimu::drivers::to_virtual_record(rec.frame, realtime_ns());
+    const rimu::replay::VirtualRecord r = rimu::replay::to_virtual_record(rec.frame, realtime_ns());
     if (::write(writer, r.data(), r.size()) != static_cast<ssize_t>(r.size())) {
       played.write_failed = true;
       break;

@@ -64,7 +64,7 @@ const Replay& replay() {
 }
 
 double seconds_of(const Replay& r, const json& health) {
-  const std::optional<std::int64_t> t = rimu::daemon::parse_iso_time(health["time"].get<std::string>());
+  const std::optional<std::int64_t> t = rimu::replay::parse_iso_time(health["time"].get<std::string>());
   return t ? static_cast<double>(*t - r.start_ns) * 1e-9 : std::nan("");
 }
 

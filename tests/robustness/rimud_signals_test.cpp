@@ -129,7 +129,7 @@ class LiveRimud {
     for (std::int64_t r = 0; !stop_; ++r) {
       std::this_thread::sleep_until(start + r * 10ms);
       for (const drivers::ReceivedFrame& f : traffic.round(r)) {
-        const drivers::VirtualRecord rec = drivers::to_virtual_record(f.frame, realtime_ns());
+        const replay::VirtualRecord rec = replay::to_virtual_record(f.frame, realtime_ns());
         if (::write(writer_, rec.data(), rec.size()) != static_cast<ssize_t>(rec.size())) return;
         ++fed_;
       }

@@ -17,6 +17,10 @@ namespace rimu::drivers {
 namespace {
 
 using namespace std::chrono_literals;
+using replay::from_virtual_record;
+using replay::to_virtual_record;
+using replay::VirtualRecord;
+using replay::VirtualSource;
 
 CanFrame sample_frame(int node, std::uint8_t counter) {
   NodeSample s;
