@@ -8,7 +8,7 @@ rimud_add_gtest(alignment_epoch_aligner_test SOURCES epoch_aligner_test.cpp LIBS
 
 # rimu-align, the binary as a shell runs it and its library in process.
 rimud_add_gtest(alignment_rimu_align_test SOURCES rimu_align_test.cpp
-  LIBS rimu_align_replay rimu_alignment_sim rimu_candump rimu_transport_codec)
+  LIBS rimu_align rimu_alignment_sim rimu_candump rimu_transport_codec)
 add_dependencies(alignment_rimu_align_test rimu-align)
 target_compile_definitions(alignment_rimu_align_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")
 

@@ -19,7 +19,7 @@
 #include "replay/candump/candump_writer.hpp"
 #include "tests/alignment/simulated_nodes.hpp"
 
-namespace rimu::replay {
+namespace rimu::align {
 namespace {
 
 constexpr std::int64_t kHostStart_ns = 1'700'000'000'000'000'000;
@@ -73,7 +73,7 @@ class RimuAlignLog : public ::testing::Test {
     path_ = temp_path("fixture.log");
     std::ofstream file(path_);
     file << "# recorded by the rimu-align test fixture\n";
-    CandumpWriter writer(file);
+    replay::CandumpWriter writer(file);
     const drivers::NodeIdMap map;
     bool wrote_extras = false;
     for (;;) {
@@ -169,7 +169,7 @@ TEST_F(RimuAlignLog, TheBinaryAndTheLibraryGiveTheSameStream) {
   LogAlignmentOptions options;
   options.interface = "can0";
   LogAlignment alignment(options);
-  CandumpReader reader(path_);
+  replay::CandumpReader reader(path_);
   std::ostringstream out;
   const LogAlignmentResult result = alignment.run(reader, out);
   EXPECT_EQ(out.str(), r.out);
@@ -182,7 +182,7 @@ TEST_F(RimuAlignLog, TheBinaryAndTheLibraryGiveTheSameStream) {
 TEST_F(RimuAlignLog, AFrameFromAnotherBusDuplicatesWhenInterfacesAreMixed) {
   // Without --interface the copy on can1 is the same sample again: dropped and counted.
   LogAlignment alignment(LogAlignmentOptions{});
-  CandumpReader reader(path_);
+  replay::CandumpReader reader(path_);
   std::ostringstream out;
   alignment.run(reader, out);
   std::uint64_t duplicates = 0;
@@ -217,4 +217,4 @@ TEST(EpochLine, FormatsValuesMissingAndStates) {
 }
 
 }  // namespace
-}  // namespace rimu::replay
+}  // namespace rimu::align

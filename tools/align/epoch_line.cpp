@@ -3,7 +3,7 @@
 #include <cinttypes>
 #include <cstdio>
 
-namespace rimu::replay {
+namespace rimu::align {
 
 using drivers::alignment::AlignedEpoch;
 using drivers::alignment::NodeEpochState;
@@ -47,4 +47,4 @@ std::string epoch_stream_header(int node_count) {
          " (m/s^2, '-' = no value), states (F fresh, M missing, S stale, I invalid)\n";
 }
 
-}  // namespace rimu::replay
+}  // namespace rimu::align

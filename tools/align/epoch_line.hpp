@@ -11,7 +11,7 @@
 
 #include "drivers/alignment/aligned_epoch.hpp"
 
-namespace rimu::replay {
+namespace rimu::align {
 
 char state_letter(drivers::alignment::NodeEpochState state);
 
@@ -21,4 +21,4 @@ void append_epoch_line(std::string& out, const drivers::alignment::AlignedEpoch&
 // The comment line that heads the stream, '\n' included.
 std::string epoch_stream_header(int node_count);
 
-}  // namespace rimu::replay
+}  // namespace rimu::align

@@ -6,14 +6,14 @@
 
 #include "tools/align/epoch_line.hpp"
 
-namespace rimu::replay {
+namespace rimu::align {
 
 LogAlignment::LogAlignment(const LogAlignmentOptions& options)
     : options_(options),
       decoder_(drivers::NodeIdMap(options.id_base, options.aligner.node_count)),
       aligner_(options.aligner) {}
 
-LogAlignmentResult LogAlignment::run(CandumpReader& reader, std::ostream& out) {
+LogAlignmentResult LogAlignment::run(replay::CandumpReader& reader, std::ostream& out) {
   LogAlignmentResult result;
   std::string line;
   const auto write = [&](const drivers::alignment::AlignedEpoch& e) {
@@ -23,7 +23,7 @@ LogAlignmentResult LogAlignment::run(CandumpReader& reader, std::ostream& out) {
     ++result.epochs;
   };
   out << epoch_stream_header(options_.aligner.node_count);
-  CandumpRecord record;
+  replay::CandumpRecord record;
   std::int64_t latest_ns = 0;
   bool any = false;
   while (reader.next(record)) {
@@ -64,4 +64,4 @@ std::string LogAlignment::summary() const {
   return s;
 }
 
-}  // namespace rimu::replay
+}  // namespace rimu::align

@@ -11,7 +11,7 @@
 #include "drivers/transport/sample_codec.hpp"
 #include "replay/candump/candump_reader.hpp"
 
-namespace rimu::replay {
+namespace rimu::align {
 
 struct LogAlignmentOptions {
   drivers::alignment::AlignerConfig aligner{};
@@ -33,7 +33,7 @@ class LogAlignment {
  public:
   explicit LogAlignment(const LogAlignmentOptions& options);
 
-  LogAlignmentResult run(CandumpReader& reader, std::ostream& out);
+  LogAlignmentResult run(replay::CandumpReader& reader, std::ostream& out);
 
   const drivers::alignment::EpochAligner& aligner() const { return aligner_; }
   // Per-node counters and clock estimates, one line per node, for stderr.
@@ -45,4 +45,4 @@ class LogAlignment {
   drivers::alignment::EpochAligner aligner_;
 };
 
-}  // namespace rimu::replay
+}  // namespace rimu::align

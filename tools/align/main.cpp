@@ -12,7 +12,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"Align a candump log of RIMU sensor nodes onto a common epoch grid"};
   std::string path;
-  rimu::replay::LogAlignmentOptions options;
+  rimu::align::LogAlignmentOptions options;
   double budget_ms = static_cast<double>(options.aligner.latency_budget_ns) * 1e-6;
   double epoch_rate_hz = 0.0;
   std::string interface;
@@ -35,9 +35,9 @@ int main(int argc, char** argv) {
   if (!interface.empty()) options.interface = interface;
   try {
     rimu::replay::CandumpReader reader(path);
-    rimu::replay::LogAlignment alignment(options);
+    rimu::align::LogAlignment alignment(options);
     std::ios::sync_with_stdio(false);
-    const rimu::replay::LogAlignmentResult r = alignment.run(reader, std::cout);
+    const rimu::align::LogAlignmentResult r = alignment.run(reader, std::cout);
     std::cout.flush();
     if (!no_summary) {
       std::cerr << alignment.summary();
