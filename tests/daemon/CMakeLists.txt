@@ -5,8 +5,8 @@ add_library(rimu_daemon_test_support STATIC rimud_process.cpp)
 target_link_libraries(rimu_daemon_test_support PUBLIC nlohmann_json::nlohmann_json GTest::gtest PRIVATE rimud_warnings)
 
 rimud_add_gtest(daemon_config_test
-  SOURCES config_test.cpp
-  LIBS rimu_daemon_config)
+  SOURCES config_test.cpp strict_toml_test.cpp
+  LIBS rimu_daemon_config rimu_strict_toml)
 
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
 # requiring the fixture that generates its log and truth (tests/scenarios/).
@@ -33,6 +33,13 @@ rimud_add_gtest(rimud_cli_test
 target_compile_definitions(rimud_cli_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
 add_dependencies(rimud_cli_test rimud)
+
+# `rimud --check-config` on broken configurations: every message word for word, with its line
+# and exit status (tests/check_messages.py; --record rewrites the file from the binary).
+add_test(NAME daemon.check_config_messages
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/check_messages.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/check_config_messages.txt $<TARGET_FILE:rimud> --check-config {})
+set_tests_properties(daemon.check_config_messages PROPERTIES LABELS daemon TIMEOUT 120)
 
 # The committed sample log: it replays to its truth, and it is what its scenario generates.
 set(samples ${PROJECT_SOURCE_DIR}/daemon/samples)
