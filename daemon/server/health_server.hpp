@@ -2,11 +2,8 @@
 // daemon-core implements HealthProvider and calls publish() after every epoch; everything
 // about sockets, framing, limits and authorisation lives behind this header.
 //
-// Build: library rimu_health_server (this header), library rimu_service (service_notifier.hpp,
-// privilege_drop.hpp), executable rimuctl. daemon/CMakeLists.txt (daemon-core's file) must
-// add them before its own targets:
-//   rimud_add_subdirectory_if_present(server)
-//   rimud_add_subdirectory_if_present(rimuctl)
+// Build: library rimu_health_server (this header, daemon/server/CMakeLists.txt); the systemd
+// and privilege code is daemon/service/ (rimu_service), the client tools/rimuctl/.
 #pragma once
 
 #include <sys/types.h>
