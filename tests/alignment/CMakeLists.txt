@@ -1,16 +1,15 @@
 add_library(rimu_alignment_sim STATIC simulated_nodes.cpp)
 target_link_libraries(rimu_alignment_sim PUBLIC rimu_driver_types PRIVATE rimud_warnings)
 
-rimud_add_gtest(alignment_node_clock_test SOURCES node_clock_test.cpp LIBS rimu_alignment rimu_alignment_sim)
-rimud_add_gtest(alignment_lower_envelope_fit_test SOURCES lower_envelope_fit_test.cpp LIBS rimu_alignment)
-rimud_add_gtest(alignment_node_sequencer_test SOURCES node_sequencer_test.cpp LIBS rimu_alignment)
-rimud_add_gtest(alignment_epoch_aligner_test SOURCES epoch_aligner_test.cpp LIBS rimu_alignment rimu_alignment_sim)
+# The clock model, the envelope fit, the sequencer, the aligner; rimu-align, the binary as a
+# shell runs it and its library in process.
+rimud_add_gtest(alignment_test
+  SOURCES node_clock_test.cpp lower_envelope_fit_test.cpp node_sequencer_test.cpp epoch_aligner_test.cpp
+          rimu_align_test.cpp
+  LIBS rimu_alignment rimu_alignment_sim rimu_align rimu_candump rimu_transport_codec)
+add_dependencies(alignment_test rimu-align)
+target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")
 
-# rimu-align, the binary as a shell runs it and its library in process.
-rimud_add_gtest(alignment_rimu_align_test SOURCES rimu_align_test.cpp
-  LIBS rimu_align rimu_alignment_sim rimu_candump rimu_transport_codec)
-add_dependencies(alignment_rimu_align_test rimu-align)
-target_compile_definitions(alignment_rimu_align_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")
-
+# Replaces global operator new: an executable of its own, so it counts only its own tests.
 rimud_add_gtest(alignment_allocations_test SOURCES alignment_allocations_test.cpp
-  LIBS rimu_alignment rimu_alignment_sim)
+  LIBS rimu_alignment rimu_alignment_sim NO_PCH)
