@@ -15,10 +15,10 @@ declare -A allowed=(
   [daemon]="daemon replay drivers fdi"
   [tools]="tools replay drivers fdi"
 )
-# What of the daemon a tool may share: the health socket's protocol constants, and the strict
-# TOML reader (daemon/config/strict_toml.*, which links nothing of the daemon) rimu-sim reads
-# its scenarios through.
-tools_may_include_from_daemon='^daemon/(server/protocol[a-z_]*|config/strict_toml)\.hpp$'
+# What of the daemon a tool may share: the health socket's protocol constants (daemon/protocol/,
+# or a protocol header of daemon/server/), and the strict TOML reader (daemon/config/strict_toml.*,
+# which links nothing of the daemon) rimu-sim reads its scenarios through.
+tools_may_include_from_daemon='^daemon/(protocol/[a-z_]+|server/protocol[a-z_]*|config/strict_toml)\.hpp$'
 
 status=0
 for room in "${!allowed[@]}"; do

@@ -10,6 +10,7 @@ printf '#include "fdi/geometry.hpp"\n' >"$tree"/fdi/geometry.cpp
 printf '#include "drivers/frame.hpp"\n#include <vector>\n' >"$tree"/replay/log.cpp
 printf '#include "replay/log.hpp"\n#include "nlohmann/json.hpp"\n' >"$tree"/daemon/main.cpp
 printf '#include "daemon/server/protocol.hpp"\n' >"$tree"/tools/rimuctl/main.cpp
+printf '#include "daemon/protocol/health_protocol.hpp"\n' >"$tree"/tools/rimuctl/connection.cpp
 if ! out=$(bash "$check" "$tree" 2>&1); then
   echo "FAIL: a tree that keeps the rules was refused:"; echo "$out"; exit 1
 fi
