@@ -1,10 +1,3 @@
-# Folders are owned by different pieces of work and appear over time; a missing one is not an error.
-macro(rimud_add_subdirectory_if_present dir)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
-    add_subdirectory(${dir})
-  endif()
-endmacro()
-
 # The GoogleTest executables: one per test area (tests/<area>/), plus one of their own for
 # white-box suites and for tests that replace global operator new. CTest still sees each TEST
 # as its own entry (gtest discovery), so fewer executables cost no resolution; what they save

@@ -1,8 +1,16 @@
-# rimud: the daemon composes the layers. The socket server and rimuctl come first (daemon-
-# socket's folders); the pipeline, configuration, recorder, replay and main are daemon-core's.
-rimud_add_subdirectory_if_present(protocol)
-rimud_add_subdirectory_if_present(server)
-rimud_add_subdirectory_if_present(rimuctl)
+# rimud composes fdi/, drivers/ and replay/ (daemon/README.md); it never includes tools/.
+add_subdirectory(protocol)
+add_subdirectory(server)
+add_subdirectory(service)
+
+# The layers come from folders added before this one; without one rimud cannot be built, and
+# the configure step says which.
+foreach(layer rimu_fdi rimu_health rimu_alignment rimu_transport rimu_candump rimu_replay
+              rimu_health_server rimu_service)
+  if(NOT TARGET ${layer})
+    message(FATAL_ERROR "daemon/: rimud needs the library ${layer}, which no folder added before daemon/ defines")
+  endif()
+endforeach()
 
 find_package(tomlplusplus 3 REQUIRED)
 
@@ -12,14 +20,6 @@ find_package(tomlplusplus 3 REQUIRED)
 add_library(rimu_strict_toml STATIC config/strict_toml.cpp)
 target_include_directories(rimu_strict_toml PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_strict_toml PUBLIC tomlplusplus::tomlplusplus PRIVATE rimud_warnings)
-
-# The pipeline needs the alignment and the health engine; until both are in the tree there
-# is nothing of rimud to build (the server and rimuctl still build on their own).
-if(NOT (TARGET rimu_alignment AND TARGET rimu_health AND TARGET rimu_transport AND TARGET rimu_candump
-        AND TARGET rimu_health_server AND TARGET rimu_service))
-  message(STATUS "rimud: a layer it composes is missing; rimud not built")
-  return()
-endif()
 
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -47,21 +47,11 @@ target_link_libraries(rimu_daemon_config
 add_library(rimu_daemon_pipeline STATIC
   pipeline/latency_histogram.cpp
   pipeline/pipeline.cpp
-  json/iso_time.cpp
   json/health_json.cpp
   recorder/rotating_file.cpp
   recorder/recorder.cpp)
 target_link_libraries(rimu_daemon_pipeline
-  PUBLIC rimu_daemon_config rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json
-  PRIVATE rimud_warnings)
-
-# Replays (candump log, health journal) in the io_context.
-add_library(rimu_daemon_replay STATIC
-  replay/log_replay.cpp
-  replay/journal_replay.cpp
-  ${PROJECT_SOURCE_DIR}/replay/playback_pacer.cpp)
-target_link_libraries(rimu_daemon_replay
-  PUBLIC rimu_daemon_pipeline rimu_transport rimu_candump nlohmann_json::nlohmann_json
+  PUBLIC rimu_daemon_config rimu_replay rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json
   PRIVATE rimud_warnings)
 
 # The application: command line, the live daemon, the replay run, the socket's provider.
@@ -73,8 +63,9 @@ add_library(rimu_daemon_app STATIC
   app/live_daemon.cpp)
 target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rimu_daemon_app
-  PUBLIC rimu_daemon_replay rimu_daemon_pipeline rimu_health_server rimu_service
+  PUBLIC rimu_replay rimu_daemon_pipeline rimu_health_server rimu_service
   PRIVATE CLI11::CLI11 rimud_warnings)
 
 add_executable(rimud app/main.cpp)
 target_link_libraries(rimud PRIVATE rimu_daemon_app rimud_warnings)
+install(TARGETS rimud RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

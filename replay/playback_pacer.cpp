@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-namespace rimu::daemon {
+namespace rimu::replay {
 
 ReplaySpeed ReplaySpeed::parse(std::string_view text) {
   if (text == "max") return ReplaySpeed{true, 0.0};
@@ -47,4 +47,4 @@ void PlaybackPacer::yield() {
 
 void PlaybackPacer::cancel() { timer_.cancel(); }
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

@@ -11,7 +11,7 @@
 
 #include "drivers/transport/asio.hpp"
 
-namespace rimu::daemon {
+namespace rimu::replay {
 
 struct ReplaySpeed {
   bool max = false;
@@ -46,4 +46,4 @@ class PlaybackPacer {
   std::chrono::steady_clock::time_point wall_start_;
 };
 
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

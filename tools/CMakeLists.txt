@@ -1,1 +1,7 @@
+# Stand-alone programs (rimu-align, rimu-mc, rimuctl, rimu-sim), each with its library, and the
+# random generator rimu-sim and rimu-mc share.
 add_subdirectory(random)
+add_subdirectory(align)
+add_subdirectory(mc)
+add_subdirectory(rimuctl)
+add_subdirectory(sim)

@@ -23,12 +23,12 @@
 #include "daemon/config/config_render.hpp"
 #include "daemon/pipeline/pipeline.hpp"
 #include "daemon/recorder/recorder.hpp"
-#include "daemon/server/privilege_drop.hpp"
-#include "daemon/server/service_notifier.hpp"
+#include "daemon/service/privilege_drop.hpp"
+#include "daemon/service/service_notifier.hpp"
 #include "drivers/transport/host_clock.hpp"
 #include "drivers/transport/serial_slcan_source.hpp"
 #include "drivers/transport/socketcan_source.hpp"
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/virtual_source.hpp"
 
 namespace rimu::daemon {
 namespace {
@@ -38,7 +38,7 @@ using drivers::realtime_now_ns;
 std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, const SourceConfig& s,
                                                   std::uint16_t index) {
   if (s.kind == SourceKind::virtual_stream) {
-    auto source = std::make_unique<drivers::VirtualSource>(io, s.name, index);
+    auto source = std::make_unique<replay::VirtualSource>(io, s.name, index);
     // Read-write (fifo(7): never blocks on Linux), so the FIFO neither holds the start up
     // waiting for a writer nor reads as ended between one writer and the next.
     const int fd = ::open(s.path.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);

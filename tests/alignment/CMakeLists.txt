@@ -4,12 +4,12 @@ target_link_libraries(rimu_alignment_sim PUBLIC rimu_driver_types PRIVATE rimud_
 # The clock model, the envelope fit, the sequencer, the aligner; rimu-align, the binary as a
 # shell runs it and its library in process.
 rimud_add_gtest(alignment_test
-  SOURCES test_node_clock.cpp test_lower_envelope_fit.cpp test_node_sequencer.cpp test_epoch_aligner.cpp
-          test_rimu_align.cpp
-  LIBS rimu_alignment rimu_alignment_sim rimu_align_replay rimu_candump rimu_transport_codec)
+  SOURCES node_clock_test.cpp lower_envelope_fit_test.cpp node_sequencer_test.cpp epoch_aligner_test.cpp
+          rimu_align_test.cpp
+  LIBS rimu_alignment rimu_alignment_sim rimu_align rimu_candump rimu_transport_codec)
 add_dependencies(alignment_test rimu-align)
 target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")
 
 # Replaces global operator new: an executable of its own, so it counts only its own tests.
-rimud_add_gtest(alignment_allocations_test SOURCES test_alignment_allocations.cpp
+rimud_add_gtest(alignment_allocations_test SOURCES alignment_allocations_test.cpp
   LIBS rimu_alignment rimu_alignment_sim NO_PCH)

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-namespace rimu::daemon {
+namespace rimu::replay {
 namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -81,4 +81,4 @@ TEST(PlaybackPacer, SpeedTextIsAPositiveNumberOrMax) {
 }
 
 }  // namespace
-}  // namespace rimu::daemon
+}  // namespace rimu::replay

@@ -1,6 +1,6 @@
 // Black-box: the virtual source, by direct injection and over a real socketpair read inside
 // the io_context, feeding the router into NodeSamples.
-#include "drivers/transport/virtual_source.hpp"
+#include "replay/virtual_source.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/socket.h>
@@ -17,6 +17,10 @@ namespace rimu::drivers {
 namespace {
 
 using namespace std::chrono_literals;
+using replay::from_virtual_record;
+using replay::to_virtual_record;
+using replay::VirtualRecord;
+using replay::VirtualSource;
 
 CanFrame sample_frame(int node, std::uint8_t counter) {
   NodeSample s;
