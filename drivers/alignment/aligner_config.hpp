@@ -2,8 +2,10 @@
 // Settings of the EpochAligner, with the defaults named and their units beside them.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
+#include "drivers/alignment/configuration_error.hpp"
 #include "drivers/alignment/node_clock.hpp"
 #include "drivers/node_sample.hpp"
 
@@ -16,7 +18,7 @@ inline constexpr int kDefaultStaleAfter_periods = 3;
 // Past this much undelivered output (a host clock step forward, a long stall of the caller),
 // epochs are skipped rather than emitted in a flood, and counted.
 inline constexpr std::int64_t kDefaultMaxBacklog_ns = 1'000'000'000;
-// Samples kept per node for interpolation; bounds latency_budget_ns (see describe_config_error).
+// Samples kept per node for interpolation; bounds latency_budget_ns (see find_config_error).
 inline constexpr std::size_t kSampleHistoryCapacity = 256;
 
 struct AlignerConfig {
@@ -29,7 +31,11 @@ struct AlignerConfig {
   NodeClockConfig clock{};
 };
 
-// Empty when the configuration is usable; otherwise one sentence naming the offending key.
+// The first setting the EpochAligner would refuse, with one sentence naming it and its value;
+// nullopt when the configuration is usable. The EpochAligner throws exactly this.
+std::optional<ConfigurationError> find_config_error(const AlignerConfig& config);
+
+// find_config_error's sentence, empty when the configuration is usable.
 std::string describe_config_error(const AlignerConfig& config);
 
 }  // namespace rimu::drivers::alignment

@@ -18,9 +18,7 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {
 std::int64_t ceil_div(std::int64_t a, std::int64_t b) { return -floor_div(-a, b); }
 
 const AlignerConfig& checked(const AlignerConfig& config) {
-  if (std::string error = describe_config_error(config); !error.empty()) {
-    throw std::invalid_argument(error);
-  }
+  if (std::optional<ConfigurationError> error = find_config_error(config)) throw *error;
   return config;
 }
 

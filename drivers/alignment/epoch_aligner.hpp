@@ -32,7 +32,7 @@ enum class PushOutcome : std::uint8_t {
 
 class EpochAligner {
  public:
-  // Throws std::invalid_argument with describe_config_error()'s sentence on a bad config.
+  // Throws find_config_error()'s ConfigurationError (a std::invalid_argument) on a bad config.
   explicit EpochAligner(const AlignerConfig& config = {});
 
   PushOutcome push(const NodeSample& sample);

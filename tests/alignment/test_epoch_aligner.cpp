@@ -460,6 +460,51 @@ TEST(EpochAligner, ConfigErrorsNameTheKey) {
   }
 }
 
+// Every refusal names its setting as a type, so a caller (the daemon's loader) can point at it
+// without reading the sentence; the EpochAligner throws exactly find_config_error's refusal.
+TEST(EpochAligner, EveryConfigErrorCarriesItsSetting) {
+  struct Spoiled {
+    Setting setting;
+    std::function<void(AlignerConfig&)> spoil;
+  };
+  const std::vector<Spoiled> cases = {
+      {Setting::node_count, [](auto& c) { c.node_count = 0; }},
+      {Setting::sample_rate_hz, [](auto& c) { c.sample_rate_hz = 5000.0; }},
+      {Setting::epoch_rate_hz, [](auto& c) { c.epoch_rate_hz = 0.0; }},
+      {Setting::latency_budget_ns, [](auto& c) { c.latency_budget_ns = -1; }},
+      {Setting::latency_budget_ns, [](auto& c) { c.latency_budget_ns = 5 * kSecond_ns; }},
+      {Setting::stale_after_periods, [](auto& c) { c.stale_after_periods = 0; }},
+      {Setting::max_backlog_ns, [](auto& c) { c.max_backlog_ns = c.latency_budget_ns - 1; }},
+      {Setting::clock_min_receive_latency_ns, [](auto& c) { c.clock.min_receive_latency_ns = -1; }},
+      {Setting::clock_bin_us, [](auto& c) { c.clock.bin_us = 999; }},
+      {Setting::clock_prior_latency_scale_ns, [](auto& c) { c.clock.prior_latency_scale_ns = 0.0; }},
+      {Setting::clock_window_bins, [](auto& c) { c.clock.window_bins = 1; }},
+      {Setting::clock_max_drift_ppm, [](auto& c) { c.clock.max_drift_ppm = 10'000.0; }},
+      {Setting::clock_settle_us, [](auto& c) { c.clock.settle_us = -1; }},
+      {Setting::clock_step_back_ns, [](auto& c) { c.clock.step_back_ns = 0; }},
+      {Setting::clock_step_forward_ns, [](auto& c) { c.clock.step_forward_ns = 0; }},
+  };
+  std::vector<bool> covered(kAllSettings.size(), false);
+  for (const Spoiled& s : cases) {
+    AlignerConfig c;
+    s.spoil(c);
+    const std::optional<ConfigurationError> error = find_config_error(c);
+    ASSERT_TRUE(error.has_value()) << static_cast<int>(s.setting);
+    EXPECT_EQ(error->setting(), s.setting) << error->what();
+    EXPECT_EQ(describe_config_error(c), error->what());
+    try {
+      EpochAligner bad(c);
+      ADD_FAILURE() << "constructed with " << error->what();
+    } catch (const ConfigurationError& e) {
+      EXPECT_EQ(e.setting(), s.setting) << e.what();
+      EXPECT_STREQ(e.what(), error->what());
+    }
+    covered[static_cast<std::size_t>(s.setting)] = true;
+  }
+  for (const Setting s : kAllSettings) EXPECT_TRUE(covered[static_cast<std::size_t>(s)]) << static_cast<int>(s);
+  EXPECT_FALSE(find_config_error(AlignerConfig{}).has_value());
+}
+
 }  // namespace
 }  // namespace rimu::drivers::alignment
 
