@@ -18,15 +18,6 @@ std::string axis_text(const Eigen::Vector3d& a) {
 
 std::string node_text(int sensor) { return std::to_string(sensor + 1); }
 
-std::string key_of_aligner_message(std::string_view m) {
-  if (m.find("latency_budget") != std::string_view::npos) return "alignment.latency_budget_us";
-  if (m.find("epoch_rate_hz") != std::string_view::npos) return "alignment.epoch_rate_hz";
-  if (m.find("sample_rate_hz") != std::string_view::npos) return "imu.sample_rate_hz";
-  if (m.find("stale_after_periods") != std::string_view::npos) return "alignment.stale_after_periods";
-  if (m.find("node_count") != std::string_view::npos) return "imu.node_count";
-  return "alignment";
-}
-
 LayerProblem coverage_problem(const fdi::Geometry& geometry, const fdi::CoverageFinding& f) {
   using fdi::CoverageProblem;
   switch (f.problem) {
@@ -115,6 +106,30 @@ std::string_view toml_key_of(fdi::Setting setting) {
   return "fdi";  // not a Setting fdi/ throws
 }
 
+std::string_view toml_key_of(drivers::alignment::Setting setting) {
+  using drivers::alignment::Setting;
+  // No default: -Wswitch names a Setting added to drivers/alignment without a key here.
+  switch (setting) {
+    case Setting::node_count: return "imu.node_count";
+    case Setting::sample_rate_hz: return "imu.sample_rate_hz";
+    case Setting::epoch_rate_hz: return "alignment.epoch_rate_hz";
+    case Setting::latency_budget_ns: return "alignment.latency_budget_us";
+    case Setting::stale_after_periods: return "alignment.stale_after_periods";
+    // The daemon keeps the default backlog (1 s), so only a latency budget above it is refused.
+    case Setting::max_backlog_ns: return "alignment.latency_budget_us";
+    // The clock model's settings have no TOML key (the daemon runs the defaults): the table.
+    case Setting::clock_min_receive_latency_ns:
+    case Setting::clock_bin_us:
+    case Setting::clock_prior_latency_scale_ns:
+    case Setting::clock_window_bins:
+    case Setting::clock_max_drift_ppm:
+    case Setting::clock_settle_us:
+    case Setting::clock_step_back_ns:
+    case Setting::clock_step_forward_ns: return "alignment";
+  }
+  return "alignment";  // not a Setting drivers/alignment throws
+}
+
 std::vector<LayerProblem> check_parity_coverage(const fdi::Geometry& geometry) {
   std::vector<LayerProblem> problems;
   for (const fdi::CoverageFinding& f : fdi::check_parity_coverage(geometry))
@@ -134,8 +149,8 @@ std::vector<LayerProblem> check_layers(const DaemonConfig& config) {
       problems.push_back(LayerProblem{std::string(toml_key_of(e.setting())), {}, e.what()});
     }
   }
-  if (std::string error = drivers::alignment::describe_config_error(config.aligner_config()); !error.empty()) {
-    problems.push_back(LayerProblem{key_of_aligner_message(error), {}, error});
+  if (const auto error = drivers::alignment::find_config_error(config.aligner_config())) {
+    problems.push_back(LayerProblem{std::string(toml_key_of(error->setting())), {}, error->what()});
   }
   return problems;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "daemon/config/daemon_config.hpp"
+#include "drivers/alignment/configuration_error.hpp"
 #include "fdi/configuration_error.hpp"
 #include "fdi/geometry.hpp"
 
@@ -26,6 +27,10 @@ std::vector<LayerProblem> check_parity_coverage(const fdi::Geometry& geometry);
 
 // The TOML key of the setting an fdi::ConfigurationError is about ("fdi.flat_line_epochs").
 std::string_view toml_key_of(fdi::Setting setting);
+
+// The TOML key of the setting a drivers::alignment::ConfigurationError is about
+// ("alignment.latency_budget_us"); "alignment" for the settings the TOML does not expose.
+std::string_view toml_key_of(drivers::alignment::Setting setting);
 
 // check_parity_coverage, then the health engine and the aligner built exactly as the
 // Pipeline builds them; their refusals, each with the key it is about.

@@ -1,11 +1,13 @@
-// fdi/'s configuration errors name the setting they are about (fdi::Setting); the loader's
-// layer checks turn it into the TOML key with a switch, not by reading the message. Each
-// setting has its key, and a refusal of the engine is reported at that key whatever its text.
+// fdi/'s and the aligner's configuration errors name the setting they are about (fdi::Setting,
+// drivers::alignment::Setting); the loader's layer checks turn it into the TOML key with a
+// switch, not by reading the message. Each setting has its key, and a refusal of the engine or
+// the aligner is reported at that key whatever its text.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
+#include <map>
 #include <numbers>
 #include <set>
 #include <string>
@@ -14,6 +16,7 @@
 
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/layer_checks.hpp"
+#include "drivers/alignment/configuration_error.hpp"
 #include "fdi/configuration_error.hpp"
 
 namespace rimu::daemon {
@@ -99,6 +102,75 @@ TEST(SettingKeys, AThinParityGroupNamesTheNodesLeftOut) {
               "without nodes 6 and 7 the other axes are too close to a plane for EPSA's leave-two-out group (EPSA: some "
               "group of the configured axes does not span three dimensions)")
         << p.to_string();
+  }
+}
+
+namespace alignment = drivers::alignment;
+
+TEST(SettingKeys, EveryAlignerSettingHasItsOwnKey) {
+  using S = alignment::Setting;
+  // The clock model's settings have no TOML key (the daemon runs its defaults), and the daemon
+  // keeps the default backlog, so only a latency budget above it trips max_backlog_ns.
+  const std::map<S, std::string_view> expected = {
+      {S::node_count, "imu.node_count"},
+      {S::sample_rate_hz, "imu.sample_rate_hz"},
+      {S::epoch_rate_hz, "alignment.epoch_rate_hz"},
+      {S::latency_budget_ns, "alignment.latency_budget_us"},
+      {S::stale_after_periods, "alignment.stale_after_periods"},
+      {S::max_backlog_ns, "alignment.latency_budget_us"},
+      {S::clock_min_receive_latency_ns, "alignment"},
+      {S::clock_bin_us, "alignment"},
+      {S::clock_prior_latency_scale_ns, "alignment"},
+      {S::clock_window_bins, "alignment"},
+      {S::clock_max_drift_ppm, "alignment"},
+      {S::clock_settle_us, "alignment"},
+      {S::clock_step_back_ns, "alignment"},
+      {S::clock_step_forward_ns, "alignment"},
+  };
+  std::set<std::string_view> keys;
+  for (const S s : alignment::kAllSettings) {
+    const auto it = expected.find(s);
+    ASSERT_NE(it, expected.end()) << static_cast<int>(s) << " is not in this test's table";
+    EXPECT_EQ(toml_key_of(s), it->second) << static_cast<int>(s);
+    if (it->second != "alignment" && s != S::max_backlog_ns) {
+      EXPECT_TRUE(keys.insert(it->second).second) << it->second << " serves two settings";
+    }
+  }
+}
+
+// The daemon's configuration carries the aligner's settings the TOML can set; values the
+// loader's own bounds would stop are set on a loaded configuration directly, so that what
+// answers is the aligner's refusal and the key the layer checks give it.
+struct AlignerRefusal {
+  std::string_view key;
+  std::function<void(DaemonConfig&)> spoil;
+  std::string_view message;
+};
+
+TEST(SettingKeys, EachAlignerRefusalIsReportedAtItsSettingsKey) {
+  const std::vector<AlignerRefusal> refusals = {
+      {"imu.node_count", [](auto& c) { c.node_count = 17; }, "alignment: node_count 17 is outside 1..16"},
+      {"imu.sample_rate_hz", [](auto& c) { c.sample_rate_hz = 5000.0; },
+       "alignment: sample_rate_hz 5000 is outside 1..1000"},
+      {"alignment.epoch_rate_hz", [](auto& c) { c.epoch_rate_hz = 0.5; },
+       "alignment: epoch_rate_hz 0.5 is outside 1..1000"},
+      {"alignment.latency_budget_us", [](auto& c) { c.latency_budget_us = -1; },
+       "alignment: latency_budget_ns -1000 is negative"},
+      {"alignment.latency_budget_us", [](auto& c) { c.latency_budget_us = 5'000'000; },
+       "alignment: latency_budget_ns 5000000000 spans more than 128 samples at 100 Hz (the per-node history "
+       "holds 256)"},
+      {"alignment.stale_after_periods", [](auto& c) { c.stale_after_periods = 0; },
+       "alignment: stale_after_periods 0 must be at least 1"},
+  };
+  for (const AlignerRefusal& r : refusals) {
+    DaemonConfig config = load_config_text("", "defaults.toml");
+    ASSERT_TRUE(check_layers(config).empty());
+    r.spoil(config);
+    const std::vector<LayerProblem> problems = check_layers(config);
+    ASSERT_EQ(problems.size(), 1U) << r.key;
+    EXPECT_EQ(problems[0].key, r.key);
+    EXPECT_TRUE(problems[0].nodes.empty());
+    EXPECT_EQ(problems[0].message, r.message);
   }
 }
 
