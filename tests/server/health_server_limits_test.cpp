@@ -47,7 +47,7 @@ TEST_F(Limits, OversizedWithoutNewlineClosesToo) {
   start_server();
   LineClient client = connect();
   client.send(std::string(3000, 'A'));
-  std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(client.wait_read_by_server()) << "the server did not read the first 3000 bytes";
   client.send(std::string(3000, 'A'));  // no newline ever: the bound still applies
   const auto reply = client.read_json();
   EXPECT_EQ(reply["class"], "ERROR");
@@ -75,16 +75,22 @@ TEST_F(Limits, UnfinishedRequestLineTimesOutButAnIdleClientDoesNot) {
 
 TEST_F(Limits, CompletingTheLineInTimeCancelsTheTimeout) {
   auto settings = default_settings();
-  settings.partial_request_timeout = 300ms;
+  // Long enough that a loaded machine cannot stretch the moment between the server reading
+  // the first half and the test sending the second past it.
+  settings.partial_request_timeout = 1s;
   start_server(settings);
   LineClient client = connect();
   client.send("?HEA");
-  std::this_thread::sleep_for(100ms);
+  const auto first_half_sent = std::chrono::steady_clock::now();
+  ASSERT_TRUE(client.wait_read_by_server()) << "the server did not read the first half";
   client.send("LTH;\n");
   EXPECT_EQ(client.read_json()["class"], "HEALTH");
-  std::this_thread::sleep_for(400ms);  // past the original deadline
+  // Past the original deadline: a timer left running would have closed the connection by
+  // now (waiting longer can only make a wrong pass less likely, never a right one fail).
+  std::this_thread::sleep_until(first_half_sent + settings.partial_request_timeout + 200ms);
   client.send("?VERSION;\n");
   EXPECT_EQ(client.read_json()["class"], "VERSION");
+  EXPECT_EQ(counters().timed_out_requests, 0u);
 }
 
 TEST_F(Limits, TwoHundredFiftySixClientsAtOnceAndTheNextIsRefused) {

@@ -74,7 +74,7 @@ TEST_F(Protocol, RequestSplitAcrossWritesAndEmptyLines) {
   start_server();
   LineClient client = connect();
   client.send("\n\n?HEA");
-  std::this_thread::sleep_for(20ms);  // let the server read the partial line on its own
+  ASSERT_TRUE(client.wait_read_by_server()) << "the server did not read the partial line";
   client.send("LTH;\n");
   EXPECT_EQ(client.read_json()["class"], "HEALTH");
 }
@@ -235,7 +235,7 @@ TEST_F(Protocol, TcpListenerIsLoopbackOnlyAndCannotReset) {
   const auto refusal = client.read_json();
   EXPECT_EQ(refusal["class"], "ERROR");
   EXPECT_NE(refusal.value("message", "").find("TCP clients may not reset"), std::string::npos);
-  EXPECT_TRUE(provider_.resets.empty());
+  EXPECT_TRUE(io_.run([&] { return provider_.resets.empty(); }));
 }
 
 TEST_F(Protocol, StopRemovesTheSocketFileAndStartAgainWorks) {

@@ -79,9 +79,10 @@ TEST(PrivilegeDrop, NotRootIsANoOp) {
   }
 }
 
+// Not root, the call is a no-op before any lookup: the check then runs as root in a user
+// namespace, where the lookups and the refusal happen as for real root.
 TEST(PrivilegeDrop, UnknownUserAndRootAreErrorsNamingTheUser) {
-  if (geteuid() != 0) GTEST_SKIP() << "as non-root the call is a no-op before any lookup";
-  const int code = in_child([] {
+  const auto body = [] {
     try {
       drop_privileges_to("rimud-no-such-user");
       return 1;
@@ -95,7 +96,11 @@ TEST(PrivilegeDrop, UnknownUserAndRootAreErrorsNamingTheUser) {
       if (std::string(e.what()).find("refusing to run the daemon as root") == std::string::npos) return 4;
     }
     return geteuid() == 0 ? 0 : 5;  // nothing changed on the failures
-  });
+  };
+  const int code = geteuid() == 0 ? in_child(body) : wait_exit_status(testing::fork_as_namespace_root(body));
+  if (code == testing::kNoUserNamespace) {
+    GTEST_SKIP() << "not root, and no user namespace to be root in (unshare(CLONE_NEWUSER) refused): run as root";
+  }
   EXPECT_EQ(code, 0);
 }
 

@@ -2,6 +2,8 @@
 // a real second user: the client process runs as that user (fork + setuid) when we are root.
 #include <unistd.h>
 
+#include <thread>
+
 #include "tests/server/health_server_fixture.hpp"
 
 namespace rimu::daemon::testing {
@@ -36,11 +38,51 @@ int reset_as(IoThread& io, uid_t uid, const std::string& path) {
   return wait_exit_status(child);
 }
 
+const nlohmann::json kResetThree{{"class", "RESET"}, {"sensor", 3}, {"message", "sensor 3 reset: faulty -> ok"}};
+
+// RootMayReset's checks for a non-root run, in a child that is root in a user namespace of its
+// own, with a server of its own in there (SO_PEERCRED gives ids as the reading server's
+// namespace sees them: the fixture's server, outside, would see this user). 0: all held;
+// otherwise the number of the check that failed.
+int root_reset_in_user_namespace(HealthServerSettings settings) {
+  const std::string path = settings.unix_path;
+  boost::asio::io_context io;
+  ScriptedHealthProvider provider;
+  HealthServer server(io, std::move(settings), provider);
+  server.start();
+  std::thread io_thread([&io] { io.run(); });
+  nlohmann::json reply;
+  try {
+    reply = reset_reply(path, 3);
+  } catch (...) {
+  }
+  io.stop();
+  io_thread.join();
+  if (reply != kResetThree) return 1;
+  if (provider.resets.size() != 1) return 2;
+  const ScriptedHealthProvider::ResetCall& call = provider.resets[0];
+  if (call.sensor != 3) return 3;
+  if (!call.peer.known || call.peer.uid != 0) return 4;
+  if (call.peer.pid != getpid()) return 5;
+  return 0;
+}
+
 TEST_F(Reset, RootMayResetAndTheProviderSeesThePeer) {
-  if (geteuid() != 0) GTEST_SKIP() << "the peer is root only when the test runs as root";
+  if (geteuid() != 0) {
+    auto settings = default_settings();
+    settings.unix_path = dir_.file("namespace-root.sock");
+    pid_t child = 0;
+    io_.paused([&] { child = fork_as_namespace_root([&] { return root_reset_in_user_namespace(settings); }); });
+    const int failed_check = wait_exit_status(child);
+    if (failed_check == kNoUserNamespace) {
+      GTEST_SKIP() << "not root, and no user namespace to be root in (unshare(CLONE_NEWUSER) refused): run as root";
+    }
+    EXPECT_EQ(failed_check, 0) << "1: the reply, 2: one reset, 3: its sensor, 4: peer uid 0, 5: peer pid";
+    return;
+  }
   start_server();
   const auto reply = reset_reply(socket_path(), 3);
-  EXPECT_EQ(reply, (nlohmann::json{{"class", "RESET"}, {"sensor", 3}, {"message", "sensor 3 reset: faulty -> ok"}}));
+  EXPECT_EQ(reply, kResetThree);
   const auto resets = io_.run([&] { return provider_.resets; });
   ASSERT_EQ(resets.size(), 1u);
   EXPECT_EQ(resets[0].sensor, 3);

@@ -1,10 +1,14 @@
 #include "tests/server/server_test_support.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
+#include <sched.h>
 #include <grp.h>
 #include <netinet/in.h>
+#include <linux/sockios.h>
 #include <poll.h>
 #include <pwd.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -42,12 +46,12 @@ nlohmann::json health_object(std::uint64_t epoch, std::size_t padding_bytes) {
 
 nlohmann::json ScriptedHealthProvider::health() {
   ++health_calls;
-  return health_object(epoch);
+  return health_object(epoch.load());
 }
 
 nlohmann::json ScriptedHealthProvider::stats() {
   if (throw_on_stats) throw std::runtime_error("counters unavailable");
-  return {{"class", "STATS"}, {"epochs", epoch}, {"frames", {{"sample", 1234}, {"error", 0}}}};
+  return {{"class", "STATS"}, {"epochs", epoch.load()}, {"frames", {{"sample", 1234}, {"error", 0}}}};
 }
 
 nlohmann::json ScriptedHealthProvider::config() {
@@ -55,9 +59,9 @@ nlohmann::json ScriptedHealthProvider::config() {
 }
 
 ResetOutcome ScriptedHealthProvider::reset(int sensor_id_1based, const PeerCredentials& peer) {
-  if (sensor_id_1based > sensor_count) {
-    return {false, "no sensor " + std::to_string(sensor_id_1based) + " (there are " +
-                       std::to_string(sensor_count) + ")"};
+  const int count = sensor_count.load();
+  if (sensor_id_1based > count) {
+    return {false, "no sensor " + std::to_string(sensor_id_1based) + " (there are " + std::to_string(count) + ")"};
   }
   resets.push_back({sensor_id_1based, peer});
   return {true, "sensor " + std::to_string(sensor_id_1based) + " reset: faulty -> ok"};
@@ -183,6 +187,15 @@ nlohmann::json LineClient::read_json(std::chrono::milliseconds timeout) {
   return nlohmann::json::parse(*line);
 }
 
+bool LineClient::wait_read_by_server(std::chrono::milliseconds timeout) {
+  return eventually(
+      [this] {
+        int unread = 0;
+        return ioctl(fd_, SIOCOUTQ, &unread) == 0 && unread == 0;
+      },
+      timeout);
+}
+
 bool LineClient::wait_closed(std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (!eof_) {
@@ -276,6 +289,39 @@ pid_t fork_as_user(uid_t uid, const std::function<int()>& body) {
         status = 101;
       }
     }
+  }
+  _exit(status);
+}
+
+namespace {
+
+bool write_proc_file(const char* path, const std::string& text) {
+  const int fd = open(path, O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool written = write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  close(fd);
+  return written;
+}
+
+}  // namespace
+
+pid_t fork_as_namespace_root(const std::function<int()>& body) {
+  const uid_t outer_uid = geteuid();
+  const gid_t outer_gid = getegid();
+  const pid_t child = fork();
+  if (child < 0) throw std::system_error(errno, std::generic_category(), "fork");
+  if (child > 0) return child;
+  // user_namespaces(7): setgroups must be denied before an unprivileged gid_map is written.
+  if (unshare(CLONE_NEWUSER) != 0 || !write_proc_file("/proc/self/setgroups", "deny") ||
+      !write_proc_file("/proc/self/uid_map", "0 " + std::to_string(outer_uid) + " 1\n") ||
+      !write_proc_file("/proc/self/gid_map", "0 " + std::to_string(outer_gid) + " 1\n") || geteuid() != 0) {
+    _exit(kNoUserNamespace);
+  }
+  int status = 100;
+  try {
+    status = body();
+  } catch (...) {
+    status = 101;
   }
   _exit(status);
 }

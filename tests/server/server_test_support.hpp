@@ -5,6 +5,7 @@
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <future>
@@ -23,7 +24,10 @@
 namespace rimu::daemon::testing {
 
 // Answers with objects that carry a request counter, so a test can tell one reply from the
-// next; records every reset it was asked for.
+// next; records every reset it was asked for. The server calls it on the io thread while a
+// test sets its script from the main thread, so the scalars a test sets are atomics (a
+// rimuctl run between the write and the read gives no happens-before TSan can see); `resets`
+// is read through IoThread::run.
 class ScriptedHealthProvider final : public HealthProvider {
  public:
   nlohmann::json health() override;
@@ -31,15 +35,15 @@ class ScriptedHealthProvider final : public HealthProvider {
   nlohmann::json config() override;
   ResetOutcome reset(int sensor_id_1based, const PeerCredentials& peer) override;
 
-  int sensor_count = 7;
-  std::uint64_t epoch = 0;
-  int health_calls = 0;
+  std::atomic<int> sensor_count{7};
+  std::atomic<std::uint64_t> epoch{0};
+  std::atomic<int> health_calls{0};
   struct ResetCall {
     int sensor;
     PeerCredentials peer;
   };
   std::vector<ResetCall> resets;
-  bool throw_on_stats = false;
+  std::atomic<bool> throw_on_stats{false};
 };
 
 nlohmann::json health_object(std::uint64_t epoch, std::size_t padding_bytes = 0);
@@ -82,6 +86,10 @@ class LineClient {
   // The next line (without newline); nullopt on timeout or end of stream.
   std::optional<std::string> read_line(std::chrono::milliseconds timeout = std::chrono::seconds(5));
   nlohmann::json read_json(std::chrono::milliseconds timeout = std::chrono::seconds(5));
+  // true once the server has read every byte sent so far, for a test that must know a partial
+  // line arrived on its own before sending the rest. Unix sockets only: their sent bytes stay
+  // charged to the sender (SIOCOUTQ) until the receiver reads them.
+  bool wait_read_by_server(std::chrono::milliseconds timeout = std::chrono::seconds(5));
   // true once the server has closed the connection (reads give EOF or ECONNRESET).
   bool wait_closed(std::chrono::milliseconds timeout = std::chrono::seconds(5));
   void set_receive_buffer(int bytes);
@@ -121,6 +129,13 @@ void run_as_root_ignoring_errors(const std::string& command);
 // Forks; the child becomes `uid` (with the user's groups), runs `body` and exits with its
 // return value. The caller must have no other threads running (see IoThread::paused).
 pid_t fork_as_user(uid_t uid, const std::function<int()>& body);
+// Forks; the child enters a user namespace of its own in which it is uid 0 and gid 0, mapped
+// to this process's ids (the one mapping an unprivileged process may write without
+// newuidmap), runs `body` and exits with its return value, or with kNoUserNamespace if the
+// kernel refuses the namespace. So a non-root run can check what root sees of itself; it
+// cannot become a second user. The caller must have no other threads running.
+constexpr int kNoUserNamespace = 125;
+pid_t fork_as_namespace_root(const std::function<int()>& body);
 int wait_exit_status(pid_t child, std::chrono::milliseconds timeout = std::chrono::seconds(10));
 
 std::string group_name(gid_t gid);
