@@ -25,8 +25,22 @@ timed() {
   times+=("$(printf '%-16s %5d s' "$name" $((SECONDS - start)))$([[ $rc == 0 ]] || echo "  (failed, status $rc)")")
   [[ $rc == 0 ]]
 }
+# CTest counts a GoogleTest skip (gtest_discover_tests' SKIP_REGULAR_EXPRESSION "[  SKIPPED ]")
+# as "not run" and still exits 0, so a run as a non-root user would pass without the tests
+# that need root (a second user, useradd): any skip fails the run, naming the tests.
 run_ctest() {
-  ctest --test-dir "$1" --output-on-failure -j "$(nproc)" --timeout 600 "${@:2}"
+  local log rc=0 skipped
+  log=$(mktemp)
+  ctest --test-dir "$1" --output-on-failure -j "$(nproc)" --timeout 600 "${@:2}" | tee "$log" || rc=$?
+  skipped=$(grep -E '^[[:space:]]+[0-9]+ - .+ \(Skipped\)$' "$log" || true)
+  rm -f "$log"
+  if [[ -n $skipped ]]; then
+    echo "rimud tests: $(wc -l <<<"$skipped") test(s) skipped in $1, which fails the run; they need root" \
+      "(each one's reason is in $1/Testing/Temporary/LastTest.log): run as root, e.g. sudo bash scripts/test.sh" >&2
+    echo "$skipped" >&2
+    [[ $rc != 0 ]] || rc=1
+  fi
+  return $rc
 }
 
 for flavour in release sanitize fuzz; do
