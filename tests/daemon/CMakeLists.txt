@@ -5,8 +5,11 @@ endif()
 
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(rimu_daemon_test_support STATIC rimud_process.cpp)
+# The real binary from a test: a child process, a line client, files; and the live rig (rimud on
+# a FIFO bus) that the daemon's and the robustness live tests share.
+add_library(rimu_daemon_test_support STATIC rimud_process.cpp live_rimud_rig.cpp)
 target_link_libraries(rimu_daemon_test_support PUBLIC nlohmann_json::nlohmann_json GTest::gtest PRIVATE rimud_warnings)
+target_compile_definitions(rimu_daemon_test_support PRIVATE RIMUD_BINARY="$<TARGET_FILE:rimud>")
 
 rimud_add_gtest(daemon_config_test
   SOURCES config_test.cpp

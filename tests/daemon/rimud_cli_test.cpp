@@ -226,9 +226,8 @@ TEST_F(RimudCli, ReplayServesTheHealthSocket) {
   EXPECT_TRUE(stats["nodes"][0]["clock"]["drift_ppm"].is_number());
   EXPECT_TRUE(stats["latency"]["alignment_wait"]["p99_us"].is_number());
   // Held after the log ends (the summary is written at the end), until SIGTERM.
-  for (int i = 0; i < 200 && replay.err().find("rimud: replayed") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  ASSERT_TRUE(replay.stderr_shows("rimud: replayed", 0, std::chrono::seconds(30)))
+      << "the replay's summary did not come\n" << replay.err();
   EXPECT_EQ(replay.wait(300), -1) << "a held replay must not exit on its own";
   client.send("?HEALTH;\n");
   json held = json::object();

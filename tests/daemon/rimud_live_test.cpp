@@ -6,7 +6,6 @@
 // down cleanly with the final HEALTH in the journal, the recorded frame log replays.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -21,12 +20,12 @@
 #include <optional>
 #include <thread>
 
-#include <sys/stat.h>
 #include <ctime>
 
 #include "drivers/transport/virtual_source.hpp"
 #include "health_shape.hpp"
 #include "replay/candump/candump_reader.hpp"
+#include "live_rimud_rig.hpp"
 #include "rimud_process.hpp"
 
 namespace {
@@ -47,41 +46,24 @@ std::int64_t realtime_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-// A scratch directory with a FIFO for a `kind = "virtual"` source, and rimud's configuration
-// naming it and a health socket; `more_config` follows the [socket] table's path line.
-struct FifoBus {
-  explicit FifoBus(const std::string& stem)
-      : dir(rimu::test::make_temp_dir(stem)), fifo(dir + "/bus.fifo"), sock(dir + "/rimud.sock"), cfg(dir + "/rimud.toml") {
-    EXPECT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  }
-  void write_config(const std::string& more_config = "") const {
-    rimu::test::write_file(cfg, "[[source]]\nkind = \"virtual\"\npath = \"" + fifo + "\"\nname = \"vbus0\"\n" +
-                                    "[socket]\npath = \"" + sock + "\"\n" + more_config);
-  }
-  void remove() const { (void)std::system(("rm -rf '" + dir + "'").c_str()); }
-
-  std::string dir;
-  std::string fifo;
-  std::string sock;
-  std::string cfg;
-};
-
+// How far a play_sample has got, readable while it plays.
 struct Played {
-  std::size_t frames = 0;
-  bool write_failed = false;
+  std::atomic<std::size_t> frames{0};
+  std::atomic<std::int64_t> log_ns{0};  // log time of the last frame sent
+  std::atomic<bool> write_failed{false};
 };
 
 // The sample's frames up to log time until_ns into the FIFO, stamped with the host clock as
 // they go. send_at_ns(log time) says when, from now, a frame goes out, or nullopt to leave it
-// out (an outage).
-Played play_sample(int writer, std::int64_t until_ns,
-                   const std::function<std::optional<std::int64_t>(std::int64_t)>& send_at_ns) {
-  Played played;
+// out (an outage). Ends early once *stop is true.
+void play_sample(int writer, std::int64_t until_ns,
+                 const std::function<std::optional<std::int64_t>(std::int64_t)>& send_at_ns, Played& played,
+                 const std::atomic<bool>* stop = nullptr) {
   rimu::replay::CandumpReader reader(kSample);
   rimu::replay::CandumpRecord rec;
   std::int64_t first_ns = -1;
   const auto start = std::chrono::steady_clock::now();
-  while (reader.next(rec)) {
+  while ((stop == nullptr || !*stop) && reader.next(rec)) {
     if (first_ns < 0) first_ns = rec.time_ns;
     const std::int64_t at_ns = rec.time_ns - first_ns;
     if (at_ns > until_ns) break;
@@ -94,41 +76,41 @@ Played play_sample(int writer, std::int64_t until_ns,
       break;
     }
     ++played.frames;
+    played.log_ns = at_ns;
   }
-  return played;
 }
 
 TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
-  const FifoBus bus("rimud-live");
-  const std::string& fifo = bus.fifo;
-  const std::string& sock = bus.sock;
-  const std::string& cfg = bus.cfg;
-  const std::string frames = bus.dir + "/frames.log";
-  const std::string journal = bus.dir + "/health.jsonl";
-  bus.write_config("[recorder]\nenabled = true\nframes_path = \"" + frames + "\"\njournal_path = \"" + journal +
-                   "\"\nflush_interval_ms = 200\n");
+  Played played;  // outlives the rig, whose destructor ends the feeder
+  rimu::test::LiveRimud rig("rimud-live", "[recorder]\nenabled = true\nframes_path = \"@DIR@/frames.log\"\n"
+                                          "journal_path = \"@DIR@/health.jsonl\"\nflush_interval_ms = 200\n");
+  rimu::test::RunningProcess& daemon = rig.daemon();
+  const std::string& sock = rig.socket_path();
+  const std::string& cfg = rig.config_path();
+  const std::string frames = rig.dir() + "/frames.log";
+  const std::string journal = rig.dir() + "/health.jsonl";
 
-  rimu::test::RunningProcess daemon({kRimud, "--config", cfg});
   rimu::test::LineClient client(sock, 5000);
   ASSERT_TRUE(client.connected()) << daemon.err();
   EXPECT_EQ(json::parse(client.read_line(2000))["class"], "VERSION");
   client.send("?WATCH={\"enable\":true}\n");
 
   // The bus: frames of the sample at their own pace, stamped on the way in.
-  const int writer = ::open(fifo.c_str(), O_WRONLY | O_CLOEXEC);
-  ASSERT_GE(writer, 0);
-  std::atomic<std::size_t> fed{0};
-  std::thread feeder([&] {
-    fed = play_sample(writer, static_cast<std::int64_t>(kFeedSeconds * 1e9), [](std::int64_t at_ns) { return at_ns; }).frames;
+  rig.start_feeding([&](int writer, const std::atomic<bool>& stop) {
+    play_sample(writer, static_cast<std::int64_t>(kFeedSeconds * 1e9), [](std::int64_t at_ns) { return at_ns; }, played,
+                &stop);
   });
 
-  // Halfway, logrotate moves the frame log away and sends SIGHUP.
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  // Halfway (by the log's time, however slowly the machine plays it), logrotate moves the
+  // frame log away and sends SIGHUP.
+  ASSERT_TRUE(rimu::test::wait_until([&] { return played.log_ns >= 2'500'000'000 || played.write_failed; },
+                                     std::chrono::seconds(30)))
+      << "the feed did not reach 2.5 s of the sample in 30 s\n" << daemon.err();
   ASSERT_EQ(std::rename(frames.c_str(), (frames + ".1").c_str()), 0);
   daemon.signal(SIGHUP);
 
   bool saw_fault = false;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(8);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (!saw_fault && std::chrono::steady_clock::now() < until) {
     const std::string line = client.read_line(500);
     if (line.empty()) continue;
@@ -137,7 +119,8 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
     rimu::test::expect_health_shape(j, 7, "pushed live");
     saw_fault = j["sensors"][2]["state"] == "faulty";
   }
-  feeder.join();
+  rig.finish_feeding();
+  const std::size_t fed = played.frames;
   EXPECT_TRUE(saw_fault) << "node 3's bias (from 4 s) was not isolated live\n" << daemon.err();
 
   client.send("?STATS;\n");
@@ -150,19 +133,23 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   ASSERT_EQ(stats.value("class", ""), "STATS");
   EXPECT_EQ(stats["sources"][0]["name"], "vbus0");
   EXPECT_EQ(stats["sources"][0]["state"], "up");
-  EXPECT_EQ(stats["sources"][0]["frames"]["samples"].get<std::size_t>(), fed.load());
+  EXPECT_EQ(stats["sources"][0]["frames"]["samples"].get<std::size_t>(), fed);
   EXPECT_GT(stats["recorder"]["frames"].get<std::size_t>(), 0U);
   EXPECT_GT(stats["latency"]["receipt_to_push"]["count"].get<std::size_t>(), 100U);
 
   // SIGHUP re-reads the configuration: a valid change is reported (it applies at restart),
   // an invalid one is reported with its errors, and the daemon runs on either way.
+  // Each rewrite waits for the verdict on the one before (rimud reads the file when it
+  // handles the signal, which a loaded machine may delay).
   const std::string original = rimu::test::read_file(cfg);
+  std::size_t from = daemon.err().size();
   rimu::test::write_file(cfg, original + "[daemon]\nuser = \"\"\n[imu]\nsample_rate_hz = 200\n");
   daemon.signal(SIGHUP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(daemon.stderr_shows("SIGHUP: " + cfg + " has changed", from)) << daemon.err();
+  from = daemon.err().size();
   rimu::test::write_file(cfg, original + "[imu]\nnode_count = 99\n");
   daemon.signal(SIGHUP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(daemon.stderr_shows("SIGHUP: " + cfg + " is not valid", from)) << daemon.err();
   rimu::test::write_file(cfg, original);
   client.send("?HEALTH;\n");
   bool answered = false;
@@ -175,7 +162,6 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
 
   daemon.signal(SIGTERM);
   ASSERT_EQ(daemon.wait(10000), 0) << daemon.err();
-  ::close(writer);
   const std::string err = daemon.err();
   EXPECT_NE(err.find("SIGHUP: recorder files reopened"), std::string::npos) << err;
   EXPECT_NE(err.find("SIGHUP: " + cfg + " unchanged"), std::string::npos) << err;
@@ -191,63 +177,54 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   const std::string after = rimu::test::read_file(frames);
   EXPECT_GT(count_lines(before), 100U);
   EXPECT_GT(count_lines(after), 100U);
-  EXPECT_EQ(count_lines(before) + count_lines(after), fed.load());
+  EXPECT_EQ(count_lines(before) + count_lines(after), fed);
 
   // The journal ends with the final state; the recording replays to the same verdict.
   const std::vector<json> entries = rimu::test::parse_json_lines(rimu::test::read_file(journal));
   ASSERT_GE(entries.size(), 2U);
   for (const json& e : entries) rimu::test::expect_health_shape(e, 7, "journal");
   EXPECT_EQ(entries.back()["sensors"][2]["state"], "faulty");
-  rimu::test::write_file(bus.dir + "/all.log", before + after);
-  const auto replayed = rimu::test::run_process({kRimud, "--replay", bus.dir + "/all.log", "--speed", "max", "--config", cfg});
+  rimu::test::write_file(rig.dir() + "/all.log", before + after);
+  const auto replayed = rimu::test::run_process({kRimud, "--replay", rig.dir() + "/all.log", "--speed", "max", "--config", cfg});
   ASSERT_EQ(replayed.exit_status, 0) << replayed.err;
   const std::vector<json> timeline = rimu::test::parse_json_lines(replayed.out);
   ASSERT_FALSE(timeline.empty());
   EXPECT_EQ(timeline.back()["sensors"][2]["state"], "faulty");
-  bus.remove();
 }
 
 TEST(RimudLive, HealthSocketEventsReachTheLog) {
-  const FifoBus bus("rimud-events");
-  bus.write_config("max_clients = 1\n");
-  rimu::test::RunningProcess daemon({kRimud, "--config", bus.cfg});
-  rimu::test::LineClient first(bus.sock, 5000);
+  rimu::test::LiveRimud rig("rimud-events", "max_clients = 1\n");
+  rimu::test::RunningProcess& daemon = rig.daemon();
+  rimu::test::LineClient first(rig.socket_path(), 5000);
   ASSERT_TRUE(first.connected()) << daemon.err();
   EXPECT_EQ(json::parse(first.read_line(2000))["class"], "VERSION");
-  rimu::test::LineClient second(bus.sock, 5000);
+  rimu::test::LineClient second(rig.socket_path(), 5000);
   ASSERT_TRUE(second.connected()) << daemon.err();
   const std::string expected = "rimud: health socket: ";
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (daemon.err().find("refused: 1 clients connected") == std::string::npos && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  ASSERT_TRUE(daemon.stderr_shows("refused: 1 clients connected")) << daemon.err();
   const std::string err = daemon.err();
   const std::size_t at = err.find("refused: 1 clients connected");
-  ASSERT_NE(at, std::string::npos) << err;
   EXPECT_NE(err.rfind(expected, at), std::string::npos) << err;
   first.send("?HEALTH;\n");
   EXPECT_EQ(json::parse(first.read_line(2000))["class"], "HEALTH") << "the first client is still served";
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
-  bus.remove();
 }
 
 // systemd's side of sd_notify: a datagram socket; WATCHDOG_USEC as a unit's WatchdogSec=1s.
 TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
-  const FifoBus bus("rimud-watchdog");
-  bus.write_config();
-  const std::string notify_path = bus.dir + "/notify";
+  const std::string notify_dir = rimu::test::make_temp_dir("rimud-watchdog-notify");
+  const std::string notify_path = notify_dir + "/notify";
   const int notify = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   ASSERT_GE(notify, 0);
   sockaddr_un address{};
   address.sun_family = AF_UNIX;
   std::snprintf(address.sun_path, sizeof address.sun_path, "%s", notify_path.c_str());
   ASSERT_EQ(::bind(notify, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
-  ::setenv("NOTIFY_SOCKET", notify_path.c_str(), 1);
-  ::setenv("WATCHDOG_USEC", "1000000", 1);
-  rimu::test::RunningProcess daemon({kRimud, "--config", bus.cfg});
-  ::unsetenv("NOTIFY_SOCKET");
-  ::unsetenv("WATCHDOG_USEC");
+  rimu::test::LiveRimudOptions options;
+  options.environment = {{"NOTIFY_SOCKET", notify_path}, {"WATCHDOG_USEC", "1000000"}};
+  rimu::test::LiveRimud rig("rimud-watchdog", options);
+  rimu::test::RunningProcess& daemon = rig.daemon();
 
   // No frame ever comes: nodes not powered yet. Four seconds is four WatchdogSec.
   int pings = 0;
@@ -269,7 +246,7 @@ TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
   ::close(notify);
-  bus.remove();
+  (void)std::system(("rm -rf '" + notify_dir + "'").c_str());
 }
 
 // A bus outage (an interface down, a harness unplugged): no frame for 3 s, then the nodes'
@@ -278,19 +255,17 @@ TEST(RimudLive, KeepsTheWatchdogFedOnASilentBus) {
 // nodes until the faster arrivals leave the fit window; found by system_daemon's vcan0
 // down/up). The timer reports every node stale meanwhile; afterwards they must be ok.
 void run_outage(std::int64_t slower_after_ns) {
-  const FifoBus bus("rimud-outage");
-  bus.write_config();
-  rimu::test::RunningProcess daemon({kRimud, "--config", bus.cfg});
-  rimu::test::LineClient client(bus.sock, 5000);
+  rimu::test::LiveRimud rig("rimud-outage");
+  rimu::test::RunningProcess& daemon = rig.daemon();
+  rimu::test::LineClient client(rig.socket_path(), 5000);
   ASSERT_TRUE(client.connected()) << daemon.err();
   EXPECT_EQ(json::parse(client.read_line(2000))["class"], "VERSION");
-  const int writer = ::open(bus.fifo.c_str(), O_WRONLY | O_CLOEXEC);
-  ASSERT_GE(writer, 0);
   // Log seconds [0, 3) and [6, 11], each frame sent when its log time has passed in real time.
-  const Played played = play_sample(writer, 11'000'000'000, [&](std::int64_t at_ns) -> std::optional<std::int64_t> {
+  Played played;
+  play_sample(rig.bus_writer(), 11'000'000'000, [&](std::int64_t at_ns) -> std::optional<std::int64_t> {
     if (at_ns >= 3'000'000'000 && at_ns < 6'000'000'000) return std::nullopt;
     return at_ns >= 6'000'000'000 ? at_ns + slower_after_ns : at_ns;
-  });
+  }, played);
   ASSERT_FALSE(played.write_failed) << daemon.err();
   client.send("?HEALTH;\n");
   json health = json::object();
@@ -305,8 +280,6 @@ void run_outage(std::int64_t slower_after_ns) {
   }
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
-  ::close(writer);
-  bus.remove();
 }
 
 TEST(RimudLive, NodesAreFreshAgainAfterABusOutage) { run_outage(0); }

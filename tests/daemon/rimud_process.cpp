@@ -133,6 +133,24 @@ int RunningProcess::wait(int timeout_ms) {
 std::string RunningProcess::out() const { return read_file(dir_ + "/stdout"); }
 std::string RunningProcess::err() const { return read_file(dir_ + "/stderr"); }
 
+bool RunningProcess::stderr_shows(const std::string& text, std::size_t from, std::chrono::milliseconds timeout) const {
+  return wait_until(
+      [&] {
+        const std::string e = err();
+        return e.size() > from && e.find(text, from) != std::string::npos;
+      },
+      timeout);
+}
+
+bool wait_until(const std::function<bool()>& predicate, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!predicate()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
 LineClient::LineClient(const std::string& path, int timeout_ms) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   sockaddr_un addr{};

@@ -1,6 +1,9 @@
 #pragma once
 // Running the real rimud binary from a test: its exit status, stdout and stderr.
 
+#include <chrono>
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,6 +26,10 @@ class RunningProcess {
   int wait(int timeout_ms);
   std::string out() const;
   std::string err() const;
+  // Waits up to timeout for `text` in its stderr after the first `from` bytes (a log line is
+  // the event a test waits on, never a fixed sleep).
+  bool stderr_shows(const std::string& text, std::size_t from = 0,
+                    std::chrono::milliseconds timeout = std::chrono::seconds(10)) const;
 
  private:
   int pid_ = -1;
@@ -45,6 +52,10 @@ class LineClient {
   int fd_ = -1;
   std::string buffer_;
 };
+
+// Polls predicate until it holds (true) or timeout passes (false): for an event another
+// process or thread makes happen, with a deadline generous enough for a loaded machine.
+bool wait_until(const std::function<bool()>& predicate, std::chrono::milliseconds timeout = std::chrono::seconds(10));
 
 struct ProcessResult {
   int exit_status = -1;  // -1: did not exit normally

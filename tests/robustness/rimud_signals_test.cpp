@@ -21,7 +21,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
-#include <memory>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -34,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "drivers/transport/virtual_source.hpp"
+#include "tests/daemon/live_rimud_rig.hpp"
 #include "tests/daemon/rimud_process.hpp"
 #include "tests/robustness/node_traffic.hpp"
 
@@ -49,119 +49,60 @@ std::int64_t realtime_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-// A live rimud on a FIFO bus with its socket; the bus fed at 100 Hz from a thread.
-class LiveRimud {
+// Seven nodes' sample frames at 100 Hz into the rig's bus until stop.
+void feed_seven_nodes(int writer, const std::atomic<bool>& stop) {
+  NodeTraffic traffic(7, 100.0);
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t r = 0; !stop; ++r) {
+    std::this_thread::sleep_until(start + r * 10ms);
+    for (const drivers::ReceivedFrame& f : traffic.round(r)) {
+      const drivers::VirtualRecord rec = drivers::to_virtual_record(f.frame, realtime_ns());
+      if (::write(writer, rec.data(), rec.size()) != static_cast<ssize_t>(rec.size())) return;
+    }
+  }
+}
+
+// The shared live rig, fed with seven nodes from the start.
+class SevenNodeRimud : public test::LiveRimud {
  public:
-  // file_size_limit: RLIMIT_FSIZE for rimud alone (0: none), set around the spawn only.
-  LiveRimud(const std::string& stem, const std::string& extra_config, rlim_t file_size_limit = 0)
-      : dir_(test::make_temp_dir(stem)) {
-    fifo_ = dir_ + "/bus.fifo";
-    EXPECT_EQ(::mkfifo(fifo_.c_str(), 0600), 0);
-    socket_ = dir_ + "/rimud.sock";
-    config_ = dir_ + "/rimud.toml";
-    std::string extra = extra_config;  // "@DIR@" stands for the rig's directory
-    for (std::size_t at = extra.find("@DIR@"); at != std::string::npos; at = extra.find("@DIR@")) {
-      extra.replace(at, 5, dir_);
-    }
-    base_config_ = "[[source]]\nkind = \"virtual\"\npath = \"" + fifo_ + "\"\nname = \"vbus0\"\n[socket]\npath = \"" +
-                   socket_ + "\"\n" + extra;
-    test::write_file(config_, base_config_);
-    rlimit saved{};
-    ::getrlimit(RLIMIT_FSIZE, &saved);
-    if (file_size_limit != 0) {
-      const rlimit limited{file_size_limit, saved.rlim_max};
-      EXPECT_EQ(::setrlimit(RLIMIT_FSIZE, &limited), 0);
-    }
-    daemon_ = std::make_unique<test::RunningProcess>(std::vector<std::string>{RIMUD_BINARY, "--config", config_});
-    if (file_size_limit != 0) {
-      EXPECT_EQ(::setrlimit(RLIMIT_FSIZE, &saved), 0);
-    }
-    writer_ = ::open(fifo_.c_str(), O_WRONLY | O_CLOEXEC);  // blocks until rimud opens it
-    EXPECT_GE(writer_, 0);
-    feeder_ = std::thread([this] { feed(); });
+  SevenNodeRimud(const std::string& stem, test::LiveRimudOptions options) : test::LiveRimud(stem, std::move(options)) {
+    start_feeding(feed_seven_nodes);
   }
-  ~LiveRimud() {
-    stop_feeding();
-    if (writer_ >= 0) ::close(writer_);
-    daemon_.reset();
-    (void)std::system(("rm -rf '" + dir_ + "'").c_str());
-  }
-  LiveRimud(const LiveRimud&) = delete;
-  LiveRimud& operator=(const LiveRimud&) = delete;
-
-  void stop_feeding() {
-    stop_ = true;
-    if (feeder_.joinable()) feeder_.join();
-  }
-  test::RunningProcess& daemon() { return *daemon_; }
-  const std::string& dir() const { return dir_; }
-  const std::string& config_path() const { return config_; }
-  const std::string& base_config() const { return base_config_; }
-  const std::string& socket_path() const { return socket_; }
-  std::size_t frames_fed() const { return fed_; }
-
-  // One request's reply, skipping pushed objects of other classes.
-  static json ask(test::LineClient& client, const std::string& request, const std::string& reply_class) {
-    client.send(request + "\n");
-    for (int i = 0; i < 500; ++i) {
-      const std::string line = client.read_line(2000);
-      if (line.empty()) break;
-      json j = json::parse(line);
-      if (j.value("class", "") == reply_class) return j;
-    }
-    return json::object();
-  }
-
-  // Waits up to 5 s for `text` in rimud's stderr, after `from` bytes of it.
-  bool stderr_shows(const std::string& text, std::size_t from = 0) const {
-    for (int i = 0; i < 100; ++i) {
-      const std::string err = daemon_->err();
-      if (err.size() > from && err.find(text, from) != std::string::npos) return true;
-      std::this_thread::sleep_for(50ms);
-    }
-    return false;
-  }
-
- private:
-  void feed() {
-    NodeTraffic traffic(7, 100.0);
-    const auto start = std::chrono::steady_clock::now();
-    for (std::int64_t r = 0; !stop_; ++r) {
-      std::this_thread::sleep_until(start + r * 10ms);
-      for (const drivers::ReceivedFrame& f : traffic.round(r)) {
-        const drivers::VirtualRecord rec = drivers::to_virtual_record(f.frame, realtime_ns());
-        if (::write(writer_, rec.data(), rec.size()) != static_cast<ssize_t>(rec.size())) return;
-        ++fed_;
-      }
-    }
-  }
-
-  std::string dir_, fifo_, socket_, config_, base_config_;
-  std::unique_ptr<test::RunningProcess> daemon_;
-  int writer_ = -1;
-  std::atomic<bool> stop_{false};
-  std::atomic<std::size_t> fed_{0};
-  std::thread feeder_;
+  explicit SevenNodeRimud(const std::string& stem, const std::string& extra_config = "")
+      : SevenNodeRimud(stem, test::LiveRimudOptions{extra_config, 0, {}}) {}
 };
+
+// The epoch of a HEALTH reply once it has moved past `after` (the pipeline goes on), or -1.
+int epoch_after(test::LineClient& client, int after) {
+  int epoch = -1;
+  test::wait_until([&] {
+    const json health = test::LiveRimud::ask(client, "?HEALTH;", "HEALTH");
+    epoch = health.value("class", "") == "HEALTH" ? health["epoch"].get<int>() : -1;
+    return epoch > after;
+  });
+  return epoch;
+}
 
 bool alive(int pid) { return ::kill(pid, 0) == 0; }
 
 // Before rimud ignored SIGXFSZ, the first recorder write past the limit killed it.
 TEST(RimudSignals, AFileSizeLimitFailsRecorderWritesAsEfbigAndTheDaemonRunsOn) {
   constexpr std::size_t kLimitBytes = 64 * 1024;
-  LiveRimud rig("rimud-fsize",
-                "[recorder]\nenabled = true\nframes_path = \"@DIR@/frames.log\"\njournal_path = \"\"\n"
-                "flush_interval_ms = 100\n",
-                kLimitBytes);
+  test::LiveRimudOptions options;
+  options.extra_config =
+      "[recorder]\nenabled = true\nframes_path = \"@DIR@/frames.log\"\njournal_path = \"\"\nflush_interval_ms = 100\n";
+  options.file_size_limit_bytes = kLimitBytes;
+  SevenNodeRimud rig("rimud-fsize", options);
   test::LineClient client(rig.socket_path(), 5000);
   ASSERT_TRUE(client.connected()) << rig.daemon().err();
-  // 700 frames/s of about 45-byte lines: the limit is reached in about 2 s.
+  // 700 frames/s of about 45-byte lines: the limit is reached in about 2 s (polled for up to
+  // 30 s: a loaded machine records more slowly).
   json stats;
   bool failing = false;
-  for (int i = 0; i < 40 && !failing; ++i) {
+  for (int i = 0; i < 120 && !failing; ++i) {
     std::this_thread::sleep_for(250ms);
     ASSERT_TRUE(alive(rig.daemon().pid())) << "rimud died under the file-size limit\n" << rig.daemon().err();
-    stats = LiveRimud::ask(client, "?STATS;", "STATS");
+    stats = test::LiveRimud::ask(client, "?STATS;", "STATS");
     ASSERT_EQ(stats.value("class", ""), "STATS") << rig.daemon().err();
     failing = stats["recorder"]["frames_file"]["write_errors"].get<std::uint64_t>() > 0;
   }
@@ -175,9 +116,10 @@ TEST(RimudSignals, AFileSizeLimitFailsRecorderWritesAsEfbigAndTheDaemonRunsOn) {
   EXPECT_LE(static_cast<std::size_t>(st.st_size), kLimitBytes);
   EXPECT_GT(static_cast<std::size_t>(st.st_size), kLimitBytes / 2);
   // Nothing else is lost: the pipeline goes on with every node and the socket answers.
-  std::this_thread::sleep_for(300ms);
-  const json health = LiveRimud::ask(client, "?HEALTH;", "HEALTH");
+  const int epoch_at_failure = epoch_after(client, -1);
+  const json health = test::LiveRimud::ask(client, "?HEALTH;", "HEALTH");
   ASSERT_EQ(health.value("class", ""), "HEALTH");
+  EXPECT_GT(epoch_after(client, epoch_at_failure), epoch_at_failure) << "epochs stopped after the write errors";
   EXPECT_GT(health["epoch"].get<int>(), 100);
   for (const json& s : health["sensors"]) EXPECT_EQ(s["state"], "ok") << health.dump();
   rig.stop_feeding();
@@ -219,47 +161,44 @@ class NotifyListener {
 TEST(RimudSignals, SighupRereadsTheConfigurationAndSaysWhichOfThreeItIs) {
   const std::string notify_dir = test::make_temp_dir("rimud-notify");
   NotifyListener notify(notify_dir + "/notify");
-  ::setenv("NOTIFY_SOCKET", (notify_dir + "/notify").c_str(), 1);
-  LiveRimud rig("rimud-sighup", "");
-  ::unsetenv("NOTIFY_SOCKET");
+  test::LiveRimudOptions options;
+  options.environment = {{"NOTIFY_SOCKET", notify_dir + "/notify"}};
+  SevenNodeRimud rig("rimud-sighup", options);
   test::LineClient client(rig.socket_path(), 5000);
   ASSERT_TRUE(client.connected()) << rig.daemon().err();
   const std::string cfg = rig.config_path();
   int last_epoch = 0;
   // After each SIGHUP the daemon serves on, with the configuration it started with.
   const auto still_serving = [&](const char* after) {
-    std::this_thread::sleep_for(200ms);
-    const json health = LiveRimud::ask(client, "?HEALTH;", "HEALTH");
+    const int epoch = epoch_after(client, last_epoch);
+    const json health = test::LiveRimud::ask(client, "?HEALTH;", "HEALTH");
     ASSERT_EQ(health.value("class", ""), "HEALTH") << after << "\n" << rig.daemon().err();
-    EXPECT_GT(health["epoch"].get<int>(), last_epoch) << after << ": epochs stopped";
+    EXPECT_GT(epoch, last_epoch) << after << ": epochs stopped";
     last_epoch = health["epoch"].get<int>();
     EXPECT_EQ(health["sensors"].size(), 7U) << after;
   };
-  ASSERT_TRUE(rig.stderr_shows("rimud: running (")) << rig.daemon().err();
+  ASSERT_TRUE(rig.daemon().stderr_shows("rimud: running (")) << rig.daemon().err();
   still_serving("start");
 
   // 1. Touched but not changed (a comment and white space do not change the effective one).
   std::size_t from = rig.daemon().err().size();
   test::write_file(cfg, "# edited, same settings\n" + rig.base_config() + "\n\n");
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.stderr_shows("SIGHUP: " + cfg + " unchanged", from)) << rig.daemon().err();
+  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " unchanged", from)) << rig.daemon().err();
   still_serving("unchanged");
 
   // 2. Changed and valid: reported, also as the service status; not applied until restart.
   from = rig.daemon().err().size();
   test::write_file(cfg, rig.base_config() + "[alignment]\nlatency_budget_us = 30000\n");
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.stderr_shows("SIGHUP: " + cfg + " has changed and is valid; restart rimud to apply it", from))
+  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " has changed and is valid; restart rimud to apply it", from))
       << rig.daemon().err();
   still_serving("changed");
-  const json config = LiveRimud::ask(client, "?CONFIG;", "CONFIG");
+  const json config = test::LiveRimud::ask(client, "?CONFIG;", "CONFIG");
   EXPECT_EQ(config.dump().find("30000"), std::string::npos) << "applied without a restart: " << config.dump();
-  bool status_sent = false;
-  for (int i = 0; i < 40 && !status_sent; ++i) {
-    status_sent = notify.drain().find("STATUS=configuration changed on disk; restart to apply") != std::string::npos;
-    if (!status_sent) std::this_thread::sleep_for(50ms);
-  }
-  EXPECT_TRUE(status_sent) << notify.drain();
+  EXPECT_TRUE(test::wait_until([&] {
+    return notify.drain().find("STATUS=configuration changed on disk; restart to apply") != std::string::npos;
+  })) << notify.drain();
 
   // 3. Not valid, in a way only the health engine used to see (the loader accepted it and a
   // restart would then have failed): refused, naming the key and its line.
@@ -267,16 +206,16 @@ TEST(RimudSignals, SighupRereadsTheConfigurationAndSaysWhichOfThreeItIs) {
   test::write_file(cfg, rig.base_config() + "[fdi]\nflat_line_epochs = 1\n");
   const std::string line = std::to_string(std::count(rig.base_config().begin(), rig.base_config().end(), '\n') + 2);
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.stderr_shows("SIGHUP: " + cfg + " is not valid; keeping the running configuration", from))
+  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " is not valid; keeping the running configuration", from))
       << rig.daemon().err();
-  EXPECT_TRUE(rig.stderr_shows(cfg + ":" + line + ": fdi.flat_line_epochs:", from)) << rig.daemon().err();
+  EXPECT_TRUE(rig.daemon().stderr_shows(cfg + ":" + line + ": fdi.flat_line_epochs:", from)) << rig.daemon().err();
   still_serving("invalid (engine)");
 
   // ...and a plain syntax error.
   from = rig.daemon().err().size();
   test::write_file(cfg, rig.base_config() + "[imu\n");
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.stderr_shows("SIGHUP: " + cfg + " is not valid; keeping the running configuration", from))
+  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " is not valid; keeping the running configuration", from))
       << rig.daemon().err();
   still_serving("invalid (syntax)");
 
@@ -312,10 +251,10 @@ std::vector<std::string> internet_sockets_of(int pid) {
 
 TEST(RimudListeners, NoNetworkSocketUnlessConfiguredAndThenOnlyLoopback) {
   {
-    LiveRimud rig("rimud-listen", "");
+    SevenNodeRimud rig("rimud-listen");
     test::LineClient client(rig.socket_path(), 5000);
     ASSERT_TRUE(client.connected()) << rig.daemon().err();
-    ASSERT_TRUE(rig.stderr_shows("rimud: running (")) << rig.daemon().err();
+    ASSERT_TRUE(rig.daemon().stderr_shows("rimud: running (")) << rig.daemon().err();
     EXPECT_TRUE(internet_sockets_of(rig.daemon().pid()).empty())
         << "without tcp_port rimud holds an internet socket: " << ::testing::PrintToString(internet_sockets_of(rig.daemon().pid()));
     rig.stop_feeding();
@@ -333,10 +272,10 @@ TEST(RimudListeners, NoNetworkSocketUnlessConfiguredAndThenOnlyLoopback) {
   const unsigned port = ntohs(any.sin_port);
   ::close(probe);
   // The extra text lands in [socket] (the rig's configuration ends with that table).
-  LiveRimud rig("rimud-listen-tcp", "tcp_port = " + std::to_string(port) + "\n");
+  SevenNodeRimud rig("rimud-listen-tcp", "tcp_port = " + std::to_string(port) + "\n");
   test::LineClient client(rig.socket_path(), 5000);
   ASSERT_TRUE(client.connected()) << rig.daemon().err();
-  ASSERT_TRUE(rig.stderr_shows("rimud: running (")) << rig.daemon().err();
+  ASSERT_TRUE(rig.daemon().stderr_shows("rimud: running (")) << rig.daemon().err();
   // 127.0.0.1 and ::1 (as /proc/net spells them), listening (0A); nothing else.
   char v4[64];
   char v6[96];
