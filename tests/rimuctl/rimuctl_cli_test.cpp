@@ -134,7 +134,8 @@ TEST_F(Rimuctl, ResetAllowedAndRefusedByTheDaemon) {
 }
 
 TEST_F(Rimuctl, ResetByAnotherUserIsRefused) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root to run rimuctl as a second user";
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to create a second user and run rimuctl as it"
+                                  " (a user namespace without newuidmap maps this one uid only): run as root";
   ensure_test_user("rimud-test-peer");
   auto settings = default_settings();
   settings.unix_mode = 0666;
