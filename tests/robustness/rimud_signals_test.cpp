@@ -72,7 +72,8 @@ class SevenNodeRimud : public test::LiveRimud {
       : SevenNodeRimud(stem, test::LiveRimudOptions{extra_config, 0, {}}) {}
 };
 
-// The epoch of a HEALTH reply once it has moved past `after` (the pipeline goes on), or -1.
+// The epoch of the first HEALTH reply past `after` (the pipeline goes on); if none comes in
+// 10 s, the last one seen (-1: no HEALTH at all).
 int epoch_after(test::LineClient& client, int after) {
   int epoch = -1;
   test::wait_until([&] {
