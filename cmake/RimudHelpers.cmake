@@ -3,12 +3,20 @@
 # as its own entry (gtest discovery), so fewer executables cost no resolution; what they save
 # is a link and a discovery run each (docs/performance.md, "CI time").
 #
-# Test code is compiled at -O1 whatever the flavour: the code under test keeps the flavour's
-# optimisation (it is built in its own libraries), and -O1 compiles the test bodies about a
-# third faster than -O3. The heavy headers nearly every test includes are precompiled once
-# (rimud_test_pch, tests/CMakeLists.txt) and reused by every test executable: the same options on both sides is
-# what lets GCC take the precompiled header.
-set(RIMUD_TEST_COMPILE_OPTIONS -O1)
+# Test code is compiled at -O1 (-O0 under the sanitizers) whatever the flavour: the code under
+# test keeps the flavour's optimisation (it is built in its own libraries), and the test
+# bodies compile about a third faster at -O1 than at -O3, and under ASan + UBSan two to three
+# times faster at -O0 than at -O2 (docs/performance.md, "CI time"). GCC 12 warns falsely
+# (-Warray-bounds, -Wstringop-overflow) inside libstdc++'s std::string concatenation at -O1
+# (GCC bug 105329); those two stay on for the code under test. The heavy headers nearly every
+# test includes are precompiled once (rimud_test_pch, tests/CMakeLists.txt) and reused by
+# every test executable: the same options on both sides is what lets GCC take the
+# precompiled header.
+if(RIMUD_SANITIZE)
+  set(RIMUD_TEST_COMPILE_OPTIONS -O0)
+else()
+  set(RIMUD_TEST_COMPILE_OPTIONS -O1 $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow>)
+endif()
 
 # rimud_add_gtest(name SOURCES ... LIBS ... [LABELS ...] [NO_PCH]): NO_PCH for a test
 # whose includes must come first (one that defines macros before any header, or counts
