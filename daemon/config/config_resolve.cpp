@@ -2,10 +2,12 @@
 // [[node]] or the defaults, no identifier twice; sources distinct, each node carried by
 // exactly one of them.
 #include <map>
+#include <optional>
 #include <string>
 
 #include "daemon/config/config_steps.hpp"
 #include "drivers/transport/node_id_map.hpp"
+#include "fdi/configuration_error.hpp"
 
 namespace rimu::daemon {
 namespace {
@@ -24,14 +26,30 @@ std::uint32_t base_id_line(const toml::table& root) {
   return (n != nullptr ? n->source() : can->source()).begin.line;
 }
 
+// The cone's axes, or nothing and a problem at geometry.cone_half_angle_deg: the range check
+// lets 90 deg through, whose axes all lie in one plane, and Geometry refuses them.
+std::optional<fdi::Geometry> cone_of(ProblemList& problems, const toml::table& root, const DaemonConfig& c) {
+  try {
+    return fdi::Geometry::cone(c.node_count, c.cone_half_angle_deg);
+  } catch (const fdi::ConfigurationError& e) {
+    const toml::table* geometry = root["geometry"].as_table();
+    const toml::node* key = geometry != nullptr ? geometry->get("cone_half_angle_deg") : nullptr;
+    problems.add(key != nullptr ? key->source().begin.line : 0, "geometry.cone_half_angle_deg", e.what());
+    return std::nullopt;
+  }
+}
+
 // The node with what its [[node]] says (if anything) over the defaults; can_id 0 when it is
-// still to come from the base.
-NodeConfig node_with_entry(const DaemonConfig& c, const fdi::Geometry& cone, int k, const NodeEntry* e) {
+// still to come from the base; no axis without a cone (the cone's problem is reported).
+NodeConfig node_with_entry(const DaemonConfig& c, const std::optional<fdi::Geometry>& cone, int k,
+                           const NodeEntry* e) {
   NodeConfig n;
   n.id = k;
   n.sigma_mps2 = c.sigma_mps2;
-  const Eigen::Vector3d a = cone.axis(k - 1);
-  n.axis = {a.x(), a.y(), a.z()};
+  if (cone) {
+    const Eigen::Vector3d a = cone->axis(k - 1);
+    n.axis = {a.x(), a.y(), a.z()};
+  }
   if (e == nullptr) return n;
   if (e->sigma_mps2) n.sigma_mps2 = *e->sigma_mps2;
   if (e->axis) {
@@ -130,7 +148,7 @@ void name_carriers(ProblemList& problems, DaemonConfig& c, const std::vector<Sou
 }  // namespace
 
 void resolve_nodes(ProblemList& problems, const toml::table& root, DaemonConfig& c, const NodeEntries& entries) {
-  const fdi::Geometry cone = fdi::Geometry::cone(c.node_count, c.cone_half_angle_deg);
+  const std::optional<fdi::Geometry> cone = cone_of(problems, root, c);
   const std::uint32_t base_line = base_id_line(root);
   bool base_reported = false;
   std::map<std::uint32_t, int> node_by_can_id;

@@ -310,6 +310,8 @@ TEST(ConfigErrors, OutOfRange) {
   expect_problem("[can]\nbase_id = 0x800\n", 2, "can.base_id", "out of range");
   expect_problem("[can]\nbase_id = 0x7FC\n", 2, "can.base_id", "11-bit");
   expect_problem("[geometry]\ncone_half_angle_deg = 0\n", 2, "geometry.cone_half_angle_deg", "out of range");
+  // In range, but the cone's axes then lie in one plane: Geometry's refusal, at the setting.
+  expect_problem("[geometry]\ncone_half_angle_deg = 90\n", 2, "geometry.cone_half_angle_deg", "rank-deficient");
   expect_problem("[noise]\nsigma_mps2 = 0\n", 2, "noise.sigma_mps2", "out of range");
   expect_problem("[fdi]\nfalse_alarm_probability = 1.5\n", 2, "fdi.false_alarm_probability", "out of range");
   expect_problem("[fdi]\nbias_time_constant_epochs = -1\n", 2, "fdi.bias_time_constant_epochs", "out of range");
@@ -371,6 +373,19 @@ TEST(ConfigErrors, DegenerateAxesNameTheNode) {
   const ConfigProblem p = only_problem(text);
   EXPECT_EQ(p.key, "node[0].axis");
   EXPECT_EQ(p.line, 3U);
+}
+
+TEST(ConfigErrors, FlatConeStillChecksTheNodes) {
+  try {
+    (void)load_config_text("[geometry]\ncone_half_angle_deg = 90\n[[node]]\nid = 3\ncan_id = 0x101\n", "t.toml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.problems().size(), 2U) << e.what();
+    const std::string all = e.what();
+    EXPECT_NE(all.find("t.toml:2: geometry.cone_half_angle_deg: geometry: the 7 axes are rank-deficient"),
+              std::string::npos) << all;
+    EXPECT_NE(all.find("t.toml:5: node[0].can_id: node 3 and node 1 both use CAN id 257"), std::string::npos) << all;
+  }
 }
 
 TEST(ConfigErrors, AllProblemsAreReported) {
