@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libboost-dev libboost-math-dev
   libserialport-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-tidy
   can-utils python3-can gnuplot-nox
   qemu-system-x86 busybox-static cpio kmod xz-utils
   systemd iproute2
