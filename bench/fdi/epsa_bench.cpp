@@ -25,13 +25,13 @@ struct Recording {
 Recording record(const Geometry& g) {
   Recording r;
   r.n = g.sensor_count();
-  r.m.resize(static_cast<std::size_t>(kEpochs * r.n));
+  r.m.resize(static_cast<std::size_t>(kEpochs) * static_cast<std::size_t>(r.n));
   std::mt19937_64 rng(1);
   std::normal_distribution<double> normal;
   std::uniform_int_distribution<int> sensor(0, r.n - 1);
   for (int e = 0; e < kEpochs; ++e) {
     const Eigen::Vector3d x(0.2 * normal(rng), 0.2 * normal(rng), 9.81);
-    double* row = &r.m[static_cast<std::size_t>(e * r.n)];
+    double* row = &r.m[static_cast<std::size_t>(e) * static_cast<std::size_t>(r.n)];
     for (int k = 0; k < r.n; ++k) row[k] = g.axis(k).dot(x) + kSigma * normal(rng);
     if (e % 10 == 0) row[sensor(rng)] += 20 * kSigma;
     if (e % 20 == 0) row[sensor(rng)] += 20 * kSigma;
@@ -49,8 +49,8 @@ void run(benchmark::State& state, int n, Method method, SensorSet unavailable) {
   EpochResult result;
   int e = 1;
   for (auto _ : state) {
-    const auto now = static_cast<std::size_t>(e * n);
-    const auto before = static_cast<std::size_t>((e - 1) * n);
+    const auto now = static_cast<std::size_t>(e) * static_cast<std::size_t>(n);
+    const auto before = static_cast<std::size_t>(e - 1) * static_cast<std::size_t>(n);
     const EpochInput input{std::span(&rec.m[now], static_cast<std::size_t>(n)), available,
                            std::span(&rec.m[before], static_cast<std::size_t>(n)), available};
     engine.evaluate(input, result);

@@ -85,7 +85,8 @@ struct Rig {
     }
     drain(io, clients, pending);
   }
-  ~Rig() {
+  // io.poll() throwing here ends the benchmark, as the constructor's aborts do.
+  ~Rig() {  // NOLINT(bugprone-exception-escape)
     for (int fd : clients) close(fd);
     server.reset();
     io.poll();

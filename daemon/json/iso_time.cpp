@@ -97,7 +97,7 @@ std::optional<std::int64_t> parse_iso_time(std::string_view s) {
   }
   if (month < 1 || month > 12 || day < 1 || day > 31 || hour > 23 || minute > 59 || second > 60) return std::nullopt;
   const std::int64_t days = days_from_civil(year, month, day);
-  const std::int64_t seconds = days * 86'400 + hour * 3600 + minute * 60 + second;
+  const std::int64_t seconds = days * 86'400 + std::int64_t{hour} * 3600 + std::int64_t{minute} * 60 + second;
   return (seconds * 1'000'000 + micro) * 1000;
 }
 

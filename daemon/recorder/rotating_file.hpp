@@ -22,7 +22,7 @@ struct RotatingFileStats {
 
 class RotatingFile {
  public:
-  static constexpr std::size_t kBufferBytes = 256 * 1024;
+  static constexpr std::size_t kBufferBytes = std::size_t{256} * 1024;
 
   // max_bytes 0 = never rotate. keep = rotated files kept (>= 1 when rotating).
   RotatingFile(std::string path, std::uint64_t max_bytes, int keep);
