@@ -1,9 +1,9 @@
 #include "daemon/config/config_loader.hpp"
 
 #include <cerrno>
-#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include <toml++/toml.h>
 
@@ -50,7 +50,7 @@ DaemonConfig load_config_text(std::string_view toml_text, const std::string& ori
 DaemonConfig load_config_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw ConfigError({ConfigProblem{path, 0, "", "cannot open: " + std::string(std::strerror(errno))}});
+    throw ConfigError({ConfigProblem{path, 0, "", "cannot open: " + std::generic_category().message(errno)}});
   }
   std::ostringstream text;
   text << in.rdbuf();

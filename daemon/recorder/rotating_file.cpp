@@ -6,7 +6,7 @@
 
 #include <cerrno>
 #include <cstdio>
-#include <cstring>
+#include <system_error>
 
 namespace rimu::daemon {
 
@@ -25,7 +25,7 @@ bool RotatingFile::open() {
   if (fd_ >= 0) return true;
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0640);
   if (fd_ < 0) {
-    stats_.last_error = path_ + ": cannot open: " + std::strerror(errno);
+    stats_.last_error = path_ + ": cannot open: " + std::generic_category().message(errno);
     return false;
   }
   struct stat st {};
@@ -51,7 +51,7 @@ void RotatingFile::write_out(std::string_view bytes) {
     if (n < 0) {
       if (errno == EINTR) continue;
       ++stats_.write_errors;
-      stats_.last_error = path_ + ": write failed: " + std::strerror(errno);
+      stats_.last_error = path_ + ": write failed: " + std::generic_category().message(errno);
       stats_.bytes_dropped += bytes.size();
       // A full disk or a revoked file: close, and try a fresh open at the next flush.
       close();
@@ -100,7 +100,7 @@ void RotatingFile::rotate() {
     (void)std::rename(from.c_str(), to.c_str());
   }
   if (std::rename(path_.c_str(), (path_ + ".1").c_str()) != 0 && errno != ENOENT) {
-    stats_.last_error = path_ + ": cannot rotate: " + std::strerror(errno);
+    stats_.last_error = path_ + ": cannot rotate: " + std::generic_category().message(errno);
   }
   ++stats_.rotations;
   size_ = 0;
