@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstring>
 #include <ctime>
+#include <system_error>
 
 namespace rimu::drivers {
 namespace {
@@ -88,7 +89,7 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
       // drive (a pty, say); the file system tells the two apart.
       struct stat st {};
       if (::stat(path.c_str(), &st) != 0) {
-        return path + ": no such serial port (" + std::strerror(errno) + ")";
+        return path + ": no such serial port (" + std::generic_category().message(errno) + ")";
       }
       return path + ": not a serial port libserialport can open (" + serialport_error(r) + ')';
     }
@@ -133,21 +134,21 @@ struct SerialSlcanSource::Impl : std::enable_shared_from_this<SerialSlcanSource:
     if (::tcgetattr(handle, &attributes) != 0) {
       const int err = errno;
       close_port();
-      return path + ": reading the terminal attributes failed: " + std::strerror(err);
+      return path + ": reading the terminal attributes failed: " + std::generic_category().message(err);
     }
     attributes.c_cc[VMIN] = 1;
     attributes.c_cc[VTIME] = 0;
     if (::tcsetattr(handle, TCSANOW, &attributes) != 0) {
       const int err = errno;
       close_port();
-      return path + ": setting VMIN = 1 failed: " + std::strerror(err);
+      return path + ": setting VMIN = 1 failed: " + std::generic_category().message(err);
     }
     // A dup, so that Asio and libserialport each close their own descriptor.
     const int fd = ::dup(handle);
     if (fd < 0) {
       const int err = errno;
       close_port();
-      return path + ": dup of the descriptor failed: " + std::strerror(err);
+      return path + ": dup of the descriptor failed: " + std::generic_category().message(err);
     }
     boost::system::error_code ec;
     stream.assign(fd, ec);
@@ -206,7 +207,7 @@ SerialSlcanSource::SerialSlcanSource(boost::asio::io_context& io, SerialSlcanCon
     : FrameSource(config.port, index),
       impl_(std::make_shared<Impl>(io, std::move(config), this)) {}
 
-SerialSlcanSource::~SerialSlcanSource() {
+SerialSlcanSource::~SerialSlcanSource() {  // NOLINT(bugprone-exception-escape): see the header
   drop_handlers();
   stop();
   impl_->owner = nullptr;

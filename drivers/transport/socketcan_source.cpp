@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstring>
 #include <ctime>
+#include <system_error>
 
 #include "drivers/transport/can_raw_protocol.hpp"
 #include "drivers/transport/socketcan_receive.hpp"
@@ -23,7 +24,7 @@ std::int64_t realtime_now_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-std::string errno_text(int err) { return std::strerror(err); }
+std::string errno_text(int err) { return std::generic_category().message(err); }
 
 }  // namespace
 
@@ -191,7 +192,7 @@ SocketCanSource::SocketCanSource(boost::asio::io_context& io, SocketCanConfig co
     : FrameSource(config.interface, index),
       impl_(std::make_shared<Impl>(io, std::move(config), this)) {}
 
-SocketCanSource::~SocketCanSource() {
+SocketCanSource::~SocketCanSource() {  // NOLINT(bugprone-exception-escape): see the header
   drop_handlers();
   stop();
   impl_->owner = nullptr;
