@@ -127,7 +127,8 @@ class HealthServer::Impl final : public ClientSessionHost {
   Impl(boost::asio::io_context& io, HealthServerSettings settings, HealthProvider& provider)
       : io_(io), settings_(std::move(settings)), provider_(provider) {}
 
-  ~Impl() { stop(); }
+  // Should stop() throw (it only cancels and closes), a destructor can only terminate.
+  ~Impl() { stop(); }  // NOLINT(bugprone-exception-escape)
 
   void start();
   void stop();

@@ -26,7 +26,8 @@ struct SerialSlcanConfig {
 class SerialSlcanSource final : public FrameSource {
  public:
   SerialSlcanSource(boost::asio::io_context& io, SerialSlcanConfig config, std::uint16_t index);
-  ~SerialSlcanSource() override;
+  // Should stop() throw (it only cancels and closes), a destructor can only terminate.
+  ~SerialSlcanSource() override;  // NOLINT(bugprone-exception-escape)
 
   void start() override;
   void stop() override;

@@ -27,7 +27,8 @@ struct SocketCanConfig {
 class SocketCanSource final : public FrameSource {
  public:
   SocketCanSource(boost::asio::io_context& io, SocketCanConfig config, std::uint16_t index);
-  ~SocketCanSource() override;
+  // Should stop() throw (it only cancels and closes), a destructor can only terminate.
+  ~SocketCanSource() override;  // NOLINT(bugprone-exception-escape)
 
   void start() override;
   void stop() override;
