@@ -9,7 +9,7 @@ namespace {
 
 // The longest line rimuctl accepts from the daemon: far above any HEALTH object, low enough
 // that something that is not rimud cannot make rimuctl eat memory.
-constexpr std::size_t kMaxReplyBytes = 16 * 1024 * 1024;
+constexpr std::size_t kMaxReplyBytes = std::size_t{16} * 1024 * 1024;
 
 std::string seconds_text(std::chrono::milliseconds t) {
   const auto ms = t.count();
