@@ -2,7 +2,7 @@
 
 namespace rimu::fdi {
 
-ParityGroupCache::ParityGroupCache(std::array<Eigen::Vector3d, kMaxSensors> weighted_axes)
+ParityGroupCache::ParityGroupCache(const std::array<Eigen::Vector3d, kMaxSensors>& weighted_axes)
     : axes_(weighted_axes), tables_(kCapacity) {}
 
 const ParityGroupTable& ParityGroupCache::table(SensorSet available) {

@@ -39,7 +39,7 @@ class ParityGroupCache {
   static constexpr int kCapacity = 16;
 
   // weighted_axes[k] = w_k h_k (whitened axes).
-  explicit ParityGroupCache(std::array<Eigen::Vector3d, kMaxSensors> weighted_axes);
+  explicit ParityGroupCache(const std::array<Eigen::Vector3d, kMaxSensors>& weighted_axes);
 
   // The table for `available`, building it (replacing the least recently used) on a miss.
   const ParityGroupTable& table(SensorSet available);

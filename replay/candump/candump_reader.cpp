@@ -5,11 +5,12 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <system_error>
 
 namespace rimu::replay {
 namespace {
 
-constexpr std::size_t kBufferSize = 64 * 1024;
+constexpr std::size_t kBufferSize = std::size_t{64} * 1024;
 constexpr const char* kOverlong = "line longer than 4096 characters";
 
 }  // namespace
@@ -24,7 +25,7 @@ CandumpReader::CandumpReader(const std::string& path, std::size_t problems_kept)
       problems_kept_(problems_kept),
       buffer_(kBufferSize) {
   if (!*owned_) {
-    throw std::runtime_error("cannot open candump log " + path + ": " + std::strerror(errno));
+    throw std::runtime_error("cannot open candump log " + path + ": " + std::generic_category().message(errno));
   }
   // An ifstream opens a directory and then reads nothing, which would pass for an empty log.
   struct stat st {};

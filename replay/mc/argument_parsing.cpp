@@ -77,6 +77,7 @@ std::vector<double> parse_fn_range(std::string_view option, std::string_view tex
     throw ArgumentError(quoted(option, text) + ": more than " + std::to_string(kMaxRangePoints) + " F/N values");
   }
   std::vector<double> values;
+  values.reserve(static_cast<std::size_t>(count));
   for (int i = 0; i < static_cast<int>(count); ++i) values.push_back(first + i * step);
   return values;
 }

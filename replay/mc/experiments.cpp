@@ -41,6 +41,7 @@ std::vector<ScenarioRow> run_pair_table(const MonteCarlo& mc, double fault_to_no
 std::vector<ScenarioRow> run_sweep(const MonteCarlo& mc, fdi::SensorSet faulty, const std::vector<double>& fn_values,
                                    FaultSigns signs, std::int64_t trials, bool with_psa) {
   std::vector<ScenarioRow> rows;
+  rows.reserve(fn_values.size());
   for (double fn : fn_values) rows.push_back(run_row(mc, FaultScenario{faulty, fn, signs}, trials, with_psa));
   return rows;
 }

@@ -99,6 +99,7 @@ template <typename Work>
 void parallel_for(std::int64_t count, int threads, Work work) {
   std::vector<std::thread> pool;
   const int used = static_cast<int>(std::max<std::int64_t>(1, std::min<std::int64_t>(threads, count)));
+  pool.reserve(static_cast<std::size_t>(used));
   for (int t = 0; t < used; ++t) {
     pool.emplace_back([=, &work] {
       for (std::int64_t i = t; i < count; i += used) work(i);

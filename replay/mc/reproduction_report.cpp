@@ -23,7 +23,7 @@ using paper::Quantity;
 
 // Scans use ten times the paper's sweep trials so our own Monte Carlo error is small
 // beside the paper's.
-constexpr std::int64_t kScanTrials = 10 * paper::kSweepTrials;
+constexpr std::int64_t kScanTrials = std::int64_t{10} * paper::kSweepTrials;
 
 std::string fixed(double value, int decimals) {
   char buffer[64];
@@ -223,8 +223,8 @@ void Reproduction::pfa_scan(std::ostream& out) const {
       sum_z2 += z * z;
       out << " | " << fault1[second] << " (" << signed_fixed(z, 1) << ")";
     }
-    const double z_wide = z_counts(fault1[2] + fault1[7], paper_fault1(2) + paper_fault1(7), 2 * paper::kTableTrials);
-    const double z_mid = z_counts(fault1[3] + fault1[6], paper_fault1(3) + paper_fault1(6), 2 * paper::kTableTrials);
+    const double z_wide = z_counts(fault1[2] + fault1[7], paper_fault1(2) + paper_fault1(7), std::int64_t{2} * paper::kTableTrials);
+    const double z_mid = z_counts(fault1[3] + fault1[6], paper_fault1(3) + paper_fault1(6), std::int64_t{2} * paper::kTableTrials);
     const auto d = mc.run(FaultScenario{pair_of(1, 2), 5.0, paper_preset::kSigns}, kScanTrials, false);
     const double detection = static_cast<double>(d.epsa.detected()) / static_cast<double>(d.epsa.trials);
     out << " | " << fixed(sum_z2, 1) << " | " << signed_fixed(z_wide, 1) << " | " << signed_fixed(z_mid, 1) << " | "

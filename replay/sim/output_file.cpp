@@ -4,7 +4,6 @@
 
 #include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <system_error>
@@ -30,7 +29,7 @@ OutputFile::OutputFile(std::string path) : path_(std::move(path)) {
   if (!file_) {
     const int err = errno;
     temp_path_.clear();
-    throw OutputError(OutputError::Stage::create, path_ + ": cannot create: " + std::strerror(err));
+    throw OutputError(OutputError::Stage::create, path_ + ": cannot create: " + std::generic_category().message(err));
   }
   out_ = &file_;
 }
