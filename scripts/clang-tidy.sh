@@ -5,13 +5,16 @@
 # Configures build-tidy/ with clang++ (configure only, nothing is built: clang-tidy reads its
 # compile_commands.json) and runs JOBS clang-tidy processes at once (default: nproc). Each
 # finding is printed once, however many translation units include its header, then a count
-# per check. CPU-heavy: every file is parsed with Eigen, Asio and Beast (times: docs/performance.md).
+# per check. CPU-heavy, as every file is parsed with Eigen, Asio and Beast: the 107 translation
+# units outside tests/ took 743 s of CPU, 31.5 min wall on a loaded 2-core machine (about 6 min
+# on an idle one).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 build=$root/build-tidy
 jobs=${JOBS:-$(nproc)}
 if (($#)); then dirs=("$@"); else dirs=(daemon drivers fdi replay tools tests bench); fi
+present=()
 for d in "${dirs[@]}"; do
   [[ -d $d ]] || { [[ $# -eq 0 ]] && continue; echo "clang-tidy.sh: no folder '$d' in $root" >&2; exit 2; }
   present+=("$d")

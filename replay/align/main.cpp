@@ -9,7 +9,8 @@
 
 #include "replay/align/log_alignment.hpp"
 
-int main(int argc, char** argv) {
+// Outside the try below only CLI11's set-up can throw (a name given twice: this fixed list has none).
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Align a candump log of RIMU sensor nodes onto a common epoch grid"};
   std::string path;
   rimu::replay::LogAlignmentOptions options;
