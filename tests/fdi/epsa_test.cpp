@@ -296,7 +296,10 @@ TEST_F(ConeEpsa, SteadyStateReusesTablesAndGivesIdenticalResults) {
     epsa.evaluate({m, SensorSet::first(7).without(5)}, result);
   }
   EXPECT_EQ(epsa.table_builds(), before + 1);
+  // Bit for bit, deliberately: the cached table must give the very same doubles, not close ones.
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
   EXPECT_EQ(std::memcmp(result.fd_without.data(), first.fd_without.data(), sizeof first.fd_without), 0);
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
   EXPECT_EQ(std::memcmp(result.fd_without_pair.data(), first.fd_without_pair.data(), sizeof first.fd_without_pair), 0);
   EXPECT_EQ(result.isolated, first.isolated);
 }
