@@ -10,7 +10,7 @@ ReopeningSource::ReopeningSource(std::string name, std::uint16_t index, std::sha
   device_->owner_ = this;
 }
 
-ReopeningSource::~ReopeningSource() {
+ReopeningSource::~ReopeningSource() {  // NOLINT(bugprone-exception-escape): see the header
   drop_handlers();
   stop();
   device_->owner_ = nullptr;

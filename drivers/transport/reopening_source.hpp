@@ -17,7 +17,8 @@ namespace rimu::drivers {
 
 class ReopeningSource : public FrameSource {
  public:
-  ~ReopeningSource() override;
+  // Should stop() throw (it only cancels and closes), a destructor can only terminate.
+  ~ReopeningSource() override;  // NOLINT(bugprone-exception-escape)
 
   void start() final;
   void stop() final;

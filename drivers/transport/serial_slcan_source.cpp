@@ -8,6 +8,7 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 #include "drivers/transport/host_clock.hpp"
 
@@ -73,7 +74,7 @@ struct SerialSlcanSource::Impl final : ReopeningSource::Device {
       // drive (a pty, say); the file system tells the two apart.
       struct stat st {};
       if (::stat(path.c_str(), &st) != 0) {
-        return path + ": no such serial port (" + std::strerror(errno) + ")";
+        return path + ": no such serial port (" + std::generic_category().message(errno) + ")";
       }
       return path + ": not a serial port libserialport can open (" + serialport_error(r) + ')';
     }
@@ -118,21 +119,21 @@ struct SerialSlcanSource::Impl final : ReopeningSource::Device {
     if (::tcgetattr(handle, &attributes) != 0) {
       const int err = errno;
       close_port();
-      return path + ": reading the terminal attributes failed: " + std::strerror(err);
+      return path + ": reading the terminal attributes failed: " + std::generic_category().message(err);
     }
     attributes.c_cc[VMIN] = 1;
     attributes.c_cc[VTIME] = 0;
     if (::tcsetattr(handle, TCSANOW, &attributes) != 0) {
       const int err = errno;
       close_port();
-      return path + ": setting VMIN = 1 failed: " + std::strerror(err);
+      return path + ": setting VMIN = 1 failed: " + std::generic_category().message(err);
     }
     // A dup, so that Asio and libserialport each close their own descriptor.
     const int fd = ::dup(handle);
     if (fd < 0) {
       const int err = errno;
       close_port();
-      return path + ": dup of the descriptor failed: " + std::strerror(err);
+      return path + ": dup of the descriptor failed: " + std::generic_category().message(err);
     }
     boost::system::error_code ec;
     stream.assign(fd, ec);

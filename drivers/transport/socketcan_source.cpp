@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 #include "drivers/transport/can_raw_protocol.hpp"
 #include "drivers/transport/host_clock.hpp"
@@ -16,7 +17,7 @@
 namespace rimu::drivers {
 namespace {
 
-std::string errno_text(int err) { return std::strerror(err); }
+std::string errno_text(int err) { return std::generic_category().message(err); }
 
 }  // namespace
 
