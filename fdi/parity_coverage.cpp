@@ -39,7 +39,9 @@ std::optional<CoverageFinding> find_thin_epsa_group(const Geometry& geometry, co
                                                          std::to_string(noise.sensor_count()));
   }
   // The whitened axes, as ExtendedParitySpace builds its tables from.
-  std::array<Eigen::Vector3d, kMaxSensors> weighted{};
+  // Eigen's vectors start uninitialised; the slots past n are never read, but are passed on.
+  std::array<Eigen::Vector3d, kMaxSensors> weighted;
+  weighted.fill(Eigen::Vector3d::Zero());
   for (int k = 0; k < n; ++k) weighted[static_cast<std::size_t>(k)] = noise.whitening(k) * geometry.axis(k);
   ParityGroupCache cache(weighted);
   const ParityGroupTable& t = cache.table(SensorSet::first(n));

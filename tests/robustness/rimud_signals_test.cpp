@@ -68,8 +68,8 @@ class SevenNodeRimud : public test::LiveRimud {
   SevenNodeRimud(const std::string& stem, test::LiveRimudOptions options) : test::LiveRimud(stem, std::move(options)) {
     start_feeding(feed_seven_nodes);
   }
-#include "replay/virtual_source.hpp"
-#include "tests/daemon/live_rimud_rig.hpp"
+  explicit SevenNodeRimud(const std::string& stem, const std::string& extra_config = "")
+      : SevenNodeRimud(stem, test::LiveRimudOptions{extra_config, 0, {}}) {}
 };
 
 // The epoch of the first HEALTH reply past `after` (the pipeline goes on); if none comes in
