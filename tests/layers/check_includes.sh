@@ -19,6 +19,9 @@ declare -A allowed=(
 # or a protocol header of daemon/server/), and the strict TOML reader (daemon/config/strict_toml.*,
 # which links nothing of the daemon) rimu-sim reads its scenarios through.
 tools_may_include_from_daemon='^daemon/(protocol/[a-z_]+|server/protocol[a-z_]*|config/strict_toml)\.hpp$'
+# The health journal replay/ plays back is a recording of the daemon's HEALTH objects: replay/
+# may name the protocol's constants (daemon/protocol/, a header of constants that links nothing).
+replay_may_include_from_daemon='^daemon/protocol/[a-z_]+\.hpp$'
 
 status=0
 for room in "${!allowed[@]}"; do
@@ -37,6 +40,9 @@ for room in "${!allowed[@]}"; do
       [[ $target_room == "$r" ]] && ok=1
     done
     if [[ $room == tools && $target_room == daemon && $target =~ $tools_may_include_from_daemon ]]; then
+      ok=1
+    fi
+    if [[ $room == replay && $target_room == daemon && $target =~ $replay_may_include_from_daemon ]]; then
       ok=1
     fi
     if ((ok == 0)); then
