@@ -16,13 +16,13 @@ enum NodeStatusFlag : std::uint8_t {
 };
 
 struct NodeSample {
-  int node = 0;                       // 1-based node number k
-  std::int64_t host_time_ns = 0;      // receive timestamp, CLOCK_REALTIME
-  std::uint32_t node_time_us = 0;     // raw 24-bit node timestamp (wraps every 16.777216 s)
-  std::uint8_t counter = 0;           // 4-bit rolling counter
-  std::uint8_t status = 0;            // NodeStatusFlag bits
-  bool has_value = false;             // false when the node sent INT32_MIN ("no valid measurement")
-  double specific_force_mps2 = 0.0;   // along the node's axis; meaningful only when has_value
+  int node = 0;                      // 1-based node number k
+  std::int64_t host_time_ns = 0;     // receive timestamp, CLOCK_REALTIME
+  std::uint32_t node_time_us = 0;    // raw 24-bit node timestamp (wraps every 16.777216 s)
+  std::uint8_t counter = 0;          // 4-bit rolling counter
+  std::uint8_t status = 0;           // NodeStatusFlag bits
+  bool has_value = false;            // false when the node sent INT32_MIN ("no valid measurement")
+  double specific_force_mps2 = 0.0;  // along the node's axis; meaningful only when has_value
 
   friend bool operator==(const NodeSample&, const NodeSample&) = default;
 };

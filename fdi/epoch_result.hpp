@@ -41,8 +41,8 @@ inline constexpr double kNotEvaluated = std::numeric_limits<double>::quiet_NaN()
 
 struct EpochResult {
   Method method = Method::modified_epsa;
-  SensorSet available;           // sensors used this epoch (input mask minus non-finite values)
-  SensorSet non_finite;          // marked available but NaN or infinite: dropped, not blamed
+  SensorSet available;   // sensors used this epoch (input mask minus non-finite values)
+  SensorSet non_finite;  // marked available but NaN or infinite: dropped, not blamed
   int sensors_in_use = 0;
 
   // FD = p^T p per group, (m/s^2)^2 (whitened to the reference sigma when sigmas differ).
@@ -55,7 +55,7 @@ struct EpochResult {
   double threshold_without_two = kNotEvaluated;
 
   // Stage 1, EPSA.
-  SensorSet detecting_groups;    // bit k: the group without sensor k is above its threshold
+  SensorSet detecting_groups;  // bit k: the group without sensor k is above its threshold
   int fdn = 0;
   FaultClass epsa_class = FaultClass::none;
   SensorSet epsa_isolated;

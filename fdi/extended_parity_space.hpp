@@ -63,7 +63,9 @@ class ExtendedParitySpace {
   // The last epoch's whitened least-squares residuals w_k (m_k - h_k . x), defined for the
   // sensors in EpochResult::available: the parity vector expressed in sensor space (W m), which
   // the sequential detector accumulates.
-  std::span<const double> whitened_residuals() const { return std::span(whitened_.data(), static_cast<std::size_t>(n_)); }
+  std::span<const double> whitened_residuals() const {
+    return std::span(whitened_.data(), static_cast<std::size_t>(n_));
+  }
 
  private:
   void reset(EpochResult& out) const;
@@ -86,7 +88,7 @@ class ExtendedParitySpace {
 
   // Per-epoch scratch, members so evaluate() never allocates.
   Eigen::Vector3d fit_all_ = Eigen::Vector3d::Zero();  // least-squares x of all available sensors
-  std::array<double, kMaxSensors> whitened_{};        // w_k (m_k - h_k . fit_all_)
+  std::array<double, kMaxSensors> whitened_{};         // w_k (m_k - h_k . fit_all_)
   std::array<Eigen::Vector3d, kMaxSensors> moment_{};  // w_k^2 m_k h_k
   Eigen::Vector3d moment_all_ = Eigen::Vector3d::Zero();
   double energy_all_ = 0.0;

@@ -20,8 +20,7 @@ class Geometry {
   static constexpr int kPaperSensorCount = 7;
 
   // h_k = [sin a cos t_k, sin a sin t_k, cos a], t_k = 2 pi (k-1) / n.
-  static Geometry cone(int sensor_count = kPaperSensorCount,
-                       double half_angle_deg = kPaperConeHalfAngleDeg);
+  static Geometry cone(int sensor_count = kPaperSensorCount, double half_angle_deg = kPaperConeHalfAngleDeg);
   // Rows are normalised. Throws ConfigurationError naming the sensor for a zero or
   // non-finite axis, and the rank for axes that do not span three dimensions.
   static Geometry from_axes(std::span<const std::array<double, 3>> axes);

@@ -34,7 +34,8 @@ NoiseModel::NoiseModel(std::span<const double> sigma_mps2) : count_(static_cast<
     sum_sq += s * s;
   }
   reference_ = std::sqrt(sum_sq / count_);
-  for (int k = 0; k < count_; ++k) whitening_[static_cast<std::size_t>(k)] = reference_ / sigma_[static_cast<std::size_t>(k)];
+  for (int k = 0; k < count_; ++k)
+    whitening_[static_cast<std::size_t>(k)] = reference_ / sigma_[static_cast<std::size_t>(k)];
 }
 
 }  // namespace rimu::fdi

@@ -25,7 +25,8 @@ void ParityGroupCache::build(SensorSet available, ParityGroupTable& t) const {
   t.available = available;
   t.size = available.size();
   Eigen::Matrix3d gram_all = Eigen::Matrix3d::Zero();
-  for (int k : available) gram_all += axes_[static_cast<std::size_t>(k)] * axes_[static_cast<std::size_t>(k)].transpose();
+  for (int k : available)
+    gram_all += axes_[static_cast<std::size_t>(k)] * axes_[static_cast<std::size_t>(k)].transpose();
 
   t.all_usable = t.size >= 4 && invert_symmetric(gram_all, t.all);
   t.without_invertible.fill(false);

@@ -21,9 +21,7 @@ class SensorSet {
     for (int k : indices) bits_ |= bit(k);
   }
 
-  static constexpr SensorSet first(int count) {
-    return SensorSet(count >= 32 ? ~0U : ((1U << count) - 1U));
-  }
+  static constexpr SensorSet first(int count) { return SensorSet(count >= 32 ? ~0U : ((1U << count) - 1U)); }
 
   constexpr std::uint32_t bits() const { return bits_; }
   constexpr bool empty() const { return bits_ == 0; }

@@ -42,7 +42,8 @@ void JournalReplay::note(const std::string& reason) {
 
 std::string JournalReplay::problem_report() const {
   std::string text;
-  for (const JournalProblem& p : problems_) text += path_ + ":" + std::to_string(p.line_number) + ": " + p.reason + "\n";
+  for (const JournalProblem& p : problems_)
+    text += path_ + ":" + std::to_string(p.line_number) + ": " + p.reason + "\n";
   if (counts_.malformed > problems_.size()) {
     text += path_ + ": " + std::to_string(counts_.malformed - problems_.size()) + " more not shown\n";
   }

@@ -4,9 +4,8 @@
 
 namespace rimu::replay {
 
-LogReplay::LogReplay(boost::asio::io_context& io, const std::string& log_path,
-                     std::vector<VirtualSource*> sources, std::vector<std::vector<std::string>> source_aliases,
-                     ReplaySpeed speed)
+LogReplay::LogReplay(boost::asio::io_context& io, const std::string& log_path, std::vector<VirtualSource*> sources,
+                     std::vector<std::vector<std::string>> source_aliases, ReplaySpeed speed)
     : reader_(log_path),
       sources_(std::move(sources)),
       aliases_(std::move(source_aliases)),

@@ -31,7 +31,7 @@ VirtualRecord to_virtual_record(const drivers::CanFrame& frame, std::int64_t hos
 }
 
 std::optional<drivers::CanFrame> from_virtual_record(std::span<const std::byte, kVirtualRecordSize> r,
-                                            std::int64_t& host_time_ns) {
+                                                     std::int64_t& host_time_ns) {
   if (static_cast<std::uint8_t>(r[15]) != kVirtualRecordMagic) return std::nullopt;
   const auto flags = static_cast<std::uint8_t>(r[12]);
   if (flags & ~(kFlagExtended | kFlagRemote | kFlagError | kFlagFd)) return std::nullopt;
@@ -99,8 +99,7 @@ struct VirtualSource::Impl : std::enable_shared_from_this<VirtualSource::Impl> {
       offset += kVirtualRecordSize;
       if (!frame) {
         ++owner->mutable_counters().malformed;
-        end("bad record (magic byte, flags or length) after " +
-            std::to_string(owner->counters().frames) + " frames");
+        end("bad record (magic byte, flags or length) after " + std::to_string(owner->counters().frames) + " frames");
         return;
       }
       owner->deliver(drivers::ReceivedFrame{*frame, t, owner->index()});
@@ -150,7 +149,8 @@ void VirtualSource::attach_stream(int fd) {
   impl_->stream.assign(fd, ec);
   if (ec) {
     ::close(fd);
-    set_status(drivers::SourceStatus{drivers::SourceState::down, name() + ": cannot read descriptor: " + ec.message(), 0, 0});
+    set_status(
+        drivers::SourceStatus{drivers::SourceState::down, name() + ": cannot read descriptor: " + ec.message(), 0, 0});
     return;
   }
   impl_->attached = true;

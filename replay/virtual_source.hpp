@@ -25,7 +25,7 @@ using VirtualRecord = std::array<std::byte, kVirtualRecordSize>;
 VirtualRecord to_virtual_record(const drivers::CanFrame& frame, std::int64_t host_time_ns);
 // nullopt for a record whose magic byte, flags or length are wrong.
 std::optional<drivers::CanFrame> from_virtual_record(std::span<const std::byte, kVirtualRecordSize> record,
-                                            std::int64_t& host_time_ns);
+                                                     std::int64_t& host_time_ns);
 
 class VirtualSource final : public drivers::FrameSource {
  public:

@@ -85,8 +85,7 @@ void BM_Align(benchmark::State& state) {
     benchmark::DoNotOptimize(sink);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(samples.size()));
-  state.counters["epochs_per_iteration"] =
-      static_cast<double>(epochs) / static_cast<double>(state.iterations());
+  state.counters["epochs_per_iteration"] = static_cast<double>(epochs) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_Align)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 

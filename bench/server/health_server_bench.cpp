@@ -21,15 +21,30 @@ namespace {
 nlohmann::json sample_health(std::uint64_t epoch) {
   nlohmann::json sensors = nlohmann::json::array();
   for (int id = 1; id <= 7; ++id) {
-    sensors.push_back({{"id", id}, {"state", "ok"}, {"reason", "none"}, {"since", "2025-12-06T05:46:40.123456Z"},
-                       {"fault_estimate", 0.0}, {"confidence", 1.0}, {"in_use", true}, {"isolations", 0}});
+    sensors.push_back({{"id", id},
+                       {"state", "ok"},
+                       {"reason", "none"},
+                       {"since", "2025-12-06T05:46:40.123456Z"},
+                       {"fault_estimate", 0.0},
+                       {"confidence", 1.0},
+                       {"in_use", true},
+                       {"isolations", 0}});
   }
-  return {{"class", "HEALTH"}, {"time", "2025-12-06T05:46:40.123456Z"}, {"epoch", epoch}, {"method", "sequential"},
-          {"sensors", sensors},
-          {"fault", {{"capability", "single_and_double"}, {"not_isolable", false}, {"last_class", "none"},
-                     {"isolated_now", nlohmann::json::array()}, {"isolations", 0}}},
-          {"specific_force", {0.01, -0.02, 9.81}}, {"specific_force_sigma", {0.001, 0.001, 0.001}},
-          {"bus", {{"state", "ok"}, {"sources", {{{"name", "can0"}, {"state", "up"}, {"level", "ok"}, {"error", ""}}}}}}};
+  return {
+      {"class", "HEALTH"},
+      {"time", "2025-12-06T05:46:40.123456Z"},
+      {"epoch", epoch},
+      {"method", "sequential"},
+      {"sensors", sensors},
+      {"fault",
+       {{"capability", "single_and_double"},
+        {"not_isolable", false},
+        {"last_class", "none"},
+        {"isolated_now", nlohmann::json::array()},
+        {"isolations", 0}}},
+      {"specific_force", {0.01, -0.02, 9.81}},
+      {"specific_force_sigma", {0.001, 0.001, 0.001}},
+      {"bus", {{"state", "ok"}, {"sources", {{{"name", "can0"}, {"state", "up"}, {"level", "ok"}, {"error", ""}}}}}}};
 }
 
 class FixedProvider final : public HealthProvider {

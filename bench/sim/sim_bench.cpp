@@ -87,7 +87,8 @@ class DiscardingBuffer : public std::streambuf {
 
 void report(benchmark::State& state, std::uint64_t frames, std::uint64_t bytes) {
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
-  if (bytes > 0) state.counters["bytes/s"] = benchmark::Counter(static_cast<double>(bytes), benchmark::Counter::kIsRate);
+  if (bytes > 0)
+    state.counters["bytes/s"] = benchmark::Counter(static_cast<double>(bytes), benchmark::Counter::kIsRate);
 }
 
 void BM_Simulate(benchmark::State& state, const char* text) {

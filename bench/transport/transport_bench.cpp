@@ -59,8 +59,8 @@ BENCHMARK(BM_SampleDecode);
 void BM_SampleRoute(benchmark::State& state) {
   const std::vector<ReceivedFrame> frames = bus_traffic(4096);
   double sink = 0.0;
-  rimu::drivers::SampleRouter router(NodeIdMap{}, rimu::drivers::NodeSourceSelection::all_on("can0", 7),
-                                     {"can0"}, [&](const NodeSample& s) { sink += s.specific_force_mps2; });
+  rimu::drivers::SampleRouter router(NodeIdMap{}, rimu::drivers::NodeSourceSelection::all_on("can0", 7), {"can0"},
+                                     [&](const NodeSample& s) { sink += s.specific_force_mps2; });
   for (auto _ : state) {
     for (const ReceivedFrame& f : frames) router.route(f);
     benchmark::DoNotOptimize(sink);

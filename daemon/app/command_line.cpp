@@ -19,13 +19,13 @@ std::optional<int> parse_command_line(int argc, const char* const* argv, Command
   std::string speed = "1";
   std::string socket_path;
   auto* config_opt = app.add_option("--config", config_path, "configuration file (TOML, docs/configuration.md)");
-  auto* check_opt =
-      app.add_option("--check-config", check_path, "validate FILE and print its effective configuration; exit 78 if bad");
+  auto* check_opt = app.add_option("--check-config", check_path,
+                                   "validate FILE and print its effective configuration; exit 78 if bad");
   auto* replay_opt = app.add_option("--replay", replay_path,
                                     "run the pipeline on a candump log (or play back a health journal); "
                                     "the health timeline goes to stdout as JSON Lines");
-  auto* speed_opt = app.add_option("--speed", speed, "replay pace: 1 = as recorded, N = N times faster, max")
-                        ->needs(replay_opt);
+  auto* speed_opt =
+      app.add_option("--speed", speed, "replay pace: 1 = as recorded, N = N times faster, max")->needs(replay_opt);
   auto* socket_opt = app.add_option("--socket", socket_path, "health socket path (replay: serve this socket too)");
   auto* hold_opt = app.add_flag("--hold", out.hold, "replay: keep serving the socket after the log ends, until SIGTERM")
                        ->needs(replay_opt)

@@ -26,7 +26,8 @@ ResetOutcome PipelineHealthService::reset(int sensor_id_1based, const PeerCreden
   const bool ok = pipeline_.reset_sensor(sensor_id_1based, message);
   // A reset changes what the daemon will call faulty: leave a trace of who asked.
   std::cerr << "rimud: ?RESET sensor " << sensor_id_1based << " from "
-            << (peer.known ? "pid " + std::to_string(peer.pid) + " uid " + std::to_string(peer.uid) : std::string("tcp"))
+            << (peer.known ? "pid " + std::to_string(peer.pid) + " uid " + std::to_string(peer.uid)
+                           : std::string("tcp"))
             << ": " << message << std::endl;
   return ResetOutcome{ok, message};
 }

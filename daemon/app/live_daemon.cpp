@@ -43,8 +43,8 @@ std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, c
     // waiting for a writer nor reads as ended between one writer and the next.
     const int fd = ::open(s.path.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) {
-      std::cerr << "rimud: source " << s.name << ": cannot open " << s.path << ": " << std::generic_category().message(errno)
-                << std::endl;
+      std::cerr << "rimud: source " << s.name << ": cannot open " << s.path << ": "
+                << std::generic_category().message(errno) << std::endl;
     } else {
       source->attach_stream(fd);
     }

@@ -87,7 +87,9 @@ int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
                               {"blank", c.blank},
                               {"malformed", c.malformed}}}};
     }
-    nlohmann::json config() override { return nlohmann::json{{"class", "CONFIG"}, {"origin", path_}, {"journal", true}}; }
+    nlohmann::json config() override {
+      return nlohmann::json{{"class", "CONFIG"}, {"origin", path_}, {"journal", true}};
+    }
     ResetOutcome reset(int, const PeerCredentials&) override {
       return ResetOutcome{false, "a journal being played back has no health engine to reset"};
     }
@@ -224,9 +226,8 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     outputs.write_final();
     if (server) server->publish(health_object(*pipeline), true, pipeline->epochs());
     const replay::CandumpReadCounts& c = replay->reader().counts();
-    err << "rimud: replayed " << path << ": " << c.lines << " lines, " << c.frames << " frames, "
-        << pipeline->epochs() << " epochs, " << pipeline->health_changes() << " health changes, " << c.invalid
-        << " malformed lines";
+    err << "rimud: replayed " << path << ": " << c.lines << " lines, " << c.frames << " frames, " << pipeline->epochs()
+        << " epochs, " << pipeline->health_changes() << " health changes, " << c.invalid << " malformed lines";
     if (rc.unmatched_interface != 0) {
       err << ", " << rc.unmatched_interface << " frames on interfaces no source is named after";
     }

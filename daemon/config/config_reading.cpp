@@ -39,8 +39,7 @@ void ProblemList::add(std::uint32_t line, std::string key, std::string message) 
   }
 }
 
-void ProblemList::complain(std::uint32_t line, std::string_view table_name, std::string_view key,
-                           std::string message) {
+void ProblemList::complain(std::uint32_t line, std::string_view table_name, std::string_view key, std::string message) {
   add(line, key_path(table_name, key), std::move(message));
 }
 

@@ -36,8 +36,7 @@ class ProblemList final : public strict_toml::ComplaintSink {
 
   // `key` is the dotted path, "source[1].port".
   void add(std::uint32_t line, std::string key, std::string message);
-  void complain(std::uint32_t line, std::string_view table_name, std::string_view key,
-                std::string message) override;
+  void complain(std::uint32_t line, std::string_view table_name, std::string_view key, std::string message) override;
 
   bool failed() const { return !problems_.empty(); }
   std::vector<ConfigProblem> take() { return std::move(problems_); }

@@ -55,16 +55,15 @@ std::string effective_config_toml(const DaemonConfig& c) {
                                  {"persistence_n", f.persistence_n},
                                  {"flat_line_epochs", f.flat_line_epochs},
                                  {"estimate_noise_online", f.estimate_noise_online},
-        {"bias_time_constant_epochs", f.bias_time_constant_epochs},
-        {"bias_limit_mps2", f.bias_limit_mps2},
                                  {"bias_time_constant_epochs", f.bias_time_constant_epochs},
                                  {"bias_limit_mps2", f.bias_limit_mps2},
-                                 {"sequential", toml::table{{"false_detection_per_epoch",
-                                                             f.sequential.false_detection_per_epoch},
-                                                            {"consistency_probability",
-                                                             f.sequential.consistency_probability},
-                                                            {"decision_margin", f.sequential.decision_margin},
-                                                            {"pair_penalty", f.sequential.pair_penalty}}}});
+                                 {"bias_time_constant_epochs", f.bias_time_constant_epochs},
+                                 {"bias_limit_mps2", f.bias_limit_mps2},
+                                 {"sequential",
+                                  toml::table{{"false_detection_per_epoch", f.sequential.false_detection_per_epoch},
+                                              {"consistency_probability", f.sequential.consistency_probability},
+                                              {"decision_margin", f.sequential.decision_margin},
+                                              {"pair_penalty", f.sequential.pair_penalty}}}});
   toml::array sources;
   for (const SourceConfig& s : c.sources) {
     toml::table t{{"name", s.name}, {"kind", std::string(to_string(s.kind))}};
@@ -109,7 +108,8 @@ std::string effective_config_toml(const DaemonConfig& c) {
 
   std::ostringstream out;
   out << "# rimud effective configuration (from " << c.origin << ")\n\n";
-  out << toml::toml_formatter(root, toml::toml_formatter::default_flags | toml::format_flags::allow_hexadecimal_integers)
+  out << toml::toml_formatter(root,
+                              toml::toml_formatter::default_flags | toml::format_flags::allow_hexadecimal_integers)
       << '\n';
   return out.str();
 }

@@ -41,8 +41,7 @@ std::optional<fdi::Geometry> cone_of(ProblemList& problems, const toml::table& r
 
 // The node with what its [[node]] says (if anything) over the defaults; can_id 0 when it is
 // still to come from the base; no axis without a cone (the cone's problem is reported).
-NodeConfig node_with_entry(const DaemonConfig& c, const std::optional<fdi::Geometry>& cone, int k,
-                           const NodeEntry* e) {
+NodeConfig node_with_entry(const DaemonConfig& c, const std::optional<fdi::Geometry>& cone, int k, const NodeEntry* e) {
   NodeConfig n;
   n.id = k;
   n.sigma_mps2 = c.sigma_mps2;
@@ -87,9 +86,9 @@ void check_distinct(ProblemList& problems, const std::vector<SourceEntry>& sourc
       const SourceConfig& a = sources[i].config;
       const SourceConfig& b = sources[j].config;
       if (a.name == b.name) {
-        problems.add(sources[i].line, indexed("source", i) + ".name",
-                     "source name '" + a.name + "' is used twice (also at line " + std::to_string(sources[j].line) +
-                         ")");
+        problems.add(
+            sources[i].line, indexed("source", i) + ".name",
+            "source name '" + a.name + "' is used twice (also at line " + std::to_string(sources[j].line) + ")");
       } else if (same_device(a, b)) {
         problems.add(sources[i].line, indexed("source", i),
                      "reads the same device as source[" + std::to_string(j) + "] (line " +

@@ -20,14 +20,13 @@ namespace rimu::daemon {
 // Defaults, with their units beside them. The sensor-node ones come from protocol.md.
 inline constexpr int kDefaultNodeCount = drivers::NodeIdMap::kDefaultNodeCount;
 inline constexpr double kDefaultSampleRate_hz = drivers::alignment::kDefaultSampleRate_hz;
-inline constexpr std::int64_t kDefaultLatencyBudget_us =
-    drivers::alignment::kDefaultLatencyBudget_ns / 1000;
+inline constexpr std::int64_t kDefaultLatencyBudget_us = drivers::alignment::kDefaultLatencyBudget_ns / 1000;
 inline constexpr int kDefaultStaleAfter_periods = drivers::alignment::kDefaultStaleAfter_periods;
 inline constexpr std::uint32_t kDefaultCanBaseId = drivers::NodeIdMap::kDefaultBase;
 inline constexpr double kDefaultConeHalfAngle_deg = fdi::Geometry::kPaperConeHalfAngleDeg;
 inline constexpr double kDefaultSigma_mps2 = 0.01;  // the seed paper's sensor noise
 inline constexpr const char* kDefaultSourceName = "can0";
-inline constexpr int kDefaultSerialBaud = 115200;           // protocol.md: 115200 8N1
+inline constexpr int kDefaultSerialBaud = 115200;                     // protocol.md: 115200 8N1
 inline constexpr std::uint32_t kDefaultSlcanBitrate_bps = 1'000'000;  // protocol.md: S8
 inline constexpr const char* kDefaultSocketPath = protocol::kDefaultSocketPath;
 inline constexpr unsigned kDefaultSocketMode = 0660;
@@ -46,42 +45,42 @@ enum class SourceKind : std::uint8_t { socketcan, slcan, virtual_stream };
 const char* to_string(SourceKind kind);
 
 struct SourceConfig {
-  std::string name;                  // STATS, HEALTH "bus", and the recorder's interface column
+  std::string name;  // STATS, HEALTH "bus", and the recorder's interface column
   SourceKind kind = SourceKind::socketcan;
-  std::string interface;             // socketcan: "can0"
-  std::string port;                  // slcan: "/dev/ttyUSB0"
-  int baud = kDefaultSerialBaud;     // slcan
+  std::string interface;                                 // socketcan: "can0"
+  std::string port;                                      // slcan: "/dev/ttyUSB0"
+  int baud = kDefaultSerialBaud;                         // slcan
   std::uint32_t bitrate_bps = kDefaultSlcanBitrate_bps;  // slcan: the CAN bit rate it is set to
-  std::string path;                  // virtual: the FIFO of VirtualRecords
-  std::vector<int> nodes;            // 1-based nodes it carries, ascending
+  std::string path;                                      // virtual: the FIFO of VirtualRecords
+  std::vector<int> nodes;                                // 1-based nodes it carries, ascending
 };
 
 // One sensor node, fully resolved.
 struct NodeConfig {
-  int id = 0;                        // 1-based node number k
-  std::uint32_t can_id = 0;          // 11-bit identifier
-  std::array<double, 3> axis{};      // unit sensitive axis in the body frame
-  bool axis_configured = false;      // false: the cone's axis
+  int id = 0;                    // 1-based node number k
+  std::uint32_t can_id = 0;      // 11-bit identifier
+  std::array<double, 3> axis{};  // unit sensitive axis in the body frame
+  bool axis_configured = false;  // false: the cone's axis
   double sigma_mps2 = kDefaultSigma_mps2;
-  std::string source;                // name of the source that carries it
+  std::string source;  // name of the source that carries it
 };
 
 struct SocketConfig {
-  bool enabled = true;               // live mode; a replay serves a socket only with --socket
+  bool enabled = true;  // live mode; a replay serves a socket only with --socket
   std::string path = kDefaultSocketPath;
   unsigned mode = kDefaultSocketMode;
-  std::string group;                 // empty: the process's group
-  std::uint16_t tcp_port = 0;        // 0: no TCP listener (loopback only when set)
+  std::string group;           // empty: the process's group
+  std::uint16_t tcp_port = 0;  // 0: no TCP listener (loopback only when set)
   std::vector<std::string> admin_groups;
   std::size_t max_clients = kDefaultMaxClients;
 };
 
 struct RecorderConfig {
   bool enabled = false;
-  std::string frames_path = kDefaultFramesPath;    // empty: no frame log
+  std::string frames_path = kDefaultFramesPath;             // empty: no frame log
   std::uint64_t frames_max_bytes = kDefaultFramesMaxBytes;  // rotate past this size
-  int frames_keep = kDefaultFramesKeep;            // rotated files kept: path.1 .. path.N
-  std::string journal_path = kDefaultJournalPath;  // empty: no health journal
+  int frames_keep = kDefaultFramesKeep;                     // rotated files kept: path.1 .. path.N
+  std::string journal_path = kDefaultJournalPath;           // empty: no health journal
   std::int64_t flush_interval_ms = kDefaultFlushInterval_ms;
 };
 
@@ -96,16 +95,16 @@ struct DaemonConfig {
 
   std::uint32_t can_base_id = kDefaultCanBaseId;
   double cone_half_angle_deg = kDefaultConeHalfAngle_deg;
-  double sigma_mps2 = kDefaultSigma_mps2;         // nodes without their own sigma
+  double sigma_mps2 = kDefaultSigma_mps2;  // nodes without their own sigma
 
   fdi::HealthEngineSettings fdi;
 
-  std::vector<SourceConfig> sources;   // at least one
-  std::vector<NodeConfig> nodes;       // exactly node_count, nodes[k-1] is node k
+  std::vector<SourceConfig> sources;  // at least one
+  std::vector<NodeConfig> nodes;      // exactly node_count, nodes[k-1] is node k
 
   SocketConfig socket;
   RecorderConfig recorder;
-  std::string user;                    // drop privileges to this user when started as root
+  std::string user;  // drop privileges to this user when started as root
 
   // Everything derived from the above, for the layers that run it.
   drivers::alignment::AlignerConfig aligner_config() const;

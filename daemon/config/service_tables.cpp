@@ -40,9 +40,9 @@ void read_socket(const StrictTable& root, DaemonConfig& c) {
   assign_if(s.enabled, t->boolean("enabled"));
   if (assign_if(s.path, t->string("path"))) {
     if (s.path.empty() || s.path.size() > kMaxUnixPathBytes || s.path.find('\0') != std::string::npos) {
-      t->complain_about(*t->get("path"), "path",
-                        "'" + s.path + "' is not a usable Unix socket path (1 to " +
-                            std::to_string(kMaxUnixPathBytes) + " bytes)");
+      t->complain_about(
+          *t->get("path"), "path",
+          "'" + s.path + "' is not a usable Unix socket path (1 to " + std::to_string(kMaxUnixPathBytes) + " bytes)");
     }
   }
   read_socket_mode(*t, s);

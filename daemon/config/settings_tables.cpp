@@ -53,7 +53,8 @@ void read_can_and_geometry(const StrictTable& root, DaemonConfig& c) {
 void read_fdi_names(const StrictTable& t, fdi::HealthEngineSettings& s) {
   if (const std::optional<std::string> name = t.string("detector")) {
     if (!fdi::parse_detector_kind(*name, s.detector)) {
-      t.complain_about(*t.get("detector"), "detector", "'" + *name + "' is not a detector (sequential, epsa, modified-epsa)");
+      t.complain_about(*t.get("detector"), "detector",
+                       "'" + *name + "' is not a detector (sequential, epsa, modified-epsa)");
     }
   }
   if (const std::optional<std::string> name = t.string("method")) {

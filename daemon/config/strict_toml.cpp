@@ -132,8 +132,8 @@ std::optional<std::int64_t> StrictTable::integer(std::string_view key, std::int6
   return integer_value(*n, key, min, max);
 }
 
-std::optional<std::int64_t> StrictTable::integer_value(const toml::node& value, std::string_view key,
-                                                       std::int64_t min, std::int64_t max) const {
+std::optional<std::int64_t> StrictTable::integer_value(const toml::node& value, std::string_view key, std::int64_t min,
+                                                       std::int64_t max) const {
   const auto* i = value.as_integer();
   if (i == nullptr) {
     complain_about(value, key, dialect_->wrong_type("an integer", value.type()));

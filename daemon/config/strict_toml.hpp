@@ -27,9 +27,7 @@ struct NumberRange {
   bool min_inclusive = true;
   bool max_inclusive = true;
 
-  bool contains(double v) const {
-    return (min_inclusive ? v >= min : v > min) && (max_inclusive ? v <= max : v < max);
-  }
+  bool contains(double v) const { return (min_inclusive ? v >= min : v > min) && (max_inclusive ? v <= max : v < max); }
 };
 
 // The shortest text that reads back to the same double ("0.1").
@@ -61,8 +59,7 @@ struct Dialect {
 class ComplaintSink {
  public:
   virtual ~ComplaintSink() = default;
-  virtual void complain(std::uint32_t line, std::string_view table_name, std::string_view key,
-                        std::string message) = 0;
+  virtual void complain(std::uint32_t line, std::string_view table_name, std::string_view key, std::string message) = 0;
 };
 
 // One table, read strictly. A reader returns nothing both when the key is absent and when its

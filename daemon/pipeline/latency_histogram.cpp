@@ -36,7 +36,8 @@ void LatencyHistogram::record(std::int64_t value_ns) {
 std::int64_t LatencyHistogram::quantile_ns(double q) const {
   if (count_ == 0) return 0;
   const double clamped = std::clamp(q, 0.0, 1.0);
-  const auto rank = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(clamped * static_cast<double>(count_))));
+  const auto rank =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(clamped * static_cast<double>(count_))));
   std::uint64_t seen = 0;
   for (std::size_t b = 0; b < kBucketCount; ++b) {
     seen += buckets_[b];

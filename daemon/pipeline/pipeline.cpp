@@ -86,8 +86,7 @@ Pipeline::Pipeline(const DaemonConfig& config)
       router_([this]() {
         try {
           return drivers::SampleRouter(map_, drivers::NodeSourceSelection{config_.source_of_node()},
-                                       config_.source_names(),
-                                       [this](const drivers::NodeSample& s) { on_sample(s); });
+                                       config_.source_names(), [this](const drivers::NodeSample& s) { on_sample(s); });
         } catch (const std::exception& e) {
           refuse(config_, "source", e);
         }
@@ -142,9 +141,7 @@ void Pipeline::process(const AlignedEpoch& epoch, std::int64_t now_host_ns) {
   if (on_epoch_) on_epoch_(EpochReport{epoch, status, changed});
 }
 
-std::optional<std::int64_t> Pipeline::next_deadline_ns() const {
-  return aligner_.next_deadline_ns();
-}
+std::optional<std::int64_t> Pipeline::next_deadline_ns() const { return aligner_.next_deadline_ns(); }
 
 BusLevel Pipeline::bus_level(std::size_t i) const {
   const SourceView& v = sources_.at(i);

@@ -52,7 +52,7 @@ inline std::string request_line(std::string_view word, std::string_view argument
 }
 
 // The server's default bounds (protocol.md "Limits"); both are settings of the server.
-inline constexpr std::size_t kDefaultMaxRequestBytes = 4096;               // excluding the newline
-inline constexpr std::size_t kDefaultMaxPendingBytesPerClient = 1 << 20;   // a watcher past this is dropped
+inline constexpr std::size_t kDefaultMaxRequestBytes = 4096;              // excluding the newline
+inline constexpr std::size_t kDefaultMaxPendingBytesPerClient = 1 << 20;  // a watcher past this is dropped
 
 }  // namespace rimu::protocol

@@ -17,7 +17,7 @@ struct RotatingFileStats {
   std::uint64_t rotations = 0;
   std::uint64_t reopens = 0;
   std::uint64_t write_errors = 0;
-  std::string last_error;           // empty when the last operation succeeded
+  std::string last_error;  // empty when the last operation succeeded
 };
 
 class RotatingFile {

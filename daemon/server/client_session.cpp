@@ -12,8 +12,8 @@ namespace {
 constexpr std::size_t kMaxMessagesPerWrite = 64;
 }  // namespace
 
-ClientSession::ClientSession(StreamSocket socket, PeerCredentials peer, std::string description,
-                             SessionLimits limits, ClientSessionHost& host)
+ClientSession::ClientSession(StreamSocket socket, PeerCredentials peer, std::string description, SessionLimits limits,
+                             ClientSessionHost& host)
     : socket_(std::move(socket)),
       timer_(socket_.get_executor()),
       peer_(peer),
@@ -28,10 +28,9 @@ void ClientSession::start(SharedLine greeting) {
 }
 
 void ClientSession::read_next() {
-  socket_.async_read_some(boost::asio::buffer(read_buffer_),
-                          [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
-                            self->on_read(ec, n);
-                          });
+  socket_.async_read_some(
+      boost::asio::buffer(read_buffer_),
+      [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) { self->on_read(ec, n); });
 }
 
 void ClientSession::on_read(const boost::system::error_code& ec, std::size_t bytes) {

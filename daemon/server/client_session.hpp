@@ -65,8 +65,8 @@ struct SessionLimits {
 
 class ClientSession : public std::enable_shared_from_this<ClientSession> {
  public:
-  ClientSession(StreamSocket socket, PeerCredentials peer, std::string description,
-                SessionLimits limits, ClientSessionHost& host);
+  ClientSession(StreamSocket socket, PeerCredentials peer, std::string description, SessionLimits limits,
+                ClientSessionHost& host);
 
   void start(SharedLine greeting);
 

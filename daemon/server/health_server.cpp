@@ -34,8 +34,8 @@ constexpr rlim_t kDescriptorsBesidesClients = 64;
 
 SharedLine line_of(const nlohmann::json& object) {
   // replace: a provider string with invalid UTF-8 must not make a reply throw.
-  return std::make_shared<const std::string>(
-      object.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + '\n');
+  return std::make_shared<const std::string>(object.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+                                             '\n');
 }
 
 SharedLine error_line(const std::string& message) {
@@ -51,7 +51,8 @@ std::string request_label(RequestKind kind) {
 int listen_on_loopback(int family, std::uint16_t port) {
   const std::string where = (family == AF_INET ? "127.0.0.1:" : "[::1]:") + std::to_string(port);
   const int fd = socket(family, SOCK_STREAM | SOCK_CLOEXEC, IPPROTO_TCP);
-  if (fd < 0) throw std::system_error(errno, std::generic_category(), "health TCP listener " + where + ": cannot create socket");
+  if (fd < 0)
+    throw std::system_error(errno, std::generic_category(), "health TCP listener " + where + ": cannot create socket");
   auto fail = [&](const char* step) {
     const int e = errno;
     close(fd);
@@ -138,8 +139,7 @@ class HealthServer::Impl final : public ClientSessionHost {
 
  private:
   struct Listener {
-    Listener(boost::asio::io_context& io, int family_, int fd)
-        : acceptor(io), retry_timer(io), family(family_) {
+    Listener(boost::asio::io_context& io, int family_, int fd) : acceptor(io), retry_timer(io), family(family_) {
       acceptor.assign(boost::asio::generic::stream_protocol(family, family == AF_UNIX ? 0 : IPPROTO_TCP), fd);
     }
     boost::asio::basic_socket_acceptor<boost::asio::generic::stream_protocol> acceptor;
@@ -207,7 +207,8 @@ void HealthServer::Impl::start() {
       }
     }
     if (!have_unix) {
-      const auto bound = listen_on_unix_path(settings_.unix_path, static_cast<mode_t>(settings_.unix_mode), socket_group);
+      const auto bound =
+          listen_on_unix_path(settings_.unix_path, static_cast<mode_t>(settings_.unix_mode), socket_group);
       own_socket_file_ = bound.file;
       add_listener(AF_UNIX, bound.fd);
     }
@@ -321,11 +322,11 @@ void HealthServer::Impl::on_accepted(StreamSocket socket, int family) {
     event(description + " refused: " + std::to_string(settings_.max_clients) + " clients connected");
     return;
   }
-  auto session = std::make_shared<ClientSession>(
-      std::move(socket), peer, std::move(description),
-      SessionLimits{settings_.max_request_bytes, settings_.max_pending_bytes_per_client,
-                    settings_.partial_request_timeout},
-      *this);
+  auto session =
+      std::make_shared<ClientSession>(std::move(socket), peer, std::move(description),
+                                      SessionLimits{settings_.max_request_bytes, settings_.max_pending_bytes_per_client,
+                                                    settings_.partial_request_timeout},
+                                      *this);
   sessions_.emplace(session.get(), session);
   client_count_.store(sessions_.size(), std::memory_order_relaxed);
   ++counters_.accepted;
@@ -391,21 +392,15 @@ nlohmann::json HealthServer::Impl::server_object() const {
 
 void HealthServer::Impl::answer(ClientSession& session, const Request& request) {
   switch (request.kind) {
-    case RequestKind::version:
-      session.send(version_line_);
-      return;
-    case RequestKind::health:
-      session.send(line_of(provider_.health()));
-      return;
+    case RequestKind::version: session.send(version_line_); return;
+    case RequestKind::health: session.send(line_of(provider_.health())); return;
     case RequestKind::stats: {
       nlohmann::json stats = provider_.stats();
       if (stats.is_object() && !stats.contains("server")) stats["server"] = server_object();
       session.send(line_of(stats));
       return;
     }
-    case RequestKind::config:
-      session.send(line_of(provider_.config()));
-      return;
+    case RequestKind::config: session.send(line_of(provider_.config())); return;
     case RequestKind::watch: {
       WatchState& watch = session.watch();
       bool send_current = false;
@@ -434,7 +429,8 @@ void HealthServer::Impl::answer(ClientSession& session, const Request& request) 
         session.send(error_line("?RESET sensor " + std::to_string(sensor) + ": " + outcome.message));
         return;
       }
-      session.send(line_of({{protocol::kClassKey, protocol::kClassReset}, {"sensor", sensor}, {"message", outcome.message}}));
+      session.send(
+          line_of({{protocol::kClassKey, protocol::kClassReset}, {"sensor", sensor}, {"message", outcome.message}}));
       return;
     }
   }

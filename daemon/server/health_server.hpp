@@ -59,7 +59,7 @@ struct HealthServerSettings {
   std::size_t max_clients = 256;
   std::size_t max_request_bytes = protocol::kDefaultMaxRequestBytes;
   std::size_t max_pending_bytes_per_client = protocol::kDefaultMaxPendingBytesPerClient;
-  std::string release;                                 // VERSION.release
+  std::string release;  // VERSION.release
 
   // Additions beyond the agreed interface (defaulted, so existing initialisers still compile):
   // a request line begun but not finished within this time gets an ERROR and is closed,
@@ -71,9 +71,9 @@ struct HealthServerSettings {
 
 // What the server itself has seen; also merged into every STATS reply as "server".
 struct HealthServerCounters {
-  std::uint64_t accepted = 0;           // connections that got a session
-  std::uint64_t refused_full = 0;       // turned away at max_clients
-  std::uint64_t dropped_slow = 0;       // output queue passed max_pending_bytes_per_client
+  std::uint64_t accepted = 0;      // connections that got a session
+  std::uint64_t refused_full = 0;  // turned away at max_clients
+  std::uint64_t dropped_slow = 0;  // output queue passed max_pending_bytes_per_client
   std::uint64_t oversized_requests = 0;
   std::uint64_t timed_out_requests = 0;
   std::uint64_t malformed_requests = 0;  // unknown, unparsable or invalid arguments

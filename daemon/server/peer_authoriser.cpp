@@ -71,8 +71,7 @@ PeerAuthoriser::PeerAuthoriser(const std::vector<std::string>& admin_group_names
 }
 
 bool PeerAuthoriser::is_admin_gid(gid_t gid) const {
-  return std::any_of(admin_groups_.begin(), admin_groups_.end(),
-                     [gid](const AdminGroup& g) { return g.gid == gid; });
+  return std::any_of(admin_groups_.begin(), admin_groups_.end(), [gid](const AdminGroup& g) { return g.gid == gid; });
 }
 
 std::string PeerAuthoriser::group_list() const {
@@ -99,8 +98,8 @@ AuthorisationDecision PeerAuthoriser::authorise(const PeerCredentials& peer) con
       }
     }
   }
-  return {false, "uid " + std::to_string(peer.uid) + " is not root and not a member of an admin group (" +
-                     group_list() + ")"};
+  return {false,
+          "uid " + std::to_string(peer.uid) + " is not root and not a member of an admin group (" + group_list() + ")"};
 }
 
 }  // namespace rimu::daemon

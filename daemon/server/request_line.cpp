@@ -77,8 +77,7 @@ std::variant<WatchArguments, RequestError> watch_arguments(const nlohmann::json&
         args.epochs = static_cast<std::uint32_t>(n);
       }
     } else {
-      return error("?WATCH: unknown key \"" + printable_excerpt(key) +
-                   "\" (expected \"enable\", \"epochs\")");
+      return error("?WATCH: unknown key \"" + printable_excerpt(key) + "\" (expected \"enable\", \"epochs\")");
     }
   }
   return args;
@@ -93,10 +92,9 @@ std::variant<ResetArguments, RequestError> reset_arguments(const nlohmann::json&
     if (!value.is_number_integer()) return error("?RESET: \"sensor\" must be an integer");
     // Unsigned and signed JSON integers are read separately so no value wraps on conversion.
     constexpr auto kIntMax = std::numeric_limits<int>::max();
-    const bool in_range =
-        value.is_number_unsigned()
-            ? value.get<std::uint64_t>() >= 1 && value.get<std::uint64_t>() <= std::uint64_t{kIntMax}
-            : value.get<std::int64_t>() >= 1 && value.get<std::int64_t>() <= std::int64_t{kIntMax};
+    const bool in_range = value.is_number_unsigned()
+                              ? value.get<std::uint64_t>() >= 1 && value.get<std::uint64_t>() <= std::uint64_t{kIntMax}
+                              : value.get<std::int64_t>() >= 1 && value.get<std::int64_t>() <= std::int64_t{kIntMax};
     if (!in_range) {
       return error("?RESET: \"sensor\" " + value.dump() + " is not a sensor number (1-based)");
     }
@@ -122,9 +120,8 @@ ParsedRequest parse_request_line(std::string_view line) {
     return error("not a request: \"" + printable_excerpt(text) + "\" (requests start with '?')");
   }
   const auto name_end = text.find_first_of("=;", 1);
-  const std::string_view name = trim(text.substr(1, name_end == std::string_view::npos
-                                                         ? std::string_view::npos
-                                                         : name_end - 1));
+  const std::string_view name =
+      trim(text.substr(1, name_end == std::string_view::npos ? std::string_view::npos : name_end - 1));
   const auto kind = kind_named(name);
   if (!kind) return error("unknown request \"?" + printable_excerpt(name) + "\"");
   std::string label = "?";  // appended, not "?" + name: GCC 12 warns (-Wrestrict) on that falsely

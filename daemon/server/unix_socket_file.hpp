@@ -16,8 +16,8 @@ struct SocketFileIdentity {
 };
 
 struct ListeningUnixSocket {
-  int fd = -1;                // listening, close-on-exec; the caller owns it
-  SocketFileIdentity file;    // to remove only our own file at shutdown
+  int fd = -1;              // listening, close-on-exec; the caller owns it
+  SocketFileIdentity file;  // to remove only our own file at shutdown
 };
 
 // Throws std::system_error naming `path` and the step that failed. An existing socket file

@@ -26,13 +26,9 @@ ServiceNotifier::ServiceNotifier() {
   }
 }
 
-void ServiceNotifier::ready(std::string_view status) {
-  sd_notify(0, ("READY=1\nSTATUS=" + one_line(status)).c_str());
-}
+void ServiceNotifier::ready(std::string_view status) { sd_notify(0, ("READY=1\nSTATUS=" + one_line(status)).c_str()); }
 
-void ServiceNotifier::status(std::string_view text) {
-  sd_notify(0, ("STATUS=" + one_line(text)).c_str());
-}
+void ServiceNotifier::status(std::string_view text) { sd_notify(0, ("STATUS=" + one_line(text)).c_str()); }
 
 void ServiceNotifier::stopping() { sd_notify(0, "STOPPING=1"); }
 

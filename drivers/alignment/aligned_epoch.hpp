@@ -28,8 +28,7 @@ enum NodeEpochFlag : std::uint8_t {
   kEpochClockSettling = 1U << 6,  // the node's clock model is younger than its settle time
 };
 
-inline constexpr std::uint8_t kEpochStatusFlags =
-    kEpochSaturated | kEpochSelfTestFailed | kEpochOverTemperature;
+inline constexpr std::uint8_t kEpochStatusFlags = kEpochSaturated | kEpochSelfTestFailed | kEpochOverTemperature;
 
 struct NodeEpoch {
   NodeEpochState state = NodeEpochState::kStale;
@@ -47,18 +46,18 @@ struct AlignedEpoch {
 
 struct NodeAlignmentStats {
   // Arrivals
-  std::uint64_t samples = 0;          // accepted in-order samples
-  std::uint64_t lost = 0;             // from counter and timestamp gaps, less late ones that showed up
-  std::uint64_t duplicates = 0;       // dropped: already seen
-  std::uint64_t out_of_order = 0;     // dropped: older than the newest accepted sample
-  std::uint64_t reboots = 0;          // node clock restarts
-  std::uint64_t sequence_errors = 0;  // counter and timestamp disagreed
-  std::uint64_t invalid_samples = 0;  // has_value == false
-  std::uint64_t flagged_samples = 0;  // any status flag set
-  std::uint64_t clock_steps = 0;      // clock model reset on a host or node clock step
-  std::uint64_t history_overruns = 0; // samples pushed out of the history before use (poll too rare)
+  std::uint64_t samples = 0;           // accepted in-order samples
+  std::uint64_t lost = 0;              // from counter and timestamp gaps, less late ones that showed up
+  std::uint64_t duplicates = 0;        // dropped: already seen
+  std::uint64_t out_of_order = 0;      // dropped: older than the newest accepted sample
+  std::uint64_t reboots = 0;           // node clock restarts
+  std::uint64_t sequence_errors = 0;   // counter and timestamp disagreed
+  std::uint64_t invalid_samples = 0;   // has_value == false
+  std::uint64_t flagged_samples = 0;   // any status flag set
+  std::uint64_t clock_steps = 0;       // clock model reset on a host or node clock step
+  std::uint64_t history_overruns = 0;  // samples pushed out of the history before use (poll too rare)
   // Epochs
-  std::uint64_t late = 0;             // epochs missed because the sample came after the deadline
+  std::uint64_t late = 0;  // epochs missed because the sample came after the deadline
   std::uint64_t fresh_epochs = 0;
   std::uint64_t missing_epochs = 0;
   std::uint64_t stale_epochs = 0;
@@ -66,8 +65,8 @@ struct NodeAlignmentStats {
   // Clock estimate (at the newest sample)
   bool clock_valid = false;
   bool clock_settled = false;
-  std::int64_t clock_offset_ns = 0;   // host time - node time, ns
-  double clock_drift_ppm = 0.0;       // positive: the node clock runs fast
+  std::int64_t clock_offset_ns = 0;  // host time - node time, ns
+  double clock_drift_ppm = 0.0;      // positive: the node clock runs fast
 };
 
 struct AlignerStats {

@@ -22,8 +22,7 @@ std::optional<ConfigurationError> find_config_error(const AlignerConfig& c) {
     return refusal(Setting::node_count, "node_count ", c.node_count, " is outside 1..", kMaxNodes);
   }
   if (bad_rate(c.sample_rate_hz)) {
-    return refusal(Setting::sample_rate_hz, "sample_rate_hz ", c.sample_rate_hz, " is outside 1..",
-                   kMaxSampleRate_hz);
+    return refusal(Setting::sample_rate_hz, "sample_rate_hz ", c.sample_rate_hz, " is outside 1..", kMaxSampleRate_hz);
   }
   if (bad_rate(c.epoch_rate_hz)) {
     return refusal(Setting::epoch_rate_hz, "epoch_rate_hz ", c.epoch_rate_hz, " is outside 1..", kMaxSampleRate_hz);
@@ -38,8 +37,7 @@ std::optional<ConfigurationError> find_config_error(const AlignerConfig& c) {
                    kSampleHistoryCapacity, ")");
   }
   if (c.stale_after_periods < 1) {
-    return refusal(Setting::stale_after_periods, "stale_after_periods ", c.stale_after_periods,
-                   " must be at least 1");
+    return refusal(Setting::stale_after_periods, "stale_after_periods ", c.stale_after_periods, " must be at least 1");
   }
   if (c.max_backlog_ns < c.latency_budget_ns) {
     return refusal(Setting::max_backlog_ns, "max_backlog_ns ", c.max_backlog_ns, " is below latency_budget_ns ",

@@ -22,9 +22,9 @@ inline constexpr std::int64_t kDefaultMaxBacklog_ns = 1'000'000'000;
 inline constexpr std::size_t kSampleHistoryCapacity = 256;
 
 struct AlignerConfig {
-  int node_count = 7;                                  // nodes 1..node_count, at most kMaxNodes
-  double sample_rate_hz = kDefaultSampleRate_hz;       // the nodes' nominal rate
-  double epoch_rate_hz = kDefaultSampleRate_hz;        // the output grid's rate
+  int node_count = 7;                             // nodes 1..node_count, at most kMaxNodes
+  double sample_rate_hz = kDefaultSampleRate_hz;  // the nodes' nominal rate
+  double epoch_rate_hz = kDefaultSampleRate_hz;   // the output grid's rate
   std::int64_t latency_budget_ns = kDefaultLatencyBudget_ns;
   int stale_after_periods = kDefaultStaleAfter_periods;  // sample periods without a sample
   std::int64_t max_backlog_ns = kDefaultMaxBacklog_ns;

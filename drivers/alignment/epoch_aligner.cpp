@@ -41,13 +41,10 @@ PushOutcome EpochAligner::push(const NodeSample& sample) {
     return PushOutcome::kUnknownNode;
   }
   NodeTrack& track = tracks_[index_of(sample.node)];
-  const Arrival arrival =
-      track.sequencer.classify(sample.node_time_us, sample.counter, sample.host_time_ns);
+  const Arrival arrival = track.sequencer.classify(sample.node_time_us, sample.counter, sample.host_time_ns);
   if (arrival.sequence_error) ++track.stats.sequence_errors;
   switch (arrival.kind) {
-    case ArrivalKind::kDuplicate:
-      ++track.stats.duplicates;
-      return PushOutcome::kDuplicate;
+    case ArrivalKind::kDuplicate: ++track.stats.duplicates; return PushOutcome::kDuplicate;
     case ArrivalKind::kOutOfOrder:
       ++track.stats.out_of_order;
       if (arrival.lost_delta < 0 && track.stats.lost > 0) --track.stats.lost;
@@ -60,8 +57,7 @@ PushOutcome EpochAligner::push(const NodeSample& sample) {
       accept(track, sample, arrival);
       return PushOutcome::kRestarted;
     case ArrivalKind::kFirst:
-    case ArrivalKind::kInOrder:
-      break;
+    case ArrivalKind::kInOrder: break;
   }
   track.stats.lost += static_cast<std::uint64_t>(arrival.lost_delta);
   accept(track, sample, arrival);
@@ -72,8 +68,7 @@ void EpochAligner::accept(NodeTrack& track, const NodeSample& sample, const Arri
   ++track.stats.samples;
   if (!sample.has_value) ++track.stats.invalid_samples;
   if ((sample.status & kEpochStatusFlags) != 0) ++track.stats.flagged_samples;
-  if (track.clock.observe(arrival.node_time_us, sample.host_time_ns) ==
-      NodeClock::Observation::kStepReset) {
+  if (track.clock.observe(arrival.node_time_us, sample.host_time_ns) == NodeClock::Observation::kStepReset) {
     ++track.stats.clock_steps;
   }
   HistorySample entry;
@@ -204,12 +199,11 @@ NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
       // Saturating: after a host clock step a bracket can span most of the int64 range.
       const double w = static_cast<double>(saturating_sub(epoch_ns, left_ns)) /
                        static_cast<double>(saturating_sub(instant(cursor), left_ns));
-      out.specific_force_mps2 =
-          left.specific_force_mps2 + w * (right.specific_force_mps2 - left.specific_force_mps2);
+      out.specific_force_mps2 = left.specific_force_mps2 + w * (right.specific_force_mps2 - left.specific_force_mps2);
     }
   }
   out.state = (out.flags & (kEpochStatusFlags | kEpochNoValue)) != 0 ? NodeEpochState::kInvalid
-                                                                      : NodeEpochState::kFresh;
+                                                                     : NodeEpochState::kFresh;
   return out;
 }
 

@@ -66,8 +66,7 @@ class EpochAligner {
 
  private:
   struct NodeTrack {
-    explicit NodeTrack(const AlignerConfig& c)
-        : sequencer(1e6 / c.sample_rate_hz), clock(clock_config_for(c)) {}
+    explicit NodeTrack(const AlignerConfig& c) : sequencer(1e6 / c.sample_rate_hz), clock(clock_config_for(c)) {}
     NodeSequencer sequencer;
     NodeClock clock;
     SampleHistory history;
@@ -85,7 +84,8 @@ class EpochAligner {
     NodeClockConfig clock = c.clock;
     const auto period_ns = static_cast<std::int64_t>(1e9 / c.sample_rate_hz);
     const std::int64_t can_wait_ns = std::max<std::int64_t>(c.latency_budget_ns, c.stale_after_periods * period_ns);
-    clock.step_forward_ns = std::min(clock.step_forward_ns, std::max<std::int64_t>(can_wait_ns, kMinClockStepForward_ns));
+    clock.step_forward_ns =
+        std::min(clock.step_forward_ns, std::max<std::int64_t>(can_wait_ns, kMinClockStepForward_ns));
     return clock;
   }
   // Below this a burst of bus congestion would restart clock models that are right.

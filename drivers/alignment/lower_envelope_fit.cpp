@@ -14,14 +14,11 @@ double turn(const EnvelopePoint& o, const EnvelopePoint& a, const EnvelopePoint&
   return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
 }
 
-double edge_slope(const EnvelopePoint& a, const EnvelopePoint& b) {
-  return (b.y - a.y) / (b.x - a.x);
-}
+double edge_slope(const EnvelopePoint& a, const EnvelopePoint& b) { return (b.y - a.y) / (b.x - a.x); }
 
 }  // namespace
 
-std::span<const EnvelopePoint> lower_hull(std::span<const EnvelopePoint> points,
-                                          std::span<EnvelopePoint> scratch) {
+std::span<const EnvelopePoint> lower_hull(std::span<const EnvelopePoint> points, std::span<EnvelopePoint> scratch) {
   assert(scratch.size() >= points.size());
   std::size_t hull_size = 0;
   for (const EnvelopePoint& p : points) {
@@ -33,9 +30,8 @@ std::span<const EnvelopePoint> lower_hull(std::span<const EnvelopePoint> points,
   return scratch.first(hull_size);
 }
 
-EnvelopeLine fit_lower_envelope(std::span<const EnvelopePoint> points, double anchor_x,
-                                double max_slope, double preferred_slope,
-                                std::span<EnvelopePoint> hull_scratch) {
+EnvelopeLine fit_lower_envelope(std::span<const EnvelopePoint> points, double anchor_x, double max_slope,
+                                double preferred_slope, std::span<EnvelopePoint> hull_scratch) {
   assert(!points.empty());
   const std::span<const EnvelopePoint> hull = lower_hull(points, hull_scratch);
 
@@ -67,8 +63,8 @@ EnvelopeLine fit_lower_envelope(std::span<const EnvelopePoint> points, double an
   return {height, slope};
 }
 
-EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mean_x,
-                                 double sample_count, double excess_scale, double max_slope) {
+EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mean_x, double sample_count,
+                                 double excess_scale, double max_slope) {
   assert(!hull.empty() && excess_scale > 0.0 && sample_count >= 1.0);
   // g(b) = min over vertices of (y_v - b (x_v - mean_x)) is concave and piecewise linear: vertex
   // j is the minimiser for b between the slopes of its two edges (clamped to the prior range).
@@ -76,8 +72,7 @@ EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mea
     return j == 0 ? -max_slope : std::clamp(edge_slope(hull[j - 1], hull[j]), -max_slope, max_slope);
   };
   const auto piece_high = [&](std::size_t j) {
-    return j + 1 == hull.size() ? max_slope
-                                : std::clamp(edge_slope(hull[j], hull[j + 1]), -max_slope, max_slope);
+    return j + 1 == hull.size() ? max_slope : std::clamp(edge_slope(hull[j], hull[j + 1]), -max_slope, max_slope);
   };
   double g_max = -std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < hull.size(); ++j) {
@@ -101,8 +96,8 @@ EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mea
   // closed form (exponents taken relative to the maximum so nothing overflows).
   const double rate = sample_count / excess_scale;
   double mass = 0.0;
-  double first_moment = 0.0;  // integral of b * density
-  double height_moment = 0.0; // integral of g(b) * density
+  double first_moment = 0.0;   // integral of b * density
+  double height_moment = 0.0;  // integral of g(b) * density
   for (std::size_t j = 0; j < hull.size(); ++j) {
     const double lo = piece_low(j);
     const double hi = piece_high(j);

@@ -24,13 +24,11 @@ struct EnvelopeLine {
 // The slope is kept within +/-max_slope (a physical bound on drift that tames the first
 // seconds, when two close points could imply any slope). Where the optimum is not unique
 // (anchor on a hull vertex, or a single point) the slope nearest `preferred_slope` is taken.
-EnvelopeLine fit_lower_envelope(std::span<const EnvelopePoint> points, double anchor_x,
-                                double max_slope, double preferred_slope,
-                                std::span<EnvelopePoint> hull_scratch);
+EnvelopeLine fit_lower_envelope(std::span<const EnvelopePoint> points, double anchor_x, double max_slope,
+                                double preferred_slope, std::span<EnvelopePoint> hull_scratch);
 
 // The lower convex hull of `points` (sorted by strictly increasing x), written into `scratch`.
-std::span<const EnvelopePoint> lower_hull(std::span<const EnvelopePoint> points,
-                                          std::span<EnvelopePoint> scratch);
+std::span<const EnvelopePoint> lower_hull(std::span<const EnvelopePoint> points, std::span<EnvelopePoint> scratch);
 
 // The posterior-mean line when the excesses above the true line are exponential with mean
 // `excess_scale` (for excesses that are flat on [0, R], scale R gives the same density at
@@ -44,7 +42,7 @@ std::span<const EnvelopePoint> lower_hull(std::span<const EnvelopePoint> points,
 // integrates over every slope the hull allows, weighted exp(N g(b) / scale) where g(b) is the
 // highest line of slope b under the points; on the simulated nodes it cuts the rms error at
 // the newest sample by about a third (docs/alignment.md).
-EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mean_x,
-                                 double sample_count, double excess_scale, double max_slope);
+EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mean_x, double sample_count,
+                                 double excess_scale, double max_slope);
 
 }  // namespace rimu::drivers::alignment

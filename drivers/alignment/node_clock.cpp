@@ -26,8 +26,7 @@ NodeClock::Bin NodeClock::open_bin(std::int64_t x_us, std::int64_t y_ns, std::in
   return b;
 }
 
-NodeClock::NodeClock(const NodeClockConfig& config)
-    : config_(config), max_slope_(config.max_drift_ppm * 1e-3) {}
+NodeClock::NodeClock(const NodeClockConfig& config) : config_(config), max_slope_(config.max_drift_ppm * 1e-3) {}
 
 void NodeClock::reset() {
   first_ = 0;
@@ -37,22 +36,18 @@ void NodeClock::reset() {
   ++fit_version_;
 }
 
-std::int64_t NodeClock::span_us() const {
-  return has_open_ ? last_x_us_ - start_x_us_ : 0;
-}
+std::int64_t NodeClock::span_us() const { return has_open_ ? last_x_us_ - start_x_us_ : 0; }
 
 std::int64_t NodeClock::envelope_y_ns(std::int64_t x_us, std::int64_t host_ns) const {
   return saturating_sub(saturating_sub(host_ns, 1000 * x_us), config_.min_receive_latency_ns);
 }
 
 double NodeClock::fitted_y_ns(std::int64_t x_us) const {
-  return static_cast<double>(anchor_y_ns_) + height_ns_ +
-         slope_ * static_cast<double>(x_us - anchor_x_us_);
+  return static_cast<double>(anchor_y_ns_) + height_ns_ + slope_ * static_cast<double>(x_us - anchor_x_us_);
 }
 
 std::int64_t NodeClock::offset_ns(std::int64_t node_time_us) const {
-  return anchor_y_ns_ +
-         std::llround(height_ns_ + slope_ * static_cast<double>(node_time_us - anchor_x_us_));
+  return anchor_y_ns_ + std::llround(height_ns_ + slope_ * static_cast<double>(node_time_us - anchor_x_us_));
 }
 
 std::int64_t NodeClock::host_time_ns(std::int64_t node_time_us) const {
@@ -82,8 +77,7 @@ NodeClock::Observation NodeClock::observe(std::int64_t node_time_us, std::int64_
     start(node_time_us, y);
     return Observation::kUsed;
   }
-  if (settled() && static_cast<double>(y) - fitted_y_ns(node_time_us) <
-                       -static_cast<double>(config_.step_back_ns)) {
+  if (settled() && static_cast<double>(y) - fitted_y_ns(node_time_us) < -static_cast<double>(config_.step_back_ns)) {
     ++step_resets_;
     start(node_time_us, y);
     return Observation::kStepReset;
@@ -109,8 +103,8 @@ NodeClock::Observation NodeClock::observe(std::int64_t node_time_us, std::int64_
     }
     return Observation::kUsed;
   }
-  if (settled() && static_cast<double>(open_.y_ns) - fitted_y_ns(open_.x_us) >
-                       static_cast<double>(config_.step_forward_ns)) {
+  if (settled() &&
+      static_cast<double>(open_.y_ns) - fitted_y_ns(open_.x_us) > static_cast<double>(config_.step_forward_ns)) {
     ++step_resets_;
     start(node_time_us, y);
     return Observation::kStepReset;
@@ -169,8 +163,7 @@ void NodeClock::refit() {
   const double scale = latency_scale_ns();
   const std::span<const EnvelopePoint> hull =
       lower_hull(std::span(points_.data(), n), std::span(hull_.data(), hull_.size()));
-  const EnvelopeLine line =
-      posterior_mean_line(hull, mean_x, static_cast<double>(samples), scale, max_slope_);
+  const EnvelopeLine line = posterior_mean_line(hull, mean_x, static_cast<double>(samples), scale, max_slope_);
   anchor_x_us_ = ref_x;
   anchor_y_ns_ = ref_y;
   height_ns_ = line.height - line.slope * mean_x;

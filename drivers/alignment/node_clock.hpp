@@ -28,11 +28,11 @@ inline constexpr std::size_t kMaxClockBins = 128;
 // from the clock offset, so it is a stated constant, not estimated.
 inline constexpr std::int64_t kDefaultMinReceiveLatency_ns = 100'000;
 inline constexpr std::int64_t kDefaultClockBin_us = 250'000;
-inline constexpr int kDefaultClockWindow_bins = 128;       // 32 s window
+inline constexpr int kDefaultClockWindow_bins = 128;  // 32 s window
 // The receive-latency spread assumed until the bins themselves tell it: protocol.md's
 // 0.1-5 ms, whose flat density has this scale.
 inline constexpr double kDefaultLatencyScale_ns = 4.9e6;
-inline constexpr double kDefaultMaxDrift_ppm = 200.0;      // protocol: +/-100 ppm, with margin
+inline constexpr double kDefaultMaxDrift_ppm = 200.0;  // protocol: +/-100 ppm, with margin
 inline constexpr std::int64_t kDefaultClockSettle_us = 2'000'000;
 // A point further below the fitted line than any error the fit can have means the host clock
 // (CLOCK_REALTIME) or the node clock stepped; a whole bin further above than any plausible
@@ -86,10 +86,10 @@ class NodeClock {
 
  private:
   struct Bin {
-    std::int64_t index = 0;   // floor(node time / bin_us)
-    std::int64_t x_us = 0;    // node time of the bin's lowest point
-    std::int64_t y_ns = 0;    // host - 1000 * node - min latency at that point
-    std::int64_t count = 0;   // samples in the bin
+    std::int64_t index = 0;      // floor(node time / bin_us)
+    std::int64_t x_us = 0;       // node time of the bin's lowest point
+    std::int64_t y_ns = 0;       // host - 1000 * node - min latency at that point
+    std::int64_t count = 0;      // samples in the bin
     std::int64_t sum_dx_us = 0;  // sum of (node time - index * bin_us): their mean node time
   };
 

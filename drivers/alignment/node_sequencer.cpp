@@ -15,8 +15,7 @@ int mod16(std::int64_t v) { return static_cast<int>(((v % 16) + 16) % 16); }
 
 }  // namespace
 
-Arrival NodeSequencer::begin(std::uint32_t raw, std::uint8_t counter, std::int64_t host_time_ns,
-                             ArrivalKind kind) {
+Arrival NodeSequencer::begin(std::uint32_t raw, std::uint8_t counter, std::int64_t host_time_ns, ArrivalKind kind) {
   has_last_ = true;
   last_raw_ = raw;
   last_counter_ = counter;
@@ -29,8 +28,7 @@ Arrival NodeSequencer::begin(std::uint32_t raw, std::uint8_t counter, std::int64
   return a;
 }
 
-Arrival NodeSequencer::classify(std::uint32_t raw_node_time_us, std::uint8_t counter,
-                                std::int64_t host_time_ns) {
+Arrival NodeSequencer::classify(std::uint32_t raw_node_time_us, std::uint8_t counter, std::int64_t host_time_ns) {
   const std::uint32_t raw = raw_node_time_us & kRawMask;
   counter = static_cast<std::uint8_t>(counter & 0x0F);
   if (!has_last_) return begin(raw, counter, host_time_ns, ArrivalKind::kFirst);
@@ -43,8 +41,8 @@ Arrival NodeSequencer::classify(std::uint32_t raw_node_time_us, std::uint8_t cou
     delta_us = wrapped_delta >= kHalfWrap_us ? wrapped_delta - kNodeTimeWrap_us : wrapped_delta;
   } else {
     // Over 8 s of silence: as many wraps as the host clock says have passed.
-    const double wraps = std::round(static_cast<double>(host_delta_us - wrapped_delta) /
-                                    static_cast<double>(kNodeTimeWrap_us));
+    const double wraps =
+        std::round(static_cast<double>(host_delta_us - wrapped_delta) / static_cast<double>(kNodeTimeWrap_us));
     delta_us = wrapped_delta + static_cast<std::int64_t>(wraps) * kNodeTimeWrap_us;
   }
 
@@ -82,8 +80,7 @@ Arrival NodeSequencer::classify(std::uint32_t raw_node_time_us, std::uint8_t cou
   }
 
   const bool ahead_of_host = delta_us - host_delta_us > kMaxPlausibleLatency_us;
-  if (ahead_of_host || (long_silence && !(on_phase && counter_agrees)) ||
-      (!on_phase && !counter_agrees)) {
+  if (ahead_of_host || (long_silence && !(on_phase && counter_agrees)) || (!on_phase && !counter_agrees)) {
     return begin(raw, counter, host_time_ns, ArrivalKind::kRestart);
   }
 

@@ -34,8 +34,8 @@ struct Arrival {
   // Samples lost before this one (kInOrder); -1 when a late frame fills a slot that an
   // earlier gap had counted as lost (kOutOfOrder).
   std::int64_t lost_delta = 0;
-  bool after_gap = false;          // kInOrder with lost samples between it and the previous
-  bool sequence_error = false;     // counter and timestamp disagree; the timestamp was believed
+  bool after_gap = false;       // kInOrder with lost samples between it and the previous
+  bool sequence_error = false;  // counter and timestamp disagree; the timestamp was believed
 };
 
 class NodeSequencer {

@@ -16,7 +16,7 @@ struct HistorySample {
   double specific_force_mps2 = 0.0;
   std::uint8_t status = 0;  // NodeStatusFlag bits
   bool has_value = false;
-  bool after_gap = false;   // samples were lost between the previous entry and this one
+  bool after_gap = false;  // samples were lost between the previous entry and this one
 };
 
 class SampleHistory {

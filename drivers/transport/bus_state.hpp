@@ -11,17 +11,17 @@ namespace rimu::drivers {
 
 struct BusState {
   // Levels, as the most recent error frame left them.
-  bool error_warning = false;    // a TX or RX error counter reached the warning level (96)
-  bool error_passive = false;    // a TX or RX error counter reached the passive level (128)
-  bool bus_off = false;          // the controller left the bus; it sends and receives nothing
+  bool error_warning = false;  // a TX or RX error counter reached the warning level (96)
+  bool error_passive = false;  // a TX or RX error counter reached the passive level (128)
+  bool bus_off = false;        // the controller left the bus; it sends and receives nothing
 
   // Events, counted since start.
   std::uint64_t error_frames = 0;
-  std::uint64_t warning_entries = 0;        // false -> true transitions of error_warning
-  std::uint64_t passive_entries = 0;        // false -> true transitions of error_passive
-  std::uint64_t bus_off_entries = 0;        // false -> true transitions of bus_off
-  std::uint64_t restarts = 0;               // CAN_ERR_RESTARTED
-  std::uint64_t rx_overflows = 0;           // controller RX buffer overflow: frames were lost
+  std::uint64_t warning_entries = 0;  // false -> true transitions of error_warning
+  std::uint64_t passive_entries = 0;  // false -> true transitions of error_passive
+  std::uint64_t bus_off_entries = 0;  // false -> true transitions of bus_off
+  std::uint64_t restarts = 0;         // CAN_ERR_RESTARTED
+  std::uint64_t rx_overflows = 0;     // controller RX buffer overflow: frames were lost
   std::uint64_t tx_overflows = 0;
   std::uint64_t tx_timeouts = 0;
   std::uint64_t lost_arbitrations = 0;

@@ -21,21 +21,21 @@ const char* to_string(SourceState state);
 
 struct SourceStatus {
   SourceState state = SourceState::stopped;
-  std::string error;              // why it is not up; empty when up
-  int consecutive_failures = 0;   // failed opens since it was last up
-  std::int64_t retry_in_ms = 0;   // when retrying: the delay that was scheduled
+  std::string error;             // why it is not up; empty when up
+  int consecutive_failures = 0;  // failed opens since it was last up
+  std::int64_t retry_in_ms = 0;  // when retrying: the delay that was scheduled
 
   friend bool operator==(const SourceStatus&, const SourceStatus&) = default;
 };
 
 struct SourceCounters {
-  std::uint64_t frames = 0;            // delivered to the callback
-  std::uint64_t bytes = 0;             // read from the device
-  std::uint64_t kernel_drops = 0;      // SO_RXQ_OVFL: frames the socket queue dropped
-  std::uint64_t malformed = 0;         // datagrams or lines that were not a frame
-  std::uint64_t truncated = 0;         // MSG_TRUNC / MSG_CTRUNC reads
-  std::uint64_t opens = 0;             // successful opens (1 + reconnects)
-  std::uint64_t failures = 0;          // failed opens and lost devices
+  std::uint64_t frames = 0;        // delivered to the callback
+  std::uint64_t bytes = 0;         // read from the device
+  std::uint64_t kernel_drops = 0;  // SO_RXQ_OVFL: frames the socket queue dropped
+  std::uint64_t malformed = 0;     // datagrams or lines that were not a frame
+  std::uint64_t truncated = 0;     // MSG_TRUNC / MSG_CTRUNC reads
+  std::uint64_t opens = 0;         // successful opens (1 + reconnects)
+  std::uint64_t failures = 0;      // failed opens and lost devices
 
   friend bool operator==(const SourceCounters&, const SourceCounters&) = default;
 };

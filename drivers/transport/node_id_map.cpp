@@ -26,14 +26,14 @@ NodeIdMap::NodeIdMap() : NodeIdMap(kDefaultBase, kDefaultNodeCount) {}
 NodeIdMap::NodeIdMap(std::uint32_t base, int node_count, std::span<const NodeIdOverride> overrides)
     : node_count_(node_count) {
   if (node_count < kMinNodes || node_count > kMaxNodes) {
-    throw NodeIdMapError("node count " + std::to_string(node_count) + " is outside " +
-                         std::to_string(kMinNodes) + ".." + std::to_string(kMaxNodes));
+    throw NodeIdMapError("node count " + std::to_string(node_count) + " is outside " + std::to_string(kMinNodes) +
+                         ".." + std::to_string(kMaxNodes));
   }
   std::array<bool, kMaxNodes> overridden{};
   for (const NodeIdOverride& o : overrides) {
     if (o.node < 1 || o.node > node_count) {
-      throw NodeIdMapError("CAN ID override for node " + std::to_string(o.node) +
-                           ": node is outside 1.." + std::to_string(node_count));
+      throw NodeIdMapError("CAN ID override for node " + std::to_string(o.node) + ": node is outside 1.." +
+                           std::to_string(node_count));
     }
     const auto slot = static_cast<std::size_t>(o.node - 1);
     if (overridden[slot]) {
@@ -57,8 +57,8 @@ NodeIdMap::NodeIdMap(std::uint32_t base, int node_count, std::span<const NodeIdO
     }
     std::uint8_t& owner = node_by_id_[id];
     if (owner != 0) {
-      throw NodeIdMapError("node " + std::to_string(owner) + " and node " + std::to_string(node) +
-                           " both use CAN ID " + hex_id(id));
+      throw NodeIdMapError("node " + std::to_string(owner) + " and node " + std::to_string(node) + " both use CAN ID " +
+                           hex_id(id));
     }
     owner = static_cast<std::uint8_t>(node);
   }
@@ -66,8 +66,7 @@ NodeIdMap::NodeIdMap(std::uint32_t base, int node_count, std::span<const NodeIdO
 
 std::uint32_t NodeIdMap::id_of(int node) const {
   if (node < 1 || node > node_count_) {
-    throw NodeIdMapError("node " + std::to_string(node) + " is outside 1.." +
-                         std::to_string(node_count_));
+    throw NodeIdMapError("node " + std::to_string(node) + " is outside 1.." + std::to_string(node_count_));
   }
   return id_by_node_[static_cast<std::size_t>(node - 1)];
 }

@@ -19,8 +19,8 @@ class NodeIdMapError : public std::invalid_argument {
 
 // A configured exception to "node k is at base + k".
 struct NodeIdOverride {
-  int node = 0;             // 1-based
-  std::uint32_t can_id = 0; // 11-bit standard identifier
+  int node = 0;              // 1-based
+  std::uint32_t can_id = 0;  // 11-bit standard identifier
 };
 
 class NodeIdMap {

@@ -9,8 +9,8 @@
 namespace rimu::drivers {
 
 struct RetryPolicy {
-  std::int64_t initial_ms = 100;   // a vanished USB adapter usually re-enumerates in ~1 s
-  std::int64_t max_ms = 5000;      // an absent device costs one syscall every 5 s at most
+  std::int64_t initial_ms = 100;  // a vanished USB adapter usually re-enumerates in ~1 s
+  std::int64_t max_ms = 5000;     // an absent device costs one syscall every 5 s at most
 };
 
 class RetryBackoff {

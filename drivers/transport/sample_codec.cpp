@@ -17,10 +17,8 @@ constexpr std::uint8_t kWireOverTemperature = 0x40;
 
 NodeSample decode_sample_payload(int node, const CanFrame& frame, std::int64_t host_time_ns) {
   const auto& d = frame.data;
-  const std::uint32_t raw_bits = static_cast<std::uint32_t>(d[0]) |
-                                 (static_cast<std::uint32_t>(d[1]) << 8U) |
-                                 (static_cast<std::uint32_t>(d[2]) << 16U) |
-                                 (static_cast<std::uint32_t>(d[3]) << 24U);
+  const std::uint32_t raw_bits = static_cast<std::uint32_t>(d[0]) | (static_cast<std::uint32_t>(d[1]) << 8U) |
+                                 (static_cast<std::uint32_t>(d[2]) << 16U) | (static_cast<std::uint32_t>(d[3]) << 24U);
   const auto raw = static_cast<std::int32_t>(raw_bits);
   const std::uint8_t flags = d[7];
 

@@ -22,8 +22,8 @@ inline constexpr std::uint8_t kStatusReservedBit = 0x80;  // byte 7 bit 7, sent 
 // the first eight kinds, tested in this order: error, fd, remote, extended, unknown_id,
 // wrong_length, sample. reserved_bit_set and no_value further describe some of the samples.
 struct FrameCounts {
-  std::uint64_t samples = 0;           // decoded and handed on
-  std::uint64_t error_frames = 0;      // CAN_ERR_FLAG: folded into BusState
+  std::uint64_t samples = 0;       // decoded and handed on
+  std::uint64_t error_frames = 0;  // CAN_ERR_FLAG: folded into BusState
   std::uint64_t fd_frames = 0;
   std::uint64_t remote_frames = 0;     // RTR
   std::uint64_t extended_frames = 0;   // 29-bit identifier

@@ -10,15 +10,15 @@ SampleRouter::SampleRouter(const NodeIdMap& map, const NodeSourceSelection& sele
   const auto node_count = static_cast<std::size_t>(map.node_count());
   if (selection.source_of_node.size() != node_count) {
     throw SourceSelectionError("source selection names a source for " +
-                               std::to_string(selection.source_of_node.size()) +
-                               " nodes, the CAN ID map has " + std::to_string(node_count));
+                               std::to_string(selection.source_of_node.size()) + " nodes, the CAN ID map has " +
+                               std::to_string(node_count));
   }
   if (source_names.size() > UINT16_MAX) {
     throw SourceSelectionError("too many sources (" + std::to_string(source_names.size()) + ")");
   }
   for (std::size_t i = 0; i < source_names.size(); ++i) {
-    if (std::find(source_names.begin(), source_names.begin() + static_cast<std::ptrdiff_t>(i),
-                  source_names[i]) != source_names.begin() + static_cast<std::ptrdiff_t>(i)) {
+    if (std::find(source_names.begin(), source_names.begin() + static_cast<std::ptrdiff_t>(i), source_names[i]) !=
+        source_names.begin() + static_cast<std::ptrdiff_t>(i)) {
       throw SourceSelectionError("source '" + source_names[i] + "' is listed twice");
     }
   }

@@ -35,7 +35,7 @@ class SourceSelectionError : public std::invalid_argument {
 // Per-source bookkeeping, in the order of the source names given to the router.
 struct SourceTraffic {
   std::string name;
-  FrameCounts frames;               // what this source's frames were (SampleDecoder's counts)
+  FrameCounts frames;                 // what this source's frames were (SampleDecoder's counts)
   std::uint64_t foreign_samples = 0;  // valid sample frames of a node that is not this source's
   BusState bus;
 };
@@ -47,8 +47,8 @@ class SampleRouter {
   // source_names[i] is the source whose frames arrive with ReceivedFrame::source == i.
   // Throws SourceSelectionError when the selection and the map disagree on the node count,
   // a node names a source that is not in source_names, or a name is there twice.
-  SampleRouter(const NodeIdMap& map, const NodeSourceSelection& selection,
-               std::vector<std::string> source_names, SampleHandler on_sample);
+  SampleRouter(const NodeIdMap& map, const NodeSourceSelection& selection, std::vector<std::string> source_names,
+               SampleHandler on_sample);
 
   // One frame from source received.source.
   void route(const ReceivedFrame& received);

@@ -101,8 +101,8 @@ struct SerialSlcanSource::Impl final : ReopeningSource::Device {
       if (std::string e = step(result, what); !e.empty()) return e;
     }
     const std::string setup = slcan_setup_sequence(config.bitrate);
-    const int written = sp_blocking_write(port, setup.data(), setup.size(),
-                                          static_cast<unsigned>(config.setup_write_timeout_ms));
+    const int written =
+        sp_blocking_write(port, setup.data(), setup.size(), static_cast<unsigned>(config.setup_write_timeout_ms));
     if (written < 0) return step(static_cast<sp_return>(written), "writing the C/S/O set-up");
     if (static_cast<std::size_t>(written) != setup.size()) {
       close_port();
@@ -147,19 +147,18 @@ struct SerialSlcanSource::Impl final : ReopeningSource::Device {
   }
 
   void read_some() {
-    stream.async_read_some(
-        boost::asio::buffer(buffer),
-        [self = shared_as<Impl>()](const boost::system::error_code& ec, std::size_t n) {
-          if (!self->attached() || !self->running() || ec == boost::asio::error::operation_aborted) {
-            return;
-          }
-          if (ec) {
-            // EOF, EIO, ENXIO: the adapter was unplugged or the port closed under us.
-            self->fail(self->config.port + ": read failed: " + ec.message());
-            return;
-          }
-          self->on_bytes(n);
-        });
+    stream.async_read_some(boost::asio::buffer(buffer),
+                           [self = shared_as<Impl>()](const boost::system::error_code& ec, std::size_t n) {
+                             if (!self->attached() || !self->running() || ec == boost::asio::error::operation_aborted) {
+                               return;
+                             }
+                             if (ec) {
+                               // EOF, EIO, ENXIO: the adapter was unplugged or the port closed under us.
+                               self->fail(self->config.port + ": read failed: " + ec.message());
+                               return;
+                             }
+                             self->on_bytes(n);
+                           });
   }
 
   void on_bytes(std::size_t n) {
@@ -176,8 +175,7 @@ struct SerialSlcanSource::Impl final : ReopeningSource::Device {
   }
 };
 
-SerialSlcanSource::SerialSlcanSource(boost::asio::io_context& io, SerialSlcanConfig config,
-                                     std::uint16_t index)
+SerialSlcanSource::SerialSlcanSource(boost::asio::io_context& io, SerialSlcanConfig config, std::uint16_t index)
     : SerialSlcanSource(std::make_shared<Impl>(io, std::move(config)), index) {}
 
 SerialSlcanSource::SerialSlcanSource(std::shared_ptr<Impl> impl, std::uint16_t index)

@@ -16,11 +16,11 @@
 namespace rimu::drivers {
 
 struct SerialSlcanConfig {
-  std::string port;                         // "/dev/ttyUSB0"
-  int baud = 115200;                        // 8N1, no flow control
+  std::string port;   // "/dev/ttyUSB0"
+  int baud = 115200;  // 8N1, no flow control
   SlcanBitrate bitrate = kDefaultSlcanBitrate;
   RetryPolicy retry;
-  int setup_write_timeout_ms = 500;         // for the C/Sn/O sequence
+  int setup_write_timeout_ms = 500;  // for the C/Sn/O sequence
 };
 
 class SerialSlcanSource final : public ReopeningSource {

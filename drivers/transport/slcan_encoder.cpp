@@ -43,8 +43,7 @@ std::string encode_slcan(const CanFrame& frame, std::optional<std::uint16_t> tim
   if (frame.error) throw std::invalid_argument("slcan cannot carry an error frame");
   if (frame.fd) throw std::invalid_argument("slcan (Lawicel) cannot carry a CAN FD frame");
   if (frame.length > CanFrame::kMaxClassicData) {
-    throw std::invalid_argument("slcan frame length " + std::to_string(frame.length) +
-                                " is above 8");
+    throw std::invalid_argument("slcan frame length " + std::to_string(frame.length) + " is above 8");
   }
   const std::uint32_t id_limit = frame.extended ? 0x1FFFFFFFU : 0x7FFU;
   if (frame.id > id_limit) {

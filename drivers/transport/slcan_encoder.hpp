@@ -12,7 +12,15 @@ namespace rimu::drivers {
 
 // Lawicel's S0..S8 bit rates.
 enum class SlcanBitrate : std::uint8_t {
-  k10kbit = 0, k20kbit, k50kbit, k100kbit, k125kbit, k250kbit, k500kbit, k800kbit, k1Mbit,
+  k10kbit = 0,
+  k20kbit,
+  k50kbit,
+  k100kbit,
+  k125kbit,
+  k250kbit,
+  k500kbit,
+  k800kbit,
+  k1Mbit,
 };
 inline constexpr SlcanBitrate kDefaultSlcanBitrate = SlcanBitrate::k1Mbit;  // protocol.md: S8
 

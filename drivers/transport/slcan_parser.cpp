@@ -46,8 +46,7 @@ std::uint64_t SlcanCounters::dropped_total() const {
   return std::accumulate(dropped.begin(), dropped.end(), std::uint64_t{0});
 }
 
-std::optional<SlcanFrame> parse_slcan_frame_line(std::span<const char> line,
-                                                 SlcanDropReason* reason) {
+std::optional<SlcanFrame> parse_slcan_frame_line(std::span<const char> line, SlcanDropReason* reason) {
   auto fail = [&](SlcanDropReason r) -> std::optional<SlcanFrame> {
     if (reason) *reason = r;
     return std::nullopt;
@@ -58,9 +57,19 @@ std::optional<SlcanFrame> parse_slcan_frame_line(std::span<const char> line,
   std::size_t id_digits = 0;
   switch (line[0]) {
     case 't': id_digits = 3; break;
-    case 'T': id_digits = 8; out.frame.extended = true; break;
-    case 'r': id_digits = 3; out.frame.remote = true; break;
-    case 'R': id_digits = 8; out.frame.extended = true; out.frame.remote = true; break;
+    case 'T':
+      id_digits = 8;
+      out.frame.extended = true;
+      break;
+    case 'r':
+      id_digits = 3;
+      out.frame.remote = true;
+      break;
+    case 'R':
+      id_digits = 8;
+      out.frame.extended = true;
+      out.frame.remote = true;
+      break;
     default: return fail(SlcanDropReason::unknown_line);
   }
   if (line.size() < 1 + id_digits + 1) return fail(SlcanDropReason::malformed);

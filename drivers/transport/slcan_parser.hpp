@@ -43,9 +43,7 @@ struct SlcanCounters {
   std::array<std::uint64_t, kSlcanDropReasonCount> dropped{};  // lines, by SlcanDropReason
 
   std::uint64_t dropped_total() const;
-  std::uint64_t dropped_for(SlcanDropReason reason) const {
-    return dropped[static_cast<std::size_t>(reason)];
-  }
+  std::uint64_t dropped_for(SlcanDropReason reason) const { return dropped[static_cast<std::size_t>(reason)]; }
 };
 
 class SlcanParser {
@@ -84,7 +82,6 @@ class SlcanParser {
 
 // Parses one complete line without its \r; for callers that already split lines.
 // nullopt with *reason set when it is not a frame (reason untouched for replies).
-std::optional<SlcanFrame> parse_slcan_frame_line(std::span<const char> line,
-                                                 SlcanDropReason* reason = nullptr);
+std::optional<SlcanFrame> parse_slcan_frame_line(std::span<const char> line, SlcanDropReason* reason = nullptr);
 
 }  // namespace rimu::drivers

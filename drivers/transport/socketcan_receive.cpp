@@ -10,8 +10,7 @@
 namespace rimu::drivers::socketcan {
 namespace {
 
-constexpr std::size_t kControlSpace =
-    CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
+constexpr std::size_t kControlSpace = CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
 
 }  // namespace
 
@@ -101,8 +100,7 @@ KernelReceive receive_kernel_frame(int fd) {
     out.outcome = ReceiveOutcome::malformed;
     return out;
   }
-  const std::optional<CanFrame> frame =
-      frame_from_kernel_bytes(std::span<const std::byte>(buffer, out.bytes));
+  const std::optional<CanFrame> frame = frame_from_kernel_bytes(std::span<const std::byte>(buffer, out.bytes));
   if (!frame) {
     out.outcome = ReceiveOutcome::malformed;
     return out;

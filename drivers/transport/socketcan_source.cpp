@@ -22,8 +22,7 @@ std::string errno_text(int err) { return std::generic_category().message(err); }
 }  // namespace
 
 struct SocketCanSource::Impl final : ReopeningSource::Device {
-  Impl(boost::asio::io_context& io, SocketCanConfig cfg)
-      : Device(io, cfg.retry), config(std::move(cfg)), socket(io) {}
+  Impl(boost::asio::io_context& io, SocketCanConfig cfg) : Device(io, cfg.retry), config(std::move(cfg)), socket(io) {}
 
   SocketCanConfig config;
   socketcan::CanRawProtocol::socket socket;
@@ -67,9 +66,8 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
       // mask, so a remote request on a node's identifier still arrives and is counted.
       filters.push_back(::can_filter{id & CAN_SFF_MASK, CAN_SFF_MASK | CAN_EFF_FLAG});
     }
-    if (!filters.empty() &&
-        ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
-                     static_cast<::socklen_t>(filters.size() * sizeof(::can_filter))) < 0) {
+    if (!filters.empty() && ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
+                                         static_cast<::socklen_t>(filters.size() * sizeof(::can_filter))) < 0) {
       return close_with(name + ": CAN_RAW_FILTER failed: " + errno_text(errno));
     }
     const ::can_err_mask_t err_mask = config.error_frames ? CAN_ERR_MASK : 0;
@@ -135,12 +133,8 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
           if (!attached() || !running()) return;  // the callback stopped us
           break;
         }
-        case socketcan::ReceiveOutcome::malformed:
-          ++c.malformed;
-          break;
-        case socketcan::ReceiveOutcome::would_block:
-          wait_readable();
-          return;
+        case socketcan::ReceiveOutcome::malformed: ++c.malformed; break;
+        case socketcan::ReceiveOutcome::would_block: wait_readable(); return;
         case socketcan::ReceiveOutcome::device_gone:
           fail(config.interface + ": interface went away: " + errno_text(r.error));
           return;
@@ -156,15 +150,12 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
   }
 };
 
-SocketCanSource::SocketCanSource(boost::asio::io_context& io, SocketCanConfig config,
-                                 std::uint16_t index)
+SocketCanSource::SocketCanSource(boost::asio::io_context& io, SocketCanConfig config, std::uint16_t index)
     : SocketCanSource(std::make_shared<Impl>(io, std::move(config)), index) {}
 
 SocketCanSource::SocketCanSource(std::shared_ptr<Impl> impl, std::uint16_t index)
     : ReopeningSource(impl->config.interface, index, impl), impl_(std::move(impl)) {}
 
-std::uint64_t SocketCanSource::frames_without_kernel_time() const {
-  return impl_->without_kernel_time;
-}
+std::uint64_t SocketCanSource::frames_without_kernel_time() const { return impl_->without_kernel_time; }
 
 }  // namespace rimu::drivers

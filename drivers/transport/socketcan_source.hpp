@@ -15,13 +15,13 @@
 namespace rimu::drivers {
 
 struct SocketCanConfig {
-  std::string interface;              // "can0"
+  std::string interface;  // "can0"
   // 11-bit identifiers to let through the kernel's can_filter (RTR and other DLCs on them
   // still arrive, to be counted). Empty = every frame.
   std::vector<std::uint32_t> accept_ids;
-  bool error_frames = true;           // CAN_RAW_ERR_FILTER = every error class
+  bool error_frames = true;  // CAN_RAW_ERR_FILTER = every error class
   RetryPolicy retry;
-  int max_frames_per_wakeup = 64;     // then yield to the other sources in the io_context
+  int max_frames_per_wakeup = 64;  // then yield to the other sources in the io_context
 };
 
 class SocketCanSource final : public ReopeningSource {

@@ -257,7 +257,8 @@ struct HealthEngine::State {
         continue;
       }
       if (r.status == ReadingStatus::missing) continue;  // keeps its state: nothing to say this epoch
-      if (h.state == SensorState::stale || h.state == SensorState::invalid) enter(h, SensorState::ok, HealthReason::none, time_ns);
+      if (h.state == SensorState::stale || h.state == SensorState::invalid)
+        enter(h, SensorState::ok, HealthReason::none, time_ns);
       if (flat_lined(k, r.value_mps2)) {
         latch(k, HealthReason::flat_line, 0.0, time_ns);
         status.last_fault_class = FaultClass::fault1;
@@ -272,7 +273,8 @@ struct HealthEngine::State {
     const auto i = static_cast<std::size_t>(k);
     SensorHealth& h = status.sensors[i];
     const double residual = values[i] - axes[i].dot(status.specific_force_mps2);
-    if (status.specific_force_valid) h.fault_estimate_mps2 += kFaultEstimateSmoothing * (residual - h.fault_estimate_mps2);
+    if (status.specific_force_valid)
+      h.fault_estimate_mps2 += kFaultEstimateSmoothing * (residual - h.fault_estimate_mps2);
   }
 
   // Flat line (PX4's "value equal" check): a live sensor's noise never repeats exactly.
@@ -315,8 +317,8 @@ struct HealthEngine::State {
   // EPSA / Modified-EPSA: the core's verdict, isolated once named in k of the last n epochs.
   void decide_by_persistence() {
     const EpochResult& c = core_result;
-    const bool isolating =
-        c.fault_class == FaultClass::fault1 || c.fault_class == FaultClass::fault2 || c.fault_class == FaultClass::fault3;
+    const bool isolating = c.fault_class == FaultClass::fault1 || c.fault_class == FaultClass::fault2 ||
+                           c.fault_class == FaultClass::fault3;
     epoch.isolate = persistent(isolating ? c.isolated : SensorSet{}, epoch.candidates);
     epoch.suspects = suspects;
     epoch.kind = c.fault_class;
@@ -334,7 +336,8 @@ struct HealthEngine::State {
     const int size = epoch.candidates.size();
     if (!settings.estimate_noise_online || epoch.detected || size < 4 || !std::isfinite(core_result.fd_all)) return;
     const double ratio = core_result.fd_all / ((size - 3) * reference_variance);
-    noise_scale = std::clamp(noise_scale + kNoiseScaleSmoothing * (ratio - noise_scale), kNoiseScaleMin, kNoiseScaleMax);
+    noise_scale =
+        std::clamp(noise_scale + kNoiseScaleSmoothing * (ratio - noise_scale), kNoiseScaleMin, kNoiseScaleMax);
   }
 
   // Learn biases only from epochs nothing is detected in, so a fault is never learnt while it
@@ -386,7 +389,8 @@ struct HealthEngine::State {
     for (int k = 0; k < n; ++k) {
       SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
       h.bias_estimate_mps2 = bias.estimate_mps2(k);
-      if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid) h.confidence = 0.0;
+      if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid)
+        h.confidence = 0.0;
     }
   }
 
@@ -425,8 +429,8 @@ struct HealthEngine::State {
   HealthStatus status;
   EpochResult core_result;
   std::array<Eigen::Vector3d, kMaxSensors> axes{};
-  std::array<double, kMaxSensors> whitening{};  // w_k
-  std::array<double, kMaxSensors> weight{};     // w_k^2
+  std::array<double, kMaxSensors> whitening{};      // w_k
+  std::array<double, kMaxSensors> weight{};         // w_k^2
   std::array<double, kMaxSensors> residual_mps2{};  // scratch: the core's residuals, unwhitened
   double reference_variance = 0.0;
   double noise_scale = 1.0;

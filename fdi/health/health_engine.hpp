@@ -19,10 +19,10 @@ namespace rimu::fdi {
 
 // One sensor's input for one epoch, as the timestamp alignment delivers it.
 enum class ReadingStatus : std::uint8_t {
-  fresh,           // a value for this epoch
-  missing,         // no value this epoch (late or lost), but the sensor is not stale
-  stale,           // no data for longer than the stale timeout
-  invalid,         // the node flagged the sample (see node_flags / no_measurement)
+  fresh,    // a value for this epoch
+  missing,  // no value this epoch (late or lost), but the sensor is not stale
+  stale,    // no data for longer than the stale timeout
+  invalid,  // the node flagged the sample (see node_flags / no_measurement)
 };
 
 // Same bit values as the node protocol's byte 7 bits 4-6, shifted down (drivers' NodeStatusFlag).
@@ -40,9 +40,9 @@ struct SensorReading {
 };
 
 struct HealthEngineSettings {
-  static constexpr int kDefaultPersistenceK = 3;            // epsa / modified-epsa: isolate when
-  static constexpr int kDefaultPersistenceN = 5;            // named in k of the last n epochs
-  static constexpr int kDefaultFlatLineEpochs = 50;         // identical values before "stuck"
+  static constexpr int kDefaultPersistenceK = 3;     // epsa / modified-epsa: isolate when
+  static constexpr int kDefaultPersistenceN = 5;     // named in k of the last n epochs
+  static constexpr int kDefaultFlatLineEpochs = 50;  // identical values before "stuck"
   // Bias tracking (residual_bias_tracker.hpp): 2000 epochs is 30 times the longest detection
   // window, so a fault being judged is at most 3 % absorbed, while the bias walk left in the
   // residual stays near 0.06 sigma at 100 Hz and 0.03 sigma at 1 kHz (docs/fdi.md).
@@ -54,8 +54,8 @@ struct HealthEngineSettings {
   int persistence_k = kDefaultPersistenceK;
   int persistence_n = kDefaultPersistenceN;
   int flat_line_epochs = kDefaultFlatLineEpochs;  // 0 disables the check
-  SequentialSettings sequential;  // the sequential detector's thresholds
-  bool estimate_noise_online = false;  // scale the configured sigmas from healthy parity, bounded
+  SequentialSettings sequential;                  // the sequential detector's thresholds
+  bool estimate_noise_online = false;             // scale the configured sigmas from healthy parity, bounded
   int bias_time_constant_epochs = kDefaultBiasTimeConstantEpochs;  // 0: no tracking (the paper's parity)
   double bias_limit_mps2 = kDefaultBiasLimitMps2;  // a tracked (parity-visible) bias past this is a fault
 };

@@ -70,7 +70,7 @@ struct SensorHealth {
   std::uint64_t epochs_missing = 0;  // no value this epoch (late, lost) while not stale
   std::uint64_t epochs_stale = 0;
   std::uint64_t epochs_invalid = 0;
-  std::uint64_t isolations = 0;      // times it was isolated (a reset allows more than one)
+  std::uint64_t isolations = 0;  // times it was isolated (a reset allows more than one)
 };
 
 struct HealthStatus {
@@ -85,7 +85,7 @@ struct HealthStatus {
   // A fault is detected but the sensors in use cannot say which (4 in use, or a double fault
   // with 5): the integrator must know the estimate is suspect.
   bool fault_present_not_isolable = false;
-  SensorSet isolated_this_epoch;     // newly latched faulty this epoch
+  SensorSet isolated_this_epoch;                   // newly latched faulty this epoch
   FaultClass last_fault_class = FaultClass::none;  // of the decision that isolated last
   std::uint64_t isolations_total = 0;
 

@@ -28,7 +28,8 @@ void ResidualBiasTracker::learn(SensorSet sensors, std::span<const double> resid
 
 void ResidualBiasTracker::remove(std::span<const double> column, SensorSet sensors, double bias_mps2) {
   for (int k : sensors) {
-    if (k < sensor_count_) estimate_mps2_[static_cast<std::size_t>(k)] -= bias_mps2 * column[static_cast<std::size_t>(k)];
+    if (k < sensor_count_)
+      estimate_mps2_[static_cast<std::size_t>(k)] -= bias_mps2 * column[static_cast<std::size_t>(k)];
   }
 }
 

@@ -55,7 +55,8 @@ SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseMode
   detect_threshold_.fill(std::numeric_limits<double>::infinity());
   consistent_threshold_.fill(std::numeric_limits<double>::infinity());
   for (int dof = 1; dof <= n_ - 3; ++dof) {
-    detect_threshold_[static_cast<std::size_t>(dof)] = chi_square_threshold(settings.false_detection_per_epoch / kWindowCount, dof);
+    detect_threshold_[static_cast<std::size_t>(dof)] =
+        chi_square_threshold(settings.false_detection_per_epoch / kWindowCount, dof);
     consistent_threshold_[static_cast<std::size_t>(dof)] = chi_square_threshold(settings.consistency_probability, dof);
   }
   restart();
@@ -80,7 +81,8 @@ const SequentialDetector::ResidualGeometry& SequentialDetector::geometry_for(Sen
   g.available = available;
   g.last_used = clock_;
   Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
-  for (int k : available) gram += weighted_axes_[static_cast<std::size_t>(k)] * weighted_axes_[static_cast<std::size_t>(k)].transpose();
+  for (int k : available)
+    gram += weighted_axes_[static_cast<std::size_t>(k)] * weighted_axes_[static_cast<std::size_t>(k)].transpose();
   Symmetric3 inverse;
   if (!invert_symmetric(gram, inverse)) {
     g.w_diag.fill(0.0);
@@ -95,7 +97,8 @@ const SequentialDetector::ResidualGeometry& SequentialDetector::geometry_for(Sen
   for (int j : available) {
     for (int i : available) {
       if (i >= j) break;
-      const double wij = -weighted_axes_[static_cast<std::size_t>(i)].dot(inverse.times(weighted_axes_[static_cast<std::size_t>(j)]));
+      const double wij =
+          -weighted_axes_[static_cast<std::size_t>(i)].dot(inverse.times(weighted_axes_[static_cast<std::size_t>(j)]));
       const double a = g.w_diag[static_cast<std::size_t>(i)];
       const double c = g.w_diag[static_cast<std::size_t>(j)];
       const double det = a * c - wij * wij;
@@ -126,7 +129,9 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
   const auto previous = static_cast<std::size_t>(head_);
   head_ = (head_ + 1) % kRingSize;
   auto& now = cumulative_[static_cast<std::size_t>(head_)];
-  for (int k : available) now[static_cast<std::size_t>(k)] = cumulative_[previous][static_cast<std::size_t>(k)] + residuals[static_cast<std::size_t>(k)];
+  for (int k : available)
+    now[static_cast<std::size_t>(k)] =
+        cumulative_[previous][static_cast<std::size_t>(k)] + residuals[static_cast<std::size_t>(k)];
   ++run_length_;
   if (run_length_ % kRebaseEpochs == 0) {
     const auto base = cumulative_[static_cast<std::size_t>((head_ + 1) % kRingSize)];
@@ -173,7 +178,8 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
   if (best_window > 0) {
     d.detected = true;
     const auto& base = cumulative_[static_cast<std::size_t>((head_ - best_window + kRingSize) % kRingSize)];
-    for (int k : available) sum[static_cast<std::size_t>(k)] = now[static_cast<std::size_t>(k)] - base[static_cast<std::size_t>(k)];
+    for (int k : available)
+      sum[static_cast<std::size_t>(k)] = now[static_cast<std::size_t>(k)] - base[static_cast<std::size_t>(k)];
     isolate(g, best_window, sum, variance, d);
   }
   if (d.detected && d.isolate.empty() && size == 4) d.not_isolable = true;

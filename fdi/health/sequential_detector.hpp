@@ -39,13 +39,13 @@ struct SequentialSettings {
 };
 
 struct SequentialDecision {
-  bool detected = false;         // some window's D is above its threshold
-  int window_epochs = 0;         // the window that isolated (0: none)
-  SensorSet isolate;             // what to latch now (empty: nothing conclusive)
+  bool detected = false;               // some window's D is above its threshold
+  int window_epochs = 0;               // the window that isolated (0: none)
+  SensorSet isolate;                   // what to latch now (empty: nothing conclusive)
   FaultClass kind = FaultClass::none;  // fault1 or fault2 when isolating
-  SensorSet suspects;            // best candidates while evidence builds
-  bool not_isolable = false;     // detected, and the sensors in use cannot locate it
-  double confidence = 0.0;       // of `isolate`: 1 - exp(-(score_runner_up - score_best) / 2)
+  SensorSet suspects;                  // best candidates while evidence builds
+  bool not_isolable = false;           // detected, and the sensors in use cannot locate it
+  double confidence = 0.0;             // of `isolate`: 1 - exp(-(score_runner_up - score_best) / 2)
   // Per sensor, the largest single-fault statistic over the windows relative to the detection
   // threshold (0 healthy, >= 1 strong evidence), and the fault estimate of `isolate`.
   std::array<double, kMaxSensors> evidence{};
@@ -57,7 +57,8 @@ class SequentialDetector {
   // Windows roughly 25 % apart: a fault that began k epochs ago is judged on a window close to
   // k, where its evidence is largest.
   static constexpr int kWindowCount = 16;
-  static constexpr std::array<int, kWindowCount> kWindowsEpochs = {1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64};
+  static constexpr std::array<int, kWindowCount> kWindowsEpochs = {1,  2,  3,  4,  5,  6,  8,  10,
+                                                                   12, 16, 20, 24, 32, 40, 48, 64};
   // Throws ConfigurationError for probabilities outside (0, 1) or negative margins.
   SequentialDetector(const Geometry& geometry, const NoiseModel& noise, const SequentialSettings& settings);
 
@@ -77,8 +78,8 @@ class SequentialDetector {
     std::uint64_t last_used = 0;
   };
   const ResidualGeometry& geometry_for(SensorSet available);
-  void isolate(const ResidualGeometry& g, int window, const std::array<double, kMaxSensors>& sum,
-               double variance, SequentialDecision& d) const;
+  void isolate(const ResidualGeometry& g, int window, const std::array<double, kMaxSensors>& sum, double variance,
+               SequentialDecision& d) const;
 
   int n_ = 0;
   SequentialSettings settings_;

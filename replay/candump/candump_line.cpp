@@ -172,8 +172,7 @@ CandumpLine parse_candump_line(std::string_view line) {
   if (seconds > kMaxSeconds) return invalid("timestamp seconds out of range");
 
   CandumpLine l;
-  l.time_ns = static_cast<std::int64_t>(seconds * 1'000'000'000 +
-                                        (fraction_digits == 6 ? fraction * 1000 : fraction));
+  l.time_ns = static_cast<std::int64_t>(seconds * 1'000'000'000 + (fraction_digits == 6 ? fraction * 1000 : fraction));
 
   auto next_token = [&](std::string_view& token) {
     while (pos < line.size() && is_blank(line[pos])) ++pos;
@@ -233,8 +232,8 @@ std::string format_candump_frame(const CanFrame& frame) {
   return out;
 }
 
-void append_candump_line(std::string& out, std::int64_t time_ns, std::string_view interface,
-                         const CanFrame& frame, CandumpTimestamp digits) {
+void append_candump_line(std::string& out, std::int64_t time_ns, std::string_view interface, const CanFrame& frame,
+                         CandumpTimestamp digits) {
   if (interface.empty()) throw std::invalid_argument("candump line needs an interface name");
   for (const char c : interface) {
     if (is_blank(c) || c == '\n' || c == '\r') {

@@ -29,16 +29,16 @@ enum class CandumpLineKind : std::uint8_t {
   comment,    // first non-blank character '#'
   dropcount,  // candump's "DROPCOUNT: dropped N CAN frame(s) on '...' socket ..."
   blank,
-  invalid,    // `error` says why
+  invalid,  // `error` says why
 };
 
 struct CandumpLine {
   CandumpLineKind kind = CandumpLineKind::invalid;
   std::int64_t time_ns = 0;
-  std::string_view interface;       // points into the parsed text
+  std::string_view interface;  // points into the parsed text
   CanFrame frame;
-  std::uint64_t dropped_frames = 0; // for dropcount lines, when the count could be read
-  const char* error = nullptr;      // for invalid lines: a static description
+  std::uint64_t dropped_frames = 0;  // for dropcount lines, when the count could be read
+  const char* error = nullptr;       // for invalid lines: a static description
 };
 
 // Parses one line, without its '\n' (a trailing '\r' is tolerated). Timestamps must have 6
@@ -58,8 +58,7 @@ std::string format_candump_frame(const CanFrame& frame);
 // A whole line, '\n' included: "(%010ld.%06ld) can0 101#...\n". Negative times are written
 // as 0 (candump never writes them). Throws std::invalid_argument for an empty interface name
 // or one containing white space, which no reader could split again.
-void append_candump_line(std::string& out, std::int64_t time_ns, std::string_view interface,
-                         const CanFrame& frame,
+void append_candump_line(std::string& out, std::int64_t time_ns, std::string_view interface, const CanFrame& frame,
                          CandumpTimestamp digits = CandumpTimestamp::microseconds);
 
 }  // namespace rimu::replay

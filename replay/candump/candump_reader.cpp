@@ -91,19 +91,13 @@ bool CandumpReader::next(CandumpRecord& out) {
         out.interface = line.interface;
         out.frame = line.frame;
         return true;
-      case CandumpLineKind::comment:
-        ++counts_.comments;
-        break;
+      case CandumpLineKind::comment: ++counts_.comments; break;
       case CandumpLineKind::dropcount:
         ++counts_.dropcount_lines;
         counts_.dropped_frames += line.dropped_frames;
         break;
-      case CandumpLineKind::blank:
-        ++counts_.blank;
-        break;
-      case CandumpLineKind::invalid:
-        note_problem(text, line.error);
-        break;
+      case CandumpLineKind::blank: ++counts_.blank; break;
+      case CandumpLineKind::invalid: note_problem(text, line.error); break;
     }
   }
 }
@@ -111,8 +105,8 @@ bool CandumpReader::next(CandumpRecord& out) {
 void CandumpReader::note_problem(std::string_view line, const char* reason) {
   ++counts_.invalid;
   if (problems_.size() >= problems_kept_) return;
-  problems_.push_back(CandumpProblem{counts_.lines, reason,
-                                     std::string(line.substr(0, CandumpProblem::kMaxProblemText))});
+  problems_.push_back(
+      CandumpProblem{counts_.lines, reason, std::string(line.substr(0, CandumpProblem::kMaxProblemText))});
 }
 
 std::string CandumpReader::problem_report() const {
@@ -121,8 +115,7 @@ std::string CandumpReader::problem_report() const {
     out += name_ + ":" + std::to_string(p.line_number) + ": " + p.reason + ": " + p.text + "\n";
   }
   if (counts_.invalid > problems_.size()) {
-    out += name_ + ": " + std::to_string(counts_.invalid - problems_.size()) +
-           " more invalid lines not listed\n";
+    out += name_ + ": " + std::to_string(counts_.invalid - problems_.size()) + " more invalid lines not listed\n";
   }
   return out;
 }

@@ -19,7 +19,7 @@ namespace rimu::replay {
 struct CandumpRecord {
   std::uint64_t line_number = 0;  // 1-based
   std::int64_t time_ns = 0;
-  std::string_view interface;     // valid until the next call to next()
+  std::string_view interface;  // valid until the next call to next()
   CanFrame frame;
 };
 
@@ -45,7 +45,7 @@ struct CandumpReadCounts {
 
 class CandumpReader {
  public:
-  static constexpr std::size_t kMaxLineLength = 4096;    // a 64-byte FD line is ~170
+  static constexpr std::size_t kMaxLineLength = 4096;  // a 64-byte FD line is ~170
   static constexpr std::size_t kDefaultProblemsKept = 100;
 
   // Reads from a stream the caller keeps alive. `name` is used in problem reports.

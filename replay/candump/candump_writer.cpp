@@ -9,11 +9,10 @@ void CandumpWriter::write(std::int64_t time_ns, std::string_view interface, cons
   ++frames_;
 }
 
-void CandumpWriter::write_dropcount(std::uint32_t dropped, std::string_view interface,
-                                    std::uint32_t total) {
+void CandumpWriter::write_dropcount(std::uint32_t dropped, std::string_view interface, std::uint32_t total) {
   // candump.c: "DROPCOUNT: dropped %d CAN frame%s on '%s' socket (total drops %d)\n"
-  line_ = "DROPCOUNT: dropped " + std::to_string(dropped) + " CAN frame" + (dropped > 1 ? "s" : "") +
-          " on '" + std::string(interface) + "' socket (total drops " + std::to_string(total) + ")\n";
+  line_ = "DROPCOUNT: dropped " + std::to_string(dropped) + " CAN frame" + (dropped > 1 ? "s" : "") + " on '" +
+          std::string(interface) + "' socket (total drops " + std::to_string(total) + ")\n";
   out_->write(line_.data(), static_cast<std::streamsize>(line_.size()));
 }
 

@@ -76,8 +76,7 @@ struct Rig {
   // 1e-6 m/s^2 wire quantisation.
   double value_bound(int node, double timing_error_s) const {
     const double h = 1.0001 / aligner.config().sample_rate_hz;
-    return h * h / 8.0 * bus.max_abs_second_derivative(node) +
-           timing_error_s * bus.max_abs_derivative(node) + 2e-6;
+    return h * h / 8.0 * bus.max_abs_second_derivative(node) + timing_error_s * bus.max_abs_derivative(node) + 2e-6;
   }
 };
 
@@ -100,8 +99,7 @@ struct ValueErrors {
 constexpr double kTimingErrorAfter2s_s = 500e-6;
 constexpr double kTimingErrorAfter10s_s = 200e-6;
 
-void check_values_against_truth(double rate_hz, std::uint64_t seed, double seconds,
-                                double epoch_rate_hz = 0.0) {
+void check_values_against_truth(double rate_hz, std::uint64_t seed, double seconds, double epoch_rate_hz = 0.0) {
   Rig rig(rate_hz, seed, {}, 0.0, epoch_rate_hz);
   ValueErrors after2, after10;
   std::size_t fresh = 0, total = 0;
@@ -118,10 +116,11 @@ void check_values_against_truth(double rate_hz, std::uint64_t seed, double secon
       if (e.host_time_ns >= at(10.1)) after10.add(err, rig.value_bound(k, kTimingErrorAfter10s_s));
     }
   });
-  std::printf("%.0f Hz: %zu node-epochs checked, rms error %.2e m/s^2, worst error/bound %.2f "
-              "(after 10 s: %.2f), fresh %.2f %%\n",
-              rate_hz, after2.checked, after2.rms(), after2.worst_ratio, after10.worst_ratio,
-              100.0 * static_cast<double>(fresh) / static_cast<double>(total));
+  std::printf(
+      "%.0f Hz: %zu node-epochs checked, rms error %.2e m/s^2, worst error/bound %.2f "
+      "(after 10 s: %.2f), fresh %.2f %%\n",
+      rate_hz, after2.checked, after2.rms(), after2.worst_ratio, after10.worst_ratio,
+      100.0 * static_cast<double>(fresh) / static_cast<double>(total));
   EXPECT_EQ(after2.over_bound, 0U);
   EXPECT_EQ(after10.over_bound, 0U);
   EXPECT_GT(after10.checked, 0U);
@@ -175,7 +174,10 @@ TEST(EpochAligner, CounterGapsBecomeMissingEpochs) {
   rig.bus.lose(3, at(5.0), at(5.005));  // five samples: a 6 ms hole between the brackets
   NodeTrace gap{3, at(4.99), at(5.02), {}, {}, {}};
   NodeTrace after{3, at(5.02), at(6.0), {}, {}, {}};
-  rig.run_until(at(6.0), [&](const AlignedEpoch& e, std::int64_t now) { gap(e, now); after(e, now); });
+  rig.run_until(at(6.0), [&](const AlignedEpoch& e, std::int64_t now) {
+    gap(e, now);
+    after(e, now);
+  });
   EXPECT_EQ(rig.aligner.node_stats(3).lost, 5U);
   const std::size_t missing = count_state(gap.epochs, NodeEpochState::kMissing, kEpochLostSamples);
   EXPECT_GE(missing, 5U);
@@ -222,7 +224,10 @@ TEST(EpochAligner, LateNodeIsMissingPastTheBudgetAndEpochsWaitNoLonger) {
   rig.bus.delay(6, at(5.0), at(5.5), 25 * kMs_ns);
   NodeTrace delayed{6, at(5.05), at(5.5), {}, {}, {}};
   NodeTrace normal{6, at(3.0), at(4.5), {}, {}, {}};
-  rig.run_until(at(6.0), [&](const AlignedEpoch& e, std::int64_t now) { delayed(e, now); normal(e, now); });
+  rig.run_until(at(6.0), [&](const AlignedEpoch& e, std::int64_t now) {
+    delayed(e, now);
+    normal(e, now);
+  });
   EXPECT_EQ(count_state(delayed.epochs, NodeEpochState::kFresh), 0U);
   EXPECT_EQ(count_state(delayed.epochs, NodeEpochState::kMissing, kEpochLate), delayed.epochs.size());
   EXPECT_GE(rig.aligner.node_stats(6).late, 44U);
@@ -301,7 +306,8 @@ TEST(EpochAligner, DuplicatesAndOutOfOrderFramesAreCountedAndDropped) {
     }
     r.deliver(s.sample, check);
   };
-  rig.run_until(at(10.0), [](const AlignedEpoch&, std::int64_t) {}, edit);
+  rig.run_until(
+      at(10.0), [](const AlignedEpoch&, std::int64_t) {}, edit);
   EXPECT_GT(duplicated, 15U);
   EXPECT_GT(swapped, 8U);
   EXPECT_EQ(rig.aligner.node_stats(1).duplicates, duplicated);
@@ -318,7 +324,10 @@ TEST(EpochAligner, InvalidSamplesAndStatusFlagsAreCarriedNotBlamed) {
   rig.bus.set_status(3, kNodeSaturated | kNodeOverTemperature, at(4.0), at(4.5));
   NodeTrace two{2, at(4.05), at(4.45), {}, {}, {}};
   NodeTrace three{3, at(4.05), at(4.45), {}, {}, {}};
-  rig.run_until(at(5.0), [&](const AlignedEpoch& e, std::int64_t now) { two(e, now); three(e, now); });
+  rig.run_until(at(5.0), [&](const AlignedEpoch& e, std::int64_t now) {
+    two(e, now);
+    three(e, now);
+  });
   ASSERT_FALSE(two.epochs.empty());
   std::size_t invalid2 = 0, invalid3 = 0;
   for (const NodeEpoch& n : two.epochs) {
@@ -418,7 +427,8 @@ TEST(EpochAligner, BacklogIsSkippedAndAClockStepBackResyncsTheGrid) {
   const std::int64_t period = rig.aligner.epoch_period_ns();
   // An hour passes with nothing from the bus (or CLOCK_REALTIME stepped forward).
   std::size_t emitted = rig.aligner.poll(at(3.0) + 3600 * kSecond_ns, [](const AlignedEpoch& e) {
-    for (int k = 0; k < e.node_count; ++k) EXPECT_EQ(e.nodes[static_cast<std::size_t>(k)].state, NodeEpochState::kStale);
+    for (int k = 0; k < e.node_count; ++k)
+      EXPECT_EQ(e.nodes[static_cast<std::size_t>(k)].state, NodeEpochState::kStale);
   });
   EXPECT_LE(emitted, static_cast<std::size_t>(rig.aligner.config().max_backlog_ns / period) + 1);
   EXPECT_GT(rig.aligner.stats().epochs_skipped, 359'000U);
@@ -525,7 +535,7 @@ TEST(EpochAligner, SurvivesArbitraryInput) {
     const std::uint64_t r = rng();
     NodeSample s;
     s.node = static_cast<int>(r % 19);  // some outside 1..7
-    switch ((r >> 8) % 128) {  // a jump costs up to max_backlog_ns of epochs: keep them rare
+    switch ((r >> 8) % 128) {           // a jump costs up to max_backlog_ns of epochs: keep them rare
       case 0: host += static_cast<std::int64_t>(rng() % (3600 * kSecond_ns)); break;  // jump ahead
       case 1: host -= static_cast<std::int64_t>(rng() % (600 * kSecond_ns)); break;   // jump back
       default: host += static_cast<std::int64_t>(rng() % (2 * kMs_ns)); break;

@@ -13,8 +13,7 @@
 namespace rimu::drivers::alignment {
 namespace {
 
-EnvelopeLine fit(const std::vector<EnvelopePoint>& pts, double anchor, double max_slope = 1e9,
-                 double preferred = 0.0) {
+EnvelopeLine fit(const std::vector<EnvelopePoint>& pts, double anchor, double max_slope = 1e9, double preferred = 0.0) {
   std::vector<EnvelopePoint> scratch(pts.size());
   return fit_lower_envelope(pts, anchor, max_slope, preferred, scratch);
 }
@@ -84,7 +83,7 @@ TEST(LowerEnvelopeFit, OnAVertexPrefersTheSlopeNearestThePrior) {
 TEST(LowerEnvelopeFit, PosteriorMeanBeatsTheLinearProgramAtTheNewestPoint) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> excess(0.0, 4.9e6);  // ns
-  const double true_slope = -0.05;                             // ns per us: 50 ppm
+  const double true_slope = -0.05;                            // ns per us: 50 ppm
   double lp_sq = 0.0, posterior_sq = 0.0, oracle_sq = 0.0;
   const int trials = 300;
   std::vector<EnvelopePoint> pts(250), scratch(250);
@@ -110,8 +109,8 @@ TEST(LowerEnvelopeFit, PosteriorMeanBeatsTheLinearProgramAtTheNewestPoint) {
   const double lp_rms = std::sqrt(lp_sq / trials) * 1e-3;
   const double pm_rms = std::sqrt(posterior_sq / trials) * 1e-3;
   const double oracle_rms = std::sqrt(oracle_sq / trials) * 1e-3;
-  std::printf("error at the newest point, rms: LP %.1f us, posterior mean %.1f us, oracle %.1f us\n",
-              lp_rms, pm_rms, oracle_rms);
+  std::printf("error at the newest point, rms: LP %.1f us, posterior mean %.1f us, oracle %.1f us\n", lp_rms, pm_rms,
+              oracle_rms);
   EXPECT_LT(pm_rms, 0.85 * lp_rms);
   EXPECT_GT(pm_rms, oracle_rms);
 }

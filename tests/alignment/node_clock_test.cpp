@@ -75,8 +75,8 @@ PooledRun run_nodes(double rate_hz, std::uint64_t first_seed, int seeds, double 
       if (age_s >= 2.0 && age_s < 3.0) run.first_second_after_settle.add(err);
       if (age_s >= 10.0) run.late.add(err);
       const double t_s = static_cast<double>(s.true_instant_ns - kHostStart_ns) * 1e-9;
-      last_true_drift[k] = specs[k].drift_ppm +
-                           wander_ppm * std::sin(2.0 * 3.141592653589793 * t_s / specs[k].drift_wander_period_s);
+      last_true_drift[k] =
+          specs[k].drift_ppm + wander_ppm * std::sin(2.0 * 3.141592653589793 * t_s / specs[k].drift_wander_period_s);
     }
     for (std::size_t k = 0; k < 7; ++k) {
       run.worst_drift_error_ppm =
@@ -89,8 +89,7 @@ PooledRun run_nodes(double rate_hz, std::uint64_t first_seed, int seeds, double 
 
 void print(const char* what, const PooledRun& r) {
   std::printf("%s: rms 2-3 s %.1f us, rms after 2 s %.1f us (max %.1f), ", what,
-              r.first_second_after_settle.rms() * 1e-3, r.after_settle.rms() * 1e-3,
-              r.after_settle.max_abs * 1e-3);
+              r.first_second_after_settle.rms() * 1e-3, r.after_settle.rms() * 1e-3, r.after_settle.max_abs * 1e-3);
   if (r.late.n > 0) std::printf("rms after 10 s %.1f us, ", r.late.rms() * 1e-3);
   std::printf("worst drift error %.2f ppm\n", r.worst_drift_error_ppm);
 }
@@ -180,8 +179,7 @@ TEST(NodeClock, HostClockStepForwardResetsWithinABin) {
   for (; x < 3'000'000; x += 10'000) clock.observe(x, kHostStart_ns + x * 1000 + 200'000);
   bool reset = false;
   for (; x < 4'000'000 && !reset; x += 10'000) {
-    reset = clock.observe(x, kHostStart_ns + 5 * kSecond_ns + x * 1000 + 200'000) ==
-            NodeClock::Observation::kStepReset;
+    reset = clock.observe(x, kHostStart_ns + 5 * kSecond_ns + x * 1000 + 200'000) == NodeClock::Observation::kStepReset;
   }
   EXPECT_TRUE(reset);
   EXPECT_NEAR(static_cast<double>(clock.host_time_ns(x) - (kHostStart_ns + 5 * kSecond_ns + x * 1000)), 0.0, 5e6);

@@ -18,9 +18,7 @@ struct Node {
   std::int64_t host_ns = kHost0_ns;
   Node(std::int64_t raw0, std::uint8_t counter0) : node_us(raw0), counter(counter0) {}
 
-  Arrival send() {
-    return seq.classify(static_cast<std::uint32_t>(node_us & 0xFFFFFF), counter, host_ns + 1'000'000);
-  }
+  Arrival send() { return seq.classify(static_cast<std::uint32_t>(node_us & 0xFFFFFF), counter, host_ns + 1'000'000); }
   void step(int samples = 1) {
     node_us += std::int64_t{samples} * 10'000;
     counter = static_cast<std::uint8_t>((counter + samples) & 0x0F);

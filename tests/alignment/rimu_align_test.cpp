@@ -147,8 +147,8 @@ TEST_F(RimuAlignLog, PrintsOneLinePerEpochWithValuesAndStates) {
       // Interpolation bound with a 500 us timing error (node_clock_test's worst after 2 s is
       // ~405 us) and the log's 1 us timestamp resolution.
       const double h = 0.010001;
-      const double bound = h * h / 8.0 * bus_->max_abs_second_derivative(k + 1) +
-                           501e-6 * bus_->max_abs_derivative(k + 1) + 2e-6;
+      const double bound =
+          h * h / 8.0 * bus_->max_abs_second_derivative(k + 1) + 501e-6 * bus_->max_abs_derivative(k + 1) + 2e-6;
       EXPECT_NEAR(std::stod(values[static_cast<std::size_t>(k)]), truth, bound) << lines[i] << " node " << k + 1;
       ++checked;
     }

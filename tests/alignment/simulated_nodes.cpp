@@ -7,12 +7,9 @@
 
 namespace rimu::test {
 
-SimulatedBus::SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_rate_hz,
-                           LatencyModel latency, std::uint64_t seed, std::int64_t host_start_ns)
-    : period_us_(std::round(1e6 / sample_rate_hz)),
-      latency_(latency),
-      rng_(seed),
-      host_start_ns_(host_start_ns) {
+SimulatedBus::SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_rate_hz, LatencyModel latency,
+                           std::uint64_t seed, std::int64_t host_start_ns)
+    : period_us_(std::round(1e6 / sample_rate_hz)), latency_(latency), rng_(seed), host_start_ns_(host_start_ns) {
   const auto period = static_cast<std::int64_t>(period_us_);
   for (const SimulatedNodeSpec& spec : nodes) {
     NodeState n;
@@ -20,16 +17,15 @@ SimulatedBus::SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_r
     const std::int64_t since_phase = spec.clock_at_start_us - spec.sampling_phase_us;
     const std::int64_t k = since_phase <= 0 ? 0 : (since_phase + period - 1) / period;
     n.node_time_us = spec.sampling_phase_us + k * period;
-    n.instant_ns = static_cast<double>(n.node_time_us - spec.clock_at_start_us) * 1000.0 /
-                   (1.0 + spec.drift_ppm * 1e-6);
+    n.instant_ns =
+        static_cast<double>(n.node_time_us - spec.clock_at_start_us) * 1000.0 / (1.0 + spec.drift_ppm * 1e-6);
     n.counter = static_cast<std::uint8_t>(rng_() & 0x0F);
     nodes_.push_back(n);
   }
   for (NodeState& n : nodes_) prepare(n);
 }
 
-std::vector<SimulatedNodeSpec> SimulatedBus::random_nodes(int count, std::uint64_t seed,
-                                                          double max_drift_ppm) {
+std::vector<SimulatedNodeSpec> SimulatedBus::random_nodes(int count, std::uint64_t seed, double max_drift_ppm) {
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::int64_t> clock(0, (std::int64_t{1} << 24) - 1);
   std::uniform_real_distribution<double> drift(-max_drift_ppm, max_drift_ppm);
@@ -50,8 +46,8 @@ std::vector<SimulatedNodeSpec> SimulatedBus::random_nodes(int count, std::uint64
 }
 
 double SimulatedBus::drift_at(const NodeState& n, double t_ns) const {
-  return n.spec.drift_ppm + n.spec.drift_wander_ppm *
-                                std::sin(2.0 * std::numbers::pi * t_ns * 1e-9 / n.spec.drift_wander_period_s);
+  return n.spec.drift_ppm +
+         n.spec.drift_wander_ppm * std::sin(2.0 * std::numbers::pi * t_ns * 1e-9 / n.spec.drift_wander_period_s);
 }
 
 void SimulatedBus::advance(NodeState& n) {
@@ -59,8 +55,7 @@ void SimulatedBus::advance(NodeState& n) {
   n.instant_ns += period_us_ * 1000.0 / (1.0 + drift_at(n, n.instant_ns) * 1e-6);
   n.counter = static_cast<std::uint8_t>((n.counter + 1) & 0x0F);
   for (Reboot& r : reboots_) {
-    if (!r.done && r.node == n.spec.node &&
-        host_start_ns_ + static_cast<std::int64_t>(n.instant_ns) >= r.at_ns) {
+    if (!r.done && r.node == n.spec.node && host_start_ns_ + static_cast<std::int64_t>(n.instant_ns) >= r.at_ns) {
       // The documented signature: the timestamp jumps back, the counter carries on.
       r.done = true;
       n.instant_ns += static_cast<double>(r.boot_time_ns);
@@ -119,8 +114,7 @@ void SimulatedBus::prepare(NodeState& n) {
 SimulatedSample SimulatedBus::next() {
   NodeState* earliest = nullptr;
   for (NodeState& n : nodes_) {
-    if (n.pending && (earliest == nullptr ||
-                      n.pending->sample.host_time_ns < earliest->pending->sample.host_time_ns)) {
+    if (n.pending && (earliest == nullptr || n.pending->sample.host_time_ns < earliest->pending->sample.host_time_ns)) {
       earliest = &n;
     }
   }
@@ -160,7 +154,8 @@ double SimulatedBus::max_abs_second_derivative(int node) const {
 
 void SimulatedBus::lose(int node, std::int64_t from_ns, std::int64_t to_ns) {
   lost_.push_back({node, from_ns, to_ns, 0, 0});
-  for (NodeState& n : nodes_) if (n.spec.node == node) prepare(n);
+  for (NodeState& n : nodes_)
+    if (n.spec.node == node) prepare(n);
 }
 void SimulatedBus::delay(int node, std::int64_t from_ns, std::int64_t to_ns, std::int64_t extra_ns) {
   delayed_.push_back({node, from_ns, to_ns, extra_ns, 0});

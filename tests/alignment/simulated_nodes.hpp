@@ -22,7 +22,7 @@ struct SimulatedNodeSpec {
   double drift_ppm = 0.0;              // the node clock runs fast by this much
   double drift_wander_ppm = 0.0;       // amplitude of a sinusoidal drift change
   double drift_wander_period_s = 300.0;
-  double amplitude_mps2 = 1.0;         // signal: bias + amplitude * sin(2 pi f t + phase)
+  double amplitude_mps2 = 1.0;  // signal: bias + amplitude * sin(2 pi f t + phase)
   double frequency_hz = 1.0;
   double phase_rad = 0.0;
   double bias_mps2 = 9.81 * 0.57735;
@@ -42,20 +42,19 @@ struct LatencyModel {
 };
 
 struct SimulatedSample {
-  drivers::NodeSample sample;          // what the host receives
-  std::int64_t true_instant_ns = 0;    // host time of the real sampling instant
-  std::int64_t node_time_us = 0;       // unwrapped node clock reading (this boot)
+  drivers::NodeSample sample;        // what the host receives
+  std::int64_t true_instant_ns = 0;  // host time of the real sampling instant
+  std::int64_t node_time_us = 0;     // unwrapped node clock reading (this boot)
   double true_value_mps2 = 0.0;
 };
 
 class SimulatedBus {
  public:
-  SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_rate_hz, LatencyModel latency,
-               std::uint64_t seed, std::int64_t host_start_ns);
+  SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_rate_hz, LatencyModel latency, std::uint64_t seed,
+               std::int64_t host_start_ns);
 
   // Seven nodes with random offsets (anywhere in the 24-bit range), phases and drifts.
-  static std::vector<SimulatedNodeSpec> random_nodes(int count, std::uint64_t seed,
-                                                     double max_drift_ppm = 100.0);
+  static std::vector<SimulatedNodeSpec> random_nodes(int count, std::uint64_t seed, double max_drift_ppm = 100.0);
 
   // The next frame in host receive order.
   SimulatedSample next();
@@ -83,8 +82,8 @@ class SimulatedBus {
   };
   struct NodeState {
     SimulatedNodeSpec spec;
-    double instant_ns = 0.0;       // relative to host start, of the pending sample
-    std::int64_t node_time_us = 0; // of the pending sample
+    double instant_ns = 0.0;        // relative to host start, of the pending sample
+    std::int64_t node_time_us = 0;  // of the pending sample
     std::uint8_t counter = 0;
     double last_receive_ns = -1e18;
     bool stopped = false;
@@ -93,12 +92,10 @@ class SimulatedBus {
     std::optional<SimulatedSample> pending;
   };
 
-  void advance(NodeState& n);        // step the node's clock to its next sampling instant
-  void prepare(NodeState& n);        // make n.pending from the node's current instant
+  void advance(NodeState& n);  // step the node's clock to its next sampling instant
+  void prepare(NodeState& n);  // make n.pending from the node's current instant
   double drift_at(const NodeState& n, double t_ns) const;
-  static bool in(const Range& r, int node, std::int64_t t) {
-    return r.node == node && t >= r.from_ns && t < r.to_ns;
-  }
+  static bool in(const Range& r, int node, std::int64_t t) { return r.node == node && t >= r.from_ns && t < r.to_ns; }
 
   std::vector<NodeState> nodes_;
   double period_us_;

@@ -196,11 +196,30 @@ TEST(CandumpFormat, FormatThenParseIsIdentity) {
       for (int i = 0; i < len; ++i) f.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(i * 37 + kind);
       switch (kind) {
         case 0: f.id = 0x7FF; break;
-        case 1: f.id = 0x1FFFFFFF; f.extended = true; break;
-        case 2: f.id = 0x100; f.remote = true; f.data = {}; break;
-        case 3: f.id = 0x1FF; f.error = true; break;
-        case 4: f.id = 0x101; f.fd = true; f.fd_flags = static_cast<std::uint8_t>(len % 4); break;
-        case 5: f.id = 0x0AB; f.extended = true; f.remote = true; f.data = {}; break;
+        case 1:
+          f.id = 0x1FFFFFFF;
+          f.extended = true;
+          break;
+        case 2:
+          f.id = 0x100;
+          f.remote = true;
+          f.data = {};
+          break;
+        case 3:
+          f.id = 0x1FF;
+          f.error = true;
+          break;
+        case 4:
+          f.id = 0x101;
+          f.fd = true;
+          f.fd_flags = static_cast<std::uint8_t>(len % 4);
+          break;
+        case 5:
+          f.id = 0x0AB;
+          f.extended = true;
+          f.remote = true;
+          f.data = {};
+          break;
       }
       std::string line;
       append_candump_line(line, 1'234'567'890'000'001'000 + len, "can0", f);

@@ -112,8 +112,8 @@ TEST(CanUtils, Log2ascReadsWhatOurWriterWrites) {
   }
   ASSERT_EQ(lines.size(), 5U) << r.out;
   // <time> <channel> <id> Rx d <dlc> <bytes...> / r <dlc> / ErrorFrame
-  EXPECT_EQ(tokens(lines[0]), (Tokens{"0.000000", "1", "101", "Rx", "d", "8", "0A", "1B", "2C", "3D", "4E",
-                                      "5F", "60", "01"}));
+  EXPECT_EQ(tokens(lines[0]),
+            (Tokens{"0.000000", "1", "101", "Rx", "d", "8", "0A", "1B", "2C", "3D", "4E", "5F", "60", "01"}));
   EXPECT_EQ(tokens(lines[1]), (Tokens{"0.012345", "1", "12345678x", "Rx", "d", "4", "DE", "AD", "BE", "EF"}));
   EXPECT_EQ(tokens(lines[2]), (Tokens{"0.024690", "1", "123", "Rx", "r", "5"}));
   EXPECT_EQ(tokens(lines[3]), (Tokens{"0.037035", "1", "7FF", "Rx", "d", "0"}));
@@ -140,8 +140,8 @@ TEST(CanUtils, Log2ascReadsOurCanFdLines) {
   const Tokens t = tokens(line);
   ASSERT_GE(t.size(), 21U) << r.out;
   EXPECT_EQ(Tokens(t.begin(), t.begin() + 21),
-            (Tokens{"0.000000", "CANFD", "1", "Rx", "123", "1", "0", "9", "12", "11", "22", "33", "44", "55", "66",
-                    "77", "88", "99", "AA", "BB", "CC"}));
+            (Tokens{"0.000000", "CANFD", "1",  "Rx", "123", "1",  "0",  "9",  "12", "11", "22",
+                    "33",       "44",    "55", "66", "77",  "88", "99", "AA", "BB", "CC"}));
   std::remove(path.c_str());
 }
 
@@ -157,7 +157,8 @@ TEST(CanUtils, OurReaderReadsWhatAsc2logWrites) {
       "   0.020000 1  123             Rx   r 5\n"
       "   0.030000 1  7FF             Rx   d 0\n"
       "   0.040000 1  ErrorFrame\n"
-      "   0.050000 CANFD   1 Rx        123                                   1 0 9 12 11 22 33 44 55 66 77 88 99 AA BB CC   130000  130     3000 0 0 0 0 0\n"
+      "   0.050000 CANFD   1 Rx        123                                   1 0 9 12 11 22 33 44 55 66 77 88 99 AA BB "
+      "CC   130000  130     3000 0 0 0 0 0\n"
       "   0.060000 2  105             Rx   d 1 42\n"
       "End TriggerBlock\n";
   const std::string path = temp_path("in.asc");
@@ -218,7 +219,9 @@ TEST(PythonCan, CanutilsLogReaderReadsWhatWeWrite) {
   write_file(path, log.str());
   const std::string script =
       "import can\n"
-      "for m in can.CanutilsLogReader('" + path + "'):\n"
+      "for m in can.CanutilsLogReader('" +
+      path +
+      "'):\n"
       "    print('%.6f %s %X %d %d %d %d %d %s' % (m.timestamp, m.channel, m.arbitration_id, m.is_extended_id,"
       " m.is_remote_frame, m.is_fd, m.bitrate_switch, m.error_state_indicator, m.data.hex().upper()))\n";
   const std::string script_path = temp_path("read.py");
@@ -239,7 +242,9 @@ TEST(PythonCan, WeReadWhatCanutilsLogWriterWrites) {
   const std::string path = temp_path("pywritten.log");
   const std::string script =
       "import can\n"
-      "w = can.CanutilsLogWriter('" + path + "', channel='vcan0')\n"
+      "w = can.CanutilsLogWriter('" +
+      path +
+      "', channel='vcan0')\n"
       "w.on_message_received(can.Message(timestamp=1700000000.5, arbitration_id=0x101, data=bytes(range(8)),"
       " is_extended_id=False))\n"
       "w.on_message_received(can.Message(timestamp=1700000000.625, arbitration_id=0x1abcdef, data=b'\\x01',"

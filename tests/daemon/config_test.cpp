@@ -326,8 +326,7 @@ TEST(ConfigErrors, OutOfRange) {
   expect_problem("[socket]\npath = \"\"\n", 2, "socket.path", "Unix socket path");
   expect_problem("[recorder]\nflush_interval_ms = 5000\n", 2, "recorder.flush_interval_ms", "out of range");
   expect_problem("[recorder]\nframes_max_bytes = 10\n", 2, "recorder.frames_max_bytes", "out of range");
-  expect_problem("[recorder]\nenabled = true\nframes_path = \"\"\njournal_path = \"\"\n", 1, "recorder",
-                 "both empty");
+  expect_problem("[recorder]\nenabled = true\nframes_path = \"\"\njournal_path = \"\"\n", 1, "recorder", "both empty");
 }
 
 TEST(ConfigErrors, DuplicateNodes) {
@@ -350,11 +349,13 @@ TEST(ConfigErrors, BadSources) {
   expect_problem("[[source]]\ninterface = \"a very long interface\"\n", 2, "source[0].interface",
                  "not a network interface name");
   expect_problem("[[source]]\nname = \"two words\"\ninterface = \"can0\"\n", 2, "source[0].name", "not usable");
-  expect_problem("[[source]]\ninterface = \"can0\"\nnodes = [1,2,3]\n[[source]]\ninterface = \"can0\"\nnodes = [4,5,6,7]\n",
-                 4, "source[1].name", "used twice");
+  expect_problem(
+      "[[source]]\ninterface = \"can0\"\nnodes = [1,2,3]\n[[source]]\ninterface = \"can0\"\nnodes = [4,5,6,7]\n", 4,
+      "source[1].name", "used twice");
   expect_problem("[[source]]\ninterface = \"can0\"\nnodes = [1,2,3]\n[[source]]\ninterface = \"can1\"\n", 4,
                  "source[1].nodes", "each must list");
-  expect_problem("[[source]]\ninterface = \"can0\"\nnodes = [1,2,3]\n", 1, "source", "nodes 4, 5, 6, 7 carried by no source");
+  expect_problem("[[source]]\ninterface = \"can0\"\nnodes = [1,2,3]\n", 1, "source",
+                 "nodes 4, 5, 6, 7 carried by no source");
   expect_problem("[[source]]\nkind = \"virtual\"\n", 1, "source[0].path", "needs the FIFO");
   expect_problem("[[source]]\nkind = \"virtual\"\npath = \"/tmp/f\"\nport = \"/dev/x\"\n", 4, "source[0].port",
                  "not for kind");
@@ -383,7 +384,8 @@ TEST(ConfigErrors, FlatConeStillChecksTheNodes) {
     ASSERT_EQ(e.problems().size(), 2U) << e.what();
     const std::string all = e.what();
     EXPECT_NE(all.find("t.toml:2: geometry.cone_half_angle_deg: geometry: the 7 axes are rank-deficient"),
-              std::string::npos) << all;
+              std::string::npos)
+        << all;
     EXPECT_NE(all.find("t.toml:5: node[0].can_id: node 3 and node 1 both use CAN id 257"), std::string::npos) << all;
   }
 }

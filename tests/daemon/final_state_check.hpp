@@ -15,7 +15,8 @@ namespace rimu::test {
 
 // One message per node whose final state differs from the truth's; empty when all agree.
 // A HEALTH object without the node's sensor entry is a mismatch, not an exception.
-inline std::vector<std::string> final_state_mismatches(const nlohmann::json& truth, const nlohmann::json& final_health) {
+inline std::vector<std::string> final_state_mismatches(const nlohmann::json& truth,
+                                                       const nlohmann::json& final_health) {
   std::vector<std::string> out;
   const nlohmann::json& sensors = final_health.contains("sensors") ? final_health["sensors"] : nlohmann::json::array();
   for (const nlohmann::json& node : truth.at("nodes")) {
@@ -31,8 +32,8 @@ inline std::vector<std::string> final_state_mismatches(const nlohmann::json& tru
     if (got.value("state", "") != expected.at("state").get<std::string>()) {
       const std::string note = expected.value("note", "");
       out.push_back("node " + std::to_string(k) + " ends " + got.value("state", "?") + " (" + got.value("reason", "?") +
-                    "), truth says " + expected.at("state").get<std::string>() + " (" +
-                    expected.value("reason", "?") + ")" + (note.empty() ? "" : ": " + note));
+                    "), truth says " + expected.at("state").get<std::string>() + " (" + expected.value("reason", "?") +
+                    ")" + (note.empty() ? "" : ": " + note));
     }
   }
   return out;

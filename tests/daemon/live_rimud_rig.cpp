@@ -73,7 +73,10 @@ class FileSizeLimitFor {
 }  // namespace
 
 LiveRimud::LiveRimud(const std::string& stem, LiveRimudOptions options)
-    : dir_(make_temp_dir(stem)), fifo_(dir_ + "/bus.fifo"), socket_(dir_ + "/rimud.sock"), config_(dir_ + "/rimud.toml") {
+    : dir_(make_temp_dir(stem)),
+      fifo_(dir_ + "/bus.fifo"),
+      socket_(dir_ + "/rimud.sock"),
+      config_(dir_ + "/rimud.toml") {
   if (::mkfifo(fifo_.c_str(), 0600) != 0) {
     throw std::runtime_error("mkfifo " + fifo_ + ": " + std::strerror(errno));
   }

@@ -24,7 +24,7 @@ struct LiveRimudOptions {
   // Appended after the [socket] table's path line (so a bare key lands in [socket]); "@DIR@"
   // stands for the rig's directory.
   std::string extra_config;
-  rlim_t file_size_limit_bytes = 0;  // RLIMIT_FSIZE for rimud alone; 0: none
+  rlim_t file_size_limit_bytes = 0;                              // RLIMIT_FSIZE for rimud alone; 0: none
   std::vector<std::pair<std::string, std::string>> environment;  // set for rimud alone
 };
 

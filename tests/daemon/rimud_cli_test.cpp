@@ -60,15 +60,13 @@ TEST_F(RimudCli, CheckConfigPrintsTheEffectiveConfiguration) {
 
 TEST_F(RimudCli, BadConfigurationExits78NamingKeyAndLine) {
   const std::string cfg = write("bad.toml", "[imu]\nnode_count = 7\ncolour = \"red\"\n[fdi]\npersistence_k = \"3\"\n");
-  for (const std::vector<std::string>& argv :
-       {std::vector<std::string>{kRimud, "--check-config", cfg},
-        std::vector<std::string>{kRimud, "--replay", kSample, "--config", cfg},
-        std::vector<std::string>{kRimud, "--config", cfg}}) {
+  for (const std::vector<std::string>& argv : {std::vector<std::string>{kRimud, "--check-config", cfg},
+                                               std::vector<std::string>{kRimud, "--replay", kSample, "--config", cfg},
+                                               std::vector<std::string>{kRimud, "--config", cfg}}) {
     const auto r = run_process(argv);
     EXPECT_EQ(r.exit_status, 78) << argv[1] << ": " << r.err;
     EXPECT_NE(r.err.find(cfg + ":3: imu.colour: unknown key"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find(cfg + ":5: fdi.persistence_k: expected an integer, got a string"), std::string::npos)
-        << r.err;
+    EXPECT_NE(r.err.find(cfg + ":5: fdi.persistence_k: expected an integer, got a string"), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
   const auto missing = run_process({kRimud, "--check-config", path("absent.toml")});
@@ -186,8 +184,7 @@ TEST_F(RimudCli, JournalReplayPlaysTheTimelineBack) {
   EXPECT_NE(r.err.find("2 malformed lines"), std::string::npos) << r.err;
   const std::size_t n = parse_json_lines(first.out).size();
   EXPECT_NE(r.err.find("health.jsonl:" + std::to_string(n + 1) + ": not a JSON object"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("health.jsonl:" + std::to_string(n + 2) + ": not a HEALTH object"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("health.jsonl:" + std::to_string(n + 2) + ": not a HEALTH object"), std::string::npos) << r.err;
 }
 
 TEST_F(RimudCli, ReplayServesTheHealthSocket) {
@@ -227,7 +224,8 @@ TEST_F(RimudCli, ReplayServesTheHealthSocket) {
   EXPECT_TRUE(stats["latency"]["alignment_wait"]["p99_us"].is_number());
   // Held after the log ends (the summary is written at the end), until SIGTERM.
   ASSERT_TRUE(replay.stderr_shows("rimud: replayed", 0, std::chrono::seconds(30)))
-      << "the replay's summary did not come\n" << replay.err();
+      << "the replay's summary did not come\n"
+      << replay.err();
   EXPECT_EQ(replay.wait(300), -1) << "a held replay must not exit on its own";
   client.send("?HEALTH;\n");
   json held = json::object();

@@ -82,8 +82,9 @@ void play_sample(int writer, std::int64_t until_ns,
 
 TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   Played played;  // outlives the rig, whose destructor ends the feeder
-  rimu::test::LiveRimud rig("rimud-live", "[recorder]\nenabled = true\nframes_path = \"@DIR@/frames.log\"\n"
-                                          "journal_path = \"@DIR@/health.jsonl\"\nflush_interval_ms = 200\n");
+  rimu::test::LiveRimud rig("rimud-live",
+                            "[recorder]\nenabled = true\nframes_path = \"@DIR@/frames.log\"\n"
+                            "journal_path = \"@DIR@/health.jsonl\"\nflush_interval_ms = 200\n");
   rimu::test::RunningProcess& daemon = rig.daemon();
   const std::string& sock = rig.socket_path();
   const std::string& cfg = rig.config_path();
@@ -97,15 +98,16 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
 
   // The bus: frames of the sample at their own pace, stamped on the way in.
   rig.start_feeding([&](int writer, const std::atomic<bool>& stop) {
-    play_sample(writer, static_cast<std::int64_t>(kFeedSeconds * 1e9), [](std::int64_t at_ns) { return at_ns; }, played,
-                &stop);
+    play_sample(
+        writer, static_cast<std::int64_t>(kFeedSeconds * 1e9), [](std::int64_t at_ns) { return at_ns; }, played, &stop);
   });
 
   // Halfway (by the log's time, however slowly the machine plays it), logrotate moves the
   // frame log away and sends SIGHUP.
   ASSERT_TRUE(rimu::test::wait_until([&] { return played.log_ns >= 2'500'000'000 || played.write_failed; },
                                      std::chrono::seconds(30)))
-      << "the feed did not reach 2.5 s of the sample in 30 s\n" << daemon.err();
+      << "the feed did not reach 2.5 s of the sample in 30 s\n"
+      << daemon.err();
   ASSERT_EQ(std::rename(frames.c_str(), (frames + ".1").c_str()), 0);
   daemon.signal(SIGHUP);
 
@@ -185,7 +187,8 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   for (const json& e : entries) rimu::test::expect_health_shape(e, 7, "journal");
   EXPECT_EQ(entries.back()["sensors"][2]["state"], "faulty");
   rimu::test::write_file(rig.dir() + "/all.log", before + after);
-  const auto replayed = rimu::test::run_process({kRimud, "--replay", rig.dir() + "/all.log", "--speed", "max", "--config", cfg});
+  const auto replayed =
+      rimu::test::run_process({kRimud, "--replay", rig.dir() + "/all.log", "--speed", "max", "--config", cfg});
   ASSERT_EQ(replayed.exit_status, 0) << replayed.err;
   const std::vector<json> timeline = rimu::test::parse_json_lines(replayed.out);
   ASSERT_FALSE(timeline.empty());
@@ -262,10 +265,13 @@ void run_outage(std::int64_t slower_after_ns) {
   EXPECT_EQ(json::parse(client.read_line(2000))["class"], "VERSION");
   // Log seconds [0, 3) and [6, 11], each frame sent when its log time has passed in real time.
   Played played;
-  play_sample(rig.bus_writer(), 11'000'000'000, [&](std::int64_t at_ns) -> std::optional<std::int64_t> {
-    if (at_ns >= 3'000'000'000 && at_ns < 6'000'000'000) return std::nullopt;
-    return at_ns >= 6'000'000'000 ? at_ns + slower_after_ns : at_ns;
-  }, played);
+  play_sample(
+      rig.bus_writer(), 11'000'000'000,
+      [&](std::int64_t at_ns) -> std::optional<std::int64_t> {
+        if (at_ns >= 3'000'000'000 && at_ns < 6'000'000'000) return std::nullopt;
+        return at_ns >= 6'000'000'000 ? at_ns + slower_after_ns : at_ns;
+      },
+      played);
   ASSERT_FALSE(played.write_failed) << daemon.err();
   client.send("?HEALTH;\n");
   json health = json::object();
@@ -276,7 +282,8 @@ void run_outage(std::int64_t slower_after_ns) {
   }
   ASSERT_EQ(health.value("class", ""), "HEALTH") << daemon.err();
   for (int k : {0, 1, 3, 4, 5, 6}) {
-    EXPECT_EQ(health["sensors"][static_cast<std::size_t>(k)]["state"], "ok") << "sensor " << k + 1 << ": " << health.dump();
+    EXPECT_EQ(health["sensors"][static_cast<std::size_t>(k)]["state"], "ok")
+        << "sensor " << k + 1 << ": " << health.dump();
   }
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();

@@ -110,8 +110,8 @@ TEST(ScenarioReplay, IsolationTimesWithinTargets) {
       }
     }
     if (expected["state"] != "faulty") {
-      EXPECT_FALSE(isolated_s.has_value()) << "node " << k << " (truth: " << expected["state"]
-                                           << ") was isolated at " << isolated_s.value_or(0.0) << " s";
+      EXPECT_FALSE(isolated_s.has_value()) << "node " << k << " (truth: " << expected["state"] << ") was isolated at "
+                                           << isolated_s.value_or(0.0) << " s";
       continue;
     }
     ASSERT_TRUE(isolated_s.has_value()) << "node " << k << " never isolated";

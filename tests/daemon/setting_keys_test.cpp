@@ -51,7 +51,8 @@ struct Refusal {
 
 TEST(SettingKeys, EachEngineRefusalIsReportedAtItsSettingsKey) {
   const std::vector<Refusal> refusals = {
-      {Setting::false_alarm_probability, [](auto& s) { s.epsa.false_alarm_probability = 1.5; }, "threshold: false-alarm"},
+      {Setting::false_alarm_probability, [](auto& s) { s.epsa.false_alarm_probability = 1.5; },
+       "threshold: false-alarm"},
       {Setting::dsd_threshold_sigma, [](auto& s) { s.epsa.dsd_threshold_sigma = -1.0; }, "EPSA: DSD threshold"},
       {Setting::persistence_n, [](auto& s) { s.persistence_n = 0; }, "health engine: persistence n"},
       {Setting::persistence_k, [](auto& s) { s.persistence_k = 9; }, "health engine: persistence k"},
@@ -98,9 +99,10 @@ TEST(SettingKeys, AThinParityGroupNamesTheNodesLeftOut) {
     const ConfigProblem& p = e.problems()[0];
     EXPECT_EQ(p.key, "node[5].axis") << p.to_string();
     EXPECT_GT(p.line, 0U) << p.to_string();
-    EXPECT_EQ(p.message,
-              "without nodes 6 and 7 the other axes are too close to a plane for EPSA's leave-two-out group (EPSA: some "
-              "group of the configured axes does not span three dimensions)")
+    EXPECT_EQ(
+        p.message,
+        "without nodes 6 and 7 the other axes are too close to a plane for EPSA's leave-two-out group (EPSA: some "
+        "group of the configured axes does not span three dimensions)")
         << p.to_string();
   }
 }

@@ -16,7 +16,8 @@ namespace {
 constexpr double kSigma = 0.01;  // m/s^2
 const Eigen::Vector3d kSpecificForce(0.4, -0.3, 9.81);
 
-std::vector<double> measure(const Geometry& g, const Eigen::Vector3d& x, const std::vector<std::pair<int, double>>& faults = {}) {
+std::vector<double> measure(const Geometry& g, const Eigen::Vector3d& x,
+                            const std::vector<std::pair<int, double>>& faults = {}) {
   std::vector<double> m(static_cast<std::size_t>(g.sensor_count()));
   for (int k = 0; k < g.sensor_count(); ++k) m[static_cast<std::size_t>(k)] = g.axis(k).dot(x);
   for (auto [k, f] : faults) m[static_cast<std::size_t>(k)] += f;
@@ -48,7 +49,8 @@ TEST_F(ConeEpsa, HealthyNoiseFreeIsNoFaultAndRecoversSpecificForce) {
   ASSERT_TRUE(result.specific_force_valid);
   EXPECT_LT((result.specific_force_mps2 - kSpecificForce).norm(), 1e-12);
   // Cone at the magic angle: (H^T H)^-1 = 3/7 I.
-  EXPECT_TRUE(result.specific_force_covariance.isApprox(kSigma * kSigma * 3.0 / 7.0 * Eigen::Matrix3d::Identity(), 1e-3));
+  EXPECT_TRUE(
+      result.specific_force_covariance.isApprox(kSigma * kSigma * 3.0 / 7.0 * Eigen::Matrix3d::Identity(), 1e-3));
 }
 
 TEST_F(ConeEpsa, NoiseFreeSingleFaultOnEachSensor) {
@@ -102,10 +104,9 @@ TEST_F(ConeEpsa, ConeAdmitsNoNoiseFreeFault3) {
 // A geometry where a double fault can hide in the groups holding both sensors (found by a
 // random search over 7-axis geometries): there EPSA sees FDN = 2 and isolates by section 4.3.
 TEST(Fault3, ConstructedCancellingDoubleFaultIsIsolated) {
-  const std::vector<std::array<double, 3>> axes = {{-1.1772, 0.3258, 1.4604}, {0.5318, 2.5298, 2.5415},
-                                                   {-0.8727, 0.7728, -0.6658}, {1.1743, 0.0077, -0.0927},
-                                                   {1.1114, -0.4732, -0.0529}, {0.5082, 1.1083, -0.8429},
-                                                   {1.7223, -0.0295, -0.6190}};
+  const std::vector<std::array<double, 3>> axes = {
+      {-1.1772, 0.3258, 1.4604},  {0.5318, 2.5298, 2.5415},  {-0.8727, 0.7728, -0.6658}, {1.1743, 0.0077, -0.0927},
+      {1.1114, -0.4732, -0.0529}, {0.5082, 1.1083, -0.8429}, {1.7223, -0.0295, -0.6190}};
   const Geometry g = Geometry::from_axes(axes);
   const double phi = 58.0 * std::numbers::pi / 180.0;
   const std::array<double, 2> direction = {std::cos(phi), std::sin(phi)};

@@ -53,7 +53,8 @@ TEST(ParityGroupTable, GroupFdEqualsParityVectorNorm) {
     EXPECT_NEAR(fd_from_table(t.all, g, available, m), fd_from_parity_matrix(g, available, m), 1e-12);
     for (int i : available) {
       const SensorSet group = available.without(i);
-      EXPECT_NEAR(fd_from_table(t.without[static_cast<std::size_t>(i)], g, group, m), fd_from_parity_matrix(g, group, m), 1e-12);
+      EXPECT_NEAR(fd_from_table(t.without[static_cast<std::size_t>(i)], g, group, m),
+                  fd_from_parity_matrix(g, group, m), 1e-12);
       for (int j : available) {
         if (j <= i) continue;
         const SensorSet pair_group = group.without(j);

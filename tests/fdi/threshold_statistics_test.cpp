@@ -39,8 +39,11 @@ Exceedances exceedance_rates(const Geometry& g, const std::vector<double>& sigma
     }
     engine.evaluate({m, SensorSet::first(n)}, r);
     e.all += r.fd_all > r.threshold_all;
-    for (int k = 0; k < n; ++k) e.without[static_cast<std::size_t>(k)] += r.fd_without[static_cast<std::size_t>(k)] > r.threshold_without_one;
-    for (int p = 0; p < n * (n - 1) / 2; ++p) e.without_pair[static_cast<std::size_t>(p)] += r.fd_without_pair[static_cast<std::size_t>(p)] > r.threshold_without_two;
+    for (int k = 0; k < n; ++k)
+      e.without[static_cast<std::size_t>(k)] += r.fd_without[static_cast<std::size_t>(k)] > r.threshold_without_one;
+    for (int p = 0; p < n * (n - 1) / 2; ++p)
+      e.without_pair[static_cast<std::size_t>(p)] += r.fd_without_pair[static_cast<std::size_t>(p)] >
+                                                     r.threshold_without_two;
   }
   e.all /= kDraws;
   for (auto& v : e.without) v /= kDraws;
@@ -57,8 +60,10 @@ TEST(ThresholdStatistics, EveryGroupFalseAlarmRateIsConfiguredProbability) {
   for (double pfa : {0.01, 0.05}) {
     const Exceedances e = exceedance_rates(g, sigmas, pfa, 42);
     EXPECT_NEAR(e.all, pfa, tolerance(pfa));
-    for (int k = 0; k < 7; ++k) EXPECT_NEAR(e.without[static_cast<std::size_t>(k)], pfa, tolerance(pfa)) << "without " << k + 1;
-    for (int p = 0; p < 21; ++p) EXPECT_NEAR(e.without_pair[static_cast<std::size_t>(p)], pfa, tolerance(pfa)) << "pair " << p;
+    for (int k = 0; k < 7; ++k)
+      EXPECT_NEAR(e.without[static_cast<std::size_t>(k)], pfa, tolerance(pfa)) << "without " << k + 1;
+    for (int p = 0; p < 21; ++p)
+      EXPECT_NEAR(e.without_pair[static_cast<std::size_t>(p)], pfa, tolerance(pfa)) << "pair " << p;
   }
 }
 
@@ -68,7 +73,8 @@ TEST(ThresholdStatistics, HoldsWithUnequalSigmasThroughWhitening) {
   const double pfa = 0.05;
   const Exceedances e = exceedance_rates(g, sigmas, pfa, 43);
   EXPECT_NEAR(e.all, pfa, tolerance(pfa));
-  for (int k = 0; k < 7; ++k) EXPECT_NEAR(e.without[static_cast<std::size_t>(k)], pfa, tolerance(pfa)) << "without " << k + 1;
+  for (int k = 0; k < 7; ++k)
+    EXPECT_NEAR(e.without[static_cast<std::size_t>(k)], pfa, tolerance(pfa)) << "without " << k + 1;
 }
 
 }  // namespace

@@ -30,8 +30,7 @@ bool has_line_break(std::string_view s) {
 }
 
 void check_frame_shape(const CanFrame& f) {
-  RIMU_FUZZ_CHECK(f.length <= (f.fd ? CanFrame::kMaxFdData : CanFrame::kMaxClassicData),
-                  "length %u", f.length);
+  RIMU_FUZZ_CHECK(f.length <= (f.fd ? CanFrame::kMaxFdData : CanFrame::kMaxClassicData), "length %u", f.length);
   RIMU_FUZZ_CHECK(!(f.error && f.remote), "error frame marked remote");
   RIMU_FUZZ_CHECK(!(f.error && f.extended), "error frame marked extended");
   RIMU_FUZZ_CHECK(f.id <= (f.extended || f.error ? 0x1FFFFFFFU : 0x7FFU), "id %x", f.id);
@@ -46,16 +45,16 @@ void check_round_trip(const CandumpLine& line) {
   if (has_line_break(line.interface)) return;  // the writer refuses these, and says so
   const bool whole_us = line.time_ns % 1000 == 0;
   std::string text;
-  rimu::replay::append_candump_line(text, line.time_ns, line.interface, line.frame,
-                                    whole_us ? rimu::replay::CandumpTimestamp::microseconds
-                                             : rimu::replay::CandumpTimestamp::nanoseconds);
+  rimu::replay::append_candump_line(
+      text, line.time_ns, line.interface, line.frame,
+      whole_us ? rimu::replay::CandumpTimestamp::microseconds : rimu::replay::CandumpTimestamp::nanoseconds);
   RIMU_FUZZ_CHECK(!text.empty() && text.back() == '\n', "line not terminated");
   text.pop_back();
   const CandumpLine again = rimu::replay::parse_candump_line(text);
-  RIMU_FUZZ_CHECK(again.kind == CandumpLineKind::frame, "written line does not parse: '%s' (%s)",
-                  text.c_str(), again.error ? again.error : "");
-  RIMU_FUZZ_CHECK(again.time_ns == line.time_ns, "time %lld -> %lld",
-                  static_cast<long long>(line.time_ns), static_cast<long long>(again.time_ns));
+  RIMU_FUZZ_CHECK(again.kind == CandumpLineKind::frame, "written line does not parse: '%s' (%s)", text.c_str(),
+                  again.error ? again.error : "");
+  RIMU_FUZZ_CHECK(again.time_ns == line.time_ns, "time %lld -> %lld", static_cast<long long>(line.time_ns),
+                  static_cast<long long>(again.time_ns));
   RIMU_FUZZ_CHECK(again.interface == line.interface, "interface changed");
   RIMU_FUZZ_CHECK(again.frame == line.frame, "frame changed: '%s'", text.c_str());
 }
@@ -94,8 +93,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
       case CandumpLineKind::comment:
       case CandumpLineKind::dropcount:
-      case CandumpLineKind::blank:
-        break;
+      case CandumpLineKind::blank: break;
     }
   }
 
@@ -107,8 +105,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (reader.next(record)) {
     RIMU_FUZZ_CHECK(frames < expected.size(), "reader found more frames than lines hold");
     const CandumpLine& want = expected[frames];
-    RIMU_FUZZ_CHECK(record.frame == want.frame && record.time_ns == want.time_ns &&
-                        record.interface == want.interface,
+    RIMU_FUZZ_CHECK(record.frame == want.frame && record.time_ns == want.time_ns && record.interface == want.interface,
                     "reader and line parser disagree on frame %zu", frames);
     RIMU_FUZZ_CHECK(record.line_number > last_line && record.line_number <= lines, "line number %llu",
                     static_cast<unsigned long long>(record.line_number));
@@ -122,10 +119,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                   static_cast<unsigned long long>(lines));
   RIMU_FUZZ_CHECK(c.frames + c.comments + c.dropcount_lines + c.blank + c.invalid == c.lines,
                   "line kinds do not add up");
-  RIMU_FUZZ_CHECK(c.invalid == invalid, "invalid %llu, expected %llu",
-                  static_cast<unsigned long long>(c.invalid), static_cast<unsigned long long>(invalid));
-  RIMU_FUZZ_CHECK(reader.problems().size() == std::min<std::uint64_t>(c.invalid, kProblemsKept),
-                  "problems kept");
+  RIMU_FUZZ_CHECK(c.invalid == invalid, "invalid %llu, expected %llu", static_cast<unsigned long long>(c.invalid),
+                  static_cast<unsigned long long>(invalid));
+  RIMU_FUZZ_CHECK(reader.problems().size() == std::min<std::uint64_t>(c.invalid, kProblemsKept), "problems kept");
   std::uint64_t previous = 0;
   for (const auto& p : reader.problems()) {
     RIMU_FUZZ_CHECK(!p.reason.empty(), "problem without a reason");

@@ -76,8 +76,8 @@ void fly(const DaemonConfig& c) {
       s.node_time_us = static_cast<std::uint32_t>(std::llround((r * period_s + 1e-3 * node.id) * 1e6));
       s.counter = static_cast<std::uint8_t>(r & 0xF);
       s.has_value = true;
-      s.specific_force_mps2 = node.axis[0] * f[0] + node.axis[1] * f[1] + node.axis[2] * f[2] +
-                              1e-3 * std::sin(r * 2.1 + node.id);
+      s.specific_force_mps2 =
+          node.axis[0] * f[0] + node.axis[1] * f[1] + node.axis[2] * f[2] + 1e-3 * std::sin(r * 2.1 + node.id);
       rimu::drivers::ReceivedFrame frame;
       frame.frame = rimu::drivers::encode_sample(s, map);
       frame.host_time_ns = start_ns + std::llround((r * period_s + 1e-3 * node.id + 2e-4) * 1e9);

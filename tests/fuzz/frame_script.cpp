@@ -104,7 +104,10 @@ drivers::CanFrame FrameScript::sample_frame(int node, std::int32_t raw, std::uin
 bool FrameScript::next(std::vector<ScriptEvent>& out) {
   if (in_.empty() || frames_ >= kMaxFrames) return false;
   switch (in_.take<std::uint8_t>() % 12) {
-    case 0: case 1: case 2: case 3: rounds(out); break;
+    case 0:
+    case 1:
+    case 2:
+    case 3: rounds(out); break;
     case 4: single_sample(out); break;
     case 5: raw_frame(out); break;
     case 6: error_frame(out); break;
@@ -140,7 +143,7 @@ void FrameScript::rounds(std::vector<ScriptEvent>& out) {
   const std::uint8_t fault_kind = in_.take<std::uint8_t>();
   const double fault_mps2 = in_.take<std::int16_t>() * 1e-3;
   const std::uint16_t silent = in_.take<std::uint16_t>();  // nodes that send nothing in these rounds
-  const std::uint8_t loss = in_.take<std::uint8_t>();       // per-frame loss probability / 256
+  const std::uint8_t loss = in_.take<std::uint8_t>();      // per-frame loss probability / 256
   const std::int64_t jitter_ns = in_.in_range<std::int64_t>(0, 8'000'000);
   const int late_node = in_.in_range(0, n);  // 0: none; its frames arrive late_by rounds late
   const int late_by = in_.in_range(1, 8);
@@ -161,14 +164,18 @@ void FrameScript::rounds(std::vector<ScriptEvent>& out) {
                  kNoiseSigma_mps2 * noise.normal();
       if (k == faulty) {
         switch (fault_kind % 4) {
-          case 0: v += fault_mps2; break;                                // bias
-          case 1: v += fault_mps2 * (r + 1) / count; break;              // ramp
-          case 2: if (r == 0) node.stuck_value = v; v = node.stuck_value; break;  // stuck
-          case 3: v *= 1.0 + fault_mps2; break;                          // scale
+          case 0: v += fault_mps2; break;                    // bias
+          case 1: v += fault_mps2 * (r + 1) / count; break;  // ramp
+          case 2:
+            if (r == 0) node.stuck_value = v;
+            v = node.stuck_value;
+            break;                               // stuck
+          case 3: v *= 1.0 + fault_mps2; break;  // scale
         }
       }
       const drivers::CanFrame f = sample_frame(k, to_raw(v), 0);
-      const std::int64_t host = now_ns_ + 100'000 + static_cast<std::int64_t>(noise.uniform() * static_cast<double>(jitter_ns));
+      const std::int64_t host =
+          now_ns_ + 100'000 + static_cast<std::int64_t>(noise.uniform() * static_cast<double>(jitter_ns));
       if (k == late_node) {
         held.emplace_back(r + late_by, f);
       } else {
@@ -240,11 +247,11 @@ void FrameScript::error_frame(std::vector<ScriptEvent>& out) {
 void FrameScript::host_jump() {
   const std::uint8_t how = in_.take<std::uint8_t>();
   switch (how % 5) {
-    case 0: advance_host(-in_.in_range<std::int64_t>(0, 2'000'000'000)); break;          // back, up to 2 s
-    case 1: advance_host(-in_.in_range<std::int64_t>(0, INT64_MAX)); break;              // back, any amount
-    case 2: advance_host(in_.in_range<std::int64_t>(0, 100'000'000'000'000)); break;     // forward, up to a day
-    case 3: advance_host(in_.in_range<std::int64_t>(0, INT64_MAX)); break;               // forward, any amount
-    case 4: now_ns_ = in_.in_range<std::int64_t>(0, kMaxHostTime_ns); break;             // anywhere
+    case 0: advance_host(-in_.in_range<std::int64_t>(0, 2'000'000'000)); break;       // back, up to 2 s
+    case 1: advance_host(-in_.in_range<std::int64_t>(0, INT64_MAX)); break;           // back, any amount
+    case 2: advance_host(in_.in_range<std::int64_t>(0, 100'000'000'000'000)); break;  // forward, up to a day
+    case 3: advance_host(in_.in_range<std::int64_t>(0, INT64_MAX)); break;            // forward, any amount
+    case 4: now_ns_ = in_.in_range<std::int64_t>(0, kMaxHostTime_ns); break;          // anywhere
   }
 }
 

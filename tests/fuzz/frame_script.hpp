@@ -36,12 +36,12 @@ struct ScriptEvent {
 
 class FrameScript {
  public:
-  static constexpr std::size_t kMaxFrames = 6000;  // per input, to keep an execution short
+  static constexpr std::size_t kMaxFrames = 6000;   // per input, to keep an execution short
   static constexpr std::size_t kRecentFrames = 16;  // what a duplicate burst can repeat
 
   // source_of_node[k - 1]: the index of the source that carries node k; source_count sources.
-  FrameScript(FuzzInput& in, const fdi::Geometry& geometry, const drivers::NodeIdMap& map,
-              double sample_rate_hz, std::vector<std::uint16_t> source_of_node, int source_count);
+  FrameScript(FuzzInput& in, const fdi::Geometry& geometry, const drivers::NodeIdMap& map, double sample_rate_hz,
+              std::vector<std::uint16_t> source_of_node, int source_count);
 
   // The events of the next operation, appended to `out`; false when the input is used up.
   bool next(std::vector<ScriptEvent>& out);

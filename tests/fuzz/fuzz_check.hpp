@@ -6,12 +6,12 @@
 #include <cstdio>
 #include <cstdlib>
 
-#define RIMU_FUZZ_CHECK(condition, ...)                                             \
-  do {                                                                              \
-    if (!(condition)) {                                                             \
+#define RIMU_FUZZ_CHECK(condition, ...)                                                      \
+  do {                                                                                       \
+    if (!(condition)) {                                                                      \
       std::fprintf(stderr, "%s:%d: invariant broken: %s: ", __FILE__, __LINE__, #condition); \
-      std::fprintf(stderr, __VA_ARGS__);                                            \
-      std::fputc('\n', stderr);                                                     \
-      std::abort();                                                                 \
-    }                                                                               \
+      std::fprintf(stderr, __VA_ARGS__);                                                     \
+      std::fputc('\n', stderr);                                                              \
+      std::abort();                                                                          \
+    }                                                                                        \
   } while (false)

@@ -33,7 +33,9 @@ using namespace rimu;
 std::string axis_of(fuzz::FuzzInput& in) {
   const std::uint8_t pick = in.take<std::uint8_t>();
   switch (pick % 12) {
-    case 0: case 1: case 2: return "";
+    case 0:
+    case 1:
+    case 2: return "";
     case 3: return "[1, 0, 0]";
     case 4: return "[0, 1, 0]";
     case 5: return "[0, 0, 1]";
@@ -78,9 +80,9 @@ std::string config_text(fuzz::FuzzInput& in) {
   t += "stale_after_periods = " + std::to_string(1 + in.take<std::uint8_t>() % 10) + "\n";
   static constexpr std::array<const char*, 3> kDetectors{"epsa", "modified-epsa", "sequential"};
   static constexpr std::array<int, 4> kFlat{50, 0, 2, 10};
-  t += std::string("[fdi]\ndetector = \"") + kDetectors[((b >> 1U) & 3U) % 3] + "\"\nflat_line_epochs = " +
-       std::to_string(kFlat[(b >> 3U) & 3U]) + "\nestimate_noise_online = " + (((b >> 5U) & 1U) ? "true" : "false") +
-       "\n";
+  t += std::string("[fdi]\ndetector = \"") + kDetectors[((b >> 1U) & 3U) % 3] +
+       "\"\nflat_line_epochs = " + std::to_string(kFlat[(b >> 3U) & 3U]) +
+       "\nestimate_noise_online = " + (((b >> 5U) & 1U) ? "true" : "false") + "\n";
   if ((b >> 6U) & 1U) {
     const int n = 1 + in.take<std::uint8_t>() % 64;
     const int k = 1 + in.take<std::uint8_t>() % n;
@@ -167,9 +169,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           RIMU_FUZZ_CHECK(done == was_faulty, "reset of sensor %d: %s", e.sensor + 1, message.c_str());
           RIMU_FUZZ_CHECK(!message.empty(), "reset without a message");
           if (done) {
-            RIMU_FUZZ_CHECK(pipeline.health().sensors[static_cast<std::size_t>(e.sensor)].state !=
-                                fdi::SensorState::faulty,
-                            "sensor %d still faulty after a reset", e.sensor + 1);
+            RIMU_FUZZ_CHECK(
+                pipeline.health().sensors[static_cast<std::size_t>(e.sensor)].state != fdi::SensorState::faulty,
+                "sensor %d still faulty after a reset", e.sensor + 1);
           }
           invariants.note_reset(e.sensor);
           break;

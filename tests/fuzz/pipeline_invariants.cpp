@@ -37,7 +37,7 @@ bool reason_fits(SensorState s, HealthReason r) {
   return false;
 }
 
-#define RIMU_FUZZ_MONOTONE(now, then, field) \
+#define RIMU_FUZZ_MONOTONE(now, then, field)                                         \
   RIMU_FUZZ_CHECK((now).field >= (then).field, "%s went down: %llu -> %llu", #field, \
                   static_cast<unsigned long long>((then).field), static_cast<unsigned long long>((now).field))
 
@@ -91,8 +91,7 @@ void PipelineInvariants::on_epoch(const drivers::alignment::AlignedEpoch& epoch,
   RIMU_FUZZ_CHECK(h.epoch == last_health_.epoch + 1, "health epoch %llu after %llu",
                   static_cast<unsigned long long>(h.epoch), static_cast<unsigned long long>(last_health_.epoch));
   RIMU_FUZZ_CHECK(h.time_ns == epoch.host_time_ns, "health time is not the epoch's");
-  RIMU_FUZZ_CHECK(h.capability == capability_for(h.in_use.size()), "capability for %d sensors in use",
-                  h.in_use.size());
+  RIMU_FUZZ_CHECK(h.capability == capability_for(h.in_use.size()), "capability for %d sensors in use", h.in_use.size());
   RIMU_FUZZ_CHECK(h.in_use.is_subset_of(fdi::SensorSet::first(n_)), "in-use set past the sensor count");
   RIMU_FUZZ_MONOTONE(h, last_health_, isolations_total);
   std::uint64_t isolations = 0;
@@ -125,8 +124,7 @@ void PipelineInvariants::on_epoch(const drivers::alignment::AlignedEpoch& epoch,
     RIMU_FUZZ_MONOTONE(s, before, epochs_stale);
     RIMU_FUZZ_MONOTONE(s, before, epochs_invalid);
     RIMU_FUZZ_MONOTONE(s, before, isolations);
-    RIMU_FUZZ_CHECK(s.epochs_in_use <= h.epoch && s.epochs_suspect <= s.epochs_in_use, "sensor %d epoch counts",
-                    k + 1);
+    RIMU_FUZZ_CHECK(s.epochs_in_use <= h.epoch && s.epochs_suspect <= s.epochs_in_use, "sensor %d epoch counts", k + 1);
     isolations += s.isolations;
   }
   RIMU_FUZZ_CHECK(isolations == h.isolations_total, "isolations: %llu per sensor, %llu in total",

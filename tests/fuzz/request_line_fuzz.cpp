@@ -32,8 +32,8 @@ void check_parsed(std::string_view line, const ParsedRequest& parsed) {
     // Bounded whatever the line: client text is echoed as a short excerpt (40 bytes; 200 of
     // a JSON parse error, which quotes the token as nlohmann-json spells it, "<U+000A>" for
     // each control character: unbounded, that was 8x the line, docs/robustness.md, findings).
-    RIMU_FUZZ_CHECK(e->message.size() <= 320, "error message of %zu bytes for a %zu-byte line",
-                    e->message.size(), line.size());
+    RIMU_FUZZ_CHECK(e->message.size() <= 320, "error message of %zu bytes for a %zu-byte line", e->message.size(),
+                    line.size());
     // As the server sends it (health_server.cpp): it must serialise.
     const std::string sent = nlohmann::json{{"class", "ERROR"}, {"message", e->message}}.dump(
         -1, ' ', false, nlohmann::json::error_handler_t::replace);

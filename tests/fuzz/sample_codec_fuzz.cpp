@@ -42,8 +42,8 @@ std::optional<NodeIdMap> make_map(FuzzInput& in) {
         if (o.node == k) wanted = o.can_id;
       }
       const std::uint64_t expected = wanted ? *wanted : std::uint64_t{base} + static_cast<std::uint64_t>(k);
-      RIMU_FUZZ_CHECK(map.id_of(k) == expected, "node %d: map says 0x%X, base 0x%X + k is 0x%llX", k,
-                      map.id_of(k), base, static_cast<unsigned long long>(expected));
+      RIMU_FUZZ_CHECK(map.id_of(k) == expected, "node %d: map says 0x%X, base 0x%X + k is 0x%llX", k, map.id_of(k),
+                      base, static_cast<unsigned long long>(expected));
       RIMU_FUZZ_CHECK(map.node_of(map.id_of(k)) == k, "node_of(id_of(%d))", k);
     }
     return map;
@@ -94,18 +94,19 @@ void check_bus(const BusState& b, const BusState& before, std::int64_t t, bool w
   RIMU_FUZZ_CHECK(b.warning_entries <= b.error_frames && b.passive_entries <= b.error_frames &&
                       b.bus_off_entries <= b.error_frames && b.restarts <= b.error_frames,
                   "more level entries than error frames");
-  const std::array<std::uint64_t, 13> now{b.error_frames, b.warning_entries, b.passive_entries, b.bus_off_entries,
-                                          b.restarts, b.rx_overflows, b.tx_overflows, b.tx_timeouts,
-                                          b.lost_arbitrations, b.protocol_violations, b.transceiver_faults,
-                                          b.missing_acks, b.bus_errors};
-  const std::array<std::uint64_t, 13> then{before.error_frames, before.warning_entries, before.passive_entries,
-                                           before.bus_off_entries, before.restarts, before.rx_overflows,
-                                           before.tx_overflows, before.tx_timeouts, before.lost_arbitrations,
-                                           before.protocol_violations, before.transceiver_faults,
-                                           before.missing_acks, before.bus_errors};
+  const std::array<std::uint64_t, 13> now{
+      b.error_frames,       b.warning_entries, b.passive_entries, b.bus_off_entries,   b.restarts,
+      b.rx_overflows,       b.tx_overflows,    b.tx_timeouts,     b.lost_arbitrations, b.protocol_violations,
+      b.transceiver_faults, b.missing_acks,    b.bus_errors};
+  const std::array<std::uint64_t, 13> then{
+      before.error_frames,      before.warning_entries,     before.passive_entries,    before.bus_off_entries,
+      before.restarts,          before.rx_overflows,        before.tx_overflows,       before.tx_timeouts,
+      before.lost_arbitrations, before.protocol_violations, before.transceiver_faults, before.missing_acks,
+      before.bus_errors};
   for (std::size_t i = 0; i < now.size(); ++i) RIMU_FUZZ_CHECK(now[i] >= then[i], "bus counter %zu went down", i);
   if (was_error) {
-    RIMU_FUZZ_CHECK(b.error_frames == before.error_frames + 1 && b.last_error_frame_ns == t, "error frame not folded in");
+    RIMU_FUZZ_CHECK(b.error_frames == before.error_frames + 1 && b.last_error_frame_ns == t,
+                    "error frame not folded in");
   } else {
     RIMU_FUZZ_CHECK(b == before, "a frame that is not an error frame changed the bus state");
   }
@@ -155,8 +156,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const CanFrame& f = r.frame;
     const bool is_sample = !f.error && !f.fd && !f.remote && !f.extended && map->node_of(f.id) &&
                            f.length == kSampleLength;
-    RIMU_FUZZ_CHECK(sample.has_value() == is_sample, "sample decoded: %d, expected %d", sample.has_value(),
-                    is_sample);
+    RIMU_FUZZ_CHECK(sample.has_value() == is_sample, "sample decoded: %d, expected %d", sample.has_value(), is_sample);
     if (f.error) RIMU_FUZZ_CHECK(c.error_frames == before.error_frames + 1, "error frame kind");
     else if (f.fd) RIMU_FUZZ_CHECK(c.fd_frames == before.fd_frames + 1, "fd frame kind");
     else if (f.remote) RIMU_FUZZ_CHECK(c.remote_frames == before.remote_frames + 1, "remote frame kind");

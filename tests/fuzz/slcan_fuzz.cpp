@@ -23,8 +23,8 @@ using rimu::drivers::SlcanFrame;
 using rimu::drivers::SlcanParser;
 
 bool same_counters(const SlcanCounters& a, const SlcanCounters& b) {
-  return a.frames == b.frames && a.acks == b.acks && a.transmit_acks == b.transmit_acks &&
-         a.bells == b.bells && a.bytes == b.bytes && a.dropped == b.dropped;
+  return a.frames == b.frames && a.acks == b.acks && a.transmit_acks == b.transmit_acks && a.bells == b.bells &&
+         a.bytes == b.bytes && a.dropped == b.dropped;
 }
 
 void check_frame(const SlcanFrame& s) {

@@ -25,7 +25,8 @@ TEST(ParseFaultySet, ReadsPairsAndSingleSensorsOneBased) {
 TEST(ParseFaultySet, RejectsWithTheOptionAndTheReason) {
   EXPECT_EQ(error_of([] { parse_faulty_set("--pair", "1-8", 7); }), "--pair '1-8': sensor 8 is not one of 1..7");
   EXPECT_EQ(error_of([] { parse_faulty_set("--pair", "0", 7); }), "--pair '0': sensor 0 is not one of 1..7");
-  EXPECT_EQ(error_of([] { parse_faulty_set("--pair", "2-2", 7); }), "--pair '2-2': a double fault needs two different sensors");
+  EXPECT_EQ(error_of([] { parse_faulty_set("--pair", "2-2", 7); }),
+            "--pair '2-2': a double fault needs two different sensors");
   EXPECT_NE(error_of([] { parse_faulty_set("--pair", "1-", 7); }).find("--pair '1-'"), std::string::npos);
   EXPECT_NE(error_of([] { parse_faulty_set("--pair", "1-2-3", 7); }).find("--pair '1-2-3'"), std::string::npos);
   EXPECT_NE(error_of([] { parse_faulty_set("--pair", "a-b", 7); }).find("not a sensor number"), std::string::npos);

@@ -79,10 +79,8 @@ TEST(RimuMcBinary, BadArgumentsExitTwoWithAMessageAndNothingOnStdout) {
     std::string message;
   };
   const std::vector<Case> cases{
-      {{"frobnicate"}, "unknown command 'frobnicate'"},
-      {{"table2", "--no-such-option"}, "--no-such-option"},
-      {{"sweep", "--pair", "1+2"}, "--pair '1+2'"},
-      {{"sweep", "--pair", "1-2", "--fn", "3:"}, "--fn '3:'"},
+      {{"frobnicate"}, "unknown command 'frobnicate'"}, {{"table2", "--no-such-option"}, "--no-such-option"},
+      {{"sweep", "--pair", "1+2"}, "--pair '1+2'"},     {{"sweep", "--pair", "1-2", "--fn", "3:"}, "--fn '3:'"},
       {{"table3", "--pfa", "1.5"}, "--pfa '1.5'"},
   };
   for (const Case& c : cases) {

@@ -82,7 +82,9 @@ TEST(CommandLine, Table3ColumnSumsMatchTable2OfTheSameTrials) {
     const auto fa = fields(a[i]);
     const auto fb = fields(b[i]);
     long isolations = 0;
-    for (int k = 1; k <= 7; ++k) isolations += std::stol(fb[static_cast<std::size_t>(column(b[0], std::string(1, 's').append(std::to_string(k))))]);
+    for (int k = 1; k <= 7; ++k)
+      isolations +=
+          std::stol(fb[static_cast<std::size_t>(column(b[0], std::string(1, 's').append(std::to_string(k))))]);
     auto count = [&](const char* name) { return std::stol(fa[static_cast<std::size_t>(column(a[0], name))]); };
     EXPECT_EQ(isolations, count("fault1") + 2 * (count("fault2") + count("fault3"))) << a[i];
   }
@@ -91,9 +93,10 @@ TEST(CommandLine, Table3ColumnSumsMatchTable2OfTheSameTrials) {
 TEST(CommandLine, SweepCsvHasOneRowPerMethodAndFn) {
   const Outcome r = run({"sweep", "--pair", "1-4", "--fn", "1:10", "--trials", "100", "--csv"});
   ASSERT_EQ(r.status, kExitOk) << r.err;
-  expect_csv(r.out,
-             {"method", "pair", "fn", "trials", "detected", "fault1", "fault2", "fault3", "isolated_first", "isolated_pair"},
-             20);
+  expect_csv(
+      r.out,
+      {"method", "pair", "fn", "trials", "detected", "fault1", "fault2", "fault3", "isolated_first", "isolated_pair"},
+      20);
   const Outcome single = run({"sweep", "--pair", "1", "--fn", "2:4", "--trials", "100", "--csv", "--method", "psa"});
   ASSERT_EQ(single.status, kExitOk) << single.err;
   expect_csv(single.out, {"method", "pair"}, 3);
@@ -165,29 +168,24 @@ TEST_P(CommandLineRejects, WithStatusTwoAOneLineErrorAndUsageAndNoOutput) {
 
 INSTANTIATE_TEST_SUITE_P(
     BadInput, CommandLineRejects,
-    ::testing::Values(BadArguments{{}, "no command"}, BadArguments{{"tabel2"}, "unknown command 'tabel2'"},
-                      BadArguments{{"table2", "--bogus"}, "--bogus"},
-                      BadArguments{{"table2", "--pfa", "0"}, "--pfa '0'"},
-                      BadArguments{{"table2", "--pfa", "1"}, "--pfa '1'"},
-                      BadArguments{{"table2", "--pfa", "abc"}, "--pfa 'abc'"},
-                      BadArguments{{"table2", "--t2", "-1"}, "--t2 '-1'"},
-                      BadArguments{{"table2", "--sigma", "0"}, "--sigma '0'"},
-                      BadArguments{{"table2", "--motion", "-0.1"}, "--motion '-0.1'"},
-                      BadArguments{{"table2", "--misalignment", "-1"}, "--misalignment '-1'"},
-                      BadArguments{{"table2", "--imu-seed", "x"}, "--imu-seed 'x'"},
-                      BadArguments{{"table2", "--signs", "both"}, "--signs 'both'"},
-                      BadArguments{{"table2", "--method", "lsq"}, "--method 'lsq'"},
-                      BadArguments{{"table2", "--trials", "0"}, "--trials '0'"},
-                      BadArguments{{"table2", "--trials", "ten"}, "--trials 'ten'"},
-                      BadArguments{{"table2", "--threads", "0"}, "--threads '0'"},
-                      BadArguments{{"table2", "--seed", "-4"}, "--seed '-4'"},
-                      BadArguments{{"table2", "--fn", "x"}, "--fn 'x'"},
-                      BadArguments{{"sweep"}, "--pair"},
-                      BadArguments{{"sweep", "--pair", "1-9"}, "--pair '1-9'"},
-                      BadArguments{{"sweep", "--pair", "12"}, "--pair '12'"},
-                      BadArguments{{"sweep", "--pair", "1-2", "--fn", "10:1"}, "--fn '10:1'"},
-                      BadArguments{{"false-alarm", "--fn", "3"}, "--fn"},
-                      BadArguments{{"report"}, "--template"}));
+    ::testing::Values(
+        BadArguments{{}, "no command"}, BadArguments{{"tabel2"}, "unknown command 'tabel2'"},
+        BadArguments{{"table2", "--bogus"}, "--bogus"}, BadArguments{{"table2", "--pfa", "0"}, "--pfa '0'"},
+        BadArguments{{"table2", "--pfa", "1"}, "--pfa '1'"}, BadArguments{{"table2", "--pfa", "abc"}, "--pfa 'abc'"},
+        BadArguments{{"table2", "--t2", "-1"}, "--t2 '-1'"}, BadArguments{{"table2", "--sigma", "0"}, "--sigma '0'"},
+        BadArguments{{"table2", "--motion", "-0.1"}, "--motion '-0.1'"},
+        BadArguments{{"table2", "--misalignment", "-1"}, "--misalignment '-1'"},
+        BadArguments{{"table2", "--imu-seed", "x"}, "--imu-seed 'x'"},
+        BadArguments{{"table2", "--signs", "both"}, "--signs 'both'"},
+        BadArguments{{"table2", "--method", "lsq"}, "--method 'lsq'"},
+        BadArguments{{"table2", "--trials", "0"}, "--trials '0'"},
+        BadArguments{{"table2", "--trials", "ten"}, "--trials 'ten'"},
+        BadArguments{{"table2", "--threads", "0"}, "--threads '0'"},
+        BadArguments{{"table2", "--seed", "-4"}, "--seed '-4'"}, BadArguments{{"table2", "--fn", "x"}, "--fn 'x'"},
+        BadArguments{{"sweep"}, "--pair"}, BadArguments{{"sweep", "--pair", "1-9"}, "--pair '1-9'"},
+        BadArguments{{"sweep", "--pair", "12"}, "--pair '12'"},
+        BadArguments{{"sweep", "--pair", "1-2", "--fn", "10:1"}, "--fn '10:1'"},
+        BadArguments{{"false-alarm", "--fn", "3"}, "--fn"}, BadArguments{{"report"}, "--template"}));
 
 }  // namespace
 }  // namespace rimu::mc

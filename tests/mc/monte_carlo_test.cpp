@@ -90,8 +90,8 @@ TEST(MonteCarlo, EpsaStageOfModifiedEpsaIsEpsa) {
 // reports, so only a real change of behaviour fails them.
 TEST(MonteCarloStatistics, SmallAngleDoubleFaultAtFn10IsDetectedAndIsolated) {
   const auto t = MonteCarlo(settings(2)).run(FaultScenario{fdi::SensorSet{0, 3}, 10.0, FaultSigns::same}, 2000, false);
-  EXPECT_GE(t.epsa.detected(), 1980);                             // >= 99%; paper 100%
-  EXPECT_GE(t.epsa.exact_isolated, 1800);                         // >= 90%; paper 92.9%, ours 92.5%
+  EXPECT_GE(t.epsa.detected(), 1980);      // >= 99%; paper 100%
+  EXPECT_GE(t.epsa.exact_isolated, 1800);  // >= 90%; paper 92.9%, ours 92.5%
 }
 
 TEST(MonteCarloStatistics, WideAngleDoubleFaultIsolatesAboutThreeQuartersAtFn10) {

@@ -25,15 +25,20 @@ TEST(HealthReport, TableShowsEverySensorAndFlagsTheUnhealthy) {
   EXPECT_NE(table.find("sensors: 4, 1 faulty (3), 1 ok, 1 stale (4), 1 suspect (2)"), std::string::npos) << table;
   EXPECT_NE(table.find("fault: capability=single_only, not_isolable=false"), std::string::npos) << table;
   EXPECT_NE(table.find("specific force (m/s^2): [0.0100, -0.0200, 9.8100]"), std::string::npos) << table;
-  EXPECT_NE(table.find("bus: sources=[error= level=ok name=can0 state=up; error=no device level=bus_off name=slcan state=retrying], state=ok"),
-            std::string::npos) << table;
+  EXPECT_NE(table.find("bus: sources=[error= level=ok name=can0 state=up; error=no device level=bus_off name=slcan "
+                       "state=retrying], state=ok"),
+            std::string::npos)
+      << table;
   EXPECT_NE(table.find("id  state    reason         since                        fault estimate (m/s^2)  bias (m/s^2)"),
-            std::string::npos) << table;
+            std::string::npos)
+      << table;
   EXPECT_NE(table.find(" 3  FAULTY   parity_double  2025-12-06T05:46:40.000000Z                 -1.2500        0.0031"),
-            std::string::npos) << table;
+            std::string::npos)
+      << table;
   EXPECT_NE(table.find(" 1  ok       none"), std::string::npos) << table;
   EXPECT_NE(table.find(" 4  STALE    no_data        2025-12-06T05:46:30.000000Z                       -"),
-            std::string::npos) << table;
+            std::string::npos)
+      << table;
 }
 
 TEST(HealthReport, MissingFieldsAreDashesNotCrashes) {
@@ -46,8 +51,9 @@ TEST(HealthReport, MissingFieldsAreDashesNotCrashes) {
 
 TEST(HealthReport, WatchLineIsOneLineWithReasonsForTheUnhealthy) {
   const std::string line = render_health_line(sample_health());
-  EXPECT_EQ(line, "2025-12-06T05:46:40.123456Z  epoch 1234  1:ok 2:SUSPECT(parity_single) "
-                  "3:FAULTY(parity_double) 4:STALE(no_data)");
+  EXPECT_EQ(line,
+            "2025-12-06T05:46:40.123456Z  epoch 1234  1:ok 2:SUSPECT(parity_single) "
+            "3:FAULTY(parity_double) 4:STALE(no_data)");
 }
 
 TEST(HealthReport, FlatRenderingOfNestedCounters) {

@@ -134,8 +134,9 @@ TEST_F(Rimuctl, ResetAllowedAndRefusedByTheDaemon) {
 }
 
 TEST_F(Rimuctl, ResetByAnotherUserIsRefused) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root to create a second user and run rimuctl as it"
-                                  " (a user namespace without newuidmap maps this one uid only): run as root";
+  if (geteuid() != 0)
+    GTEST_SKIP() << "needs root to create a second user and run rimuctl as it"
+                    " (a user namespace without newuidmap maps this one uid only): run as root";
   ensure_test_user("rimud-test-peer");
   auto settings = default_settings();
   settings.unix_mode = 0666;
@@ -183,7 +184,8 @@ TEST_F(Rimuctl, NoDaemonIsAClearError) {
   const std::string path = dir_.file("absent.sock");
   CommandResult r = run_command({RIMUCTL_PATH, "--socket", path, "health"});
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "rimuctl: cannot connect to " + path + ": No such file or directory (is rimud running? is --socket right?)\n");
+  EXPECT_EQ(r.err, "rimuctl: cannot connect to " + path +
+                       ": No such file or directory (is rimud running? is --socket right?)\n");
   EXPECT_TRUE(r.out.empty());
 
   // A socket file left behind by a dead daemon.
@@ -195,7 +197,8 @@ TEST_F(Rimuctl, NoDaemonIsAClearError) {
   close(fd);
   r = run_command({RIMUCTL_PATH, "--socket", path, "stats"});
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(path + ": Connection refused (the socket file exists but nothing listens"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(path + ": Connection refused (the socket file exists but nothing listens"), std::string::npos)
+      << r.err;
 }
 
 TEST_F(Rimuctl, InaccessibleSocketIsAClearError) {

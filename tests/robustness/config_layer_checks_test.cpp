@@ -69,14 +69,16 @@ TEST(LoaderLayerChecks, TwoNodesOnOneAxisAreRefusedNamingBoth) {
     ASSERT_EQ(problems.size(), 1U);
     EXPECT_EQ(problems[0].key, "node[0].axis");
     EXPECT_EQ(problems[0].line, 4U);
-    const std::string expected = sign > 0 ? "node 3 has the same axis as node 1" : "node 3 has the opposite axis of node 1";
+    const std::string expected = sign > 0 ? "node 3 has the same axis as node 1"
+                                          : "node 3 has the opposite axis of node 1";
     EXPECT_NE(problems[0].message.find(expected), std::string::npos) << problems[0].to_string();
   }
   // Two configured on one axis (the others on the cone): the later is the one named.
   const auto problems = problems_of("[imu]\nnode_count = 5\n" + node(1, "[0, 1, 0]") + node(3, "[0, 2, 0]"));
   ASSERT_GE(problems.size(), 1U);
   EXPECT_EQ(problems[0].key, "node[1].axis");
-  EXPECT_NE(problems[0].message.find("node 3 has the same axis as node 1"), std::string::npos) << problems[0].to_string();
+  EXPECT_NE(problems[0].message.find("node 3 has the same axis as node 1"), std::string::npos)
+      << problems[0].to_string();
 }
 
 TEST(LoaderLayerChecks, TheEnginesOwnRefusalsNameTheKeyAndLine) {
@@ -134,8 +136,9 @@ TEST(EngineConfidence, ASensorNoRelationMonitorsHasConfidenceZeroNeverNaN) {
   for (std::int64_t e = 0; e < 400; ++e) {
     for (int k = 0; k < 4; ++k) {
       // Deterministic ripple, and from epoch 200 a bias on the z sensor no relation can see.
-      readings[static_cast<std::size_t>(k)].value_mps2 =
-          geometry.axis(k).dot(f) + 0.01 * std::sin(0.7 * static_cast<double>(e) + k) + (k == 2 && e >= 200 ? 5.0 : 0.0);
+      readings[static_cast<std::size_t>(k)].value_mps2 = geometry.axis(k).dot(f) +
+                                                         0.01 * std::sin(0.7 * static_cast<double>(e) + k) +
+                                                         (k == 2 && e >= 200 ? 5.0 : 0.0);
     }
     const fdi::HealthStatus& st = engine.update(e * 10'000'000, readings);
     for (int k = 0; k < 4; ++k) {

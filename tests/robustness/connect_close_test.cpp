@@ -32,10 +32,10 @@ TEST_F(ConnectClose, TenThousandTimesLeaksNothingAndTheServerStillAnswers) {
   for (int i = 0; i < kConnections; ++i) {
     LineClient client = LineClient::connect_unix(socket_path());
     switch (i % 4) {
-      case 0: break;                                             // before the greeting
-      case 1: client.send("?HEALTH;\n"); break;                  // a reply left unread
+      case 0: break;                                               // before the greeting
+      case 1: client.send("?HEALTH;\n"); break;                    // a reply left unread
       case 2: ASSERT_TRUE(client.read_line().has_value()); break;  // read VERSION, then close
-      case 3: client.send("?STA"); break;                        // half a request line
+      case 3: client.send("?STA"); break;                          // half a request line
     }
   }
   EXPECT_TRUE(eventually([&] { return client_count() == 0; }, std::chrono::seconds(20)))

@@ -183,8 +183,8 @@ TEST(EndOfTime, RimudReplaysALogDated2262WithALongBudgetAndExits) {
     }
   }
   test::write_file(dir + "/year2262.log", log);
-  test::RunningProcess rimud({RIMUD_BINARY, "--config", dir + "/budget1s.toml", "--replay",
-                              dir + "/year2262.log", "--speed", "max"});
+  test::RunningProcess rimud(
+      {RIMUD_BINARY, "--config", dir + "/budget1s.toml", "--replay", dir + "/year2262.log", "--speed", "max"});
   const int status = rimud.wait(30'000);
   if (status == -1) rimud.signal(SIGKILL);
   ASSERT_EQ(status, 0) << "rimud did not finish the replay in 30 s\n" << rimud.err();

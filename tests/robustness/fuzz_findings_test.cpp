@@ -46,8 +46,9 @@ TEST(FuzzFindings, AJsonErrorEchoesABoundedPrintableExcerpt) {
   // The shape of the fuzzer's input (newlines after a number, then a control character),
   // a long string cut by a control character, and one never closed.
   const std::string newlines(2000, '\n');
-  for (const std::string& line : {"?RESET={\"tensor\":421.967" + newlines + "\x11" + newlines,
-                                  "?WATCH=\"" + std::string(4000, 'A') + "\x01", "?WATCH={\"" + std::string(4000, 'A')}) {
+  for (const std::string& line :
+       {"?RESET={\"tensor\":421.967" + newlines + "\x11" + newlines, "?WATCH=\"" + std::string(4000, 'A') + "\x01",
+        "?WATCH={\"" + std::string(4000, 'A')}) {
     ParsedRequest parsed;
     ASSERT_NO_THROW(parsed = parse_request_line(line));
     const auto* error = std::get_if<RequestError>(&parsed);

@@ -22,8 +22,8 @@ inline constexpr std::int64_t kStart_ns = 1'700'000'000'000'000'000;
 class NodeTraffic {
  public:
   struct Node {
-    double drift_ppm = 0.0;       // the node clock runs fast by this much
-    double clock_offset_us = 0.0; // node time at host kStart_ns
+    double drift_ppm = 0.0;        // the node clock runs fast by this much
+    double clock_offset_us = 0.0;  // node time at host kStart_ns
     std::uint8_t counter = 0;
     bool silent = false;
   };
@@ -33,7 +33,8 @@ class NodeTraffic {
         map_(drivers::NodeIdMap::kDefaultBase, node_count),
         period_ns_(std::llround(1e9 / rate_hz)),
         nodes_(static_cast<std::size_t>(node_count)) {
-    for (std::size_t k = 0; k < nodes_.size(); ++k) nodes_[k].clock_offset_us = 1'234'567.0 * static_cast<double>(k + 1);
+    for (std::size_t k = 0; k < nodes_.size(); ++k)
+      nodes_[k].clock_offset_us = 1'234'567.0 * static_cast<double>(k + 1);
   }
 
   Node& node(int k) { return nodes_[static_cast<std::size_t>(k - 1)]; }

@@ -117,7 +117,7 @@ TEST(NodeClockDrift, PastTheProtocolsBoundIsFollowedToTheModelsLimitAndNeverBlam
   run.traffic.node(2).drift_ppm = 150.0;    // past the protocol, within the model
   run.traffic.node(3).drift_ppm = 1000.0;   // fast, far past both
   run.traffic.node(5).drift_ppm = -1000.0;  // slow, far past both
-  run.rounds(0, 3000);  // 30 s
+  run.rounds(0, 3000);                      // 30 s
 
   const auto s2 = run.pipeline.aligner().node_stats(2);
   const auto s3 = run.pipeline.aligner().node_stats(3);
@@ -142,8 +142,8 @@ TEST(NodeClockDrift, PastTheProtocolsBoundIsFollowedToTheModelsLimitAndNeverBlam
   for (const fdi::HealthStatus& h : run.statuses) {
     for (int k = 0; k < kNodes; ++k) {
       const SensorState st = h.sensors[static_cast<std::size_t>(k)].state;
-      ASSERT_TRUE(st == SensorState::ok || st == SensorState::stale) << "sensor " << k + 1 << " state "
-                                                                       << static_cast<int>(st);
+      ASSERT_TRUE(st == SensorState::ok || st == SensorState::stale)
+          << "sensor " << k + 1 << " state " << static_cast<int>(st);
     }
   }
   EXPECT_EQ(run.pipeline.health().isolations_total, 0U);

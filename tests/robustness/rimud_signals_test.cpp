@@ -112,7 +112,7 @@ TEST(RimudSignals, AFileSizeLimitFailsRecorderWritesAsEfbigAndTheDaemonRunsOn) {
   EXPECT_NE(file["error"].get<std::string>().find("File too large"), std::string::npos) << file.dump();
   EXPECT_GT(file["bytes_dropped"].get<std::uint64_t>(), 0U) << file.dump();
   EXPECT_LE(file["bytes_written"].get<std::uint64_t>(), kLimitBytes) << file.dump();
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat((rig.dir() + "/frames.log").c_str(), &st), 0);
   EXPECT_LE(static_cast<std::size_t>(st.st_size), kLimitBytes);
   EXPECT_GT(static_cast<std::size_t>(st.st_size), kLimitBytes / 2);
@@ -257,7 +257,8 @@ TEST(RimudListeners, NoNetworkSocketUnlessConfiguredAndThenOnlyLoopback) {
     ASSERT_TRUE(client.connected()) << rig.daemon().err();
     ASSERT_TRUE(rig.daemon().stderr_shows("rimud: running (")) << rig.daemon().err();
     EXPECT_TRUE(internet_sockets_of(rig.daemon().pid()).empty())
-        << "without tcp_port rimud holds an internet socket: " << ::testing::PrintToString(internet_sockets_of(rig.daemon().pid()));
+        << "without tcp_port rimud holds an internet socket: "
+        << ::testing::PrintToString(internet_sockets_of(rig.daemon().pid()));
     rig.stop_feeding();
     rig.daemon().signal(SIGTERM);
     EXPECT_EQ(rig.daemon().wait(10'000), 0) << rig.daemon().err();

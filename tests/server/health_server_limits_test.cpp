@@ -187,8 +187,8 @@ TEST_F(Limits, ConnectAndCloseManyTimesLeaksNothing) {
   for (int i = 0; i < 600; ++i) {
     LineClient client = LineClient::connect_unix(socket_path());
     switch (i % 3) {
-      case 0: break;                                    // close before reading anything
-      case 1: client.send("?HEALTH;\n"); break;         // close with a reply unread
+      case 0: break;                                               // close before reading anything
+      case 1: client.send("?HEALTH;\n"); break;                    // close with a reply unread
       case 2: EXPECT_TRUE(client.read_line().has_value()); break;  // read VERSION, close
     }
   }

@@ -17,7 +17,8 @@ TEST_F(Protocol, VersionOnConnectAndOnRequest) {
   start_server();
   LineClient client = LineClient::connect_unix(socket_path());
   const auto greeting = client.read_json();
-  EXPECT_EQ(greeting, (nlohmann::json{{"class", "VERSION"}, {"release", "9.9.9-test"}, {"proto_major", 1}, {"proto_minor", 0}}));
+  EXPECT_EQ(greeting,
+            (nlohmann::json{{"class", "VERSION"}, {"release", "9.9.9-test"}, {"proto_major", 1}, {"proto_minor", 0}}));
   client.send("?VERSION;\n");
   EXPECT_EQ(client.read_json(), greeting);
 }
@@ -99,8 +100,7 @@ TEST_F(Protocol, MalformedRequestsGetAnErrorAndTheConnectionStaysUsable) {
     client.send(request + "\n");
     const auto reply = client.read_json();
     EXPECT_EQ(reply["class"], "ERROR") << request;
-    EXPECT_NE(reply.value("message", "").find(expected), std::string::npos)
-        << request << " -> " << reply.dump();
+    EXPECT_NE(reply.value("message", "").find(expected), std::string::npos) << request << " -> " << reply.dump();
   }
   client.send("?HEALTH;\n");
   EXPECT_EQ(client.read_json()["class"], "HEALTH");

@@ -37,8 +37,9 @@ int in_child(Body body) {
 }
 
 TEST(PrivilegeDrop, RootBecomesTheUserWithItsGroupsAndCannotReturn) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root to create a user and become it"
-                                  " (a user namespace without newuidmap maps this one uid only): run as root";
+  if (geteuid() != 0)
+    GTEST_SKIP() << "needs root to create a user and become it"
+                    " (a user namespace without newuidmap maps this one uid only): run as root";
   const uid_t uid = ensure_test_user("rimud-test-daemon");
   const gid_t extra = ensure_test_group("rimud-test-dialout");
   ensure_user_in_group("rimud-test-daemon", "rimud-test-dialout");

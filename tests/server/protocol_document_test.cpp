@@ -27,8 +27,8 @@ TEST(ProtocolDocument, NamesTheVersionTheSocketAndTheLimits) {
   const std::string doc = protocol_document();
   const std::string version = std::to_string(kProtoMajor) + "." + std::to_string(kProtoMinor);
   EXPECT_TRUE(contains(doc, "# rimud health socket protocol (proto " + version + ")"));
-  EXPECT_TRUE(contains(doc, "\"proto_major\":" + std::to_string(kProtoMajor) +
-                                ",\"proto_minor\":" + std::to_string(kProtoMinor)));
+  EXPECT_TRUE(contains(
+      doc, "\"proto_major\":" + std::to_string(kProtoMajor) + ",\"proto_minor\":" + std::to_string(kProtoMinor)));
   EXPECT_TRUE(contains(doc, std::string("`") + kDefaultSocketPath + "`"));
   EXPECT_TRUE(contains(doc, "| request line | " + std::to_string(kDefaultMaxRequestBytes) + " bytes"));
   EXPECT_EQ(kDefaultMaxPendingBytesPerClient, std::size_t{1} << 20);
@@ -37,12 +37,12 @@ TEST(ProtocolDocument, NamesTheVersionTheSocketAndTheLimits) {
 
 TEST(ProtocolDocument, DescribesEveryObjectClassAndRequestWord) {
   const std::string doc = protocol_document();
-  for (const char* cls : {kClassVersion, kClassHealth, kClassStats, kClassConfig, kClassWatch, kClassReset,
-                          kClassError}) {
+  for (const char* cls :
+       {kClassVersion, kClassHealth, kClassStats, kClassConfig, kClassWatch, kClassReset, kClassError}) {
     EXPECT_TRUE(contains(doc, std::string("### ") + cls + "\n")) << cls;
   }
-  for (const char* word : {kRequestVersion, kRequestHealth, kRequestWatch, kRequestStats, kRequestConfig,
-                           kRequestReset}) {
+  for (const char* word :
+       {kRequestVersion, kRequestHealth, kRequestWatch, kRequestStats, kRequestConfig, kRequestReset}) {
     EXPECT_TRUE(contains(doc, "| `" + request_line(word).substr(0, 1 + std::string(word).size()))) << word;
   }
 }

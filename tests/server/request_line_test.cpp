@@ -75,8 +75,7 @@ TEST(RequestLine, WatchArguments) {
   const auto only_epochs = std::get<WatchArguments>(expect_request(R"(?WATCH={"epochs":0};)").arguments);
   EXPECT_FALSE(only_epochs.enable.has_value());
   EXPECT_EQ(only_epochs.epochs, 0u);
-  EXPECT_EQ(std::get<WatchArguments>(expect_request(R"(?WATCH={"epochs":4294967295})").arguments).epochs,
-            4294967295u);
+  EXPECT_EQ(std::get<WatchArguments>(expect_request(R"(?WATCH={"epochs":4294967295})").arguments).epochs, 4294967295u);
 }
 
 TEST(RequestLine, ResetArguments) {

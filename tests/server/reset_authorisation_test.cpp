@@ -122,8 +122,9 @@ TEST_F(Reset, OtherUserIsRefused) {
 }
 
 TEST_F(Reset, SupplementaryAdminGroupMemberMayReset) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root to create a user in an admin group and become it"
-                                  " (a user namespace without newuidmap maps this one uid only): run as root";
+  if (geteuid() != 0)
+    GTEST_SKIP() << "needs root to create a user in an admin group and become it"
+                    " (a user namespace without newuidmap maps this one uid only): run as root";
   ensure_test_group("rimud-test-admins");
   const uid_t operator_uid = ensure_test_user("rimud-test-operator");
   ensure_user_in_group("rimud-test-operator", "rimud-test-admins");
@@ -138,8 +139,9 @@ TEST_F(Reset, SupplementaryAdminGroupMemberMayReset) {
 }
 
 TEST_F(Reset, MembershipIsReadAtRequestTime) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root to create a user, change its groups and become it"
-                                  " (a user namespace without newuidmap maps this one uid only): run as root";
+  if (geteuid() != 0)
+    GTEST_SKIP() << "needs root to create a user, change its groups and become it"
+                    " (a user namespace without newuidmap maps this one uid only): run as root";
   ensure_test_group("rimud-test-late-admins");
   const uid_t late = ensure_test_user("rimud-test-late");
   run_as_root_ignoring_errors("gpasswd --delete rimud-test-late rimud-test-late-admins");

@@ -104,8 +104,7 @@ class LineClient {
 
 // Waits until predicate() holds, polling; false on timeout. Only for state owned by another
 // thread (client_count), never as a performance measure.
-bool eventually(const std::function<bool()>& predicate,
-                std::chrono::milliseconds timeout = std::chrono::seconds(5));
+bool eventually(const std::function<bool()>& predicate, std::chrono::milliseconds timeout = std::chrono::seconds(5));
 
 // A fresh directory under /tmp, removed with everything in it at destruction.
 class TempDir {

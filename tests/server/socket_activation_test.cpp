@@ -119,7 +119,8 @@ TEST(SocketActivation, APassedFdThatIsNotAListeningSocketIsAClearError) {
   close(report[1]);
   const std::string message = read_report(report[0]);
   EXPECT_EQ(wait_exit_status(child), 10);
-  EXPECT_EQ(message, "socket activation: fd 3 is not a listening Unix or TCP stream socket: Socket operation on non-socket");
+  EXPECT_EQ(message,
+            "socket activation: fd 3 is not a listening Unix or TCP stream socket: Socket operation on non-socket");
 }
 
 TEST(SocketActivation, WithoutActivationItBindsItsOwnPath) {

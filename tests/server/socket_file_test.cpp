@@ -117,8 +117,9 @@ TEST_F(SocketFile, NeverObservedWithOtherPermissions) {
 }
 
 TEST_F(SocketFile, GroupPermissionsAreWhatDecidesWhoConnects) {
-  if (geteuid() != 0) GTEST_SKIP() << "needs root to create two users and become each"
-                                  " (a user namespace without newuidmap maps this one uid only): run as root";
+  if (geteuid() != 0)
+    GTEST_SKIP() << "needs root to create two users and become each"
+                    " (a user namespace without newuidmap maps this one uid only): run as root";
   const gid_t group = ensure_test_group("rimud-test-sock");
   const uid_t member = ensure_test_user("rimud-test-member");
   const uid_t outsider = ensure_test_user("rimud-test-peer");

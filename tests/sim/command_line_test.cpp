@@ -47,7 +47,8 @@ Result run(std::vector<std::string> args) {
   return r;
 }
 
-const char* const kGood = "[scenario]\nduration_s = 2\nseed = 5\n[[fault]]\nnode = 2\nkind = \"bias\"\nonset_s = 1\nmagnitude_mps2 = 0.1\n";
+const char* const kGood =
+    "[scenario]\nduration_s = 2\nseed = 5\n[[fault]]\nnode = 2\nkind = \"bias\"\nonset_s = 1\nmagnitude_mps2 = 0.1\n";
 
 class SimCommandLine : public ::testing::Test {
  protected:
@@ -163,7 +164,8 @@ TEST_F(SimCommandLine, BadScenarioExitsWithDataErrorAndWritesNothing) {
 TEST_F(SimCommandLine, BadTrajectoryCsvExitsWithDataErrorNamingTheCsvLine) {
   write_file(temp_path("cli_bad.csv"), "0,0,0,9.8\n1,0,x,9.8\n");
   const std::string s = temp_path("cli_traj.toml");
-  write_file(s, "[scenario]\nduration_s = 1\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"" + testing::temp_name("cli_bad.csv") + "\"\n");
+  write_file(s, "[scenario]\nduration_s = 1\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"" +
+                    testing::temp_name("cli_bad.csv") + "\"\n");
   const Result r = run({s, "-o", log_});
   EXPECT_EQ(r.status, kExitDataError);
   EXPECT_NE(r.err.find(testing::temp_name("cli_bad.csv") + ":2: column 3 (fy_mps2)"), std::string::npos) << r.err;
@@ -193,7 +195,8 @@ TEST_F(SimCommandLine, NonRegularTargetsAreWrittenInPlace) {
 TEST(SimExecutable, WritesTheLogToStandardOutputAndExitsWithItsStatus) {
   const std::string s = temp_path("exe.toml");
   write_file(s, kGood);
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen((std::string(RIMU_SIM_EXE) + " " + s + " -o -").c_str(), "r"), ::pclose);
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen((std::string(RIMU_SIM_EXE) + " " + s + " -o -").c_str(), "r"),
+                                             ::pclose);
   ASSERT_TRUE(pipe);
   std::string out;
   std::array<char, 4096> buf{};

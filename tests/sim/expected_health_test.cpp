@@ -113,8 +113,8 @@ TEST(ExpectedHealth, FlatLineLatchesAfterTwiceTheCheckLength) {
   c.flat_line_epochs = 50;
   ExpectedHealth h(kNodes, c);
   feed(h, 10.0, [](int n, double t, SampleObservation& o) {
-    if (n == 1 && t >= 2.995) o.raw = 42;                 // stuck from 3 s: 100 equal values at 3.99 s
-    if (n == 2 && t >= 2.995 && t < 3.695) o.raw = 43;      // 70 equal values: marginal only
+    if (n == 1 && t >= 2.995) o.raw = 42;               // stuck from 3 s: 100 equal values at 3.99 s
+    if (n == 2 && t >= 2.995 && t < 3.695) o.raw = 43;  // 70 equal values: marginal only
   });
   h.finish(end_ns(10.0));
   EXPECT_EQ(h.node(1).state, ExpectedState::faulty);

@@ -67,8 +67,9 @@ std::string as_python_can_prints(const std::string& log_path) {
       continue;
     }
     const bool extended = f.extended || f.error;
-    std::snprintf(line, sizeof line, "%s %s %X %d %d %d %d %d %s\n", time.c_str(), std::string(r.interface).c_str(), f.id,
-                  extended ? 1 : 0, f.remote ? 1 : 0, f.fd ? 1 : 0, (f.fd_flags & 1U) ? 1 : 0, f.length, hex(f).c_str());
+    std::snprintf(line, sizeof line, "%s %s %X %d %d %d %d %d %s\n", time.c_str(), std::string(r.interface).c_str(),
+                  f.id, extended ? 1 : 0, f.remote ? 1 : 0, f.fd ? 1 : 0, (f.fd_flags & 1U) ? 1 : 0, f.length,
+                  hex(f).c_str());
     out += line;
   }
   EXPECT_EQ(reader.counts().invalid, 0U) << reader.problem_report();
@@ -114,7 +115,9 @@ TEST(SimPythonCan, ReadsTheJunkTrafficScenarioAsWeDo) {
   expect_same_reading("junk_traffic");
 }
 
-TEST(SimPythonCan, ReadsAFaultScenarioOnAnotherInterfaceAsWeDo) { expect_same_reading("double_124_opposite_sign", "vcan1"); }
+TEST(SimPythonCan, ReadsAFaultScenarioOnAnotherInterfaceAsWeDo) {
+  expect_same_reading("double_124_opposite_sign", "vcan1");
+}
 
 TEST(SimPythonCan, ReadsABusOffScenarioAsWeDo) { expect_same_reading("bus_off_recovers"); }
 

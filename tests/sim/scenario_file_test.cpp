@@ -31,7 +31,8 @@ void expect_error(const std::string& toml, int line, std::initializer_list<std::
     EXPECT_EQ(e.line(), line) << e.what();
     const std::string what = e.what();
     EXPECT_EQ(what.rfind("dir/test.toml:" + std::to_string(line) + ": ", 0), 0U) << what;
-    for (const std::string& f : fragments) EXPECT_NE(what.find(f), std::string::npos) << "'" << f << "' not in: " << what;
+    for (const std::string& f : fragments)
+      EXPECT_NE(what.find(f), std::string::npos) << "'" << f << "' not in: " << what;
   }
 }
 
@@ -55,7 +56,8 @@ TEST(ScenarioFile, DefaultsAreTheProtocolDefaults) {
   const fdi::Geometry cone = fdi::Geometry::cone();
   ASSERT_EQ(s.axes.size(), 7U);
   for (int k = 0; k < 7; ++k) {
-    for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(s.axes[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)], cone.axes()(k, c));
+    for (int c = 0; c < 3; ++c)
+      EXPECT_DOUBLE_EQ(s.axes[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)], cone.axes()(k, c));
   }
   EXPECT_TRUE(s.faults.empty());
   EXPECT_TRUE(s.declared_states.empty());
@@ -223,12 +225,13 @@ magnitude = 0.1
 }
 
 TEST(ScenarioFile, KeysOfAnotherFaultKindAreUnknown) {
-  expect_error("[scenario]\nduration_s = 10\n[[fault]]\nnode = 1\nkind = \"ramp\"\nonset_s = 1\nmagnitude_mps2 = 0.1\n", 7,
-               {"key 'magnitude_mps2'", "unknown key", "rate_mps2_per_s"});
+  expect_error("[scenario]\nduration_s = 10\n[[fault]]\nnode = 1\nkind = \"ramp\"\nonset_s = 1\nmagnitude_mps2 = 0.1\n",
+               7, {"key 'magnitude_mps2'", "unknown key", "rate_mps2_per_s"});
 }
 
 TEST(ScenarioFile, UnknownTableIsRefused) {
-  expect_error("[scenario]\nduration_s = 10\n[sensor]\nsigma_mps2 = 0.1\n", 3, {"key 'sensor'", "unknown key", "sensors"});
+  expect_error("[scenario]\nduration_s = 10\n[sensor]\nsigma_mps2 = 0.1\n", 3,
+               {"key 'sensor'", "unknown key", "sensors"});
 }
 
 TEST(ScenarioFile, NegativeRateIsOutOfRange) {
@@ -250,8 +253,9 @@ TEST(ScenarioFile, NodeOfAPerNodeTableMustExist) {
 }
 
 TEST(ScenarioFile, OnsetAfterTheEndIsRefused) {
-  expect_error("[scenario]\nduration_s = 20\n[[fault]]\nnode = 2\nkind = \"bias\"\nonset_s = 25\nmagnitude_mps2 = 0.1\n", 6,
-               {"key 'onset_s'", "onset 25 s is not before the end of the scenario (20 s)"});
+  expect_error(
+      "[scenario]\nduration_s = 20\n[[fault]]\nnode = 2\nkind = \"bias\"\nonset_s = 25\nmagnitude_mps2 = 0.1\n", 6,
+      {"key 'onset_s'", "onset 25 s is not before the end of the scenario (20 s)"});
 }
 
 TEST(ScenarioFile, OnsetIsCheckedAgainstTheOverriddenDuration) {
@@ -261,8 +265,8 @@ TEST(ScenarioFile, OnsetIsCheckedAgainstTheOverriddenDuration) {
                {"key 'onset_s'", "(4 s, from --duration-s)"}, o);
   o.duration_s = 60.0;
   o.rate_hz = 1000.0;
-  const Scenario s = parse_scenario("[scenario]\nduration_s = 20\n[[fault]]\nnode = 2\nkind = \"stuck\"\nonset_s = 50\n",
-                                    "t.toml", o);
+  const Scenario s =
+      parse_scenario("[scenario]\nduration_s = 20\n[[fault]]\nnode = 2\nkind = \"stuck\"\nonset_s = 50\n", "t.toml", o);
   EXPECT_EQ(s.duration_s, 60.0);
   EXPECT_EQ(s.rate_hz, 1000.0);
 }
@@ -276,7 +280,8 @@ TEST(ScenarioFile, EndMustFollowOnsetAndLieInTheScenario) {
 
 TEST(ScenarioFile, WrongTypeIsNamed) {
   expect_error("[scenario]\nduration_s = \"ten\"\n", 2, {"key 'duration_s'", "must be a number, not a string"});
-  expect_error("[scenario]\nduration_s = 10\nnode_count = 7.5\n", 3, {"key 'node_count'", "must be an integer, not a float"});
+  expect_error("[scenario]\nduration_s = 10\nnode_count = 7.5\n", 3,
+               {"key 'node_count'", "must be an integer, not a float"});
 }
 
 TEST(ScenarioFile, MissingRequiredValuesAreNamed) {
@@ -308,8 +313,8 @@ TEST(ScenarioFile, RankDeficientAxesAreRefused) {
 }
 
 TEST(ScenarioFile, ConfiguredAxesAreNormalised) {
-  const Scenario s =
-      scenario_from("[scenario]\nduration_s = 10\nnode_count = 4\naxes = [[2, 0, 0], [0, 3, 0], [0, 0, 4], [1, 1, 1]]\n");
+  const Scenario s = scenario_from(
+      "[scenario]\nduration_s = 10\nnode_count = 4\naxes = [[2, 0, 0], [0, 3, 0], [0, 0, 4], [1, 1, 1]]\n");
   EXPECT_DOUBLE_EQ(s.axes[0][0], 1.0);
   EXPECT_DOUBLE_EQ(s.axes[2][2], 1.0);
   EXPECT_NEAR(s.axes[3][1], 1.0 / std::sqrt(3.0), 1e-15);
@@ -331,15 +336,18 @@ TEST(ScenarioFile, InconsistentBusValuesAreRefused) {
 }
 
 TEST(ScenarioFile, SinusoidAboveNyquistIsRefused) {
-  expect_error("[scenario]\nduration_s = 10\nrate_hz = 100\n[motion]\nkind = \"sinusoids\"\n[[motion.sinusoid]]\naxis = \"x\"\n"
-               "amplitude_mps2 = 1\nfrequency_hz = 60\n",
-               9, {"[[motion.sinusoid]] #1", "key 'frequency_hz'", "(0, 50)"});
+  expect_error(
+      "[scenario]\nduration_s = 10\nrate_hz = 100\n[motion]\nkind = \"sinusoids\"\n[[motion.sinusoid]]\naxis = \"x\"\n"
+      "amplitude_mps2 = 1\nfrequency_hz = 60\n",
+      9, {"[[motion.sinusoid]] #1", "key 'frequency_hz'", "(0, 50)"});
 }
 
 TEST(ScenarioFile, DeclaredStatesMustMatchTheNodes) {
-  expect_error("[scenario]\nduration_s = 10\n[expected]\nstates = [\"ok\", \"ok\"]\n", 4, {"key 'states'", "2 states for 7 nodes"});
-  expect_error("[scenario]\nduration_s = 10\nnode_count = 4\n[expected]\nstates = [\"ok\", \"ok\", \"ok\", \"broken\"]\n", 5,
-               {"key 'states'", "\"stale\""});
+  expect_error("[scenario]\nduration_s = 10\n[expected]\nstates = [\"ok\", \"ok\"]\n", 4,
+               {"key 'states'", "2 states for 7 nodes"});
+  expect_error(
+      "[scenario]\nduration_s = 10\nnode_count = 4\n[expected]\nstates = [\"ok\", \"ok\", \"ok\", \"broken\"]\n", 5,
+      {"key 'states'", "\"stale\""});
 }
 
 class TrajectoryCsv : public ::testing::Test {
@@ -367,7 +375,8 @@ class TrajectoryCsv : public ::testing::Test {
 };
 
 TEST_F(TrajectoryCsv, HeaderCommentsAndBlankLinesAreAccepted) {
-  write_file(temp_path("good.csv"), "# recorded\ntime_s, fx, fy, fz\n\n0, 0, 0, 9.8\n1.0, 1, 2, 3\n2.5, +4, -5e-1, 6\n");
+  write_file(temp_path("good.csv"),
+             "# recorded\ntime_s, fx, fy, fz\n\n0, 0, 0, 9.8\n1.0, 1, 2, 3\n2.5, +4, -5e-1, 6\n");
   const Scenario s = parse_scenario(scenario_with(testing::temp_name("good.csv")), ::testing::TempDir() + "s.toml");
   ASSERT_EQ(s.motion.trajectory.size(), 3U);
   EXPECT_EQ(s.motion.trajectory[2].time_s, 2.5);
@@ -379,9 +388,7 @@ TEST_F(TrajectoryCsv, NonNumberNamesLineAndColumn) {
   expect_csv_error("time_s,fx,fy,fz\n0,0,0,9.8\n1,0,abc,9.8\n2,0,0,9.8\n", 3, {"column 3 (fy_mps2)", "'abc'"});
 }
 
-TEST_F(TrajectoryCsv, WrongFieldCountIsRefused) {
-  expect_csv_error("0,0,0,9.8\n1,0,0\n2,0,0,9.8\n", 2, {"3 fields"});
-}
+TEST_F(TrajectoryCsv, WrongFieldCountIsRefused) { expect_csv_error("0,0,0,9.8\n1,0,0\n2,0,0,9.8\n", 2, {"3 fields"}); }
 
 TEST_F(TrajectoryCsv, TimeMustIncrease) {
   expect_csv_error("0,0,0,9.8\n1,0,0,9.8\n1,0,0,9.8\n2,0,0,9.8\n", 3, {"column 1 (time_s)", "does not increase"});
@@ -397,13 +404,15 @@ TEST_F(TrajectoryCsv, MustCoverTheScenario) {
     parse_scenario(scenario_with(testing::temp_name("short.csv"), 5.0), ::testing::TempDir() + "s.toml");
     ADD_FAILURE() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("covers 0 to 1 s; the scenario needs 0 to 5 s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("covers 0 to 1 s; the scenario needs 0 to 5 s"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("trajectory_csv"), std::string::npos) << e.what();
   }
 }
 
 TEST_F(TrajectoryCsv, MissingFileIsUnreadable) {
-  EXPECT_THROW(parse_scenario(scenario_with(testing::temp_name("missing.csv")), ::testing::TempDir() + "s.toml"), ScenarioUnreadable);
+  EXPECT_THROW(parse_scenario(scenario_with(testing::temp_name("missing.csv")), ::testing::TempDir() + "s.toml"),
+               ScenarioUnreadable);
 }
 
 TEST(ScenarioFileLoad, MissingScenarioFileIsUnreadable) {

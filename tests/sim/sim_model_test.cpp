@@ -202,9 +202,9 @@ TEST(NodeFaults, EachKindHasItsEffectOnlyWhileActive) {
   EXPECT_NEAR(f.at(2.5).offset_mps2, 0.5 + 0.05, 1e-12);  // bias and ramp add
   EXPECT_NEAR(f.at(3.5).offset_mps2, 0.15, 1e-12);        // bias over, ramp goes on
   EXPECT_EQ(f.at(4.5).noise_factor, 3.0);
-  EXPECT_EQ(f.at(5.5).noise_factor, 6.0);                 // factors multiply
+  EXPECT_EQ(f.at(5.5).noise_factor, 6.0);  // factors multiply
   EXPECT_TRUE(f.at(6.5).stuck);
-  EXPECT_FALSE(f.at(7.0).stuck);                          // end is exclusive
+  EXPECT_FALSE(f.at(7.0).stuck);  // end is exclusive
   EXPECT_TRUE(f.at(8.5).silent);
   EXPECT_FALSE(f.at(9.5).silent);
   EXPECT_EQ(f.at(10.5).flags, drivers::kNodeSelfTestFailed);
@@ -250,7 +250,8 @@ TEST(SimMotion, ProjectionOfStaticSinusoidsAndTrajectory) {
   m.sinusoids = {{0, 2.0, 0.5, 90.0}, {1, 5.0, 1.0, 0.0}};  // y is orthogonal to the axis
   AxisProjection moving(m, axis);
   EXPECT_NEAR(moving.specific_force_mps2(0.0), 0.8 * kStandardGravity_mps2 + 0.6 * 2.0, 1e-12);
-  EXPECT_NEAR(moving.specific_force_mps2(1.0), 0.8 * kStandardGravity_mps2 + 0.6 * 2.0 * std::cos(std::numbers::pi), 1e-12);
+  EXPECT_NEAR(moving.specific_force_mps2(1.0), 0.8 * kStandardGravity_mps2 + 0.6 * 2.0 * std::cos(std::numbers::pi),
+              1e-12);
 
   m.kind = MotionKind::trajectory;
   m.trajectory = {{0.0, {0.0, 0.0, 10.0}}, {1.0, {1.0, 0.0, 10.0}}, {3.0, {1.0, 0.0, 12.0}}};

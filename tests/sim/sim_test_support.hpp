@@ -47,7 +47,8 @@ inline std::uint64_t expected_sample_count(const NodeParameters& p, double rate_
 
 inline std::uint64_t expected_frame_count(const Simulation& sim) {
   std::uint64_t n = 0;
-  for (const NodeParameters& p : sim.nodes()) n += expected_sample_count(p, sim.scenario().rate_hz, sim.scenario().duration_s);
+  for (const NodeParameters& p : sim.nodes())
+    n += expected_sample_count(p, sim.scenario().rate_hz, sim.scenario().duration_s);
   return n;
 }
 

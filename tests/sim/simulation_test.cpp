@@ -87,7 +87,8 @@ TEST(Simulation, NodeClocksDriftWithinTheDatasheetAndCountersRoll) {
     }
     EXPECT_GE(wraps, 2);
     // Rate of the node clock against true time, from the ends of the run.
-    const double rate = (clock_us.back() - clock_us.front()) * 1e-6 / (f.back().sample_time_s - f.front().sample_time_s);
+    const double rate =
+        (clock_us.back() - clock_us.front()) * 1e-6 / (f.back().sample_time_s - f.front().sample_time_s);
     const double drift_ppm = (rate - 1.0) * 1e6;
     EXPECT_LE(std::abs(drift_ppm), 100.0 + 0.1);
     EXPECT_NEAR(drift_ppm, sim.nodes()[static_cast<std::size_t>(node - 1)].drift_ppm, 0.05);
@@ -105,12 +106,14 @@ TEST(Simulation, ValuesAreTheAxisProjectionOfGravityAtTheAttitude) {
   for (int node = 1; node <= 7; ++node) {
     const auto& h = sim.nodes()[static_cast<std::size_t>(node - 1)].axis;
     const double expected = h[0] * g[0] + h[1] * g[1] + h[2] * g[2];
-    EXPECT_NEAR(mean_value(of_node(frames, node), 0.0, 20.0), expected, 5 * 0.01 / std::sqrt(2000.0)) << "node " << node;
+    EXPECT_NEAR(mean_value(of_node(frames, node), 0.0, 20.0), expected, 5 * 0.01 / std::sqrt(2000.0))
+        << "node " << node;
   }
 }
 
 TEST(Simulation, SameSeedSameFramesAndBackgroundTrafficLeavesSamplesAlone) {
-  const std::string base = "[scenario]\nduration_s = 5\n[[fault]]\nnode = 2\nkind = \"bias\"\nonset_s = 1\nmagnitude_mps2 = 0.1\n";
+  const std::string base =
+      "[scenario]\nduration_s = 5\n[[fault]]\nnode = 2\nkind = \"bias\"\nonset_s = 1\nmagnitude_mps2 = 0.1\n";
   Simulation a(scenario_from(base), 9);
   Simulation b(scenario_from(base), 9);
   Simulation c(scenario_from(base), 10);
@@ -209,7 +212,8 @@ end_s = 3.5
   // Every missing frame shows as a counter gap (modulo 16) of the samples taken meanwhile.
   const double true_period_s = 0.01 / (1.0 + p.drift_ppm * 1e-6);
   auto index_of = [&](const SimulatedFrame& f) {
-    return static_cast<std::uint64_t>(std::llround((f.sample_time_s - p.phase_us * 1e-6 / (1.0 + p.drift_ppm * 1e-6)) / true_period_s));
+    return static_cast<std::uint64_t>(
+        std::llround((f.sample_time_s - p.phase_us * 1e-6 / (1.0 + p.drift_ppm * 1e-6)) / true_period_s));
   };
   std::uint64_t missing = index_of(n4.front()) + (c.samples - 1 - index_of(n4.back()));
   for (std::size_t i = 1; i < n4.size(); ++i) {
@@ -276,7 +280,7 @@ reboot_at_s = 3
     const std::uint32_t step = (n3[i].sample.node_time_us - n3[i - 1].sample.node_time_us) & 0xFFFFFFU;
     if (step != 10'000U) {
       ++jumps;
-      EXPECT_LT(n3[i].sample.node_time_us, 11'000U);       // near 0 again
+      EXPECT_LT(n3[i].sample.node_time_us, 11'000U);  // near 0 again
       EXPECT_GT(n3[i].sample_time_s, 3.0);
       EXPECT_EQ(n3[i].sample.counter, (n3[i - 1].sample.counter + 1) % 16);
     }
@@ -365,7 +369,8 @@ tail_max_ms = 30
 TEST(Simulation, TrajectoryIsFollowed) {
   const std::string csv = testing::temp_path("traj.csv");
   testing::write_file(csv, "0,0,0,9.8\n2,0,0,9.8\n4,3,0,9.8\n10,3,0,9.8\n");
-  Simulation sim(parse_scenario("[scenario]\nduration_s = 10\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"" + testing::temp_name("traj.csv") + "\"\n",
+  Simulation sim(parse_scenario("[scenario]\nduration_s = 10\n[motion]\nkind = \"trajectory\"\ntrajectory_csv = \"" +
+                                    testing::temp_name("traj.csv") + "\"\n",
                                 ::testing::TempDir() + "t.toml"),
                  3);
   const auto n1 = of_node(run_all(sim), 1);

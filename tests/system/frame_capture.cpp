@@ -47,9 +47,9 @@ struct CaptureOptions {
   int baud = 115200;
   std::uint64_t frames = 0;  // 0 = no count limit
   double seconds = 10.0;
-  std::string output_path;  // empty = stdout
-  std::string events_path;  // empty = stderr
-  std::string samples_path; // empty = do not decode
+  std::string output_path;   // empty = stdout
+  std::string events_path;   // empty = stderr
+  std::string samples_path;  // empty = do not decode
   std::int64_t retry_initial_ms = 100;
   std::int64_t retry_max_ms = 1000;  // short, so a test sees an interface come back quickly
 };
@@ -73,30 +73,26 @@ void write_sample(std::ostream& out, const std::string& source, const rimu::driv
   char value[32] = "none";
   if (s.has_value) std::snprintf(value, sizeof value, "%.6f", s.specific_force_mps2);
   out << "sample source=" << source << " node=" << s.node << " force_mps2=" << value
-      << " node_time_us=" << s.node_time_us << " counter=" << unsigned{s.counter}
-      << " status=" << unsigned{s.status} << '\n';
+      << " node_time_us=" << s.node_time_us << " counter=" << unsigned{s.counter} << " status=" << unsigned{s.status}
+      << '\n';
 }
 
-void write_decode_counts(std::ostream& events, const std::string& source,
-                         const rimu::drivers::SampleDecoder& decoder) {
+void write_decode_counts(std::ostream& events, const std::string& source, const rimu::drivers::SampleDecoder& decoder) {
   const auto& k = decoder.counts();
   events << "decoded source=" << source << " samples=" << k.samples << " no_value=" << k.no_value
          << " reserved_bit_set=" << k.reserved_bit_set << " error_frames=" << k.error_frames
          << " fd_frames=" << k.fd_frames << " remote_frames=" << k.remote_frames
          << " extended_frames=" << k.extended_frames << " unknown_id=" << k.unknown_id
-         << " wrong_length=" << k.wrong_length << " bus_error_frames=" << decoder.bus_state().error_frames
-         << '\n';
+         << " wrong_length=" << k.wrong_length << " bus_error_frames=" << decoder.bus_state().error_frames << '\n';
 }
 
-void write_summary(std::ostream& events, const FrameSource& source,
-                   const rimu::drivers::SocketCanSource* socketcan,
+void write_summary(std::ostream& events, const FrameSource& source, const rimu::drivers::SocketCanSource* socketcan,
                    const rimu::drivers::SerialSlcanSource* serial) {
   const auto& c = source.counters();
   const auto& s = source.status();
-  events << "summary source=" << source.name() << " state=" << to_string(s.state)
-         << " frames=" << c.frames << " bytes=" << c.bytes << " kernel_drops=" << c.kernel_drops
-         << " malformed=" << c.malformed << " truncated=" << c.truncated << " opens=" << c.opens
-         << " failures=" << c.failures;
+  events << "summary source=" << source.name() << " state=" << to_string(s.state) << " frames=" << c.frames
+         << " bytes=" << c.bytes << " kernel_drops=" << c.kernel_drops << " malformed=" << c.malformed
+         << " truncated=" << c.truncated << " opens=" << c.opens << " failures=" << c.failures;
   if (socketcan != nullptr) events << " without_kernel_time=" << socketcan->frames_without_kernel_time();
   if (serial != nullptr) {
     const auto& sl = serial->slcan_counters();
@@ -145,8 +141,8 @@ int capture(const CaptureOptions& options) {
     rimu::drivers::SocketCanConfig config;
     config.interface = interface;
     config.retry = retry;
-    auto source = std::make_unique<rimu::drivers::SocketCanSource>(
-        io, config, static_cast<std::uint16_t>(sources.size()));
+    auto source =
+        std::make_unique<rimu::drivers::SocketCanSource>(io, config, static_cast<std::uint16_t>(sources.size()));
     socketcan_of.push_back(source.get());
     serial_of.push_back(nullptr);
     log_names.push_back(interface);
@@ -157,8 +153,8 @@ int capture(const CaptureOptions& options) {
     config.port = port;
     config.baud = options.baud;
     config.retry = retry;
-    auto source = std::make_unique<rimu::drivers::SerialSlcanSource>(
-        io, config, static_cast<std::uint16_t>(sources.size()));
+    auto source =
+        std::make_unique<rimu::drivers::SerialSlcanSource>(io, config, static_cast<std::uint16_t>(sources.size()));
     socketcan_of.push_back(nullptr);
     serial_of.push_back(source.get());
     log_names.push_back(log_interface_name(port));
@@ -166,7 +162,8 @@ int capture(const CaptureOptions& options) {
   }
 
   // One decoder per source: each bus has its own error state.
-  std::vector<rimu::drivers::SampleDecoder> decoders(sources.size(), rimu::drivers::SampleDecoder{rimu::drivers::NodeIdMap{}});
+  std::vector<rimu::drivers::SampleDecoder> decoders(sources.size(),
+                                                     rimu::drivers::SampleDecoder{rimu::drivers::NodeIdMap{}});
   std::uint64_t captured = 0;
   std::string end_reason = "time";
   for (auto& source : sources) {
@@ -191,15 +188,15 @@ int capture(const CaptureOptions& options) {
     });
     source->on_status([&](const std::string& name, const SourceStatus& s) {
       events << "status time=" << realtime_text() << " source=" << name << " state=" << to_string(s.state)
-             << " failures=" << s.consecutive_failures << " retry_in_ms=" << s.retry_in_ms
-             << " error=" << s.error << '\n';
+             << " failures=" << s.consecutive_failures << " retry_in_ms=" << s.retry_in_ms << " error=" << s.error
+             << '\n';
       events.flush();
     });
   }
 
   boost::asio::steady_timer deadline(io);
-  deadline.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(options.seconds)));
+  deadline.expires_after(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(options.seconds)));
   deadline.async_wait([&](const boost::system::error_code& ec) {
     if (!ec) io.stop();
   });
@@ -240,8 +237,7 @@ int main(int argc, char** argv) {
   app.add_option("--events", options.events_path, "status and summary lines (default stderr)");
   app.add_option("--samples", options.samples_path,
                  "decode frames as protocol samples (default node map) and write them here");
-  app.add_option("--retry-initial-ms", options.retry_initial_ms, "first reopen delay")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--retry-initial-ms", options.retry_initial_ms, "first reopen delay")->check(CLI::PositiveNumber);
   app.add_option("--retry-max-ms", options.retry_max_ms, "longest reopen delay")->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);

@@ -96,9 +96,9 @@ TEST(BusState, EveryOtherClassIsCounted) {
 
 TEST(BusState, ErrorCountersFromData6And7) {
   BusState bus;
-  bus.apply(error_frame(can_error::kCounters | can_error::kController,
-                        {0, can_error::kCtrlRxWarning, 0, 0, 0, 0, 97, 12}),
-            1);
+  bus.apply(
+      error_frame(can_error::kCounters | can_error::kController, {0, can_error::kCtrlRxWarning, 0, 0, 0, 0, 97, 12}),
+      1);
   EXPECT_EQ(bus.tx_error_count, 97);
   EXPECT_EQ(bus.rx_error_count, 12);
 }

@@ -35,9 +35,7 @@ void run_until(boost::asio::io_context& io, Done done) {
   while (!done() && std::chrono::steady_clock::now() < deadline) io.run_one_for(50ms);
 }
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST(SocketCanSource, ReportsWhyItIsNotUpAndKeepsRetrying) {
   boost::asio::io_context io;

@@ -57,8 +57,7 @@ TEST(NodeIdMap, NodeCountOutsideFourToSixteenIsRefused) {
 
 TEST(NodeIdMap, DuplicateIdsNameBothNodes) {
   const std::vector<NodeIdOverride> overrides{{6, 0x102}};
-  EXPECT_EQ(error_of([&] { NodeIdMap(0x100, 7, overrides); }),
-            "node 2 and node 6 both use CAN ID 0x102");
+  EXPECT_EQ(error_of([&] { NodeIdMap(0x100, 7, overrides); }), "node 2 and node 6 both use CAN ID 0x102");
 }
 
 TEST(NodeIdMap, IdsOutsideElevenBitsAreRefused) {
@@ -71,8 +70,7 @@ TEST(NodeIdMap, IdsOutsideElevenBitsAreRefused) {
 
 TEST(NodeIdMap, OverrideForMissingNodeIsRefused) {
   const std::vector<NodeIdOverride> overrides{{8, 0x300}};
-  EXPECT_EQ(error_of([&] { NodeIdMap(0x100, 7, overrides); }),
-            "CAN ID override for node 8: node is outside 1..7");
+  EXPECT_EQ(error_of([&] { NodeIdMap(0x100, 7, overrides); }), "CAN ID override for node 8: node is outside 1..7");
   const std::vector<NodeIdOverride> twice{{2, 0x300}, {2, 0x301}};
   EXPECT_EQ(error_of([&] { NodeIdMap(0x100, 7, twice); }), "node 2 has more than one CAN ID override");
 }

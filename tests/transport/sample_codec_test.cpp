@@ -44,12 +44,11 @@ TEST(SampleCodec, ValueIsSignedLittleEndianMicroMetresPerSecondSquared) {
     double expected_mps2;
   };
   const Case cases[] = {
-      {{0xC0, 0xBD, 0xF0, 0xFF}, -1.0},            // -1000000
-      {{0x40, 0x42, 0x0F, 0x00}, 1.0},             // 1000000
-      {{0x01, 0x00, 0x00, 0x00}, 1e-6},
-      {{0xFF, 0xFF, 0xFF, 0xFF}, -1e-6},
-      {{0xFF, 0xFF, 0xFF, 0x7F}, 2147.483647},     // INT32_MAX
-      {{0x01, 0x00, 0x00, 0x80}, -2147.483647},    // INT32_MIN + 1: lowest real value
+      {{0xC0, 0xBD, 0xF0, 0xFF}, -1.0},  // -1000000
+      {{0x40, 0x42, 0x0F, 0x00}, 1.0},   // 1000000
+      {{0x01, 0x00, 0x00, 0x00}, 1e-6},         {{0xFF, 0xFF, 0xFF, 0xFF}, -1e-6},
+      {{0xFF, 0xFF, 0xFF, 0x7F}, 2147.483647},   // INT32_MAX
+      {{0x01, 0x00, 0x00, 0x80}, -2147.483647},  // INT32_MIN + 1: lowest real value
       {{0x00, 0x00, 0x00, 0x00}, 0.0},
   };
   for (const Case& c : cases) {
@@ -90,9 +89,7 @@ TEST(SampleCodec, NodeTimestampIsUint24LittleEndian) {
 
 TEST(SampleCodec, StatusByteCounterAndFlags) {
   SampleDecoder decoder{NodeIdMap{}};
-  auto status = [&](std::uint8_t b7) {
-    return *decoder.decode(received(frame(0x103, {0, 0, 0, 0, 0, 0, 0, b7})));
-  };
+  auto status = [&](std::uint8_t b7) { return *decoder.decode(received(frame(0x103, {0, 0, 0, 0, 0, 0, 0, b7}))); };
   EXPECT_EQ(status(0x0F).counter, 15);
   EXPECT_EQ(status(0x0F).status, 0);
   EXPECT_EQ(status(0x10).status, kNodeSaturated);

@@ -25,8 +25,8 @@ struct MixedDeployment : ::testing::Test {
   // Nodes 1-4 on can0, 5-6 on a serial adapter, 7 on vcan0.
   NodeSourceSelection selection{{"can0", "can0", "can0", "can0", "/dev/ttyUSB0", "/dev/ttyUSB0", "vcan0"}};
   std::vector<NodeSample> out;
-  SampleRouter router{map, selection, {"can0", "/dev/ttyUSB0", "vcan0"},
-                      [this](const NodeSample& s) { out.push_back(s); }};
+  SampleRouter router{
+      map, selection, {"can0", "/dev/ttyUSB0", "vcan0"}, [this](const NodeSample& s) { out.push_back(s); }};
 
   ReceivedFrame on(std::uint16_t source, const NodeSample& s, std::int64_t t) {
     return ReceivedFrame{encode_sample(s, map), t, source};
@@ -102,8 +102,7 @@ TEST(SampleRouter, ConfigurationErrorsNameTheNodeAndSource) {
   EXPECT_EQ(error_of(sel, {"can0"}), "node 3 is on source 'can9', which is not configured");
   EXPECT_EQ(error_of(NodeSourceSelection::all_on("can0", 6), {"can0"}),
             "source selection names a source for 6 nodes, the CAN ID map has 7");
-  EXPECT_EQ(error_of(NodeSourceSelection::all_on("can0", 7), {"can0", "can0"}),
-            "source 'can0' is listed twice");
+  EXPECT_EQ(error_of(NodeSourceSelection::all_on("can0", 7), {"can0", "can0"}), "source 'can0' is listed twice");
   EXPECT_EQ(error_of(NodeSourceSelection::all_on("can0", 7), {"can0"}), "<no error>");
 }
 

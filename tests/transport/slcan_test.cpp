@@ -53,7 +53,7 @@ Recording adapter_recording() {
   r.frames.push_back({standard(0x107, {0x00, 0x00, 0x00, 0x80, 0x01, 0x02, 0x03, 0x05}), 59999});
   r.stream += "garbage\r";
   r.stream += std::string(45, 'A') + "\r";  // overlong
-  r.stream += "t10";                          // cut short by the adapter's error bell
+  r.stream += "t10";                        // cut short by the adapter's error bell
   r.stream += "\a";
   r.stream += "T1234567830102030000\r";  // extended, timestamp 0
   CanFrame ext = standard(0x12345678, {0x01, 0x02, 0x03});
@@ -75,9 +75,11 @@ Recording adapter_recording() {
   r.stream += "t10821\r";  // odd digit count
   r.stream += "t1020\r";   // zero-length frame
   r.frames.push_back({standard(0x102, {}), std::nullopt});
-  r.stream += "t10\x01" "5\r";  // binary byte inside a line
-  r.stream += "t1031AAFFFF\r";   // timestamp 0xFFFF > 59999
-  r.stream += "t1031ab\r\n";     // lowercase hex, \r\n line end
+  r.stream +=
+      "t10\x01"
+      "5\r";                    // binary byte inside a line
+  r.stream += "t1031AAFFFF\r";  // timestamp 0xFFFF > 59999
+  r.stream += "t1031ab\r\n";    // lowercase hex, \r\n line end
   r.frames.push_back({standard(0x103, {0xAB}), std::nullopt});
   return r;
 }
@@ -164,9 +166,17 @@ TEST(SlcanLine, RefusesIdentifiersOutOfRangeAndBadDigits) {
 
 TEST(SlcanEncoder, MatchesTheDatasheetLines) {
   const CanFrame f = standard(0x101, {0x0A, 0x1B, 0x2C, 0x3D, 0x4E, 0x5F, 0x60, 0x01});
-  EXPECT_EQ(encode_slcan(f), "t1018" "0A1B2C3D4E5F6001\r");
-  EXPECT_EQ(encode_slcan(f, 1234), "t1018" "0A1B2C3D4E5F6001" "04D2\r");
-  EXPECT_EQ(encode_slcan(f, 60001), "t1018" "0A1B2C3D4E5F6001" "0001\r");  // adapter clock wraps
+  EXPECT_EQ(encode_slcan(f),
+            "t1018"
+            "0A1B2C3D4E5F6001\r");
+  EXPECT_EQ(encode_slcan(f, 1234),
+            "t1018"
+            "0A1B2C3D4E5F6001"
+            "04D2\r");
+  EXPECT_EQ(encode_slcan(f, 60001),
+            "t1018"
+            "0A1B2C3D4E5F6001"
+            "0001\r");  // adapter clock wraps
   CanFrame ext = standard(0xABCDE, {0xFF});
   ext.extended = true;
   EXPECT_EQ(encode_slcan(ext), "T000ABCDE1FF\r");

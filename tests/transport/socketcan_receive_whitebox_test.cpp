@@ -149,7 +149,7 @@ TEST(ReceiveControls, ReadsTimestampAndDropCounter) {
   c->cmsg_level = SOL_SOCKET;
   c->cmsg_type = SCM_TIMESTAMPNS;
   c->cmsg_len = CMSG_LEN(sizeof(struct timespec));
-  const struct timespec ts{1'700'000'000, 123'456'789};
+  const struct timespec ts { 1'700'000'000, 123'456'789 };
   std::memcpy(CMSG_DATA(c), &ts, sizeof ts);
   c = CMSG_NXTHDR(&msg, c);
   ASSERT_NE(c, nullptr);

@@ -53,8 +53,8 @@ std::string LogAlignment::summary() const {
   for (int k = 1; k <= options_.aligner.node_count; ++k) {
     const auto n = aligner_.node_stats(k);
     std::snprintf(buf, sizeof buf,
-                  "%d %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64
-                  " %" PRIu64 " %" PRIu64 " %" PRIu64 " %s %s\n",
+                  "%d %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64
+                  " %" PRIu64 " %" PRIu64 " %s %s\n",
                   k, n.samples, n.lost, n.duplicates, n.out_of_order, n.reboots, n.late, n.fresh_epochs,
                   n.missing_epochs, n.stale_epochs, n.invalid_epochs,
                   n.clock_valid ? std::to_string(n.clock_offset_ns).c_str() : "-",

@@ -20,13 +20,10 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   bool no_summary = false;
   app.add_option("log", path, "candump -l log file")->required();
   app.add_option("--nodes", options.aligner.node_count, "number of nodes (1..16)")->capture_default_str();
-  app.add_option("--sample-rate", options.aligner.sample_rate_hz, "the nodes' nominal rate, Hz")
-      ->capture_default_str();
+  app.add_option("--sample-rate", options.aligner.sample_rate_hz, "the nodes' nominal rate, Hz")->capture_default_str();
   app.add_option("--epoch-rate", epoch_rate_hz, "output rate, Hz (default: the sample rate)");
-  app.add_option("--latency-budget-ms", budget_ms, "how long an epoch waits for late nodes")
-      ->capture_default_str();
-  app.add_option("--id-base", options.id_base, "CAN identifier base: node k is base + k")
-      ->capture_default_str();
+  app.add_option("--latency-budget-ms", budget_ms, "how long an epoch waits for late nodes")->capture_default_str();
+  app.add_option("--id-base", options.id_base, "CAN identifier base: node k is base + k")->capture_default_str();
   app.add_option("--interface", interface, "only frames from this interface (e.g. can0)");
   app.add_flag("--no-summary", no_summary, "do not print per-node counters on stderr");
   CLI11_PARSE(app, argc, argv);
@@ -42,10 +39,10 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     std::cout.flush();
     if (!no_summary) {
       std::cerr << alignment.summary();
-      std::cerr << "epochs " << r.epochs << ", frames " << reader.counts().frames << ", samples "
-                << r.frames.samples << ", not samples " << r.frames.not_samples()
-                << ", other interfaces " << r.frames_other_interfaces << ", out of time order "
-                << r.frames_out_of_time_order << ", invalid lines " << reader.counts().invalid << "\n";
+      std::cerr << "epochs " << r.epochs << ", frames " << reader.counts().frames << ", samples " << r.frames.samples
+                << ", not samples " << r.frames.not_samples() << ", other interfaces " << r.frames_other_interfaces
+                << ", out of time order " << r.frames_out_of_time_order << ", invalid lines " << reader.counts().invalid
+                << "\n";
     }
     if (!reader.problems().empty()) std::cerr << reader.problem_report();
   } catch (const std::exception& e) {

@@ -15,7 +15,8 @@ int parse_sensor(std::string_view option, std::string_view whole, std::string_vi
   int value = 0;
   const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
   if (part.empty() || ec != std::errc() || end != part.data() + part.size()) {
-    throw ArgumentError(quoted(option, whole) + ": '" + std::string(part) + "' is not a sensor number (expected I-J or I)");
+    throw ArgumentError(quoted(option, whole) + ": '" + std::string(part) +
+                        "' is not a sensor number (expected I-J or I)");
   }
   if (value < 1 || value > sensor_count) {
     throw ArgumentError(quoted(option, whole) + ": sensor " + std::to_string(value) + " is not one of 1.." +

@@ -42,13 +42,16 @@ constexpr std::array<Command, 7> kCommands{{
      "[--fn F] [--method psa|epsa|modified-epsa] [--csv]"},
     {"sweep", "detection and isolation rates over an F/N range (paper Figs. 5, 7-10)",
      "--pair I-J|I [--fn A:B[:STEP]] [--method psa|epsa|modified-epsa] [--csv]"},
-    {"false-alarm", "fault-free trials: how often each method isolates a sensor", "[--method psa|epsa|modified-epsa] [--csv]"},
+    {"false-alarm", "fault-free trials: how often each method isolates a sensor",
+     "[--method psa|epsa|modified-epsa] [--csv]"},
     {"report", "docs/reproduction.md: a template with every comparison against the paper filled in",
      "--template FILE [--threads N]"},
     {"paper-quotes", "the values the paper quotes from its figures and text, as CSV (the plots' markers)", ""},
     {"online", "the online health engine epoch by epoch: isolation within a horizon, latency, false isolations",
-     "(--pair I-J|I --fn F [--horizon H] [--warmup W] | --healthy [--epochs N]) [--method epsa|modified-epsa|sequential] "
-     "[--persistence K/N] [--margin M] [--pair-penalty P] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] [--signs same|opposite|random] "
+     "(--pair I-J|I --fn F [--horizon H] [--warmup W] | --healthy [--epochs N]) [--method "
+     "epsa|modified-epsa|sequential] "
+     "[--persistence K/N] [--margin M] [--pair-penalty P] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] "
+     "[--signs same|opposite|random] "
      "[--seed N] [--threads N] [--csv]"},
 }};
 
@@ -57,7 +60,10 @@ std::string usage_text(std::string_view command) {
   for (const Command& c : kCommands) {
     if (!command.empty() && c.name != command) continue;
     text += std::string(text.empty() ? "usage: " : "       ") + "rimu-mc " + std::string(c.name) +
-            (c.usage.empty() ? "" : " " + std::string(c.usage)) + (c.name == "report" || c.name == "paper-quotes" || c.name == "online" ? "" : " " + std::string(kSettingsUsage)) + "\n";
+            (c.usage.empty() ? "" : " " + std::string(c.usage)) +
+            (c.name == "report" || c.name == "paper-quotes" || c.name == "online" ? ""
+                                                                                  : " " + std::string(kSettingsUsage)) +
+            "\n";
   }
   text += "Run 'rimu-mc <command> --help' for what each option means.\n";
   return text;
@@ -108,14 +114,17 @@ std::uint64_t parse_seed(std::string_view option, const std::string& text) {
 }
 
 void add_settings(CLI::App& sub, OptionText& o, OptionHandles& h, bool has_fn, bool has_method) {
-  sub.add_flag("--paper", o.paper, "the reproduction preset: the paper's unprinted settings as docs/reproduction.md found them");
+  sub.add_flag("--paper", o.paper,
+               "the reproduction preset: the paper's unprinted settings as docs/reproduction.md found them");
   h.trials = sub.add_option("--trials", o.trials, "trials per scenario (per pair, per F/N point)");
   sub.add_option("--seed", o.seed, "random seed; a seed gives the same output on any thread count");
   sub.add_option("--threads", o.threads, "worker threads (default: every core)");
-  h.pfa = sub.add_option("--pfa", o.pfa, "false-alarm probability per parity group, sets the chi-square thresholds, in (0, 1)");
+  h.pfa = sub.add_option("--pfa", o.pfa,
+                         "false-alarm probability per parity group, sets the chi-square thresholds, in (0, 1)");
   h.t2 = sub.add_option("--t2", o.t2, "Modified-EPSA's DSD threshold T2, in sensor sigmas");
   h.sigma = sub.add_option("--sigma", o.sigma, "white noise of every sensor, m/s^2");
-  h.motion = sub.add_option("--motion", o.motion, "sigma of the specific-force change between t-1 and t, m/s^2 per axis");
+  h.motion =
+      sub.add_option("--motion", o.motion, "sigma of the specific-force change between t-1 and t, m/s^2 per axis");
   h.misalignment = sub.add_option("--misalignment", o.misalignment,
                                   "sigma of each sensor's axis tilt, mrad (eq. 1's M); the FDI keeps the nominal axes");
   sub.add_option("--imu-seed", o.imu_seed, "which misaligned IMU: the seed of the fixed tilts (default 1)");
@@ -182,10 +191,12 @@ Resolved resolve_settings(const OptionText& o, const OptionHandles& h, std::int6
   return r;
 }
 
-std::vector<fdi::Method> resolve_methods(const OptionText& o, const OptionHandles& h, std::vector<fdi::Method> fallback) {
+std::vector<fdi::Method> resolve_methods(const OptionText& o, const OptionHandles& h,
+                                         std::vector<fdi::Method> fallback) {
   if (h.method == nullptr || h.method->count() == 0) return fallback;
   fdi::Method m{};
-  if (!fdi::parse_method(o.method, m)) throw ArgumentError("--method '" + o.method + "': expected psa, epsa or modified-epsa");
+  if (!fdi::parse_method(o.method, m))
+    throw ArgumentError("--method '" + o.method + "': expected psa, epsa or modified-epsa");
   return {m};
 }
 
@@ -203,19 +214,24 @@ double single_fn(const OptionText& o, const OptionHandles& h) {
 void add_online_options(CLI::App& sub, OptionText& o) {
   sub.add_option("--pair", o.pair, "the faulty sensors, 1-based: I-J for a double fault, I for a single one");
   sub.add_option("--fn", o.fn, "fault-to-noise ratio F/N of the step fault");
-  sub.add_option("--horizon", o.horizon, "epochs after onset within which the faulty set must be isolated (default 50)");
+  sub.add_option("--horizon", o.horizon,
+                 "epochs after onset within which the faulty set must be isolated (default 50)");
   sub.add_option("--warmup", o.warmup, "healthy epochs before the onset (default 100)");
   sub.add_flag("--healthy", o.healthy, "fault-free flights instead: count false isolations");
   sub.add_option("--epochs", o.epochs, "healthy epochs in all, with --healthy (default 10^7)");
   sub.add_option("--method", o.method, "epsa, modified-epsa or sequential (default: all three)");
-  sub.add_option("--persistence", o.persistence, "k/n: epsa and modified-epsa latch a sensor named in k of the last n epochs (default 3/5)");
+  sub.add_option("--persistence", o.persistence,
+                 "k/n: epsa and modified-epsa latch a sensor named in k of the last n epochs (default 3/5)");
   sub.add_option("--trials", o.trials, "fault trials (default 1000)");
   sub.add_option("--pfa", o.pfa, "per-epoch core's false-alarm probability per parity group, in (0, 1)");
   sub.add_option("--t2", o.t2, "Modified-EPSA's DSD threshold T2, in sensor sigmas");
   sub.add_option("--sigma", o.sigma, "white noise of every sensor, m/s^2");
-  sub.add_option("--manoeuvre", o.manoeuvre, "amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest)");
-  sub.add_option("--margin", o.margin, "sequential: unexplained parity by which the isolated set must beat every other (default 13.8)");
-  sub.add_option("--pair-penalty", o.pair_penalty, "sequential: extra unexplained parity charged to a pair (default 6)");
+  sub.add_option("--manoeuvre", o.manoeuvre,
+                 "amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest)");
+  sub.add_option("--margin", o.margin,
+                 "sequential: unexplained parity by which the isolated set must beat every other (default 13.8)");
+  sub.add_option("--pair-penalty", o.pair_penalty,
+                 "sequential: extra unexplained parity charged to a pair (default 6)");
   sub.add_option("--signs", o.signs, "fault signs: same, opposite (first sensor high, other low) or random");
   sub.add_option("--seed", o.seed, "random seed; a seed gives the same output on any thread count");
   sub.add_option("--threads", o.threads, "worker threads (default: every core)");
@@ -244,7 +260,8 @@ void run_online_command(const OptionText& o, std::ostream& text) {
   }
   if (!o.persistence.empty()) {
     const auto slash = o.persistence.find('/');
-    if (slash == std::string::npos) throw ArgumentError("--persistence '" + o.persistence + "': expected k/n, e.g. 3/5");
+    if (slash == std::string::npos)
+      throw ArgumentError("--persistence '" + o.persistence + "': expected k/n, e.g. 3/5");
     s.engine.persistence_k = static_cast<int>(parse_integer("--persistence", o.persistence.substr(0, slash), 1, 64));
     s.engine.persistence_n = static_cast<int>(parse_integer("--persistence", o.persistence.substr(slash + 1), 1, 64));
     if (s.engine.persistence_k > s.engine.persistence_n) {
@@ -253,7 +270,8 @@ void run_online_command(const OptionText& o, std::ostream& text) {
   }
   if (!o.margin.empty()) {
     s.engine.sequential.decision_margin = parse_number("--margin", o.margin);
-    if (s.engine.sequential.decision_margin < 0.0) throw ArgumentError("--margin '" + o.margin + "': must not be negative");
+    if (s.engine.sequential.decision_margin < 0.0)
+      throw ArgumentError("--margin '" + o.margin + "': must not be negative");
   }
   if (!o.pair_penalty.empty()) {
     s.engine.sequential.pair_penalty = parse_number("--pair-penalty", o.pair_penalty);
@@ -282,7 +300,8 @@ void run_online_command(const OptionText& o, std::ostream& text) {
 
   if (o.healthy) {
     if (!o.pair.empty() || !o.fn.empty()) throw ArgumentError("--healthy: takes no --pair or --fn");
-    const std::int64_t epochs = o.epochs.empty() ? 10'000'000 : parse_integer("--epochs", o.epochs, 1, kMaxTrials * 100);
+    const std::int64_t epochs = o.epochs.empty() ? 10'000'000
+                                                 : parse_integer("--epochs", o.epochs, 1, kMaxTrials * 100);
     std::vector<HealthyRow> rows;
     for (fdi::DetectorKind k : detectors) {
       s.engine.detector = k;
@@ -324,7 +343,8 @@ int run_command_line(const std::vector<std::string>& args, std::ostream& out, st
   const bool known = std::any_of(kCommands.begin(), kCommands.end(), [&](const Command& c) { return c.name == first; });
   if (!known && !first.starts_with("-")) return fail_usage(err, "unknown command '" + first + "'", "");
 
-  CLI::App app("rimu-mc: the Monte Carlo reproduction of Lee, Park, Lee & Kim (2009), EPSA vs Modified-EPSA", "rimu-mc");
+  CLI::App app("rimu-mc: the Monte Carlo reproduction of Lee, Park, Lee & Kim (2009), EPSA vs Modified-EPSA",
+               "rimu-mc");
   app.require_subcommand(1);
   OptionText o;
   std::array<OptionHandles, kCommands.size()> handles{};
@@ -344,7 +364,9 @@ int run_command_line(const std::vector<std::string>& args, std::ostream& out, st
     }
     add_settings(*subs[i], o, handles[i], c.name != "false-alarm", true);
     if (c.name == "sweep") {
-      subs[i]->add_option("--pair", o.pair, "the faulty sensors, 1-based: I-J for a double fault, I for a single one")->required();
+      subs[i]
+          ->add_option("--pair", o.pair, "the faulty sensors, 1-based: I-J for a double fault, I for a single one")
+          ->required();
     }
   }
 

@@ -71,8 +71,7 @@ const OutcomeTally& ScenarioOutcome::of(fdi::Method m) const {
   return epsa;
 }
 
-MonteCarlo::MonteCarlo(const MonteCarloSettings& settings)
-    : settings_(settings), geometry_(fdi::Geometry::cone()) {
+MonteCarlo::MonteCarlo(const MonteCarloSettings& settings) : settings_(settings), geometry_(fdi::Geometry::cone()) {
   const TrialConditions& c = settings.conditions;
   if (!std::isfinite(c.sigma_mps2) || c.sigma_mps2 <= 0.0) {
     throw std::invalid_argument("sigma " + std::to_string(c.sigma_mps2) + " m/s^2 must be finite and positive");

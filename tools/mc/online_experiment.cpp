@@ -122,7 +122,8 @@ OnlineRow run_online(const OnlineSettings& s, fdi::SensorSet faulty, double fn, 
   const fdi::NoiseModel noise = fdi::NoiseModel::uniform(geometry.sensor_count(), s.sigma_mps2);
   std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(trials));
   parallel_for(trials, s.threads, [&](std::int64_t i) {
-    outcomes[static_cast<std::size_t>(i)] = run_trial(s, geometry, noise, faulty, fn, signs, static_cast<std::uint64_t>(i));
+    outcomes[static_cast<std::size_t>(i)] =
+        run_trial(s, geometry, noise, faulty, fn, signs, static_cast<std::uint64_t>(i));
   });
   OnlineRow row;
   row.method = std::string(fdi::to_string(s.engine.detector));
@@ -158,7 +159,8 @@ HealthyRow run_online_healthy(const OnlineSettings& s, std::int64_t epochs) {
     std::int64_t found = 0;
     for (std::int64_t e = 0; e < count; ++e) {
       const Eigen::Vector3d x = vehicle.specific_force(e);
-      for (int k = 0; k < n; ++k) readings[static_cast<std::size_t>(k)].value_mps2 = geometry.axis(k).dot(x) + s.sigma_mps2 * random.gaussian();
+      for (int k = 0; k < n; ++k)
+        readings[static_cast<std::size_t>(k)].value_mps2 = geometry.axis(k).dot(x) + s.sigma_mps2 * random.gaussian();
       const fdi::HealthStatus& st = engine.update(e * kNsPerEpoch, readings);
       if (!st.isolated_this_epoch.empty()) {
         found += st.isolated_this_epoch.size();
@@ -175,7 +177,8 @@ HealthyRow run_online_healthy(const OnlineSettings& s, std::int64_t epochs) {
 }
 
 void write_online_csv_header(std::ostream& out) {
-  out << "method,pair,fn,trials,horizon,isolated_pair_within_horizon,false_isolations,partial,latency_median,latency_p95\n";
+  out << "method,pair,fn,trials,horizon,isolated_pair_within_horizon,false_isolations,partial,latency_median,latency_"
+         "p95\n";
 }
 
 void write_online_csv_row(std::ostream& out, const OnlineRow& r) {
@@ -185,10 +188,13 @@ void write_online_csv_row(std::ostream& out, const OnlineRow& r) {
 }
 
 void write_online_text(std::ostream& out, const std::vector<OnlineRow>& rows) {
-  out << "method          faulty  F/N   trials  isolated within horizon  wrong isolation  latency median / p95 (epochs)\n";
+  out << "method          faulty  F/N   trials  isolated within horizon  wrong isolation  latency median / p95 "
+         "(epochs)\n";
   for (const OnlineRow& r : rows) {
-    const double share = r.trials > 0 ? 100.0 * static_cast<double>(r.isolated_within_horizon) / static_cast<double>(r.trials) : 0.0;
-    const double wrong = r.trials > 0 ? 100.0 * static_cast<double>(r.false_isolations) / static_cast<double>(r.trials) : 0.0;
+    const double share =
+        r.trials > 0 ? 100.0 * static_cast<double>(r.isolated_within_horizon) / static_cast<double>(r.trials) : 0.0;
+    const double wrong = r.trials > 0 ? 100.0 * static_cast<double>(r.false_isolations) / static_cast<double>(r.trials)
+                                      : 0.0;
     out << std::left << std::setw(16) << r.method << std::setw(8) << scenario_label(r.faulty) << std::setw(6)
         << r.fault_to_noise << std::setw(8) << r.trials << std::right << std::fixed << std::setprecision(1)
         << std::setw(8) << share << " % (within " << r.horizon_epochs << ")   " << std::setw(8) << wrong << " %        "

@@ -16,8 +16,8 @@ struct OutcomeTally {
   std::int64_t trials = 0;
   std::array<std::int64_t, kFaultClassCount> by_class{};
   std::array<std::int64_t, fdi::kMaxSensors> isolated_by_sensor{};  // 0-based sensor index
-  std::int64_t any_isolated = 0;    // some sensor isolated
-  std::int64_t exact_isolated = 0;  // isolated set == faulty set (and not empty)
+  std::int64_t any_isolated = 0;                                    // some sensor isolated
+  std::int64_t exact_isolated = 0;                                  // isolated set == faulty set (and not empty)
   std::int64_t first_isolated = 0;  // the scenario's first faulty sensor in the isolated set
 
   // `faulty` is the truth; `first_faulty` its sensor the figures follow (-1: none).

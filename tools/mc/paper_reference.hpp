@@ -53,11 +53,11 @@ inline constexpr int kTable3Pair17Survivor = 7598;
 // Values the text quotes from its figures and prose (read off the curves by the authors, so
 // rounded; trial counts are 10,000 for Tables 2-3 and 1,000 per F/N point for the figures).
 enum class Quantity : std::uint8_t {
-  detected,                   // classified fault 1, 2 or 3, of all trials
-  fault2_class,               // classified fault 2, of all trials
-  isolation,                  // the figures' isolation rate; which metric it is, docs/reproduction.md works out
-  isolation_of_detected,      // the same, of detected trials
-  pair_isolated,              // isolated set exactly the faulty pair, of all trials
+  detected,               // classified fault 1, 2 or 3, of all trials
+  fault2_class,           // classified fault 2, of all trials
+  isolation,              // the figures' isolation rate; which metric it is, docs/reproduction.md works out
+  isolation_of_detected,  // the same, of detected trials
+  pair_isolated,          // isolated set exactly the faulty pair, of all trials
 };
 
 enum class Bound : std::uint8_t { equal, at_most, below, at_least };

@@ -65,11 +65,12 @@ void write_run_description(std::ostream& out, const RunDescription& run) {
   const MonteCarloSettings& s = run.settings;
   out << "rimu-mc " << run.command << (run.paper_preset ? " (paper preset)" : "") << ": 7-sensor cone, sigma "
       << number(s.conditions.sigma_mps2) << " m/s^2, false-alarm probability " << number(s.false_alarm_probability)
-      << " per group, T2 " << number(s.dsd_threshold_sigma) << " sigma, motion " << number(s.conditions.motion_sigma_mps2)
-      << " m/s^2 between epochs, "
-      << (s.conditions.misalignment_mrad > 0.0 ? "misalignment " + number(s.conditions.misalignment_mrad) +
-                                                     " mrad (IMU " + std::to_string(s.conditions.misalignment_seed) + "), "
-                                               : std::string())
+      << " per group, T2 " << number(s.dsd_threshold_sigma) << " sigma, motion "
+      << number(s.conditions.motion_sigma_mps2) << " m/s^2 between epochs, "
+      << (s.conditions.misalignment_mrad > 0.0
+              ? "misalignment " + number(s.conditions.misalignment_mrad) + " mrad (IMU " +
+                    std::to_string(s.conditions.misalignment_seed) + "), "
+              : std::string())
       << "fault signs " << to_string(run.signs) << ", seed " << s.seed << "\n";
 }
 
@@ -78,9 +79,9 @@ void write_table2_csv(std::ostream& out, const std::vector<ScenarioRow>& rows, f
   for (const ScenarioRow& row : rows) {
     const OutcomeTally& t = row.outcome.of(method);
     out << to_string(method) << ',' << scenario_label(row.scenario.faulty) << ',' << number(row.scenario.fault_to_noise)
-        << ',' << fixed(row.fault_direction_angle_deg, 2) << ',' << t.trials << ',' << t.count(FaultClass::fault1) << ','
-        << t.count(FaultClass::fault2) << ',' << t.count(FaultClass::fault3) << ',' << t.count(FaultClass::none) << ','
-        << t.count(FaultClass::unclassified) << '\n';
+        << ',' << fixed(row.fault_direction_angle_deg, 2) << ',' << t.trials << ',' << t.count(FaultClass::fault1)
+        << ',' << t.count(FaultClass::fault2) << ',' << t.count(FaultClass::fault3) << ',' << t.count(FaultClass::none)
+        << ',' << t.count(FaultClass::unclassified) << '\n';
   }
 }
 
@@ -90,7 +91,8 @@ void write_table3_csv(std::ostream& out, const std::vector<ScenarioRow>& rows, f
     const OutcomeTally& t = row.outcome.of(method);
     out << to_string(method) << ',' << scenario_label(row.scenario.faulty) << ',' << number(row.scenario.fault_to_noise)
         << ',' << t.trials;
-    for (int k = 0; k < fdi::Geometry::kPaperSensorCount; ++k) out << ',' << t.isolated_by_sensor[static_cast<std::size_t>(k)];
+    for (int k = 0; k < fdi::Geometry::kPaperSensorCount; ++k)
+      out << ',' << t.isolated_by_sensor[static_cast<std::size_t>(k)];
     out << ',' << t.exact_isolated << '\n';
   }
 }
@@ -100,10 +102,11 @@ void write_sweep_csv(std::ostream& out, const std::vector<ScenarioRow>& rows, co
   for (fdi::Method method : methods) {
     for (const ScenarioRow& row : rows) {
       const OutcomeTally& t = row.outcome.of(method);
-      out << to_string(method) << ',' << scenario_label(row.scenario.faulty) << ',' << number(row.scenario.fault_to_noise)
-          << ',' << t.trials << ',' << t.detected() << ',' << t.count(FaultClass::fault1) << ','
-          << t.count(FaultClass::fault2) << ',' << t.count(FaultClass::fault3) << ',' << t.count(FaultClass::none) << ','
-          << t.count(FaultClass::unclassified) << ',' << t.first_isolated << ',' << t.exact_isolated << '\n';
+      out << to_string(method) << ',' << scenario_label(row.scenario.faulty) << ','
+          << number(row.scenario.fault_to_noise) << ',' << t.trials << ',' << t.detected() << ','
+          << t.count(FaultClass::fault1) << ',' << t.count(FaultClass::fault2) << ',' << t.count(FaultClass::fault3)
+          << ',' << t.count(FaultClass::none) << ',' << t.count(FaultClass::unclassified) << ',' << t.first_isolated
+          << ',' << t.exact_isolated << '\n';
     }
   }
 }
@@ -113,8 +116,8 @@ void write_false_alarm_csv(std::ostream& out, const ScenarioRow& row, const std:
   for (fdi::Method method : methods) {
     const OutcomeTally& t = row.outcome.of(method);
     out << to_string(method) << ',' << t.trials << ',' << t.any_isolated << ',' << t.detected() << ','
-        << t.count(FaultClass::fault1) << ',' << t.count(FaultClass::fault2) << ',' << t.count(FaultClass::fault3) << ','
-        << t.count(FaultClass::unclassified) << '\n';
+        << t.count(FaultClass::fault1) << ',' << t.count(FaultClass::fault2) << ',' << t.count(FaultClass::fault3)
+        << ',' << t.count(FaultClass::unclassified) << '\n';
   }
 }
 
@@ -153,7 +156,8 @@ void write_table3_text(std::ostream& out, const std::vector<ScenarioRow>& rows, 
   out << (with_paper ? "; paper's counts in brackets" : "") << "\n\n";
   const std::size_t w = with_paper ? 14 : 7;
   out << pad_right("pair", 6);
-  for (int k = 1; k <= fdi::Geometry::kPaperSensorCount; ++k) out << pad(std::string(1, 's').append(std::to_string(k)), w);
+  for (int k = 1; k <= fdi::Geometry::kPaperSensorCount; ++k)
+    out << pad(std::string(1, 's').append(std::to_string(k)), w);
   out << pad("pair_exact", 12) << pad("pair_%", 8) << "\n";
   for (const ScenarioRow& row : rows) {
     const OutcomeTally& t = row.outcome.of(method);
@@ -176,7 +180,8 @@ void write_table3_text(std::ostream& out, const std::vector<ScenarioRow>& rows, 
   }
 }
 
-void write_sweep_text(std::ostream& out, const std::vector<ScenarioRow>& rows, const std::vector<fdi::Method>& methods) {
+void write_sweep_text(std::ostream& out, const std::vector<ScenarioRow>& rows,
+                      const std::vector<fdi::Method>& methods) {
   if (rows.empty()) return;
   out << "F/N sweep of " << (rows.front().scenario.faulty.size() == 1 ? "single fault " : "double fault ")
       << scenario_label(rows.front().scenario.faulty) << ", " << rows.front().outcome.epsa.trials
@@ -198,8 +203,8 @@ void write_sweep_text(std::ostream& out, const std::vector<ScenarioRow>& rows, c
 
 void write_false_alarm_text(std::ostream& out, const ScenarioRow& row, const std::vector<fdi::Method>& methods) {
   out << "Fault-free trials, " << row.outcome.epsa.trials << " of them: how often a method cries fault\n\n";
-  out << pad_right("method", 15) << pad("any_isolated", 14) << pad("rate_%", 8) << pad("detected", 10) << pad("fault1", 8)
-      << pad("fault2", 8) << pad("fault3", 8) << pad("unclass.", 10) << "\n";
+  out << pad_right("method", 15) << pad("any_isolated", 14) << pad("rate_%", 8) << pad("detected", 10)
+      << pad("fault1", 8) << pad("fault2", 8) << pad("fault3", 8) << pad("unclass.", 10) << "\n";
   for (fdi::Method method : methods) {
     const OutcomeTally& t = row.outcome.of(method);
     out << pad_right(std::string(to_string(method)), 15) << pad(std::to_string(t.any_isolated), 14)

@@ -44,7 +44,8 @@ double z_proportion(double ours, std::int64_t our_trials, double theirs, std::in
   const double var = ours * (1.0 - ours) / static_cast<double>(our_trials) +
                      theirs * (1.0 - theirs) / static_cast<double>(their_trials);
   if (ours == theirs) return 0.0;
-  if (var <= 0.0) return ours > theirs ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+  if (var <= 0.0)
+    return ours > theirs ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
   return (ours - theirs) / std::sqrt(var);
 }
 
@@ -91,8 +92,8 @@ struct Rate {
 };
 
 Rate metric_rate(const OutcomeTally& t, Metric m) {
-  const std::int64_t hits =
-      (m == Metric::first_of_all || m == Metric::first_of_detected) ? t.first_isolated : t.exact_isolated;
+  const std::int64_t hits = (m == Metric::first_of_all || m == Metric::first_of_detected) ? t.first_isolated
+                                                                                          : t.exact_isolated;
   const std::int64_t of = of_detected(m) ? t.detected() : t.trials;
   return {of == 0 ? 0.0 : static_cast<double>(hits) / static_cast<double>(of), of};
 }
@@ -104,7 +105,8 @@ class Reproduction {
   const OutcomeTally& sweep_point(int second, double fn, Method m) const {
     if (!sweeps_.contains(second)) {
       const std::vector<double> fns = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
-      sweeps_[second] = run_sweep(MonteCarlo(preset_), pair_of(1, second), fns, paper_preset::kSigns, paper::kSweepTrials, false);
+      sweeps_[second] =
+          run_sweep(MonteCarlo(preset_), pair_of(1, second), fns, paper_preset::kSigns, paper::kSweepTrials, false);
     }
     for (const ScenarioRow& row : sweeps_.at(second)) {
       if (row.scenario.fault_to_noise == fn) return row.outcome.of(m);
@@ -115,9 +117,12 @@ class Reproduction {
   // Our value of a quote, from the sweep the figures are made of (or the tables, at F/N 10
   // with the tables' trial count).
   Rate ours(const paper::Quote& q, Metric metric) const {
-    const OutcomeTally& t = (q.paper_trials == paper::kTableTrials) ? table_row(q.second_sensor).outcome.of(q.method)
-                                                                    : sweep_point(q.second_sensor, q.fault_to_noise, q.method);
-    auto share = [&](std::int64_t count) { return Rate{static_cast<double>(count) / static_cast<double>(t.trials), t.trials}; };
+    const OutcomeTally& t = (q.paper_trials == paper::kTableTrials)
+                                ? table_row(q.second_sensor).outcome.of(q.method)
+                                : sweep_point(q.second_sensor, q.fault_to_noise, q.method);
+    auto share = [&](std::int64_t count) {
+      return Rate{static_cast<double>(count) / static_cast<double>(t.trials), t.trials};
+    };
     switch (q.quantity) {
       case Quantity::detected: return share(t.detected());
       case Quantity::fault2_class: return share(t.count(FaultClass::fault2));
@@ -133,7 +138,8 @@ class Reproduction {
 
   const ScenarioRow& table_row(int second) const {
     if (table_.empty()) {
-      table_ = run_pair_table(MonteCarlo(preset_), paper::kTableFaultToNoise, paper_preset::kSigns, paper::kTableTrials, false);
+      table_ = run_pair_table(MonteCarlo(preset_), paper::kTableFaultToNoise, paper_preset::kSigns, paper::kTableTrials,
+                              false);
     }
     for (const ScenarioRow& row : table_) {
       if (row.scenario.faulty == pair_of(1, second)) return row;
@@ -183,9 +189,10 @@ double epsa_quotes_sum_z2(const MonteCarlo& mc) {
     if (q.method != Method::epsa || q.paper_trials != paper::kSweepTrials || q.bound != paper::Bound::equal) continue;
     const auto key = std::make_pair(q.second_sensor, q.fault_to_noise);
     if (!points.contains(key)) {
-      points[key] = mc.run(FaultScenario{pair_of(q.first_sensor, q.second_sensor), q.fault_to_noise, paper_preset::kSigns},
-                           kScanTrials, false)
-                        .epsa;
+      points[key] =
+          mc.run(FaultScenario{pair_of(q.first_sensor, q.second_sensor), q.fault_to_noise, paper_preset::kSigns},
+                 kScanTrials, false)
+              .epsa;
     }
     const OutcomeTally& t = points[key];
     Rate r;
@@ -202,7 +209,8 @@ double epsa_quotes_sum_z2(const MonteCarlo& mc) {
 
 void Reproduction::pfa_scan(std::ostream& out) const {
   const std::array<int, 4> columns{2, 3, 6, 7};
-  out << "| pfa | fault1 1-2 (z) | fault1 1-3 (z) | fault1 1-6 (z) | fault1 1-7 (z) | sum z^2, these 4 | z, 1-2 and 1-7 "
+  out << "| pfa | fault1 1-2 (z) | fault1 1-3 (z) | fault1 1-6 (z) | fault1 1-7 (z) | sum z^2, these 4 | z, 1-2 and "
+         "1-7 "
          "pooled | z, 1-3 and 1-6 pooled | Fig. 9: detection 1-2 F/N 5 (paper 69%) | sum z^2, EPSA figure quotes |\n";
   out << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (double pfa : {0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.12, 0.15, 0.20}) {
@@ -223,13 +231,16 @@ void Reproduction::pfa_scan(std::ostream& out) const {
       sum_z2 += z * z;
       out << " | " << fault1[second] << " (" << signed_fixed(z, 1) << ")";
     }
-    const double z_wide = z_counts(fault1[2] + fault1[7], paper_fault1(2) + paper_fault1(7), std::int64_t{2} * paper::kTableTrials);
-    const double z_mid = z_counts(fault1[3] + fault1[6], paper_fault1(3) + paper_fault1(6), std::int64_t{2} * paper::kTableTrials);
+    const double z_wide =
+        z_counts(fault1[2] + fault1[7], paper_fault1(2) + paper_fault1(7), std::int64_t{2} * paper::kTableTrials);
+    const double z_mid =
+        z_counts(fault1[3] + fault1[6], paper_fault1(3) + paper_fault1(6), std::int64_t{2} * paper::kTableTrials);
     const auto d = mc.run(FaultScenario{pair_of(1, 2), 5.0, paper_preset::kSigns}, kScanTrials, false);
     const double detection = static_cast<double>(d.epsa.detected()) / static_cast<double>(d.epsa.trials);
     out << " | " << fixed(sum_z2, 1) << " | " << signed_fixed(z_wide, 1) << " | " << signed_fixed(z_mid, 1) << " | "
-        << fixed(100.0 * detection, 1) << "% (" << signed_fixed(z_proportion(detection, d.epsa.trials, 0.69, paper::kSweepTrials), 1)
-        << ") | " << fixed(epsa_quotes_sum_z2(mc), 1) << " |\n";
+        << fixed(100.0 * detection, 1) << "% ("
+        << signed_fixed(z_proportion(detection, d.epsa.trials, 0.69, paper::kSweepTrials), 1) << ") | "
+        << fixed(epsa_quotes_sum_z2(mc), 1) << " |\n";
   }
 }
 
@@ -251,7 +262,8 @@ void Reproduction::t2_scan(std::ostream& out) const {
     double sum_z2 = 0.0;
     std::string gains;
     for (const Target& target : targets) {
-      const auto t = mc.run(FaultScenario{pair_of(1, target.second), target.fn, paper_preset::kSigns}, kScanTrials, false);
+      const auto t =
+          mc.run(FaultScenario{pair_of(1, target.second), target.fn, paper_preset::kSigns}, kScanTrials, false);
       const Rate m = metric_rate(t.modified_epsa, kFigureMetric);
       const Rate e = metric_rate(t.epsa, kFigureMetric);
       const double z = z_proportion(m.value, m.trials, target.percent / 100.0, paper::kSweepTrials);
@@ -264,7 +276,8 @@ void Reproduction::t2_scan(std::ostream& out) const {
 }
 
 void Reproduction::motion_scan(std::ostream& out) const {
-  out << "| motion sigma (m/s^2) | in sensor sigmas | EPSA 1-2 F/N 5 | M-EPSA 1-2 F/N 5 (paper 50.5%) | M-EPSA 1-2 F/N 6 "
+  out << "| motion sigma (m/s^2) | in sensor sigmas | EPSA 1-2 F/N 5 | M-EPSA 1-2 F/N 5 (paper 50.5%) | M-EPSA 1-2 F/N "
+         "6 "
          "(paper 65%) | M-EPSA 1-4 F/N 4 (paper 55%) | fault-free: M-EPSA isolates |\n";
   out << "|---|---|---|---|---|---|---|\n";
   for (double in_sigmas : {0.0, 0.25, 0.5, 1.0, 2.0, 5.0}) {
@@ -278,13 +291,16 @@ void Reproduction::motion_scan(std::ostream& out) const {
     auto pct = [](const OutcomeTally& t) { return fixed(100.0 * metric_rate(t, kFigureMetric).value, 1) + "%"; };
     out << "| " << s.conditions.motion_sigma_mps2 << " | " << in_sigmas << " | " << pct(a.epsa) << " | "
         << pct(a.modified_epsa) << " | " << pct(b.modified_epsa) << " | " << pct(c.modified_epsa) << " | "
-        << fixed(100.0 * static_cast<double>(f.modified_epsa.any_isolated) / static_cast<double>(f.modified_epsa.trials), 2)
+        << fixed(
+               100.0 * static_cast<double>(f.modified_epsa.any_isolated) / static_cast<double>(f.modified_epsa.trials),
+               2)
         << "% |\n";
   }
 }
 
 void Reproduction::table2(std::ostream& out) const {
-  out << "| pair | angle (deg), paper / ours | fault1: paper / ours (z) | fault2: paper / ours (z) | fault3: paper / ours "
+  out << "| pair | angle (deg), paper / ours | fault1: paper / ours (z) | fault2: paper / ours (z) | fault3: paper / "
+         "ours "
          "| none or unclassified: paper / ours (z) |\n|---|---|---|---|---|---|\n";
   for (const paper::Table2Column& c : paper::kTable2) {
     const ScenarioRow& row = table_row(c.second_sensor);
@@ -292,12 +308,12 @@ void Reproduction::table2(std::ostream& out) const {
     const std::int64_t n = paper::kTableTrials;
     const std::int64_t paper_rest = n - c.fault1 - c.fault2 - c.fault3;
     const std::int64_t our_rest = t.count(FaultClass::none) + t.count(FaultClass::unclassified);
-    out << "| 1-" << c.second_sensor << " | " << fixed(c.angle_deg, 2) << " / " << fixed(row.fault_direction_angle_deg, 2)
-        << " | " << c.fault1 << " / " << t.count(FaultClass::fault1) << " ("
+    out << "| 1-" << c.second_sensor << " | " << fixed(c.angle_deg, 2) << " / "
+        << fixed(row.fault_direction_angle_deg, 2) << " | " << c.fault1 << " / " << t.count(FaultClass::fault1) << " ("
         << signed_fixed(z_counts(t.count(FaultClass::fault1), c.fault1, n), 1) << ") | " << c.fault2 << " / "
         << t.count(FaultClass::fault2) << " (" << signed_fixed(z_counts(t.count(FaultClass::fault2), c.fault2, n), 1)
-        << ") | " << c.fault3 << " / " << t.count(FaultClass::fault3) << " | " << paper_rest << " / " << our_rest << " ("
-        << signed_fixed(z_counts(our_rest, paper_rest, n), 1) << ") |\n";
+        << ") | " << c.fault3 << " / " << t.count(FaultClass::fault3) << " | " << paper_rest << " / " << our_rest
+        << " (" << signed_fixed(z_counts(our_rest, paper_rest, n), 1) << ") |\n";
   }
 }
 
@@ -331,9 +347,9 @@ void Reproduction::symmetry(std::ostream& out) const {
   auto row = [&](const std::string& name, std::int64_t p12, std::int64_t p17, std::int64_t p13, std::int64_t p16,
                  std::int64_t o12, std::int64_t o17, std::int64_t o13, std::int64_t o16) {
     const std::int64_t n = paper::kTableTrials;
-    out << "| " << name << " | " << p12 << " vs " << p17 << " | " << signed_fixed(z_counts(p12, p17, n), 1) << " | " << p13
-        << " vs " << p16 << " | " << signed_fixed(z_counts(p13, p16, n), 1) << " | " << o12 << " vs " << o17 << " | "
-        << signed_fixed(z_counts(o12, o17, n), 1) << " | " << o13 << " vs " << o16 << " | "
+    out << "| " << name << " | " << p12 << " vs " << p17 << " | " << signed_fixed(z_counts(p12, p17, n), 1) << " | "
+        << p13 << " vs " << p16 << " | " << signed_fixed(z_counts(p13, p16, n), 1) << " | " << o12 << " vs " << o17
+        << " | " << signed_fixed(z_counts(o12, o17, n), 1) << " | " << o13 << " vs " << o16 << " | "
         << signed_fixed(z_counts(o13, o16, n), 1) << " |\n";
   };
   const auto& t12 = table_row(2).outcome.epsa;
@@ -348,9 +364,11 @@ void Reproduction::symmetry(std::ostream& out) const {
     const auto um = static_cast<std::size_t>(mirror_sensor(j) - 1);
     out << "| Table 3 s" << j << " of 1-3 vs s" << mirror_sensor(j) << " of 1-6 | | | "
         << *paper::kTable3[1].isolated[uj] << " vs " << *paper::kTable3[4].isolated[um] << " | "
-        << signed_fixed(z_counts(*paper::kTable3[1].isolated[uj], *paper::kTable3[4].isolated[um], paper::kTableTrials), 1)
+        << signed_fixed(z_counts(*paper::kTable3[1].isolated[uj], *paper::kTable3[4].isolated[um], paper::kTableTrials),
+                        1)
         << " | | | " << t13.isolated_by_sensor[uj] << " vs " << t16.isolated_by_sensor[um] << " | "
-        << signed_fixed(z_counts(t13.isolated_by_sensor[uj], t16.isolated_by_sensor[um], paper::kTableTrials), 1) << " |\n";
+        << signed_fixed(z_counts(t13.isolated_by_sensor[uj], t16.isolated_by_sensor[um], paper::kTableTrials), 1)
+        << " |\n";
   }
 }
 
@@ -387,9 +405,18 @@ void Reproduction::quotes(std::ostream& out) const {
     bool ok = std::abs(z) <= 2.0;
     switch (q.bound) {
       case paper::Bound::equal: break;
-      case paper::Bound::at_most: relation = "<="; ok = r.value <= p || z <= 2.0; break;
-      case paper::Bound::below: relation = "<"; ok = r.value < p || z < 2.0; break;
-      case paper::Bound::at_least: relation = ">="; ok = r.value >= p || z >= -2.0; break;
+      case paper::Bound::at_most:
+        relation = "<=";
+        ok = r.value <= p || z <= 2.0;
+        break;
+      case paper::Bound::below:
+        relation = "<";
+        ok = r.value < p || z < 2.0;
+        break;
+      case paper::Bound::at_least:
+        relation = ">=";
+        ok = r.value >= p || z >= -2.0;
+        break;
     }
     out << "| " << q.source << " | " << q.words << " (" << to_string(q.method) << ", 1-" << q.second_sensor << ", F/N "
         << q.fault_to_noise << ") | " << relation << " " << q.percent << "% | " << fixed(100.0 * r.value, 1) << "% | "
@@ -398,14 +425,16 @@ void Reproduction::quotes(std::ostream& out) const {
 }
 
 void Reproduction::improvement(std::ostream& out) const {
-  out << "| pair (angle) | F/N | EPSA | Modified-EPSA | gain (points) | paper's conclusion |\n|---|---|---|---|---|---|\n";
+  out << "| pair (angle) | F/N | EPSA | Modified-EPSA | gain (points) | paper's conclusion "
+         "|\n|---|---|---|---|---|---|\n";
   for (int second : {4, 2}) {
     for (double fn : {4.0, 5.0, 6.0}) {
       const Rate e = metric_rate(sweep_point(second, fn, Method::epsa), kFigureMetric);
       const Rate m = metric_rate(sweep_point(second, fn, Method::modified_epsa), kFigureMetric);
       out << "| 1-" << second << " (" << fixed(table_row(second).fault_direction_angle_deg, 2) << ") | " << fn << " | "
           << fixed(100.0 * e.value, 1) << "% | " << fixed(100.0 * m.value, 1) << "% | "
-          << signed_fixed(100.0 * (m.value - e.value), 1) << " | " << (second == 4 ? "+5 to +10" : "+20 to +25") << " |\n";
+          << signed_fixed(100.0 * (m.value - e.value), 1) << " | " << (second == 4 ? "+5 to +10" : "+20 to +25")
+          << " |\n";
     }
   }
 }
@@ -426,7 +455,8 @@ void Reproduction::false_alarm(std::ostream& out) const {
 }
 
 void Reproduction::misalignment(std::ostream& out) const {
-  out << "| misalignment (mrad) | IMU | fault1 1-2 vs 1-7 (paper 130 vs 228) | z | fault1 1-3 vs 1-6 (paper 39 vs 118) | z "
+  out << "| misalignment (mrad) | IMU | fault1 1-2 vs 1-7 (paper 130 vs 228) | z | fault1 1-3 vs 1-6 (paper 39 vs 118) "
+         "| z "
          "| Table 3: s2 of 1-3 vs s7 of 1-6 (paper 630 vs 916) | z | fault-free: PSA alarms |\n";
   out << "|---|---|---|---|---|---|---|---|---|\n";
   const std::int64_t n = paper::kTableTrials;
@@ -438,14 +468,15 @@ void Reproduction::misalignment(std::ostream& out) const {
       const MonteCarlo mc(s);
       std::map<int, OutcomeTally> t;
       for (int second : {2, 3, 6, 7}) {
-        t[second] = mc.run(FaultScenario{pair_of(1, second), paper::kTableFaultToNoise, paper_preset::kSigns}, n, false).epsa;
+        t[second] =
+            mc.run(FaultScenario{pair_of(1, second), paper::kTableFaultToNoise, paper_preset::kSigns}, n, false).epsa;
       }
       const auto f = mc.run(FaultScenario{}, n, true);
       auto f1 = [&](int second) { return t[second].count(FaultClass::fault1); };
       const std::int64_t s2 = t[3].isolated_by_sensor[1];
       const std::int64_t s7 = t[6].isolated_by_sensor[6];
-      out << "| " << mrad << " | " << (mrad > 0.0 ? std::to_string(imu) : "-") << " | " << f1(2) << " vs " << f1(7) << " | "
-          << signed_fixed(z_counts(f1(2), f1(7), n), 1) << " | " << f1(3) << " vs " << f1(6) << " | "
+      out << "| " << mrad << " | " << (mrad > 0.0 ? std::to_string(imu) : "-") << " | " << f1(2) << " vs " << f1(7)
+          << " | " << signed_fixed(z_counts(f1(2), f1(7), n), 1) << " | " << f1(3) << " vs " << f1(6) << " | "
           << signed_fixed(z_counts(f1(3), f1(6), n), 1) << " | " << s2 << " vs " << s7 << " | "
           << signed_fixed(z_counts(s2, s7, n), 1) << " | "
           << fixed(100.0 * static_cast<double>(f.psa.any_isolated) / static_cast<double>(n), 1) << "% |\n";

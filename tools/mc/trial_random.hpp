@@ -12,8 +12,7 @@ namespace rimu::mc {
 
 class TrialRandom {
  public:
-  TrialRandom(std::uint64_t seed, std::uint64_t trial_index)
-      : bits_(seed, random::stream_key(trial_index)) {}
+  TrialRandom(std::uint64_t seed, std::uint64_t trial_index) : bits_(seed, random::stream_key(trial_index)) {}
 
   std::uint64_t next() { return bits_.next(); }
   // Uniform in (0, 1].

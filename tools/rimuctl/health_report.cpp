@@ -31,7 +31,8 @@ std::string field(const nlohmann::json& object, const char* key) {
 std::string inline_object(const nlohmann::json& object);
 
 std::string inline_value(const nlohmann::json& value) {
-  if (value.is_array() && !value.empty() && std::all_of(value.begin(), value.end(), [](const auto& e) { return e.is_object(); })) {
+  if (value.is_array() && !value.empty() &&
+      std::all_of(value.begin(), value.end(), [](const auto& e) { return e.is_object(); })) {
     std::string text = "[";
     for (std::size_t i = 0; i < value.size(); ++i) {
       if (i > 0) text += "; ";
@@ -62,7 +63,8 @@ std::string inline_object(const nlohmann::json& object) {
 std::string state_text(const std::string& state) {
   if (state == "ok" || state == "-") return state;
   std::string upper = state;
-  std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  std::transform(upper.begin(), upper.end(), upper.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
   return upper;
 }
 
@@ -93,7 +95,8 @@ std::string pad_left(const std::string& s, std::size_t width) {
 void flatten(const nlohmann::json& value, const std::string& prefix, std::map<std::string, std::string>& out) {
   if (value.is_object() && !value.empty()) {
     for (const auto& [key, child] : value.items()) flatten(child, prefix.empty() ? key : prefix + "." + key, out);
-  } else if (value.is_array() && !value.empty() && std::any_of(value.begin(), value.end(), [](const auto& e) { return e.is_structured(); })) {
+  } else if (value.is_array() && !value.empty() &&
+             std::any_of(value.begin(), value.end(), [](const auto& e) { return e.is_structured(); })) {
     for (std::size_t i = 0; i < value.size(); ++i) flatten(value[i], prefix + "[" + std::to_string(i) + "]", out);
   } else {
     out[prefix] = value.is_array() ? value.dump() : scalar_text(value);

@@ -27,8 +27,8 @@ std::string same_file_twice(const SimOptions& o) {
     const char* what;
     const std::string* path;
   };
-  const Named files[] = {{"the scenario", &o.scenario_path}, {"-o", &o.log_path}, {"--truth", &o.truth_path},
-                         {"--slcan", &o.slcan_path}};
+  const Named files[] = {
+      {"the scenario", &o.scenario_path}, {"-o", &o.log_path}, {"--truth", &o.truth_path}, {"--slcan", &o.slcan_path}};
   auto canonical = [](const std::string& p) {
     std::error_code ec;
     const std::filesystem::path c = std::filesystem::weakly_canonical(p, ec);
@@ -51,9 +51,10 @@ std::string same_file_twice(const SimOptions& o) {
 
 int run_rimu_sim(int argc, char** argv, std::ostream& out, std::ostream& err) {
   SimOptions o;
-  CLI::App app("rimu-sim: writes what the RIMU sensor nodes of protocol.md would put on the bus, from a "
-               "scenario file (docs/sim.md)",
-               "rimu-sim");
+  CLI::App app(
+      "rimu-sim: writes what the RIMU sensor nodes of protocol.md would put on the bus, from a "
+      "scenario file (docs/sim.md)",
+      "rimu-sim");
   app.add_option("scenario", o.scenario_path, "scenario TOML file")->required();
   app.add_option("-o,--output", o.log_path, "candump log to write ('-' for standard output)");
   app.add_option("--truth", o.truth_path, "truth JSON file to write");

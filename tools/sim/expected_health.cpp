@@ -130,9 +130,11 @@ void ExpectedHealth::finish(std::int64_t end_of_log_ns) {
     if (silence_s >= criteria_.stale_after_s) {
       r.state = ExpectedState::stale;
       r.reason = ExpectedReason::no_data;
-      if (silence_s < 2.0 * criteria_.stale_after_s) notes.push_back("silent for only " + seconds_text(silence_s) + " at the end");
+      if (silence_s < 2.0 * criteria_.stale_after_s)
+        notes.push_back("silent for only " + seconds_text(silence_s) + " at the end");
     } else {
-      if (silence_s >= 0.5 * criteria_.stale_after_s) notes.push_back("silent for " + seconds_text(silence_s) + " at the end");
+      if (silence_s >= 0.5 * criteria_.stale_after_s)
+        notes.push_back("silent for " + seconds_text(silence_s) + " at the end");
       if (!n.last_delivered_has_value) {
         r.state = ExpectedState::invalid;
         r.reason = ExpectedReason::no_measurement;

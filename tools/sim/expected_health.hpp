@@ -17,12 +17,12 @@ namespace rimu::sim {
 enum class ExpectedState : std::uint8_t { ok, faulty, stale, invalid };
 enum class ExpectedReason : std::uint8_t {
   none,
-  parity,          // a deviation of >= detectable_sigmas for >= min_detect_s, isolable
-  flat_line,       // identical values for >= 2 flat_line_epochs: stuck
-  no_data,         // nothing received for >= stale_after_s at the end of the log
+  parity,     // a deviation of >= detectable_sigmas for >= min_detect_s, isolable
+  flat_line,  // identical values for >= 2 flat_line_epochs: stuck
+  no_data,    // nothing received for >= stale_after_s at the end of the log
   // The last sample was not valid; the names and their precedence are the fdi health
   // engine's (HealthReason), so a regression test can compare them as they are.
-  no_measurement,         // INT32_MIN
+  no_measurement,  // INT32_MIN
   node_self_test_failed,
   node_saturated,
   node_over_temperature,
@@ -70,8 +70,8 @@ class ExpectedHealth {
   struct NodeTrack {
     NodeExpectation result;
     bool latched = false;
-    std::optional<double> run_start_s;     // of the current run of detectable deviation
-    std::optional<double> last_valid_s;    // last sample the daemon could use
+    std::optional<double> run_start_s;   // of the current run of detectable deviation
+    std::optional<double> last_valid_s;  // last sample the daemon could use
     double current_deviation_sigmas = 0.0;
     bool has_valid_raw = false;
     std::int32_t last_valid_raw = 0;

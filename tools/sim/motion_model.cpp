@@ -36,7 +36,8 @@ double AxisProjection::specific_force_mps2(double t_s) {
     case MotionKind::static_attitude: return constant_mps2_;
     case MotionKind::sinusoids: {
       double f = constant_mps2_;
-      for (const ProjectedSine& s : sines_) f += s.amplitude_mps2 * std::sin(s.angular_rate_rad_per_s * t_s + s.phase_rad);
+      for (const ProjectedSine& s : sines_)
+        f += s.amplitude_mps2 * std::sin(s.angular_rate_rad_per_s * t_s + s.phase_rad);
       return f;
     }
     case MotionKind::trajectory: {

@@ -10,12 +10,12 @@
 namespace rimu::sim {
 
 struct FaultEffect {
-  double offset_mps2 = 0.0;   // bias + ramp + intermittent
+  double offset_mps2 = 0.0;  // bias + ramp + intermittent
   double noise_factor = 1.0;
   bool stuck = false;
-  bool silent = false;        // dropout
+  bool silent = false;  // dropout
   bool no_measurement = false;
-  std::uint8_t flags = 0;     // drivers::NodeStatusFlag bits (self-test, over-temperature)
+  std::uint8_t flags = 0;  // drivers::NodeStatusFlag bits (self-test, over-temperature)
 };
 
 class NodeFaults {

@@ -15,10 +15,10 @@ struct NodeParameters {
   int node = 0;  // 1-based
   std::uint32_t can_id = 0;
   std::array<double, 3> axis{};
-  double offset_us = 0.0;    // node clock at t = 0, before the 24-bit wrap
-  double drift_ppm = 0.0;    // the node clock runs (1 + drift_ppm 1e-6) times as fast as true time
-  double phase_us = 0.0;     // first sample this long (node clock) after t = 0
-  int counter_start = 0;     // rolling counter of the first sample
+  double offset_us = 0.0;  // node clock at t = 0, before the 24-bit wrap
+  double drift_ppm = 0.0;  // the node clock runs (1 + drift_ppm 1e-6) times as fast as true time
+  double phase_us = 0.0;   // first sample this long (node clock) after t = 0
+  int counter_start = 0;   // rolling counter of the first sample
   bool reboots = false;
   double reboot_at_s = 0.0;
   double reboot_gap_s = 0.0;

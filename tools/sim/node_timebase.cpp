@@ -46,7 +46,8 @@ bool NodeTimebase::next(SampleInstant& out) {
   if (t >= duration_s_) return false;
   const double clock_us = boot_clock_us_ + since_boot_us;
   out.time_s = t;
-  out.node_time_us = static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::floor(clock_us)) % kNodeClockModulus_us);
+  out.node_time_us =
+      static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::floor(clock_us)) % kNodeClockModulus_us);
   out.counter = counter_;
   out.first_after_reboot = after_reboot_;
   after_reboot_ = false;

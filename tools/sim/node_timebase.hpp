@@ -11,9 +11,9 @@
 namespace rimu::sim {
 
 struct SampleInstant {
-  double time_s = 0.0;            // true time since the scenario started
-  std::uint32_t node_time_us = 0; // the node's timestamp, modulo 2^24
-  std::uint8_t counter = 0;       // modulo 16
+  double time_s = 0.0;             // true time since the scenario started
+  std::uint32_t node_time_us = 0;  // the node's timestamp, modulo 2^24
+  std::uint8_t counter = 0;        // modulo 16
   bool first_after_reboot = false;
 };
 
@@ -39,11 +39,11 @@ class NodeTimebase {
   double reboot_clock_us_;
   double reboot_phase_us_;
 
-  double boot_time_s_ = 0.0;   // true time the current clock segment started
-  double boot_clock_us_ = 0.0; // node clock then
+  double boot_time_s_ = 0.0;    // true time the current clock segment started
+  double boot_clock_us_ = 0.0;  // node clock then
   double phase_us_ = 0.0;
-  std::uint64_t index_ = 0;    // samples in this segment
-  std::uint8_t counter_ = 0;   // counter of the next sample
+  std::uint64_t index_ = 0;   // samples in this segment
+  std::uint8_t counter_ = 0;  // counter of the next sample
   bool after_reboot_ = false;
   std::uint64_t samples_ = 0;
 };

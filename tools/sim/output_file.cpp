@@ -51,7 +51,8 @@ void OutputFile::commit() {
   if (!temp_path_.empty()) {
     std::error_code ec;
     fs::rename(temp_path_, path_, ec);
-    if (ec) throw OutputError(OutputError::Stage::write, path_ + ": cannot move the output into place: " + ec.message());
+    if (ec)
+      throw OutputError(OutputError::Stage::write, path_ + ": cannot move the output into place: " + ec.message());
   }
   committed_ = true;
 }

@@ -15,10 +15,10 @@ namespace rimu::sim {
 // What a stream is for; the values are part of the output's definition (changing one changes
 // every log generated from a seed), so they are fixed here and never reused.
 enum class RandomPurpose : std::uint64_t {
-  node_clock = 1,      // offset, drift, phase, counter start, reboot clock of one node
-  node_sensor = 2,     // white noise and bias walk of one node
-  node_bus = 3,        // latency, tail and drops of one node's frames
-  background = 4,      // one kind of unrelated traffic
+  node_clock = 1,   // offset, drift, phase, counter start, reboot clock of one node
+  node_sensor = 2,  // white noise and bias walk of one node
+  node_bus = 3,     // latency, tail and drops of one node's frames
+  background = 4,   // one kind of unrelated traffic
 };
 
 class RandomStream {

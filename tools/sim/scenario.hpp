@@ -13,15 +13,15 @@
 namespace rimu::sim {
 
 inline constexpr double kStandardGravity_mps2 = 9.80665;
-inline constexpr double kMinRate_hz = 10.0;     // the range: 10 Hz ...
-inline constexpr double kMaxRate_hz = 1000.0;   // ... to 1 kHz (protocol.md: "up to 1 kHz")
-inline constexpr double kDefaultRate_hz = 100.0;  // protocol.md's default
+inline constexpr double kMinRate_hz = 10.0;                     // the range: 10 Hz ...
+inline constexpr double kMaxRate_hz = 1000.0;                   // ... to 1 kHz (protocol.md: "up to 1 kHz")
+inline constexpr double kDefaultRate_hz = 100.0;                // protocol.md's default
 inline constexpr double kDefaultStartTime_s = 1'700'000'000.0;  // CLOCK_REALTIME of t = 0
 inline constexpr double kMaxDuration_s = 7.0 * 24.0 * 3600.0;   // a week: far past any use
 inline constexpr std::uint32_t kDefaultCanIdBase = 0x100;
 inline constexpr int kDefaultNodeCount = 7;
-inline constexpr double kDefaultDriftLimit_ppm = 100.0;   // protocol.md: within +/-100 ppm
-inline constexpr double kDefaultRebootGap_s = 0.02;       // boot time of a small MCU
+inline constexpr double kDefaultDriftLimit_ppm = 100.0;      // protocol.md: within +/-100 ppm
+inline constexpr double kDefaultRebootGap_s = 0.02;          // boot time of a small MCU
 inline constexpr double kDefaultRebootClockMax_us = 1000.0;  // "restarts near 0"
 inline constexpr double kDefaultSigma_mps2 = 0.01;
 inline constexpr double kDefaultRange_mps2 = 16.0 * kStandardGravity_mps2;  // a +/-16 g part
@@ -29,7 +29,7 @@ inline constexpr double kDefaultRange_mps2 = 16.0 * kStandardGravity_mps2;  // a
 inline constexpr double kMaxRange_mps2 = 2147.0;
 inline constexpr double kDefaultLatencyMin_ms = 0.1;  // protocol.md: "0.1 to 5 ms typically"
 inline constexpr double kDefaultLatencyMax_ms = 5.0;
-inline constexpr double kDefaultTailMax_ms = 50.0;    // "occasionally more"
+inline constexpr double kDefaultTailMax_ms = 50.0;  // "occasionally more"
 
 enum class MotionKind : std::uint8_t {
   static_attitude,  // gravity only, at a fixed attitude
@@ -74,16 +74,16 @@ struct NodeClockSpec {
   std::optional<double> phase_us;    // first sample this long after t = 0 (default: uniform in a period)
   std::optional<int> counter_start;  // default: uniform 0..15
   std::optional<double> reboot_at_s;
-  double reboot_gap_s = kDefaultRebootGap_s;    // silent while booting
+  double reboot_gap_s = kDefaultRebootGap_s;  // silent while booting
   CounterAfterReboot reboot_counter = CounterAfterReboot::continues;
-  std::optional<double> reboot_clock_us;        // clock reading when it comes back (default: uniform 0..1 ms)
+  std::optional<double> reboot_clock_us;  // clock reading when it comes back (default: uniform 0..1 ms)
 };
 
 struct SensorSpec {
-  double sigma_mps2 = kDefaultSigma_mps2;           // white noise
-  double bias_mps2 = 0.0;                           // constant bias
-  double bias_walk_mps2_per_sqrt_s = 0.0;           // bias random walk density
-  double range_mps2 = kDefaultRange_mps2;           // clamps beyond +/- range, sets "saturated"
+  double sigma_mps2 = kDefaultSigma_mps2;  // white noise
+  double bias_mps2 = 0.0;                  // constant bias
+  double bias_walk_mps2_per_sqrt_s = 0.0;  // bias random walk density
+  double range_mps2 = kDefaultRange_mps2;  // clamps beyond +/- range, sets "saturated"
 };
 
 enum class FaultKind : std::uint8_t {
@@ -103,16 +103,16 @@ std::string_view to_string(FaultKind kind);
 bool parse_fault_kind(std::string_view name, FaultKind& out);
 
 struct FaultSpec {
-  int node = 0;                      // 1-based
+  int node = 0;  // 1-based
   FaultKind kind = FaultKind::bias;
   double onset_s = 0.0;
-  std::optional<double> end_s;       // empty: to the end of the scenario (for good)
-  double magnitude_mps2 = 0.0;       // bias, intermittent
-  double rate_mps2_per_s = 0.0;      // ramp
-  double noise_factor = 1.0;         // noise
-  double on_s = 0.0;                 // intermittent
-  double off_s = 0.0;                // intermittent
-  int source_line = 0;               // where the file declared it, for messages
+  std::optional<double> end_s;   // empty: to the end of the scenario (for good)
+  double magnitude_mps2 = 0.0;   // bias, intermittent
+  double rate_mps2_per_s = 0.0;  // ramp
+  double noise_factor = 1.0;     // noise
+  double on_s = 0.0;             // intermittent
+  double off_s = 0.0;            // intermittent
+  int source_line = 0;           // where the file declared it, for messages
 
   // Whether the fault is in effect at t (intermittent faults: also in an "on" period).
   bool active_at(double t_s) const;
@@ -126,13 +126,13 @@ struct LatencySpec {
 };
 
 enum class BusEventKind : std::uint8_t {
-  error_warning,   // controller error counters reached 96
-  error_passive,   // ... reached 128
-  error_active,    // back to error-active
-  bus_off,         // the controller left the bus: nothing is received for off_for_s
-  restarted,       // the controller restarted after bus-off
-  rx_overflow,     // the controller's receive buffer overflowed
-  bus_error,       // a protocol violation (stuff error) on the bus
+  error_warning,  // controller error counters reached 96
+  error_passive,  // ... reached 128
+  error_active,   // back to error-active
+  bus_off,        // the controller left the bus: nothing is received for off_for_s
+  restarted,      // the controller restarted after bus-off
+  rx_overflow,    // the controller's receive buffer overflowed
+  bus_error,      // a protocol violation (stuff error) on the bus
 };
 
 std::string_view to_string(BusEventKind kind);
@@ -192,8 +192,8 @@ struct Scenario {
   int node_count = kDefaultNodeCount;
   std::vector<std::array<double, 3>> axes;  // unit axes, node_count of them (the cone by default)
   double drift_limit_ppm = kDefaultDriftLimit_ppm;
-  std::vector<NodeClockSpec> clocks;        // node_count
-  std::vector<SensorSpec> sensors;          // node_count
+  std::vector<NodeClockSpec> clocks;  // node_count
+  std::vector<SensorSpec> sensors;    // node_count
   MotionSpec motion;
   BusSpec bus;
   std::vector<FaultSpec> faults;

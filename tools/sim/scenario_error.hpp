@@ -18,8 +18,7 @@ class ScenarioError : public std::runtime_error {
   const std::string& where() const { return where_; }
 
  private:
-  static std::string compose(const std::string& file, int line, const std::string& where,
-                             const std::string& message) {
+  static std::string compose(const std::string& file, int line, const std::string& where, const std::string& message) {
     // Appends rather than operator+: GCC 12 warns falsely (-Wrestrict) on "x" + std::string.
     std::string s = file;
     if (line > 0) s.append(":").append(std::to_string(line));

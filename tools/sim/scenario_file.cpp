@@ -18,8 +18,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNodeClockModulus_us = 16'777'216.0;  // protocol.md: 24-bit timestamp
 constexpr double kMaxDrift_ppm = 1000.0;               // ten times the datasheet: stress tests
 constexpr double kMaxLatency_ms = 10'000.0;
-constexpr double kMaxBackground_hz = 100'000.0;        // far above a 1 Mbit/s bus's ~8000 frames/s
-constexpr std::size_t kMaxInterfaceLength = 15;        // IFNAMSIZ - 1
+constexpr double kMaxBackground_hz = 100'000.0;  // far above a 1 Mbit/s bus's ~8000 frames/s
+constexpr std::size_t kMaxInterfaceLength = 15;  // IFNAMSIZ - 1
 
 NumberRange closed(double lo, double hi) { return {lo, hi, true, true}; }
 NumberRange open_low(double lo, double hi) { return {lo, hi, false, true}; }
@@ -27,8 +27,8 @@ NumberRange half_open(double lo, double hi) { return {lo, hi, true, false}; }
 
 int read_node(const TomlSection& s, int node_count) {
   if (!s.has("node")) s.fail("node", "is required");
-  const std::optional<std::int64_t> n = s.optional_integer("node", std::numeric_limits<std::int64_t>::min(),
-                                                           std::numeric_limits<std::int64_t>::max());
+  const std::optional<std::int64_t> n =
+      s.optional_integer("node", std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
   if (*n < 1 || *n > node_count) {
     s.fail("node", "node " + std::to_string(*n) + " does not exist: the scenario has nodes 1.." +
                        std::to_string(node_count) + " (node_count = " + std::to_string(node_count) + ")");
@@ -44,8 +44,8 @@ struct Reader {
   void read_scenario_table(const TomlSection& root) {
     const std::optional<TomlSection> t = root.subtable("scenario");
     if (!t) throw ScenarioError(file, 0, "[scenario]", "the table is required (it holds duration_s)");
-    t->allow_only({"name", "description", "seed", "duration_s", "rate_hz", "start_time_s", "interface",
-                   "can_id_base", "node_count", "cone_half_angle_deg", "axes"});
+    t->allow_only({"name", "description", "seed", "duration_s", "rate_hz", "start_time_s", "interface", "can_id_base",
+                   "node_count", "cone_half_angle_deg", "axes"});
     sc.name = t->optional_string("name").value_or(std::filesystem::path(file).stem().string());
     sc.description = t->optional_string("description").value_or("");
     if (const auto seed = t->optional_integer("seed", 0, std::numeric_limits<std::int64_t>::max())) {
@@ -67,8 +67,8 @@ struct Reader {
     sc.node_count = static_cast<int>(
         t->optional_integer("node_count", fdi::kMinSensors, fdi::kMaxSensors).value_or(kDefaultNodeCount));
     const std::int64_t max_base = 0x7FF - sc.node_count;
-    sc.can_id_base = static_cast<std::uint32_t>(
-        t->optional_integer("can_id_base", 0, max_base).value_or(kDefaultCanIdBase));
+    sc.can_id_base =
+        static_cast<std::uint32_t>(t->optional_integer("can_id_base", 0, max_base).value_or(kDefaultCanIdBase));
 
     const toml::array* axes = t->array("axes");
     if (axes != nullptr && t->has("cone_half_angle_deg")) {
@@ -84,7 +84,8 @@ struct Reader {
         for (const toml::node& row : *axes) {
           ++k;
           const toml::array* a = row.as_array();
-          if (a == nullptr || a->size() != 3) t->fail("axes", "axis of node " + std::to_string(k) + " is not [x, y, z]");
+          if (a == nullptr || a->size() != 3)
+            t->fail("axes", "axis of node " + std::to_string(k) + " is not [x, y, z]");
           std::array<double, 3> axis{};
           for (std::size_t c = 0; c < 3; ++c) {
             const toml::node& v = *a->get(c);
@@ -96,8 +97,8 @@ struct Reader {
         const fdi::Geometry g = fdi::Geometry::from_axes(raw);
         for (int i = 0; i < sc.node_count; ++i) sc.axes.push_back({g.axes()(i, 0), g.axes()(i, 1), g.axes()(i, 2)});
       } else {
-        const double half_angle = t->number("cone_half_angle_deg", fdi::Geometry::kPaperConeHalfAngleDeg,
-                                            {0.0, 180.0, false, false});
+        const double half_angle =
+            t->number("cone_half_angle_deg", fdi::Geometry::kPaperConeHalfAngleDeg, {0.0, 180.0, false, false});
         const fdi::Geometry g = fdi::Geometry::cone(sc.node_count, half_angle);
         for (int i = 0; i < sc.node_count; ++i) sc.axes.push_back({g.axes()(i, 0), g.axes()(i, 1), g.axes()(i, 2)});
       }
@@ -119,7 +120,8 @@ struct Reader {
       n.allow_only({"node", "offset_us", "drift_ppm", "phase_us", "counter_start", "reboot_at_s", "reboot_gap_s",
                     "reboot_counter", "reboot_clock_us"});
       const int node = read_node(n, sc.node_count);
-      if (seen[static_cast<std::size_t>(node - 1)]) n.fail("node", "node " + std::to_string(node) + " has a [[clocks.node]] already");
+      if (seen[static_cast<std::size_t>(node - 1)])
+        n.fail("node", "node " + std::to_string(node) + " has a [[clocks.node]] already");
       seen[static_cast<std::size_t>(node - 1)] = true;
       NodeClockSpec& c = sc.clocks[static_cast<std::size_t>(node - 1)];
       c.offset_us = n.optional_number("offset_us", half_open(0.0, kNodeClockModulus_us));
@@ -164,7 +166,8 @@ struct Reader {
     for (const TomlSection& n : t->table_array("node", "sensors.node")) {
       n.allow_only({"node", "sigma_mps2", "bias_mps2", "bias_walk_mps2_per_sqrt_s", "range_mps2"});
       const int node = read_node(n, sc.node_count);
-      if (seen[static_cast<std::size_t>(node - 1)]) n.fail("node", "node " + std::to_string(node) + " has a [[sensors.node]] already");
+      if (seen[static_cast<std::size_t>(node - 1)])
+        n.fail("node", "node " + std::to_string(node) + " has a [[sensors.node]] already");
       seen[static_cast<std::size_t>(node - 1)] = true;
       read_sensor_keys(n, sc.sensors[static_cast<std::size_t>(node - 1)]);
     }
@@ -173,18 +176,20 @@ struct Reader {
   void read_bus(const TomlSection& root) {
     const std::optional<TomlSection> t = root.subtable("bus");
     if (!t) return;
-    t->allow_only({"latency_min_ms", "latency_max_ms", "tail_probability", "tail_max_ms", "drop_rate", "event",
-                   "background"});
+    t->allow_only(
+        {"latency_min_ms", "latency_max_ms", "tail_probability", "tail_max_ms", "drop_rate", "event", "background"});
     LatencySpec& l = sc.bus.latency;
     l.min_ms = t->number("latency_min_ms", l.min_ms, closed(0.0, kMaxLatency_ms));
     l.max_ms = t->number("latency_max_ms", std::max(l.max_ms, l.min_ms), closed(0.0, kMaxLatency_ms));
     if (l.max_ms < l.min_ms) {
-      t->fail("latency_max_ms", format_number(l.max_ms) + " ms is below latency_min_ms (" + format_number(l.min_ms) + " ms)");
+      t->fail("latency_max_ms",
+              format_number(l.max_ms) + " ms is below latency_min_ms (" + format_number(l.min_ms) + " ms)");
     }
     l.tail_probability = t->number("tail_probability", 0.0, closed(0.0, 1.0));
     l.tail_max_ms = t->number("tail_max_ms", std::max(kDefaultTailMax_ms, l.max_ms), closed(0.0, kMaxLatency_ms));
     if (l.tail_max_ms < l.max_ms) {
-      t->fail("tail_max_ms", format_number(l.tail_max_ms) + " ms is below latency_max_ms (" + format_number(l.max_ms) + " ms)");
+      t->fail("tail_max_ms",
+              format_number(l.tail_max_ms) + " ms is below latency_max_ms (" + format_number(l.max_ms) + " ms)");
     }
     sc.bus.drop_rate = t->number("drop_rate", 0.0, half_open(0.0, 1.0));
 
@@ -198,8 +203,9 @@ struct Reader {
       }
       const std::string kind = e.required_string("kind");
       if (!parse_bus_event_kind(kind, ev.kind)) {
-        e.fail("kind", "'" + kind + "' is not a bus event (error_warning, error_passive, error_active, bus_off, "
-                       "restarted, rx_overflow, bus_error)");
+        e.fail("kind", "'" + kind +
+                           "' is not a bus event (error_warning, error_passive, error_active, bus_off, "
+                           "restarted, rx_overflow, bus_error)");
       }
       if (e.has("off_for_s") && ev.kind != BusEventKind::bus_off) e.fail("off_for_s", "only bus_off events last");
       ev.off_for_s = e.optional_number("off_for_s", open_low(0.0, kMaxDuration_s));
@@ -295,8 +301,9 @@ struct Reader {
       fault.source_line = f.line();
       const std::string kind = f.required_string("kind");
       if (!parse_fault_kind(kind, fault.kind)) {
-        f.fail("kind", "'" + kind + "' is not a fault (bias, ramp, stuck, noise, intermittent, dropout, self_test, "
-                       "over_temperature, no_measurement)");
+        f.fail("kind", "'" + kind +
+                           "' is not a fault (bias, ramp, stuck, noise, intermittent, dropout, self_test, "
+                           "over_temperature, no_measurement)");
       }
       switch (fault.kind) {
         case FaultKind::bias: f.allow_only({"node", "kind", "onset_s", "end_s", "magnitude_mps2"}); break;
@@ -311,11 +318,13 @@ struct Reader {
       fault.onset_s = f.required_number("onset_s", half_open(0.0, kInf));
       if (fault.onset_s >= sc.duration_s) {
         f.fail("onset_s", "onset " + format_number(fault.onset_s) + " s is not before the end of the scenario (" +
-                              format_number(sc.duration_s) + " s" + (overrides.duration_s ? ", from --duration-s" : "") + ")");
+                              format_number(sc.duration_s) + " s" +
+                              (overrides.duration_s ? ", from --duration-s" : "") + ")");
       }
       fault.end_s = f.optional_number("end_s", open_low(0.0, kInf));
       if (fault.end_s && *fault.end_s <= fault.onset_s) {
-        f.fail("end_s", "end " + format_number(*fault.end_s) + " s is not after the onset (" + format_number(fault.onset_s) + " s)");
+        f.fail("end_s", "end " + format_number(*fault.end_s) + " s is not after the onset (" +
+                            format_number(fault.onset_s) + " s)");
       }
       if (fault.end_s && *fault.end_s > sc.duration_s) {
         f.fail("end_s", "end " + format_number(*fault.end_s) + " s is after the end of the scenario (" +
@@ -332,9 +341,7 @@ struct Reader {
           fault.rate_mps2_per_s = f.required_number("rate_mps2_per_s", closed(-1000.0, 1000.0));
           if (fault.rate_mps2_per_s == 0.0) f.fail("rate_mps2_per_s", "a ramp of 0 m/s^2 per s is no fault");
           break;
-        case FaultKind::noise:
-          fault.noise_factor = f.required_number("noise_factor", open_low(0.0, 1e4));
-          break;
+        case FaultKind::noise: fault.noise_factor = f.required_number("noise_factor", open_low(0.0, 1e4)); break;
         default: break;
       }
       if (fault.kind == FaultKind::intermittent) {
@@ -351,13 +358,14 @@ struct Reader {
     t->allow_only({"detectable_sigmas", "marginal_sigmas", "min_detect_s", "flat_line_epochs", "stale_after_s"});
     TruthCriteria& c = sc.truth;
     c.detectable_sigmas = t->number("detectable_sigmas", c.detectable_sigmas, open_low(0.0, 1000.0));
-    c.marginal_sigmas = t->number("marginal_sigmas", std::min(c.marginal_sigmas, c.detectable_sigmas),
-                                  open_low(0.0, 1000.0));
+    c.marginal_sigmas =
+        t->number("marginal_sigmas", std::min(c.marginal_sigmas, c.detectable_sigmas), open_low(0.0, 1000.0));
     if (c.marginal_sigmas > c.detectable_sigmas) {
       t->fail("marginal_sigmas", "is above detectable_sigmas (" + format_number(c.detectable_sigmas) + ")");
     }
     c.min_detect_s = t->number("min_detect_s", c.min_detect_s, open_low(0.0, kMaxDuration_s));
-    c.flat_line_epochs = static_cast<int>(t->optional_integer("flat_line_epochs", 2, 1'000'000).value_or(c.flat_line_epochs));
+    c.flat_line_epochs =
+        static_cast<int>(t->optional_integer("flat_line_epochs", 2, 1'000'000).value_or(c.flat_line_epochs));
     c.stale_after_s = t->number("stale_after_s", c.stale_after_s, open_low(0.0, kMaxDuration_s));
   }
 
@@ -387,7 +395,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path, const 
   try {
     doc = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
-    throw ScenarioError(path, static_cast<int>(e.source().begin.line), "", "TOML syntax: " + std::string(e.description()));
+    throw ScenarioError(path, static_cast<int>(e.source().begin.line), "",
+                        "TOML syntax: " + std::string(e.description()));
   }
   const TomlSection root(doc, "", &path);
   root.allow_only({"scenario", "clocks", "sensors", "bus", "motion", "fault", "truth", "expected"});

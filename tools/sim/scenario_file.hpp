@@ -23,7 +23,6 @@ Scenario load_scenario(const std::string& path, const ScenarioOverrides& overrid
 
 // The same, from text in memory (tests); `path` names it in messages and anchors the
 // trajectory CSV's relative path.
-Scenario parse_scenario(const std::string& text, const std::string& path,
-                        const ScenarioOverrides& overrides = {});
+Scenario parse_scenario(const std::string& text, const std::string& path, const ScenarioOverrides& overrides = {});
 
 }  // namespace rimu::sim

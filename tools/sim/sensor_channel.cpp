@@ -52,9 +52,9 @@ SensorReading SensorChannel::read(double t_s) {
   r.status = static_cast<std::uint8_t>(saturated | effect.flags);
   r.has_value = !effect.no_measurement;
 
-  const double offset_sigmas =
-      effect.stuck ? (static_cast<double>(r.raw) * drivers::kSampleLsb_mps2 - truth_mps2) / sigma_mps2_
-                   : offset_mps2 / sigma_mps2_;
+  const double offset_sigmas = effect.stuck
+                                   ? (static_cast<double>(r.raw) * drivers::kSampleLsb_mps2 - truth_mps2) / sigma_mps2_
+                                   : offset_mps2 / sigma_mps2_;
   const double excess_noise_sigmas =
       effect.noise_factor > 1.0 ? std::sqrt(effect.noise_factor * effect.noise_factor - 1.0) : 0.0;
   r.deviation_sigmas = std::hypot(offset_sigmas, excess_noise_sigmas);

@@ -13,10 +13,10 @@
 namespace rimu::sim {
 
 struct SensorReading {
-  bool transmitted = true;   // false while the node is silent (dropout)
-  bool has_value = true;     // false: INT32_MIN
-  std::int32_t raw = 0;      // LSB of 1e-6 m/s^2
-  std::uint8_t status = 0;   // drivers::NodeStatusFlag bits
+  bool transmitted = true;  // false while the node is silent (dropout)
+  bool has_value = true;    // false: INT32_MIN
+  std::int32_t raw = 0;     // LSB of 1e-6 m/s^2
+  std::uint8_t status = 0;  // drivers::NodeStatusFlag bits
   // How far this output is from a healthy node's (axis projection plus white noise), in
   // nominal sigmas: the offset from bias, walk and faults, and the excess of a noise fault,
   // combined as independent errors. The truth's expected health is derived from it.

@@ -63,7 +63,8 @@ struct Simulation::State {
       const auto kind = static_cast<BackgroundKind>(k);
       const double rate = rate_hz(scenario.bus.background, kind);
       if (rate <= 0.0) continue;
-      background.push_back({BackgroundStream(kind, rate, scenario.duration_s, map, seed, &windows), kind, 0, {}, false});
+      background.push_back(
+          {BackgroundStream(kind, rate, scenario.duration_s, map, seed, &windows), kind, 0, {}, false});
     }
     heap.reserve(streams.size() + background.size() + 1);
     for (std::uint32_t i = 0; i < streams.size(); ++i) {
@@ -129,15 +130,17 @@ struct Simulation::State {
     }
     if (!finished) {
       finished = true;
-      const std::int64_t end_ns = counts.frames > 0 ? counts.last_time_ns - start_time_ns
-                                                    : static_cast<std::int64_t>(std::llround(scenario.duration_s * 1e9));
+      const std::int64_t end_ns = counts.frames > 0
+                                      ? counts.last_time_ns - start_time_ns
+                                      : static_cast<std::int64_t>(std::llround(scenario.duration_s * 1e9));
       expected.finish(end_ns);
     }
     return false;
   }
 };
 
-Simulation::Simulation(const Scenario& scenario, std::uint64_t seed) : state_(std::make_unique<State>(scenario, seed)) {}
+Simulation::Simulation(const Scenario& scenario, std::uint64_t seed)
+    : state_(std::make_unique<State>(scenario, seed)) {}
 Simulation::~Simulation() = default;
 
 bool Simulation::next(SimulatedFrame& out) { return state_->next(out); }

@@ -24,10 +24,10 @@ enum class FrameOrigin : std::uint8_t { sample, bus_event, background };
 struct SimulatedFrame {
   drivers::ReceivedFrame received;  // host_time_ns is CLOCK_REALTIME (start_time_s + t)
   FrameOrigin origin = FrameOrigin::sample;
-  drivers::NodeSample sample;       // sample frames: what the node encoded
-  double sample_time_s = 0.0;       // sample frames: true sampling instant since t = 0
-  BusEventKind bus_event = BusEventKind::error_warning;    // bus_event frames
-  BackgroundKind background = BackgroundKind::standard;    // background frames
+  drivers::NodeSample sample;                            // sample frames: what the node encoded
+  double sample_time_s = 0.0;                            // sample frames: true sampling instant since t = 0
+  BusEventKind bus_event = BusEventKind::error_warning;  // bus_event frames
+  BackgroundKind background = BackgroundKind::standard;  // background frames
 };
 
 struct SimulationCounts {

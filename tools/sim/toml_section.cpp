@@ -40,9 +40,7 @@ int TomlSection::line() const { return static_cast<int>(table_->source().begin.l
 
 int TomlSection::line_of(std::string_view key) const { return static_cast<int>(strict().line_of(key)); }
 
-void TomlSection::fail(std::string_view key, const std::string& message) const {
-  fail_at(line_of(key), key, message);
-}
+void TomlSection::fail(std::string_view key, const std::string& message) const { fail_at(line_of(key), key, message); }
 
 void TomlSection::fail_at(int at_line, std::string_view key, const std::string& message) const {
   throw ScenarioError(*file_, at_line, where(label_, key), message);

@@ -69,7 +69,8 @@ std::vector<TrajectoryPoint> read_trajectory_csv(const std::string& path) {
                           std::to_string(count) + " fields; a row is time_s, fx_mps2, fy_mps2, fz_mps2");
     }
     if (bad_column >= 0) {
-      throw ScenarioError(path, line_number, "column " + std::to_string(bad_column + 1) + " (" + kColumnNames[bad_column] + ")",
+      throw ScenarioError(path, line_number,
+                          "column " + std::to_string(bad_column + 1) + " (" + kColumnNames[bad_column] + ")",
                           "'" + std::string(fields[bad_column]) + "' is not a finite number");
     }
     p.time_s = values[0];
@@ -83,8 +84,8 @@ std::vector<TrajectoryPoint> read_trajectory_csv(const std::string& path) {
   }
   if (in.bad()) throw ScenarioUnreadable(path + ": read error");
   if (points.size() < 2) {
-    throw ScenarioError(path, line_number, "", "a trajectory needs at least two rows, found " +
-                                                   std::to_string(points.size()));
+    throw ScenarioError(path, line_number, "",
+                        "a trajectory needs at least two rows, found " + std::to_string(points.size()));
   }
   return points;
 }

@@ -200,8 +200,8 @@ ordered_json build_truth(const Simulation& sim, const OutputTotals& outputs) {
       }
       if (!overlap) continue;
       pairs.push_back({{"nodes", {a, b}},
-                       {"angle_deg", parity ? ordered_json(parity->fault_direction_angle_deg(a - 1, b - 1))
-                                            : ordered_json(nullptr)},
+                       {"angle_deg",
+                        parity ? ordered_json(parity->fault_direction_angle_deg(a - 1, b - 1)) : ordered_json(nullptr)},
                        {"overlap_s", {begin, end}}});
     }
   }

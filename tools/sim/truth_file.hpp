@@ -15,8 +15,8 @@ inline constexpr const char* kTruthFormat = "rimu-sim-truth";
 inline constexpr int kTruthVersion = 1;
 
 struct OutputTotals {
-  std::optional<std::uint64_t> slcan_frames;    // written to --slcan (classic frames only)
-  std::optional<std::uint64_t> slcan_skipped;   // error and CAN FD frames slcan cannot carry
+  std::optional<std::uint64_t> slcan_frames;   // written to --slcan (classic frames only)
+  std::optional<std::uint64_t> slcan_skipped;  // error and CAN FD frames slcan cannot carry
 };
 
 // From a simulation that has run to its end (Simulation::finished()).

@@ -115,8 +115,8 @@ std::string summary_of(const json& health) {
     states += s.value("state", "?");
   }
   const json& bus = health["bus"];
-  return "epoch=" + std::to_string(health.value("epoch", 0)) + " states=" + states + " isolated=" + isolated_of(health) +
-         " bus=" + (bus.is_object() ? bus.value("state", "?") : std::string("?"));
+  return "epoch=" + std::to_string(health.value("epoch", 0)) + " states=" + states +
+         " isolated=" + isolated_of(health) + " bus=" + (bus.is_object() ? bus.value("state", "?") : std::string("?"));
 }
 
 // The deliberate wrong expectation: sensor 1's state flipped between ok and faulty.
@@ -209,7 +209,8 @@ int before_silence(const std::string& watch_path, bool or_last) {
     return 1;
   }
   if (i == healths.size() && !or_last) {
-    std::cerr << watch_path << ": the last HEALTH object has no stale sensor: the nodes never fell silent (log not over?)\n";
+    std::cerr << watch_path
+              << ": the last HEALTH object has no stale sensor: the nodes never fell silent (log not over?)\n";
     return 1;
   }
   std::cout << healths[i - 1]->dump() << "\n";

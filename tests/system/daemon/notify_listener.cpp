@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     return fail("cannot bind " + socket_path);
   }
 
-  struct sigaction stop{};
+  struct sigaction stop {};
   stop.sa_handler = on_stop;  // no SA_RESTART: recvmsg returns EINTR and the loop ends
   ::sigaction(SIGTERM, &stop, nullptr);
   ::sigaction(SIGINT, &stop, nullptr);
