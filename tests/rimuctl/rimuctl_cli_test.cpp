@@ -9,8 +9,10 @@
 
 #include <fcntl.h>
 
+#include <cerrno>
 #include <cstring>
 #include <sstream>
+#include <system_error>
 
 #include "tests/server/health_server_fixture.hpp"
 
@@ -229,6 +231,60 @@ TEST_F(Rimuctl, SilentPeerTimesOut) {
   close(fd);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "rimuctl: no reply from rimud at " + path + " within 300 ms\n");
+}
+
+// Something on the socket that is not rimud: it accepts rimuctl's connection and writes
+// `lines` (the greeting and whatever follows) at once, then keeps the connection open until
+// rimuctl has exited, so rimuctl's request never meets a closed socket.
+CommandResult rimuctl_against_peer(const std::string& path, const std::string& lines, std::vector<std::string> args) {
+  const int listener = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
+  if (listener < 0 || bind(listener, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0 || listen(listener, 4) != 0) {
+    throw std::system_error(errno, std::generic_category(), "listen on " + path);
+  }
+  int peer = -1;
+  args.insert(args.begin(), {RIMUCTL_PATH, "--socket", path});
+  const CommandResult r = run_command(std::move(args), [&] {
+    pollfd ready{listener, POLLIN, 0};
+    if (poll(&ready, 1, 10000) != 1) return;  // rimuctl never connected: its output says why
+    peer = accept4(listener, nullptr, nullptr, SOCK_CLOEXEC);
+    if (peer >= 0 && write(peer, lines.data(), lines.size()) != static_cast<ssize_t>(lines.size())) {
+      throw std::system_error(errno, std::generic_category(), "write to rimuctl");
+    }
+  });
+  if (peer >= 0) close(peer);
+  close(listener);
+  unlink(path.c_str());
+  return r;
+}
+
+TEST_F(Rimuctl, PeerLinesThatAreNotRimudObjectsAreAClearErrorNotAnAbort) {
+  const std::string path = dir_.file("impostor.sock");
+  const std::string greeting = R"({"class":"VERSION","proto_major":1})" "\n";
+  struct Case {
+    std::string lines;
+    std::string expected_err;
+  };
+  const std::vector<Case> cases{
+      {"[1,2]\n", "rimuctl: rimud at " + path + " sent a line that is JSON but not an object: [1,2]\n"},
+      {"42\n", "rimuctl: rimud at " + path + " sent a line that is JSON but not an object: 42\n"},
+      {R"({"class":7})" "\n",
+       "rimuctl: rimud at " + path + " sent an object whose 'class' is 7, not a string: {\"class\":7}\n"},
+      {R"({"class":"VERSION","proto_major":"one"})" "\n",
+       "rimuctl: " + path + " sent a VERSION object whose proto_major is \"one\", not a whole number (is it rimud?)\n"},
+      {greeting + "[1,2]\n", "rimuctl: rimud at " + path + " sent a line that is JSON but not an object: [1,2]\n"},
+      {greeting + R"({"class":"ERROR","message":5})" "\n",
+       "rimuctl: rimud at " + path + " sent an object whose 'message' is 5, not a string: "
+       "{\"class\":\"ERROR\",\"message\":5}\n"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult r = rimuctl_against_peer(path, c.lines, {"health"});
+    EXPECT_EQ(r.status, 2) << c.lines;
+    EXPECT_EQ(r.err, c.expected_err) << c.lines;
+    EXPECT_EQ(r.out, "") << c.lines;
+  }
 }
 
 TEST_F(Rimuctl, UsageErrors) {

@@ -37,12 +37,21 @@ HealthConnection::HealthConnection(std::string socket_path, std::chrono::millise
   }
   if (result) throw ConnectionError(describe_connect_failure(result));
   version_ = next_object(timeout_);
-  if (version_.value(protocol::kClassKey, "") != protocol::kClassVersion) {
+  if (text_field(version_, protocol::kClassKey, "") != protocol::kClassVersion) {
     throw ConnectionError(path_ + " did not greet with a VERSION object (is it rimud?): " + version_.dump());
   }
-  if (version_.value("proto_major", 0) != protocol::kProtoMajor) {
-    throw ConnectionError(path_ + " speaks protocol " + std::to_string(version_.value("proto_major", 0)) +
-                          ", this rimuctl protocol " + std::to_string(protocol::kProtoMajor));
+  int proto_major = 0;
+  if (version_.contains("proto_major")) {
+    const nlohmann::json& major = version_.at("proto_major");
+    if (!major.is_number_integer()) {
+      throw ConnectionError(path_ + " sent a VERSION object whose proto_major is " + major.dump() +
+                            ", not a whole number (is it rimud?)");
+    }
+    proto_major = major.get<int>();
+  }
+  if (proto_major != protocol::kProtoMajor) {
+    throw ConnectionError(path_ + " speaks protocol " + std::to_string(proto_major) + ", this rimuctl protocol " +
+                          std::to_string(protocol::kProtoMajor));
   }
 }
 
@@ -90,20 +99,35 @@ nlohmann::json HealthConnection::next_object(std::optional<std::chrono::millisec
   if (*result) throw ConnectionError("reading from rimud at " + path_ + " failed: " + result->message());
   const std::string line = buffer_.substr(0, line_bytes - 1);
   buffer_.erase(0, line_bytes);
+  nlohmann::json object;
   try {
-    return nlohmann::json::parse(line);
+    object = nlohmann::json::parse(line);
   } catch (const nlohmann::json::parse_error& e) {
     throw ConnectionError("rimud at " + path_ + " sent a line that is not JSON (" + e.what() + ")");
   }
+  if (!object.is_object()) {
+    throw ConnectionError("rimud at " + path_ + " sent a line that is JSON but not an object: " + object.dump());
+  }
+  return object;
+}
+
+std::string HealthConnection::text_field(const nlohmann::json& object, const char* key, std::string fallback) const {
+  if (!object.contains(key)) return fallback;
+  const nlohmann::json& value = object.at(key);
+  if (!value.is_string()) {
+    throw ConnectionError("rimud at " + path_ + " sent an object whose '" + key + "' is " + value.dump() +
+                          ", not a string: " + object.dump());
+  }
+  return value.get<std::string>();
 }
 
 nlohmann::json HealthConnection::request(std::string_view request_line, std::string_view expected_class) {
   send(request_line);
   while (true) {
     nlohmann::json reply = next_object(timeout_);
-    const std::string cls = reply.value(protocol::kClassKey, "");
+    const std::string cls = text_field(reply, protocol::kClassKey, "");
     if (cls == expected_class) return reply;
-    if (cls == protocol::kClassError) throw DaemonError(reply.value("message", reply.dump()));
+    if (cls == protocol::kClassError) throw DaemonError(text_field(reply, "message", reply.dump()));
     if (cls == protocol::kClassHealth) continue;  // pushed to a watcher, not our answer
     throw ConnectionError("rimud at " + path_ + " answered " + std::string(request_line) + " with class '" + cls +
                           "', expected " + std::string(expected_class));

@@ -34,11 +34,16 @@ class HealthConnection {
   const nlohmann::json& version() const { return version_; }
 
   void send(std::string_view request_line);  // a newline is added
-  // The next object; with no timeout, waits for as long as it takes (rimuctl watch).
+  // The next object; with no timeout, waits for as long as it takes (rimuctl watch). A line
+  // that is not a JSON object (`[1,2]`, `42`) is a ConnectionError: the peer is not rimud.
   nlohmann::json next_object(std::optional<std::chrono::milliseconds> timeout);
   // Sends a request and returns the reply of class `expected_class`, skipping pushed HEALTH
   // objects; an ERROR reply becomes a DaemonError.
   nlohmann::json request(std::string_view request_line, std::string_view expected_class);
+  // The string at `key` of an object from the peer, `fallback` when it is absent. Any other
+  // type is a ConnectionError naming the field, not nlohmann's type_error, which nothing
+  // would catch: a peer's bad line must end rimuctl with a message, never an abort.
+  std::string text_field(const nlohmann::json& object, const char* key, std::string fallback) const;
 
  private:
   std::string describe_connect_failure(const boost::system::error_code& ec) const;

@@ -88,7 +88,8 @@ int main(int argc, char** argv) {
       const auto object = connection.request(
           protocol::request_line(protocol::kRequestReset, "{\"sensor\":" + std::to_string(reset_sensor) + "}"),
           protocol::kClassReset);
-      std::cout << object.value("message", "sensor " + std::to_string(reset_sensor) + " reset") << "\n";
+      std::cout << connection.text_field(object, "message", "sensor " + std::to_string(reset_sensor) + " reset")
+                << "\n";
     } else if (watch->parsed()) {
       const auto ack = connection.request(
           protocol::request_line(protocol::kRequestWatch,
@@ -97,8 +98,10 @@ int main(int argc, char** argv) {
       (void)ack;
       for (std::size_t seen = 0; watch_count == 0 || seen < watch_count;) {
         const auto object = connection.next_object(std::nullopt);
-        const std::string cls = object.value(protocol::kClassKey, "");
-        if (cls == protocol::kClassError) throw rimu::rimuctl::DaemonError(object.value("message", object.dump()));
+        const std::string cls = connection.text_field(object, protocol::kClassKey, "");
+        if (cls == protocol::kClassError) {
+          throw rimu::rimuctl::DaemonError(connection.text_field(object, "message", object.dump()));
+        }
         if (cls != protocol::kClassHealth) continue;
         ++seen;
         std::cout << (watch_json ? object.dump() : rimu::rimuctl::render_health_line(object)) << std::endl;
@@ -109,6 +112,10 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const rimu::rimuctl::ConnectionError& e) {
     std::cerr << "rimuctl: " << e.what() << "\n";
+    return 2;
+  } catch (const nlohmann::json::exception& e) {
+    // A shape of reply the checks above did not foresee: still the peer's fault, still a message.
+    std::cerr << "rimuctl: rimud at " << socket_path << " sent something rimuctl cannot read: " << e.what() << "\n";
     return 2;
   }
   return 0;
