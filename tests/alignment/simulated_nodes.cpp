@@ -7,7 +7,7 @@
 
 namespace rimu::test {
 
-SimulatedBus::SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_rate_hz,
+SimulatedBus::SimulatedBus(const std::vector<SimulatedNodeSpec>& nodes, double sample_rate_hz,
                            LatencyModel latency, std::uint64_t seed, std::int64_t host_start_ns)
     : period_us_(std::round(1e6 / sample_rate_hz)),
       latency_(latency),

@@ -50,7 +50,7 @@ struct SimulatedSample {
 
 class SimulatedBus {
  public:
-  SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_rate_hz, LatencyModel latency,
+  SimulatedBus(const std::vector<SimulatedNodeSpec>& nodes, double sample_rate_hz, LatencyModel latency,
                std::uint64_t seed, std::int64_t host_start_ns);
 
   // Seven nodes with random offsets (anywhere in the 24-bit range), phases and drifts.

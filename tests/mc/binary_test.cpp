@@ -41,6 +41,7 @@ Outcome run_binary(const std::vector<std::string>& args) {
   std::vector<std::string> argv_storage{RIMU_MC_BINARY};
   argv_storage.insert(argv_storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(argv_storage.size() + 1);
   for (std::string& a : argv_storage) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;

@@ -14,7 +14,7 @@ namespace rimu::mc {
 namespace {
 
 std::string write_template(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  std::string path = ::testing::TempDir() + "/" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -118,7 +118,7 @@ TEST_F(Limits, TwoHundredFiftySixClientsAtOnceAndTheNextIsRefused) {
 
 TEST_F(Limits, WatcherThatNeverReadsIsDroppedOthersGetEverything) {
   auto settings = default_settings();
-  settings.max_pending_bytes_per_client = 64 * 1024;
+  settings.max_pending_bytes_per_client = std::size_t{64} * 1024;
   start_server(settings);
   LineClient slow = connect();
   slow.set_receive_buffer(4096);
@@ -163,7 +163,7 @@ TEST_F(Limits, WatcherThatNeverReadsIsDroppedOthersGetEverything) {
 
 TEST_F(Limits, ClientThatSendsRequestsButNeverReadsIsDropped) {
   auto settings = default_settings();
-  settings.max_pending_bytes_per_client = 64 * 1024;
+  settings.max_pending_bytes_per_client = std::size_t{64} * 1024;
   start_server(settings);
   LineClient greedy = connect();
   greedy.set_receive_buffer(4096);

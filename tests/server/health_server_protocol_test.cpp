@@ -153,6 +153,7 @@ TEST_F(Protocol, WatchEveryNthEpochAlsoPushesChangesOnce) {
     publish(health_object(epoch), changed, epoch);
   }
   std::vector<std::uint64_t> received;
+  received.reserve(4);
   for (int i = 0; i < 4; ++i) received.push_back(watcher.read_json()["epoch"].get<std::uint64_t>());
   EXPECT_EQ(received, (std::vector<std::uint64_t>{3, 6, 7, 9}));
   watcher.send("?VERSION;\n");

@@ -36,6 +36,7 @@ struct Result {
 Result run(std::vector<std::string> args) {
   args.insert(args.begin(), "rimu-sim");
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::ostringstream out;
