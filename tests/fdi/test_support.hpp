@@ -18,7 +18,7 @@ inline Geometry random_geometry(int n, std::mt19937_64& rng) {
   for (;;) {
     std::vector<std::array<double, 3>> axes(static_cast<std::size_t>(n));
     for (auto& a : axes) a = {normal(rng), normal(rng), normal(rng)};
-    const Geometry g = Geometry::from_axes(axes);
+    Geometry g = Geometry::from_axes(axes);
     const Eigen::Matrix3d gram = g.axes().transpose() * g.axes();
     const Eigen::Vector3d eig = gram.selfadjointView<Eigen::Lower>().eigenvalues();
     if (eig.maxCoeff() / eig.minCoeff() < 100.0) return g;

@@ -62,7 +62,7 @@ std::string config_text(fuzz::FuzzInput& in) {
   //    estimate, 6 persistence window, 7 configured axes.
   const std::uint8_t a = in.take<std::uint8_t>();
   const std::uint8_t b = in.take<std::uint8_t>();
-  const int nodes = 4 + (a & 3U);
+  const int nodes = 4 + static_cast<int>(a & 3U);
   static constexpr std::array<double, 6> kRates{100.0, 100.0, 50.0, 200.0, 1000.0, 10.0};
   const double rate = kRates[((a >> 2U) & 7U) % kRates.size()];
   double epoch_rate = rate;

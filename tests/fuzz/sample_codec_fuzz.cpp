@@ -138,7 +138,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (!in.empty()) {
     ReceivedFrame r;
     r.frame = make_frame(in, *map);
-    t += in.take<std::int16_t>() * 1000;  // receive times go back as well as forward
+    t += std::int64_t{in.take<std::int16_t>()} * 1000;  // receive times go back as well as forward
     r.host_time_ns = t;
     const FrameCounts before = decoder.counts();
     const BusState bus_before = decoder.bus_state();

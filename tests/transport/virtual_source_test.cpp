@@ -102,7 +102,7 @@ TEST(VirtualSource, ReadsRecordsFromASocketpairInsideTheIoContext) {
   for (int i = 0; i < kSamples; ++i) {
     const int node = 1 + i % 7;
     const CanFrame f = sample_frame(node, static_cast<std::uint8_t>((i / 7) % 16));
-    const std::int64_t t = 1'700'000'000'000'000'000 + i * 1'428'571;
+    const std::int64_t t = 1'700'000'000'000'000'000 + std::int64_t{i} * 1'428'571;
     const VirtualRecord r = to_virtual_record(f, t);
     bytes.insert(bytes.end(), r.begin(), r.end());
     sent.push_back(ReceivedFrame{f, t, 0});
