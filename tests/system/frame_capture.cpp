@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <ctime>
+#include <exception>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -226,9 +227,8 @@ int capture(const CaptureOptions& options) {
   return short_of_frames ? kExitShort : kExitCaptured;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The whole program but the last-resort catch in main.
+int run(int argc, char** argv) {
   CaptureOptions options;
   CLI::App app{"Captures the frames of real SocketCAN and serial slcan sources as a candump log."};
   app.add_option("--socketcan", options.socketcan_interfaces, "SocketCAN interface to read (repeatable)");
@@ -258,5 +258,18 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "rimu-frame-capture: " << e.what() << '\n';
     return kExitUsage;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // CLI11's option setup and app.exit() can throw too, outside run()'s catch around capture():
+  // whatever it is, a message and a failure status, not std::terminate.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "rimu-frame-capture: " << e.what() << '\n';
+    return 1;
   }
 }
