@@ -36,11 +36,11 @@ constexpr std::int64_t kPeriod_ns = 10'000'000;  // 100 Hz
 drivers::NodeSample sample_of(int node, std::int64_t round, std::int64_t start_ns) {
   drivers::NodeSample s;
   s.node = node;
-  s.node_time_us = static_cast<std::uint32_t>((round * 10'000 + node * 1'000) & 0xFFFFFF);
+  s.node_time_us = static_cast<std::uint32_t>((round * 10'000 + std::int64_t{node} * 1'000) & 0xFFFFFF);
   s.counter = static_cast<std::uint8_t>(round & 0x0F);
   s.has_value = true;
   s.specific_force_mps2 = 1.0 + 0.1 * node;
-  s.host_time_ns = start_ns + round * kPeriod_ns + 300'000 + 100'000 * node;
+  s.host_time_ns = start_ns + round * kPeriod_ns + 300'000 + std::int64_t{100'000} * node;
   return s;
 }
 

@@ -60,7 +60,7 @@ class NodeTraffic {
       s.specific_force_mps2 = geometry_.axis(k - 1).dot(f) + 0.002 * std::sin(0.37 * static_cast<double>(round) + k);
       drivers::ReceivedFrame r;
       r.frame = drivers::encode_sample(s, map_);
-      r.host_time_ns = sampled_ns + 300'000 + 100'000 * k;
+      r.host_time_ns = sampled_ns + 300'000 + std::int64_t{100'000} * k;
       out.push_back(r);
     }
     return out;

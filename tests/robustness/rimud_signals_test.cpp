@@ -88,7 +88,7 @@ bool alive(int pid) { return ::kill(pid, 0) == 0; }
 
 // Before rimud ignored SIGXFSZ, the first recorder write past the limit killed it.
 TEST(RimudSignals, AFileSizeLimitFailsRecorderWritesAsEfbigAndTheDaemonRunsOn) {
-  constexpr std::size_t kLimitBytes = 64 * 1024;
+  constexpr std::size_t kLimitBytes = std::size_t{64} * 1024;
   test::LiveRimudOptions options;
   options.extra_config =
       "[recorder]\nenabled = true\nframes_path = \"@DIR@/frames.log\"\njournal_path = \"\"\nflush_interval_ms = 100\n";
