@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <iostream>
 
 #include "daemon/protocol/health_protocol.hpp"
@@ -30,9 +31,8 @@ const CLI::Validator kSensorNumber(
     },
     ">=1");
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The whole program but the last-resort catch in main.
+int run(int argc, char** argv) {
   using rimu::rimuctl::HealthConnection;
 
   CLI::App app{"rimuctl: query and control a running rimud over its health socket"};
@@ -119,4 +119,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // CLI11's option setup, the io_context and the allocator can throw outside run()'s catches:
+  // a message and a failure status all the same, never std::terminate.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "rimuctl: " << e.what() << "\n";
+    return 2;
+  }
 }
