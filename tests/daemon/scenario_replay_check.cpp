@@ -34,8 +34,9 @@ std::string g_rimud, g_log, g_truth, g_workdir;
 // past the truth's own bound is a margin, not a loophole.
 constexpr double kIsolationAllowance_s = 1.0;
 
-// NOLINTNEXTLINE(bugprone-exception-escape): clang-tidy blames the implicit noexcept special
-// members, which only move and destroy nlohmann::json and strings; none of our code throws there.
+// bugprone-exception-escape blames the implicit noexcept special members, which only move and
+// destroy nlohmann::json and strings; none of our code throws there.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct Replay {
   json truth;
   std::vector<json> lines;

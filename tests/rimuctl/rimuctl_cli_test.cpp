@@ -247,7 +247,7 @@ CommandResult rimuctl_against_peer(const std::string& path, const std::string& l
   }
   int peer = -1;
   args.insert(args.begin(), {RIMUCTL_PATH, "--socket", path});
-  const CommandResult r = run_command(std::move(args), [&] {
+  CommandResult r = run_command(std::move(args), [&] {
     pollfd ready{listener, POLLIN, 0};
     if (poll(&ready, 1, 10000) != 1) return;  // rimuctl never connected: its output says why
     peer = accept4(listener, nullptr, nullptr, SOCK_CLOEXEC);
