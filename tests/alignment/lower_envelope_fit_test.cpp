@@ -23,6 +23,7 @@ double line_at(const EnvelopeLine& l, double anchor, double x) { return l.height
 
 TEST(LowerEnvelopeFit, RecoversAnExactLine) {
   std::vector<EnvelopePoint> pts;
+  pts.reserve(20);
   for (int i = 0; i < 20; ++i) pts.push_back({i * 1.0, 3.0 - 0.25 * i});
   const EnvelopeLine l = fit(pts, 9.5);
   EXPECT_NEAR(l.slope, -0.25, 1e-12);
@@ -35,6 +36,7 @@ TEST(LowerEnvelopeFit, MatchesBruteForceOverAllPairs) {
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<EnvelopePoint> pts;
     const int n = 2 + trial % 40;
+    pts.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) pts.push_back({i * 0.7 + 0.01 * trial, 0.3 * i + excess(rng)});
     const double anchor = 0.5 * (pts.front().x + pts.back().x);
     const EnvelopeLine l = fit(pts, anchor);
@@ -122,6 +124,7 @@ TEST(LowerEnvelopeFit, PosteriorMeanStaysFiniteAtExtremes) {
   for (const double scale : {1e-6, 1.0, 1e3, 1e9, 1e15}) {
     for (const double count : {1.0, 2.0, 1e3, 1e7}) {
       std::vector<EnvelopePoint> pts;
+      pts.reserve(100);
       for (int i = 0; i < 100; ++i) pts.push_back({i * 3.2e5 - 3.2e7, excess(rng)});
       std::vector<EnvelopePoint> scratch(pts.size());
       const auto hull = lower_hull(pts, scratch);
@@ -141,6 +144,7 @@ TEST(LowerEnvelopeFit, PosteriorMeanOfASinglePointSubtractsTheMeanExcess) {
 
 TEST(LowerEnvelopeFit, PosteriorMeanConvergesToAnExactLine) {
   std::vector<EnvelopePoint> pts;
+  pts.reserve(1000);
   for (int i = 0; i < 1000; ++i) pts.push_back({i * 10.0, 5.0 + 0.01 * i * 10.0});
   std::vector<EnvelopePoint> scratch(pts.size());
   const auto hull = lower_hull(pts, scratch);
