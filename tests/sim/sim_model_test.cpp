@@ -336,6 +336,7 @@ TEST(SensorChannel, DeviationCountsBiasFaultsAndExcessNoiseInSigmas) {
   EXPECT_NEAR(ch.read(1.5).deviation_sigmas, 8.0, 1e-9);
   EXPECT_NEAR(ch.read(2.5).deviation_sigmas, std::hypot(8.0, std::sqrt(24.0)), 1e-9);
   std::vector<double> shifted;
+  shifted.reserve(5000);
   for (int i = 0; i < 5000; ++i) shifted.push_back(ch.read(3.0 + i * 0.01).raw * 1e-6);
   EXPECT_NEAR(mean(shifted), kStandardGravity_mps2 + 0.08, 4 * 0.05 / std::sqrt(5000.0));
   EXPECT_NEAR(stddev(shifted), 0.05, 0.002);
