@@ -50,8 +50,8 @@ struct SimulatedSample {
 
 class SimulatedBus {
  public:
-  SimulatedBus(std::vector<SimulatedNodeSpec> nodes, double sample_rate_hz, LatencyModel latency, std::uint64_t seed,
-               std::int64_t host_start_ns);
+  SimulatedBus(const std::vector<SimulatedNodeSpec>& nodes, double sample_rate_hz, LatencyModel latency,
+               std::uint64_t seed, std::int64_t host_start_ns);
 
   // Seven nodes with random offsets (anywhere in the 24-bit range), phases and drifts.
   static std::vector<SimulatedNodeSpec> random_nodes(int count, std::uint64_t seed, double max_drift_ppm = 100.0);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <iostream>
 
 #include "daemon/protocol/health_protocol.hpp"
@@ -30,9 +31,8 @@ const CLI::Validator kSensorNumber(
     },
     ">=1");
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The whole program but the last-resort catch in main.
+int run(int argc, char** argv) {
   using rimu::rimuctl::HealthConnection;
 
   CLI::App app{"rimuctl: query and control a running rimud over its health socket"};
@@ -88,7 +88,8 @@ int main(int argc, char** argv) {
       const auto object = connection.request(
           protocol::request_line(protocol::kRequestReset, "{\"sensor\":" + std::to_string(reset_sensor) + "}"),
           protocol::kClassReset);
-      std::cout << object.value("message", "sensor " + std::to_string(reset_sensor) + " reset") << "\n";
+      std::cout << connection.text_field(object, "message", "sensor " + std::to_string(reset_sensor) + " reset")
+                << "\n";
     } else if (watch->parsed()) {
       const auto ack = connection.request(
           protocol::request_line(protocol::kRequestWatch,
@@ -97,8 +98,10 @@ int main(int argc, char** argv) {
       (void)ack;
       for (std::size_t seen = 0; watch_count == 0 || seen < watch_count;) {
         const auto object = connection.next_object(std::nullopt);
-        const std::string cls = object.value(protocol::kClassKey, "");
-        if (cls == protocol::kClassError) throw rimu::rimuctl::DaemonError(object.value("message", object.dump()));
+        const std::string cls = connection.text_field(object, protocol::kClassKey, "");
+        if (cls == protocol::kClassError) {
+          throw rimu::rimuctl::DaemonError(connection.text_field(object, "message", object.dump()));
+        }
         if (cls != protocol::kClassHealth) continue;
         ++seen;
         std::cout << (watch_json ? object.dump() : rimu::rimuctl::render_health_line(object)) << std::endl;
@@ -110,6 +113,23 @@ int main(int argc, char** argv) {
   } catch (const rimu::rimuctl::ConnectionError& e) {
     std::cerr << "rimuctl: " << e.what() << "\n";
     return 2;
+  } catch (const nlohmann::json::exception& e) {
+    // A shape of reply the checks above did not foresee: still the peer's fault, still a message.
+    std::cerr << "rimuctl: rimud at " << socket_path << " sent something rimuctl cannot read: " << e.what() << "\n";
+    return 2;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // CLI11's option setup, the io_context and the allocator can throw outside run()'s catches:
+  // a message and a failure status all the same, never std::terminate.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "rimuctl: " << e.what() << "\n";
+    return 2;
+  }
 }
