@@ -21,8 +21,10 @@ for d in "${dirs[@]}"; do
 done
 command -v clang-tidy >/dev/null || { echo "clang-tidy.sh: clang-tidy is not installed (scripts/install-deps.sh)" >&2; exit 2; }
 
+# Configure only, nothing is built: so no precompiled header either (the test files would
+# reuse one nothing has made; each file is read with its own includes instead).
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
+  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON >/dev/null
 
 ours=$(IFS='|'; echo "${present[*]}")
 header_filter="^$root/($ours)/"

@@ -7,12 +7,9 @@
 
 namespace rimu::test {
 
-SimulatedBus::SimulatedBus(const std::vector<SimulatedNodeSpec>& nodes, double sample_rate_hz,
-                           LatencyModel latency, std::uint64_t seed, std::int64_t host_start_ns)
-    : period_us_(std::round(1e6 / sample_rate_hz)),
-      latency_(latency),
-      rng_(seed),
-      host_start_ns_(host_start_ns) {
+SimulatedBus::SimulatedBus(const std::vector<SimulatedNodeSpec>& nodes, double sample_rate_hz, LatencyModel latency,
+                           std::uint64_t seed, std::int64_t host_start_ns)
+    : period_us_(std::round(1e6 / sample_rate_hz)), latency_(latency), rng_(seed), host_start_ns_(host_start_ns) {
   const auto period = static_cast<std::int64_t>(period_us_);
   for (const SimulatedNodeSpec& spec : nodes) {
     NodeState n;

@@ -266,7 +266,8 @@ CommandResult rimuctl_against_peer(const std::string& path, const std::string& l
 
 TEST_F(Rimuctl, PeerLinesThatAreNotRimudObjectsAreAClearErrorNotAnAbort) {
   const std::string path = dir_.file("impostor.sock");
-  const std::string greeting = R"({"class":"VERSION","proto_major":1})" "\n";
+  const std::string greeting = R"({"class":"VERSION","proto_major":1})"
+                               "\n";
   struct Case {
     std::string lines;
     std::string expected_err;
@@ -274,14 +275,18 @@ TEST_F(Rimuctl, PeerLinesThatAreNotRimudObjectsAreAClearErrorNotAnAbort) {
   const std::vector<Case> cases{
       {"[1,2]\n", "rimuctl: rimud at " + path + " sent a line that is JSON but not an object: [1,2]\n"},
       {"42\n", "rimuctl: rimud at " + path + " sent a line that is JSON but not an object: 42\n"},
-      {R"({"class":7})" "\n",
+      {R"({"class":7})"
+       "\n",
        "rimuctl: rimud at " + path + " sent an object whose 'class' is 7, not a string: {\"class\":7}\n"},
-      {R"({"class":"VERSION","proto_major":"one"})" "\n",
+      {R"({"class":"VERSION","proto_major":"one"})"
+       "\n",
        "rimuctl: " + path + " sent a VERSION object whose proto_major is \"one\", not a whole number (is it rimud?)\n"},
       {greeting + "[1,2]\n", "rimuctl: rimud at " + path + " sent a line that is JSON but not an object: [1,2]\n"},
-      {greeting + R"({"class":"ERROR","message":5})" "\n",
-       "rimuctl: rimud at " + path + " sent an object whose 'message' is 5, not a string: "
-       "{\"class\":\"ERROR\",\"message\":5}\n"},
+      {greeting + R"({"class":"ERROR","message":5})"
+                  "\n",
+       "rimuctl: rimud at " + path +
+           " sent an object whose 'message' is 5, not a string: "
+           "{\"class\":\"ERROR\",\"message\":5}\n"},
   };
   for (const Case& c : cases) {
     const CommandResult r = rimuctl_against_peer(path, c.lines, {"health"});
