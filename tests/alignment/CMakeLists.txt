@@ -10,6 +10,7 @@ rimud_add_gtest(alignment_test
 add_dependencies(alignment_test rimu-align)
 target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")
 
-# Replaces global operator new: an executable of its own, so it counts only its own tests.
-rimud_add_gtest(alignment_allocations_test SOURCES alignment_allocations_test.cpp
+# Counts allocations with a replaced global operator new (tests/allocation_counter.cpp): an
+# executable of its own, so it counts only its own tests.
+rimud_add_gtest(alignment_allocations_test SOURCES alignment_allocations_test.cpp ../allocation_counter.cpp
   LIBS rimu_alignment rimu_alignment_sim NO_PCH)

@@ -6,5 +6,6 @@ rimud_add_gtest(fdi_test
   LIBS rimu_fdi rimu_health)
 # White-box: the group tables and their cache.
 rimud_add_gtest(fdi_whitebox_test SOURCES parity_group_table_test.cpp LIBS rimu_fdi)
-# Counts allocations with a replaced global operator new: its own executable.
-rimud_add_gtest(fdi_allocations_test SOURCES fdi_allocations_test.cpp LIBS rimu_health NO_PCH)
+# Counts allocations with a replaced global operator new (tests/allocation_counter.cpp): its own
+# executable.
+rimud_add_gtest(fdi_allocations_test SOURCES fdi_allocations_test.cpp ../allocation_counter.cpp LIBS rimu_health NO_PCH)

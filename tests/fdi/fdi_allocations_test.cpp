@@ -6,35 +6,15 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
-#include <new>
 #include <random>
 #include <vector>
 
 #include "fdi/extended_parity_space.hpp"
 #include "fdi/health/health_engine.hpp"
 #include "fdi/health/sequential_detector.hpp"
-
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-}  // namespace
-
-// GCC 12 sees free() of memory from a (replaced) operator new once both are inlined here and
-// calls it a mismatch; it is the pairing the standard prescribes for a replacement.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/allocation_counter.hpp"
 
 namespace rimu::fdi {
 namespace {
@@ -108,9 +88,9 @@ class Script {
 };
 
 TEST(FdiAllocations, TheCounterCounts) {
-  const std::size_t before = g_allocations.load();
+  const std::size_t before = test::allocation_count();
   std::vector<int> v(10);
-  EXPECT_EQ(g_allocations.load(), before + 1);
+  EXPECT_EQ(test::allocation_count(), before + 1);
 }
 
 TEST(FdiAllocations, EpsaEvaluationAllocatesNothing) {
@@ -126,7 +106,7 @@ TEST(FdiAllocations, EpsaEvaluationAllocatesNothing) {
       SensorSet previous_available;
       EpochResult result;
       int isolating = 0;
-      const std::size_t before = g_allocations.load();
+      const std::size_t before = test::allocation_count();
       for (int e = 0; e < kEpochs; ++e) {
         const SensorSet available = script.measure(e);
         core.evaluate(
@@ -136,7 +116,7 @@ TEST(FdiAllocations, EpsaEvaluationAllocatesNothing) {
         std::copy(script.values().begin(), script.values().end(), previous.begin());
         previous_available = available;
       }
-      EXPECT_EQ(g_allocations.load() - before, 0U) << to_string(method) << " dsd " << static_cast<int>(dsd);
+      EXPECT_EQ(test::allocation_count() - before, 0U) << to_string(method) << " dsd " << static_cast<int>(dsd);
       if (method != Method::psa) {
         EXPECT_GT(isolating, 0) << "the faulty paths ran";
       }
@@ -152,7 +132,7 @@ TEST(FdiAllocations, TheSequentialDetectorAllocatesNothing) {
   SequentialDetector detector(script.geometry(), noise, SequentialSettings{});
   EpochResult result;
   int isolating = 0;
-  const std::size_t before = g_allocations.load();
+  const std::size_t before = test::allocation_count();
   for (int e = 0; e < kEpochs; ++e) {
     const SensorSet available = script.measure(e);
     core.evaluate(EpochInput{script.values(), available}, result);
@@ -160,7 +140,7 @@ TEST(FdiAllocations, TheSequentialDetectorAllocatesNothing) {
     isolating += !d.isolate.empty();
     if (e % 1000 == 999) detector.restart();
   }
-  EXPECT_EQ(g_allocations.load() - before, 0U);
+  EXPECT_EQ(test::allocation_count() - before, 0U);
   EXPECT_GT(isolating, 0) << "the isolating paths ran";
 }
 
@@ -176,7 +156,7 @@ TEST(FdiAllocations, HealthEngineUpdateAllocatesNothingWithEitherDetector) {
       settings.bias_time_constant_epochs = online_noise ? 0 : 500;
       HealthEngine engine(script.geometry(), noise, settings);
       std::uint64_t latched_epochs = 0;
-      const std::size_t before = g_allocations.load();
+      const std::size_t before = test::allocation_count();
       for (int e = 0; e < kEpochs; ++e) {
         if (e == 2600 || e == 5500) engine.reset_all(e * kPeriodNs);
         if (e == 3600) (void)engine.reset(2, e * kPeriodNs);
@@ -184,7 +164,7 @@ TEST(FdiAllocations, HealthEngineUpdateAllocatesNothingWithEitherDetector) {
         for (int k = 0; k < kSensors; ++k)
           latched_epochs += st.sensors[static_cast<std::size_t>(k)].state == SensorState::faulty;
       }
-      const std::size_t during = g_allocations.load() - before;
+      const std::size_t during = test::allocation_count() - before;
       EXPECT_EQ(during, 0U) << static_cast<int>(detector) << " online noise " << online_noise;
       const HealthStatus& st = engine.status();
       EXPECT_GT(st.isolations_total, 1U) << "faults were latched";
