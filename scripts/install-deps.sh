@@ -19,6 +19,7 @@ packages=(
   systemd iproute2
   mmdebstrap
   time
+  python3-jsonschema python3-setuptools python3-wheel
 )
 
 case "${1:-}" in

@@ -1,0 +1,52 @@
+"""rimu: a client for rimud's health socket (docs/protocol.md), standard library only.
+
+    import rimu
+    with rimu.connect("/run/rimud/rimud.sock") as rimud:
+        health = rimud.health()
+        print(health.epoch, health.in_state("faulty"))
+        for health in rimud.watch():
+            ...
+
+The objects are dataclasses (rimu.messages); each field's meaning is in the JSON Schema of its
+class (/usr/share/rimud/schema). Errors are RimuError subclasses (rimu.errors).
+"""
+
+from .client import DEFAULT_SOCKET, KNOWN_PROTO_MAJORS, Client, connect
+from .errors import ConnectError, ProtocolError, ReplyTimeout, RimuError, ServerError, UnsupportedProtocol
+from .messages import (
+    BusSource,
+    BusSummary,
+    Config,
+    FaultSummary,
+    Health,
+    ResetResult,
+    SensorHealth,
+    Stats,
+    Version,
+    WatchSettings,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DEFAULT_SOCKET",
+    "KNOWN_PROTO_MAJORS",
+    "BusSource",
+    "BusSummary",
+    "Client",
+    "Config",
+    "ConnectError",
+    "FaultSummary",
+    "Health",
+    "ProtocolError",
+    "ReplyTimeout",
+    "ResetResult",
+    "RimuError",
+    "SensorHealth",
+    "ServerError",
+    "Stats",
+    "UnsupportedProtocol",
+    "Version",
+    "WatchSettings",
+    "connect",
+]
