@@ -202,7 +202,7 @@ class Drops:
 class NodeClock:
     valid: bool
     settled: bool
-    offset_ns: float
+    offset_ns: int
     drift_ppm: float
 
 

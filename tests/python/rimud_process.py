@@ -104,9 +104,10 @@ def free_tcp_port() -> int:
 
 class LiveRimud(Rimud):
     """The live daemon on a FIFO virtual source, with the Unix socket and a loopback TCP
-    listener; open_bus() opens its bus for writing."""
+    listener, and `extra_config` (TOML, "{dir}" its directory); open_bus() opens its bus
+    for writing."""
 
-    def __init__(self, tcp_port: int) -> None:
+    def __init__(self, tcp_port: int, extra_config: str = "") -> None:
         directory = tempfile.mkdtemp(prefix="rimu-py-live-")
         self.fifo = os.path.join(directory, "bus.fifo")
         os.mkfifo(self.fifo, 0o600)
@@ -115,6 +116,7 @@ class LiveRimud(Rimud):
             f.write(
                 f'[[source]]\nkind = "virtual"\npath = "{self.fifo}"\nname = "vbus0"\n'
                 f'[socket]\npath = "{directory}/rimud.sock"\ntcp_port = {tcp_port}\n'
+                + extra_config.replace("{dir}", directory)
             )
         super().__init__(["--config", config], directory=directory)
         self.tcp_port = tcp_port

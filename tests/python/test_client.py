@@ -86,6 +86,7 @@ class HeldReplay(HeldReplayRig):
         self.assertEqual([n.id for n in s.nodes], list(range(1, SENSORS + 1)))
         self.assertGreater(s.nodes[0].samples, 1000)
         self.assertIsInstance(s.nodes[0].clock.drift_ppm, float)
+        self.assertIsInstance(s.nodes[0].clock.offset_ns, int)  # whole nanoseconds, not rounded to a float
         self.assertGreaterEqual(s.server.clients, 1)
         self.assertEqual(s.drops.malformed, 0)
         self.assertGreater(s.latency.alignment_wait.count, 0)
