@@ -41,6 +41,7 @@ add_subdirectory(replay)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(schema)
 
 if(RIMUD_BUILD_TESTS)
   enable_testing()

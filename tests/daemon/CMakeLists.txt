@@ -10,15 +10,16 @@ target_compile_definitions(rimu_daemon_test_support PRIVATE RIMUD_BINARY="$<TARG
 # The configuration and its strict TOML reader, the recorder's files (rotation, flush, reopen,
 # unopenable paths, candump read-back), and the binary: --check-config, exit statuses, replay
 # output, malformed lines, journal replay, a replay serving the socket, the live daemon on a
-# FIFO virtual source (signals, recorder, socket).
+# FIFO virtual source (signals, recorder, socket); schema/enums.schema.json against the code's names.
 rimud_add_gtest(daemon_test
   SOURCES config_test.cpp strict_toml_test.cpp setting_keys_test.cpp recorder_test.cpp playback_pacer_test.cpp
-          rimud_cli_test.cpp rimud_live_test.cpp
+          rimud_cli_test.cpp rimud_live_test.cpp schema_enums_test.cpp
   LIBS rimu_daemon_config rimu_strict_toml rimu_daemon_pipeline rimu_daemon_test_support rimu_candump
        rimu_transport rimu_replay
   LABELS daemon)
 target_compile_definitions(daemon_test PRIVATE
-  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
+  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log"
+  RIMU_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema")
 add_dependencies(daemon_test rimud)
 
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
@@ -35,8 +36,9 @@ foreach(name IN LISTS RIMU_SCENARIOS)
   rimu_scenario_outputs(${name} log truth slcan)
   add_test(NAME daemon.replay.${name}
     COMMAND daemon_scenario_replay_check $<TARGET_FILE:rimud> ${log} ${truth} ${work})
+  # Also the fixture rimu_replay_<name>: its output, saved in ${work}, is what tests/schema validates.
   set_tests_properties(daemon.replay.${name} PROPERTIES
-    FIXTURES_REQUIRED rimu_scenario_${name} LABELS "daemon;e2e" TIMEOUT 120)
+    FIXTURES_REQUIRED rimu_scenario_${name} FIXTURES_SETUP rimu_replay_${name} LABELS "daemon;e2e" TIMEOUT 120)
 endforeach()
 
 # The committed sample log: it replays to its truth, and it is what its scenario generates.
@@ -48,6 +50,9 @@ add_test(NAME daemon.sample.regenerates
   COMMAND sh -c "\"$1\" \"$2/sample.toml\" -o \"$3/sample.log\" && cmp \"$3/sample.log\" \"$2/sample.log\""
           sh $<TARGET_FILE:rimu-sim> ${samples} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(daemon.sample.replay daemon.sample.regenerates PROPERTIES LABELS "daemon;e2e" TIMEOUT 60)
+set_tests_properties(daemon.sample.replay PROPERTIES FIXTURES_SETUP rimu_replay_sample)
+# Where daemon.replay.<name> and daemon.sample.replay leave the replays' outputs (tests/schema).
+set(RIMU_REPLAY_OUTPUT_DIR ${work} PARENT_SCOPE)
 
 # `rimud --check-config` on broken configurations: every message word for word, with its line
 # and exit status (tests/check_messages.py; --record rewrites the file from the binary).

@@ -7,6 +7,7 @@
 // the final state; each node's final state the truth's (marginal nodes excepted); every
 // isolation after its fault's onset and no later than the isolation target below; no node
 // without a detectable fault is ever isolated; a bus-off in the truth is seen in HEALTH.
+// The replay's output is left in WORKDIR/<scenario>.health.jsonl for tests/schema.
 
 #include <gtest/gtest.h>
 
@@ -61,6 +62,9 @@ const Replay& replay() {
                                        "\"\ninterface = \"" + sc["interface"].get<std::string>() + "\"\n");
     out.process = rimu::test::run_process({g_rimud, "--replay", g_log, "--speed", "max", "--config", config});
     out.lines = rimu::test::parse_json_lines(out.process.out);
+    // Kept for schema.scenario_outputs (tests/schema), which validates every line against
+    // schema/ without replaying the scenario a second time.
+    rimu::test::write_file(g_workdir + "/" + sc["name"].get<std::string>() + ".health.jsonl", out.process.out);
     return out;
   }();
   return r;
