@@ -146,8 +146,7 @@ class Client:
         """
         if isinstance(epochs, bool) or not isinstance(epochs, int) or not 0 <= epochs <= 0xFFFFFFFF:
             raise ValueError(f"watch: epochs must be an integer from 0 to 4294967295, not {epochs!r}")
-        self.request(json.dumps({"enable": True, "epochs": epochs}, separators=(",", ":")).join(("?WATCH=", ";")),
-                     "WATCH")
+        self.request(f'?WATCH={{"enable":true,"epochs":{epochs}}};', "WATCH")
         self._watching = True
         try:
             while True:
