@@ -7,12 +7,13 @@
         for health in rimud.watch():
             ...
 
-The objects are dataclasses (rimu.messages); each field's meaning is in the JSON Schema of its
+The objects are dataclasses (rimu.messages, built by rimu.decoding); each field's meaning is in the JSON Schema of its
 class (/usr/share/rimud/schema). Errors are RimuError subclasses (rimu.errors).
 """
 
 from .client import DEFAULT_SOCKET, KNOWN_PROTO_MAJORS, Client, connect
 from .errors import ConnectError, ProtocolError, ReplyTimeout, RimuError, ServerError, UnsupportedProtocol
+from .decoding import decode, parse_time
 from .messages import (
     BusSource,
     BusSummary,
@@ -49,4 +50,6 @@ __all__ = [
     "Version",
     "WatchSettings",
     "connect",
+    "decode",
+    "parse_time",
 ]

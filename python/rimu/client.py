@@ -19,6 +19,7 @@ from collections.abc import Iterator
 from typing import Any, Union
 
 from . import messages
+from .decoding import decode
 from .errors import ConnectError, ProtocolError, ReplyTimeout, ServerError, UnsupportedProtocol
 
 DEFAULT_SOCKET = "/run/rimud/rimud.sock"
@@ -113,15 +114,15 @@ class Client:
 
     def health(self) -> messages.Health:
         """``?HEALTH;``: the state after the latest epoch."""
-        return messages.decode(messages.Health, self.request("?HEALTH;", "HEALTH"))
+        return decode(messages.Health, self.request("?HEALTH;", "HEALTH"))
 
     def stats(self) -> messages.Stats:
         """``?STATS;``: the daemon's counters."""
-        return messages.decode(messages.Stats, self.request("?STATS;", "STATS"))
+        return decode(messages.Stats, self.request("?STATS;", "STATS"))
 
     def config(self) -> messages.Config:
         """``?CONFIG;``: the effective configuration."""
-        return messages.decode(messages.Config, self.request("?CONFIG;", "CONFIG"))
+        return decode(messages.Config, self.request("?CONFIG;", "CONFIG"))
 
     def reset(self, sensor: int) -> messages.ResetResult:
         """``?RESET={"sensor":N};``: clears sensor N's (1-based) latched fault. rimud refuses
@@ -129,11 +130,11 @@ class Client:
         exist, and one with nothing to reset."""
         if isinstance(sensor, bool) or not isinstance(sensor, int):
             raise TypeError(f"reset: sensor must be an integer (1-based), not {sensor!r}")
-        return messages.decode(messages.ResetResult, self.request(f'?RESET={{"sensor":{sensor}}};', "RESET"))
+        return decode(messages.ResetResult, self.request(f'?RESET={{"sensor":{sensor}}};', "RESET"))
 
     def watch_settings(self) -> messages.WatchSettings:
         """``?WATCH;``: this connection's watch settings, unchanged."""
-        return messages.decode(messages.WatchSettings, self.request("?WATCH;", "WATCH"))
+        return decode(messages.WatchSettings, self.request("?WATCH;", "WATCH"))
 
     def watch(self, epochs: int = 0, timeout: float | None = None) -> Iterator[messages.Health]:
         """HEALTH objects as rimud pushes them: the current one first, then one on every health
@@ -159,7 +160,7 @@ class Client:
                         raise ServerError("?WATCH", str(obj.get("message", obj)), obj)
                     if cls != "HEALTH":
                         raise ProtocolError(f"rimud at {self.peer} pushed a {cls} object to a watcher: {obj}")
-                yield messages.decode(messages.Health, obj)
+                yield decode(messages.Health, obj)
         finally:
             self._watching = False
             self._pushed.clear()
@@ -227,7 +228,7 @@ class Client:
             raise ServerError("the connection", str(greeting.get("message", greeting)), greeting)
         if greeting["class"] != "VERSION":
             raise ProtocolError(f"{self.peer} did not greet with a VERSION object (is it rimud?): {greeting}")
-        version = messages.decode(messages.Version, greeting)
+        version = decode(messages.Version, greeting)
         if version.proto_major not in KNOWN_PROTO_MAJORS:
             known = ", ".join(str(m) for m in KNOWN_PROTO_MAJORS)
             raise UnsupportedProtocol(

@@ -34,7 +34,7 @@ class Packaging(unittest.TestCase):
         self.assertEqual(os.path.basename(wheel), f"rimu-{RIMUD_VERSION}-py3-none-any.whl")
         with zipfile.ZipFile(wheel) as z:
             names = set(z.namelist())
-            for module in ("__init__", "client", "errors", "messages"):
+            for module in ("__init__", "client", "decoding", "errors", "messages"):
                 self.assertIn(f"rimu/{module}.py", names)
             self.assertIn("rimu/py.typed", names)
             metadata = z.read(f"rimu-{RIMUD_VERSION}.dist-info/METADATA").decode()
