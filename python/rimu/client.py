@@ -205,6 +205,8 @@ class Client:
             obj = json.loads(text, parse_constant=_reject_constant)
         except ValueError as e:
             raise ProtocolError(f"rimud at {self.peer} sent a line that is not JSON ({e}): {text[:80]!r}") from None
+        except RecursionError:  # json's decoder recurses per nesting level
+            raise ProtocolError(f"rimud at {self.peer} sent a line nested too deeply to be a protocol object") from None
         if not isinstance(obj, dict):
             raise ProtocolError(f"rimud at {self.peer} sent a line that is JSON but not an object: {text[:80]}")
         if not isinstance(obj.get("class"), str):

@@ -311,6 +311,9 @@ class GarbageFromThePeer(unittest.TestCase):
     def test_json_but_not_an_object(self) -> None:
         self.assert_connect_fails(b"[1,2]\n", rimu.ProtocolError, "JSON but not an object")
 
+    def test_deep_nesting(self) -> None:
+        self.assert_connect_fails(b"[" * 100_000 + b"\n", rimu.ProtocolError, "nested too deeply")
+
     def test_no_class(self) -> None:
         self.assert_connect_fails(b'{"release":"0.1.0"}\n', rimu.ProtocolError, "without a string 'class'")
 
