@@ -13,6 +13,7 @@ namespace rimu::daemon {
 
 // sysexits.h
 inline constexpr int kExitUsage = 64;        // EX_USAGE
+inline constexpr int kExitDataError = 65;    // EX_DATAERR: the replay log holds no candump log line
 inline constexpr int kExitNoInput = 66;      // EX_NOINPUT: the replay log cannot be read
 inline constexpr int kExitUnavailable = 69;  // EX_UNAVAILABLE: the socket cannot be served
 inline constexpr int kExitSoftware = 70;     // EX_SOFTWARE: an error that is rimud's own

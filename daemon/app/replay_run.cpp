@@ -10,6 +10,7 @@
 
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
+#include "daemon/app/replay_summary.hpp"
 #include "daemon/app/server_settings.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/json/health_json.hpp"
@@ -19,20 +20,6 @@
 
 namespace rimu::daemon {
 namespace {
-
-nlohmann::json replay_stats(const std::string& path, const replay::LogReplay& replay) {
-  const replay::CandumpReadCounts& c = replay.reader().counts();
-  return nlohmann::json{{"log", path},
-                        {"finished", replay.counts().finished},
-                        {"lines", c.lines},
-                        {"frames", c.frames},
-                        {"comments", c.comments},
-                        {"dropcount_lines", c.dropcount_lines},
-                        {"dropped_frames", c.dropped_frames},
-                        {"blank", c.blank},
-                        {"malformed", c.invalid},
-                        {"unmatched_interface", replay.counts().unmatched_interface}};
-}
 
 // The shutdown half both replays share: SIGINT/SIGTERM end a replay early as if the log had
 // ended; with --hold they end the serving afterwards.
@@ -198,8 +185,9 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     return kExitNoInput;
   }
 
-  PipelineHealthService service(*pipeline, nullptr,
-                                [&](nlohmann::json& stats) { stats["replay"] = replay_stats(path, *replay); });
+  PipelineHealthService service(*pipeline, nullptr, [&](nlohmann::json& stats) {
+    stats["replay"] = replay_stats_json(path, *replay, *pipeline);
+  });
   HealthOutputs outputs(*pipeline);
   outputs.write_lines_to(out);
   std::unique_ptr<HealthServer> server;
@@ -216,23 +204,21 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   pipeline->set_epoch_listener([&](const EpochReport& r) { outputs.on_epoch(r); });
 
   bool ended = false;
+  int status = 0;
   auto finish = [&] {
     if (ended) return;
     ended = true;
     replay->stop();
     // No flush past the last frame: epochs after the nodes' last samples would only say
     // "stale" about a log that merely ended. The final state is the last epoch's.
-    const replay::LogReplayCounts& rc = replay->counts();
     outputs.write_final();
     if (server) server->publish(health_object(*pipeline), true, pipeline->epochs());
-    const replay::CandumpReadCounts& c = replay->reader().counts();
-    err << "rimud: replayed " << path << ": " << c.lines << " lines, " << c.frames << " frames, " << pipeline->epochs()
-        << " epochs, " << pipeline->health_changes() << " health changes, " << c.invalid << " malformed lines";
-    if (rc.unmatched_interface != 0) {
-      err << ", " << rc.unmatched_interface << " frames on interfaces no source is named after";
+    if (const std::optional<std::string> unreadable = unreadable_log_message(path, replay->reader())) {
+      err << *unreadable;
+      status = kExitDataError;
+    } else {
+      err << replay_summary(path, *replay, *pipeline);
     }
-    err << "\n";
-    if (c.invalid != 0) err << replay->reader().problem_report();
   };
   ReplayLifetime lifetime(io, [&] {
     finish();
@@ -241,7 +227,8 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   });
   replay->start([&] {
     finish();
-    if (!cl.hold) {
+    // A log rimud could not read is no replay to keep serving.
+    if (!cl.hold || status != 0) {
       if (server) server->stop();
       lifetime.cancel();
       io.stop();
@@ -254,7 +241,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     return kExitSoftware;
   }
   for (auto& s : sources) s->stop();
-  return 0;
+  return status;
 }
 
 }  // namespace rimu::daemon

@@ -11,7 +11,7 @@ foreach(tool RIMU_LOG2ASC RIMU_ASC2LOG RIMU_DEBIAN_PYTHON)
 endforeach()
 # The line codec and the reader, and both against the real tools.
 rimud_add_gtest(candump_test
-  SOURCES candump_line_test.cpp candump_reader_test.cpp candump_tools_test.cpp
+  SOURCES candump_line_test.cpp candump_reader_test.cpp candump_tools_test.cpp log_format_guess_test.cpp
   LIBS rimu_candump)
 target_compile_definitions(candump_test PRIVATE
   RIMU_LOG2ASC="${RIMU_LOG2ASC}" RIMU_ASC2LOG="${RIMU_ASC2LOG}" RIMU_DEBIAN_PYTHON="${RIMU_DEBIAN_PYTHON}")
