@@ -30,6 +30,12 @@ std::optional<int> parse_command_line(int argc, const char* const* argv, Command
   auto* hold_opt = app.add_flag("--hold", out.hold, "replay: keep serving the socket after the log ends, until SIGTERM")
                        ->needs(replay_opt)
                        ->needs(socket_opt);
+  std::string epoch_csv_path;
+  auto* epoch_csv_opt =
+      app.add_option("--epoch-csv", epoch_csv_path,
+                     "replay: also write every epoch (states, fault and bias estimates, detection statistics) "
+                     "as CSV to FILE")
+          ->needs(replay_opt);
   check_opt->excludes(replay_opt)->excludes(config_opt)->excludes(socket_opt);
   (void)hold_opt;
   try {
@@ -42,6 +48,7 @@ std::optional<int> parse_command_line(int argc, const char* const* argv, Command
   if (*check_opt) out.check_config_path = check_path;
   if (*replay_opt) out.replay_path = replay_path;
   if (*socket_opt) out.socket_path = socket_path;
+  if (*epoch_csv_opt) out.epoch_csv_path = epoch_csv_path;
   if (*speed_opt) {
     try {
       out.speed = replay::ReplaySpeed::parse(speed);

@@ -9,6 +9,7 @@
 #include <boost/asio/signal_set.hpp>
 
 #include "daemon/app/health_outputs.hpp"
+#include "daemon/app/epoch_csv.hpp"
 #include "daemon/app/health_service.hpp"
 #include "daemon/app/replay_summary.hpp"
 #include "daemon/app/server_settings.hpp"
@@ -138,7 +139,14 @@ int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
 
 int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   const std::string& path = *cl.replay_path;
-  if (replay::looks_like_journal(path)) return replay_journal(cl, out, err);
+  if (replay::looks_like_journal(path)) {
+    if (cl.epoch_csv_path) {
+      err << "rimud: --epoch-csv: " << path
+          << " is a health journal, which has no epochs to write; give a candump log\n";
+      return kExitUsage;
+    }
+    return replay_journal(cl, out, err);
+  }
 
   DaemonConfig config;
   try {
@@ -201,7 +209,19 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     }
     outputs.publish_to(server.get());
   }
-  pipeline->set_epoch_listener([&](const EpochReport& r) { outputs.on_epoch(r); });
+  std::optional<EpochCsv> epoch_csv;
+  if (cl.epoch_csv_path) {
+    try {
+      epoch_csv.emplace(*cl.epoch_csv_path, config.node_count);
+    } catch (const std::exception& e) {
+      err << "rimud: " << e.what() << "\n";
+      return kExitCantCreate;
+    }
+  }
+  pipeline->set_epoch_listener([&](const EpochReport& r) {
+    outputs.on_epoch(r);
+    if (epoch_csv) epoch_csv->write(r, pipeline->engine());
+  });
 
   bool ended = false;
   int status = 0;
@@ -218,6 +238,14 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
       status = kExitDataError;
     } else {
       err << replay_summary(path, *replay, *pipeline);
+    }
+    if (epoch_csv) {
+      try {
+        epoch_csv->close();
+      } catch (const std::exception& e) {
+        err << "rimud: " << e.what() << "\n";
+        if (status == 0) status = kExitIoError;
+      }
     }
   };
   ReplayLifetime lifetime(io, [&] {

@@ -51,8 +51,8 @@ nlohmann::json replay_stats_json(const std::string& path, const replay::LogRepla
 
 std::string replay_summary(const std::string& path, const replay::LogReplay& replay, const Pipeline& pipeline) {
   const replay::CandumpReadCounts& c = replay.reader().counts();
-  std::string out = "rimud: replayed " + path + ": " + std::to_string(c.lines) + " lines, " +
-                    std::to_string(c.frames) + " frames, " + std::to_string(pipeline.epochs()) + " epochs, " +
+  std::string out = "rimud: replayed " + path + ": " + std::to_string(c.lines) + " lines, " + std::to_string(c.frames) +
+                    " frames, " + std::to_string(pipeline.epochs()) + " epochs, " +
                     std::to_string(pipeline.health_changes()) + " health changes, " + std::to_string(c.invalid) +
                     " malformed lines";
   const IgnoredFrames ignored = ignored_frames(pipeline);
@@ -73,8 +73,8 @@ std::string replay_summary(const std::string& path, const replay::LogReplay& rep
     out += " (" + parts + ")";
   }
   if (replay.counts().unmatched_interface != 0) {
-    out += ", " + std::to_string(replay.counts().unmatched_interface) +
-           " frames on interfaces no source is named after";
+    out +=
+        ", " + std::to_string(replay.counts().unmatched_interface) + " frames on interfaces no source is named after";
   }
   out += "\n";
   if (c.invalid != 0) out += replay.reader().problem_report();

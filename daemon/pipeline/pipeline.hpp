@@ -80,6 +80,8 @@ class Pipeline {
 
   const DaemonConfig& config() const { return config_; }
   const fdi::HealthStatus& health() const { return engine_.status(); }
+  // The engine's per-epoch statistics (parity D and its threshold, the sequential evidence).
+  const fdi::HealthEngine& engine() const { return engine_; }
   bool has_health() const { return epochs_ != 0; }
   const drivers::SampleRouter& router() const { return router_; }
   const drivers::alignment::EpochAligner& aligner() const { return aligner_; }

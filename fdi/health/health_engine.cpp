@@ -475,6 +475,7 @@ HealthEngine& HealthEngine::operator=(HealthEngine&&) noexcept = default;
 int HealthEngine::sensor_count() const { return state_->n; }
 const HealthStatus& HealthEngine::status() const { return state_->status; }
 const EpochResult& HealthEngine::last_epoch_result() const { return state_->core_result; }
+const SequentialDecision& HealthEngine::last_sequential_decision() const { return state_->sequential.last_decision(); }
 
 const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const SensorReading> readings) {
   State& s = *state_;

@@ -75,6 +75,9 @@ class HealthEngine {
   // The per-epoch core's verdict of the last epoch (diagnostics; empty for the sequential
   // detector's own decisions).
   const EpochResult& last_epoch_result() const;
+  // The sequential detector's last decision, its per-sensor evidence among it (all zero when
+  // the detector is epsa or modified-epsa).
+  const SequentialDecision& last_sequential_decision() const;
 
   // Clears a latched fault (0-based sensor); false if the index is out of range. The sensor
   // rejoins FDI at the next epoch as ok.

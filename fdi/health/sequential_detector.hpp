@@ -67,6 +67,8 @@ class SequentialDetector {
   // noise_scale multiplies sigma^2 (1 unless the noise is estimated online).
   const SequentialDecision& update(SensorSet available, std::span<const double> whitened_residuals,
                                    double noise_scale = 1.0);
+  // What the last update() decided (all zero before the first).
+  const SequentialDecision& last_decision() const { return decision_; }
 
  private:
   struct ResidualGeometry {

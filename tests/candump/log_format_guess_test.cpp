@@ -30,9 +30,9 @@ TEST(LogFormatGuess, VectorAsc) {
                    "   0.015991 CAN 1 Status:chip status error active",
                    "   1.015991 1  123             Rx   d 8 01 02 03 04 05 06 07 08"}),
             LogFormat::vector_asc);
-  EXPECT_NE(std::string(guess_log_format(std::vector<std::string_view>{"base hex  timestamps absolute"}).hint)
-                .find("asc2log"),
-            std::string::npos);
+  EXPECT_NE(
+      std::string(guess_log_format(std::vector<std::string_view>{"base hex  timestamps absolute"}).hint).find("asc2log"),
+      std::string::npos);
 }
 
 TEST(LogFormatGuess, SlcanAscii) {

@@ -63,19 +63,20 @@ TEST_P(RealLogs, ReplayWithTheReadmeFrameCount) {
   EXPECT_FALSE(r.out.empty());  // at least the final HEALTH line
 }
 
-INSTANTIATE_TEST_SUITE_P(Readme, RealLogs, ::testing::ValuesIn(kLogs), [](const ::testing::TestParamInfo<RealLog>& test) {
-  std::string name = test.param.file;
-  for (char& c : name) {
-    if (std::isalnum(static_cast<unsigned char>(c)) == 0) c = '_';
-  }
-  return name;
-});
+INSTANTIATE_TEST_SUITE_P(Readme, RealLogs, ::testing::ValuesIn(kLogs),
+                         [](const ::testing::TestParamInfo<RealLog>& test) {
+                           std::string name = test.param.file;
+                           for (char& c : name) {
+                             if (std::isalnum(static_cast<unsigned char>(c)) == 0) c = '_';
+                           }
+                           return name;
+                         });
 
 TEST(RealLogsIgnored, ForeignFramesOnNodeIdentifiersAreNamed) {
   // The README: the Ralliart drive has 0x101 frames with DLC 1 (a foreign ECU on node 1's
   // identifier); SavvyCAN's has 8-byte frames on 0x102 and 0x106 that are not sensor nodes.
-  const auto ralliart =
-      run_process({kRimud, "--replay", kCandumpDir + "/eldominio_ralliart_wentuptothirdsmalldrive.log", "--speed", "max"});
+  const auto ralliart = run_process(
+      {kRimud, "--replay", kCandumpDir + "/eldominio_ralliart_wentuptothirdsmalldrive.log", "--speed", "max"});
   ASSERT_EQ(ralliart.exit_status, 0) << ralliart.err;
   EXPECT_NE(ralliart.err.find("with a node's ID but a DLC other than 8"), std::string::npos) << ralliart.err;
   EXPECT_NE(ralliart.err.find("with no node's ID"), std::string::npos) << ralliart.err;

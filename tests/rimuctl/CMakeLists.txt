@@ -1,8 +1,10 @@
 # The renderings directly, and the rimuctl executable against a running HealthServer (scripted
 # provider) on a real socket.
 rimud_add_gtest(rimuctl_test
-  SOURCES health_report_test.cpp rimuctl_cli_test.cpp
-  LIBS rimu_rimuctl rimu_server_test_support
+  SOURCES health_report_test.cpp rimuctl_cli_test.cpp flight_report_test.cpp
+  LIBS rimu_rimuctl rimu_server_test_support rimu_daemon_test_support
   LABELS rimuctl)
-target_compile_definitions(rimuctl_test PRIVATE RIMUCTL_PATH="$<TARGET_FILE:rimuctl>")
-add_dependencies(rimuctl_test rimuctl)
+# rimuctl report runs the real rimud and gnuplot (gnuplot-nox, scripts/install-deps.sh).
+target_compile_definitions(rimuctl_test PRIVATE RIMUCTL_PATH="$<TARGET_FILE:rimuctl>" RIMUD_PATH="$<TARGET_FILE:rimud>"
+  SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
+add_dependencies(rimuctl_test rimuctl rimud)

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "daemon/protocol/health_protocol.hpp"
+#include "tools/rimuctl/flight_report.hpp"
 #include "tools/rimuctl/health_connection.hpp"
 #include "tools/rimuctl/health_report.hpp"
 
@@ -30,6 +31,18 @@ const CLI::Validator kSensorNumber(
       return (end != text.c_str() && *end == '\0' && v >= 1) ? std::string() : "must be a sensor number, from 1";
     },
     ">=1");
+
+// "1200x1400": the report's image size, each side from 200 to 10000 pixels.
+const CLI::Validator kImageSize(
+    [](std::string& text) {
+      int w = 0;
+      int h = 0;
+      char tail = 0;
+      const bool ok = std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) == 2 && w >= 200 && w <= 10000 && h >= 200 &&
+                      h <= 10000;
+      return ok ? std::string() : "must be WIDTHxHEIGHT in pixels, each from 200 to 10000";
+    },
+    "WxH");
 
 // The whole program but the last-resort catch in main.
 int run(int argc, char** argv) {
@@ -69,7 +82,31 @@ int run(int argc, char** argv) {
   auto* reset = app.add_subcommand("reset", "clear the latched fault of sensor N (root or admin group)");
   reset->add_option("N", reset_sensor, "sensor number, from 1")->required()->check(kSensorNumber);
 
+  rimu::rimuctl::FlightReportOptions report_options;
+  std::string report_config;
+  std::string report_size = "1200x1400";
+  auto* report = app.add_subcommand(
+      "report", "post-flight report of a candump log as a PNG: rimud replays it, gnuplot draws one panel per concern");
+  report->add_option("LOG", report_options.log, "the candump log")->required();
+  report->add_option("-o,--output", report_options.output_png, "the PNG to write")->required();
+  report->add_option("-c,--config", report_config, "the configuration rimud replays with (rimud --config)");
+  report->add_option("--rimud", report_options.rimud, "the rimud binary (default: beside rimuctl, else PATH)");
+  report->add_option("--size", report_size, "image size in pixels")->capture_default_str()->check(kImageSize);
+  report->add_flag("--keep", report_options.keep, "keep the epoch CSV and the gnuplot script beside the PNG");
+
   CLI11_PARSE(app, argc, argv);
+
+  if (report->parsed()) {
+    if (!report_config.empty()) report_options.config = report_config;
+    (void)std::sscanf(report_size.c_str(), "%dx%d", &report_options.width_px, &report_options.height_px);
+    try {
+      rimu::rimuctl::make_flight_report(report_options, std::cerr);
+    } catch (const rimu::rimuctl::ReportError& e) {
+      std::cerr << "rimuctl report: " << e.what() << "\n";
+      return e.exit_status();
+    }
+    return 0;
+  }
 
   const auto timeout = std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000.0));
   namespace protocol = rimu::protocol;
