@@ -1,6 +1,7 @@
 #include "drivers/transport/socketcan_receive.hpp"
 
 #include <linux/can.h>
+#include <linux/sock_diag.h>
 #include <sys/uio.h>
 
 #include <cerrno>
@@ -15,6 +16,14 @@ constexpr std::size_t kControlSpace = CMSG_SPACE(sizeof(struct timespec)) + CMSG
 }  // namespace
 
 std::size_t receive_control_space() { return kControlSpace; }
+
+std::optional<std::uint32_t> socket_drop_total(int fd) {
+  std::uint32_t meminfo[SK_MEMINFO_VARS] = {};
+  ::socklen_t length = sizeof meminfo;
+  if (::getsockopt(fd, SOL_SOCKET, SO_MEMINFO, meminfo, &length) != 0) return std::nullopt;
+  if (length < (SK_MEMINFO_DROPS + 1) * sizeof(std::uint32_t)) return std::nullopt;  // a kernel before 4.7
+  return meminfo[SK_MEMINFO_DROPS];
+}
 
 std::optional<CanFrame> frame_from_kernel_bytes(std::span<const std::byte> datagram) {
   CanFrame f;

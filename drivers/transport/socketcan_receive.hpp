@@ -45,4 +45,33 @@ std::optional<CanFrame> frame_from_kernel_bytes(std::span<const std::byte> datag
 // The control buffer size recvmsg needs for one timestamp and one drop counter.
 std::size_t receive_control_space();
 
+// The socket's drop total now (SO_MEMINFO's SK_MEMINFO_DROPS, Linux 4.7+); nullopt when the
+// kernel does not say. SO_RXQ_OVFL gives each frame the total at the time it was queued, so
+// the frames dropped after the last queued one (the end of a burst that filled the queue)
+// reach no frame's counter until another frame is queued, which may be never: this reads them
+// once the queue is drained.
+std::optional<std::uint32_t> socket_drop_total(int fd);
+
+// Kernel drops from those cumulative totals (mod 2^32, as the kernel's counter wraps): each
+// frame's counter and the socket's total after a drained read. A total at or behind the last
+// one adds nothing: a frame queued before the drained read carries an older total. Pure.
+class KernelDropCount {
+ public:
+  // The new drops this total shows.
+  std::uint32_t observe(std::uint32_t total) {
+    const std::uint32_t ahead = total - last_;
+    if (ahead == 0 || ahead > kMaxStep) return 0;
+    last_ = total;
+    return ahead;
+  }
+  // A new socket counts from zero.
+  void restart() { last_ = 0; }
+  std::uint32_t last_total() const { return last_; }
+
+ private:
+  // "Behind" is a difference past half the counter's range.
+  static constexpr std::uint32_t kMaxStep = 0x7FFFFFFFU;
+  std::uint32_t last_ = 0;
+};
+
 }  // namespace rimu::drivers::socketcan

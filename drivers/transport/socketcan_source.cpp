@@ -26,7 +26,7 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
 
   SocketCanConfig config;
   socketcan::CanRawProtocol::socket socket;
-  std::optional<std::uint32_t> last_drop_counter;
+  socketcan::KernelDropCount drop_count;
   std::uint64_t without_kernel_time = 0;
 
   bool is_open() const override { return socket.is_open(); }
@@ -88,7 +88,7 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
     if (ec) return close_with(name + ": bind failed: " + ec.message());
     socket.non_blocking(true, ec);
     if (ec) return close_with(name + ": non-blocking mode failed: " + ec.message());
-    last_drop_counter.reset();
+    drop_count.restart();
     return {};
   }
 
@@ -117,11 +117,7 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
       SourceCounters& c = counters();
       c.bytes += r.bytes;
       if (r.truncated) ++c.truncated;
-      if (r.drop_counter) {
-        // The counter is the socket's total; it can wrap, and unsigned subtraction follows.
-        c.kernel_drops += *r.drop_counter - last_drop_counter.value_or(0);
-        last_drop_counter = r.drop_counter;
-      }
+      if (r.drop_counter) c.kernel_drops += drop_count.observe(*r.drop_counter);
       switch (r.outcome) {
         case socketcan::ReceiveOutcome::frame: {
           std::int64_t t = r.kernel_time_ns;
@@ -134,7 +130,13 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
           break;
         }
         case socketcan::ReceiveOutcome::malformed: ++c.malformed; break;
-        case socketcan::ReceiveOutcome::would_block: wait_readable(); return;
+        case socketcan::ReceiveOutcome::would_block:
+          // The drops after the last frame read, which no frame's counter carries yet.
+          if (const auto total = socketcan::socket_drop_total(socket.native_handle())) {
+            c.kernel_drops += drop_count.observe(*total);
+          }
+          wait_readable();
+          return;
         case socketcan::ReceiveOutcome::device_gone:
           fail(config.interface + ": interface went away: " + errno_text(r.error));
           return;

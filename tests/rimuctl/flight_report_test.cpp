@@ -61,7 +61,8 @@ class FlightReport : public ::testing::Test {
 
 TEST_F(FlightReport, DrawsTheSampleLogInFourPanels) {
   const std::string png = path("flight.png");
-  const auto r = run_process({kRimuctl, "report", kSample, "-o", png, "--keep", "--rimud", kRimud, "--size", "900x1100"});
+  const auto r =
+      run_process({kRimuctl, "report", kSample, "-o", png, "--keep", "--rimud", kRimud, "--size", "900x1100"});
   ASSERT_EQ(r.exit_status, 0) << r.err;
   const PngSize size = png_size(png);
   ASSERT_TRUE(size.is_png) << png;
@@ -112,7 +113,8 @@ TEST_F(FlightReport, DrawsTheSampleLogInFourPanels) {
 
 TEST_F(FlightReport, AnUnreadableLogIsRefusedWithRimudsHint) {
   const std::string log = path("screen.txt");
-  rimu::test::write_file(log, "  can0  101   [8]  00 11 22 33 44 55 66 77\n  can0  102   [8]  00 11 22 33 44 55 66 77\n");
+  rimu::test::write_file(log,
+                         "  can0  101   [8]  00 11 22 33 44 55 66 77\n  can0  102   [8]  00 11 22 33 44 55 66 77\n");
   const std::string png = path("none.png");
   const auto r = run_process({kRimuctl, "report", log, "-o", png, "--rimud", kRimud});
   EXPECT_EQ(r.exit_status, 1) << r.err;

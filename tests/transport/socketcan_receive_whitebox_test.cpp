@@ -1,9 +1,11 @@
 // White-box: the SocketCAN receive path below the source. struct can_frame / canfd_frame
 // conversion, recvmsg with control messages on an AF_UNIX datagram socketpair (which carries
-// SCM_TIMESTAMPNS exactly as CAN_RAW does), and a hand-built SO_RXQ_OVFL control message.
+// SCM_TIMESTAMPNS exactly as CAN_RAW does), a hand-built SO_RXQ_OVFL control message, and the
+// drop counters on a loopback UDP socket that overflows.
 #include <gtest/gtest.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -165,6 +167,80 @@ TEST(ReceiveControls, ReadsTimestampAndDropCounter) {
   ASSERT_TRUE(r.drop_counter.has_value());
   EXPECT_EQ(*r.drop_counter, 17U);
 }
+
+TEST(KernelDropCount, AddsWhatEachTotalIsAheadAndIgnoresOlderTotals) {
+  KernelDropCount count;
+  EXPECT_EQ(count.observe(0), 0U);
+  EXPECT_EQ(count.observe(5), 5U);
+  EXPECT_EQ(count.observe(5), 0U);
+  EXPECT_EQ(count.observe(3), 0U);  // a frame queued before the drained read: older
+  EXPECT_EQ(count.last_total(), 5U);
+  EXPECT_EQ(count.observe(9), 4U);
+  // The kernel's counter wraps at 2^32; unsigned differences follow it.
+  KernelDropCount wrapping;
+  EXPECT_EQ(wrapping.observe(0x70000000U), 0x70000000U);
+  EXPECT_EQ(wrapping.observe(0xE0000000U), 0x70000000U);
+  EXPECT_EQ(wrapping.observe(0x00000010U), 0x20000010U);
+  wrapping.restart();
+  EXPECT_EQ(wrapping.observe(2), 2U);
+}
+
+// The kernel's drop accounting on a real socket: UDP on loopback keeps the same counters as
+// CAN_RAW (sk_drops, SO_RXQ_OVFL's per-frame total at queueing, SO_MEMINFO) and, unlike an
+// AF_UNIX pair, drops instead of blocking the sender when the receiver's queue is full.
+TEST(KernelDrops, TheBurstDroppedAfterTheLastQueuedFrameIsCountedOnceDrained) {
+  const int rx = ::socket(AF_INET, SOCK_DGRAM, 0);
+  const int tx = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(rx, 0);
+  ASSERT_GE(tx, 0);
+  const int on = 1;
+  const int small = 1;  // the kernel raises it to its minimum: a few datagrams fit
+  ASSERT_EQ(::setsockopt(rx, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on), 0);
+  ASSERT_EQ(::setsockopt(rx, SOL_SOCKET, SO_RCVBUF, &small, sizeof small), 0);
+  ::sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(rx, reinterpret_cast<const ::sockaddr*>(&address), sizeof address), 0);
+  ::socklen_t length = sizeof address;
+  ASSERT_EQ(::getsockname(rx, reinterpret_cast<::sockaddr*>(&address), &length), 0);
+
+  // One burst with no read in between: the first datagrams are queued before any drop (their
+  // counters say 0), the rest are dropped after the last queued one.
+  constexpr int kSent = 64;
+  struct can_frame k {};
+  k.can_id = 0x101;
+  k.len = 8;
+  for (int i = 0; i < kSent; ++i) {
+    ASSERT_EQ(::sendto(tx, &k, sizeof k, 0, reinterpret_cast<const ::sockaddr*>(&address), sizeof address),
+              static_cast<ssize_t>(sizeof k));
+  }
+  KernelDropCount count;
+  std::uint64_t from_frames = 0;
+  int received = 0;
+  for (;;) {
+    const KernelReceive r = receive_kernel_frame(rx);
+    if (r.outcome != ReceiveOutcome::frame) {
+      ASSERT_EQ(r.outcome, ReceiveOutcome::would_block);
+      break;
+    }
+    ++received;
+    if (r.drop_counter) from_frames += count.observe(*r.drop_counter);
+  }
+  ASSERT_GT(received, 0);
+  ASSERT_LT(received, kSent) << "no drops: the receive buffer held the whole burst";
+  const auto dropped = static_cast<std::uint64_t>(kSent - received);
+  // The frames' counters alone miss the burst: every frame read was queued before it.
+  EXPECT_LT(from_frames, dropped);
+  // The socket's total, read once drained, has it all.
+  const std::optional<std::uint32_t> total = socket_drop_total(rx);
+  ASSERT_TRUE(total.has_value());
+  EXPECT_EQ(*total, dropped);
+  EXPECT_EQ(from_frames + count.observe(*total), dropped);
+  ::close(rx);
+  ::close(tx);
+}
+
+TEST(KernelDrops, NoTotalFromADescriptorThatIsNoSocket) { EXPECT_FALSE(socket_drop_total(-1).has_value()); }
 
 TEST(CanRawProtocol, NamesTheKernelProtocol) {
   const CanRawProtocol p;

@@ -30,11 +30,8 @@ struct StateStyle {
   const char* name;
   const char* colour;
 };
-constexpr std::array<StateStyle, 5> kStates = {{{"ok", "#2ca02c"},
-                                                {"suspect", "#ff7f0e"},
-                                                {"faulty", "#d62728"},
-                                                {"stale", "#7f7f7f"},
-                                                {"invalid", "#9467bd"}}};
+constexpr std::array<StateStyle, 5> kStates = {
+    {{"ok", "#2ca02c"}, {"suspect", "#ff7f0e"}, {"faulty", "#d62728"}, {"stale", "#7f7f7f"}, {"invalid", "#9467bd"}}};
 constexpr int kStateLinetype = 101;
 
 // A gnuplot single-quoted string: '' is its only escape.
@@ -155,9 +152,8 @@ EpochCsvLayout parse_epoch_csv_header(const std::string& header_line) {
   return layout;
 }
 
-std::string flight_report_script(const EpochCsvLayout& layout, const std::string& csv_path,
-                                 const std::string& png_path, const std::string& title, int width_px,
-                                 int height_px) {
+std::string flight_report_script(const EpochCsvLayout& layout, const std::string& csv_path, const std::string& png_path,
+                                 const std::string& title, int width_px, int height_px) {
   const int n = layout.sensor_count;
   const std::string data = quoted(csv_path);
   std::ostringstream s;
@@ -179,8 +175,8 @@ std::string flight_report_script(const EpochCsvLayout& layout, const std::string
   for (int k = 1; k <= n; ++k) s << (k > 1 ? ", " : "") << "'sensor " << k << "' " << k;
   s << ")\nunset ylabel\nplot \\\n";
   for (int k = 1; k <= n; ++k) {
-    s << "  " << data << " using 't_s':(" << k << "):(column('" << sensor_column(k, "state") << "')+"
-      << kStateLinetype << ") with lines lw 10 lc variable notitle, \\\n";
+    s << "  " << data << " using 't_s':(" << k << "):(column('" << sensor_column(k, "state") << "')+" << kStateLinetype
+      << ") with lines lw 10 lc variable notitle, \\\n";
   }
   for (std::size_t i = 0; i < kStates.size(); ++i) {
     s << "  keyentry with lines lw 10 lc " << kStateLinetype + static_cast<int>(i) << " title '" << kStates[i].name

@@ -47,8 +47,8 @@ struct EpochCsvLayout {
 EpochCsvLayout parse_epoch_csv_header(const std::string& header_line);
 
 // The gnuplot script for the report. Pure.
-std::string flight_report_script(const EpochCsvLayout& layout, const std::string& csv_path,
-                                 const std::string& png_path, const std::string& title, int width_px, int height_px);
+std::string flight_report_script(const EpochCsvLayout& layout, const std::string& csv_path, const std::string& png_path,
+                                 const std::string& title, int width_px, int height_px);
 
 // rimud beside this rimuctl (the build tree's daemon/rimud, an install's bindir), else "rimud"
 // from PATH.
