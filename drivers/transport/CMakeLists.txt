@@ -15,6 +15,7 @@ add_library(rimu_transport STATIC
   reopening_source.cpp
   socketcan_receive.cpp
   socketcan_source.cpp
+  af_can_refusal.cpp
   serial_slcan_source.cpp)
 target_link_libraries(rimu_transport
   PUBLIC rimu_transport_codec Boost::headers Threads::Threads

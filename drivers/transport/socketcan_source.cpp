@@ -10,6 +10,7 @@
 #include <cstring>
 #include <system_error>
 
+#include "drivers/transport/af_can_refusal.hpp"
 #include "drivers/transport/can_raw_protocol.hpp"
 #include "drivers/transport/host_clock.hpp"
 #include "drivers/transport/socketcan_receive.hpp"
@@ -44,7 +45,7 @@ struct SocketCanSource::Impl final : ReopeningSource::Device {
     if (ec) {
       std::string text = name + ": socket(AF_CAN, SOCK_RAW, CAN_RAW) failed: " + ec.message();
       if (ec.value() == EAFNOSUPPORT) {
-        text += " (this kernel has no SocketCAN: load the can and can_raw modules)";
+        text += " (" + af_can_refusal_hint(probe_af_can_refusal()) + ")";
       }
       return text;
     }

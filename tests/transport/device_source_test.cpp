@@ -3,7 +3,12 @@
 // schedule inside the io_context, and stop when told. (Real vcan / serial traffic is the
 // QEMU system test's job.)
 #include <gtest/gtest.h>
+#include <linux/filter.h>
+#include <linux/seccomp.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
 #include <fcntl.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -11,6 +16,7 @@
 #include <chrono>
 #include <vector>
 
+#include "drivers/transport/af_can_refusal.hpp"
 #include "drivers/transport/serial_slcan_source.hpp"
 #include "drivers/transport/socketcan_source.hpp"
 
@@ -36,6 +42,71 @@ void run_until(boost::asio::io_context& io, Done done) {
 }
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// What systemd's RestrictAddressFamilies= without AF_CAN installs, reduced to the one rule:
+// socket(AF_CAN, ...) fails with EAFNOSUPPORT, everything else is allowed.
+bool refuse_af_can_by_seccomp() {
+  struct sock_filter filter[] = {
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(struct seccomp_data, nr)),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, __NR_socket, 0, 3),
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(struct seccomp_data, args[0])),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, kAfCan, 0, 1),
+      BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ERRNO | (EAFNOSUPPORT & SECCOMP_RET_DATA)),
+      BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ALLOW),
+  };
+  struct sock_fprog program {};
+  program.len = static_cast<unsigned short>(sizeof filter / sizeof filter[0]);
+  program.filter = filter;
+  return ::prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) == 0 && ::prctl(PR_SET_SECCOMP, SECCOMP_MODE_FILTER, &program) == 0;
+}
+
+TEST(AfCanRefusal, EachCauseGetsItsOwnHint) {
+  EXPECT_EQ(af_can_refusal_hint({false, false}), "this kernel has no SocketCAN: load the can and can_raw modules");
+  const std::string filtered = af_can_refusal_hint({true, true});
+  EXPECT_TRUE(contains(filtered, "seccomp filter refuses AF_CAN")) << filtered;
+  EXPECT_TRUE(contains(filtered, "RestrictAddressFamilies= must list AF_CAN")) << filtered;
+  EXPECT_FALSE(contains(filtered, "this kernel has no SocketCAN")) << filtered;
+  const std::string either = af_can_refusal_hint({false, true});
+  EXPECT_TRUE(contains(either, "RestrictAddressFamilies=")) << either;
+  EXPECT_TRUE(contains(either, "load the can and can_raw modules")) << either;
+}
+
+TEST(SocketCanSource, UnderASeccompFilterRefusingAfCanTheHintNamesRestrictAddressFamilies) {
+  // In a child: the filter cannot be taken off again.
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(out[0]);
+    std::string report;
+    if (!refuse_af_can_by_seccomp()) {
+      report = "could not install the seccomp filter";
+    } else {
+      boost::asio::io_context io;
+      SocketCanConfig config;
+      config.interface = "rimunope0";
+      config.retry = RetryPolicy{5, 20};
+      SocketCanSource source(io, config, 0);
+      source.start();
+      report = source.status().error + (probe_af_can_refusal().seccomp_filtered ? "|seccomp" : "|no seccomp");
+      source.stop();
+    }
+    (void)!::write(out[1], report.data(), report.size());
+    ::_exit(0);
+  }
+  ::close(out[1]);
+  std::string report;
+  char buffer[512];
+  for (ssize_t n; (n = ::read(out[0], buffer, sizeof buffer)) > 0;) report.append(buffer, static_cast<std::size_t>(n));
+  ::close(out[0]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << report;
+  EXPECT_TRUE(contains(report, "rimunope0: socket(AF_CAN, SOCK_RAW, CAN_RAW) failed")) << report;
+  EXPECT_TRUE(contains(report, "RestrictAddressFamilies= must list AF_CAN")) << report;
+  EXPECT_TRUE(contains(report, "|seccomp")) << report;
+}
 
 TEST(SocketCanSource, ReportsWhyItIsNotUpAndKeepsRetrying) {
   boost::asio::io_context io;
