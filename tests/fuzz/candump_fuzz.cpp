@@ -13,6 +13,7 @@
 
 #include "replay/candump/candump_line.hpp"
 #include "replay/candump/candump_reader.hpp"
+#include "replay/candump/log_format_guess.hpp"
 #include "tests/fuzz/fuzz_check.hpp"
 
 namespace {
@@ -131,5 +132,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const std::string report = reader.problem_report();
   RIMU_FUZZ_CHECK((c.invalid == 0) == report.empty(), "report and invalid count disagree");
+
+  // What an unreadable log is said to look like: any refused text gets a guess and a hint.
+  std::vector<std::string_view> refused;
+  for (const auto& p : reader.problems()) refused.emplace_back(p.text);
+  const rimu::replay::LogFormatGuess guess = rimu::replay::guess_log_format(refused);
+  RIMU_FUZZ_CHECK(guess.looks_like[0] != '\0' && guess.hint[0] != '\0', "a format guess without words");
   return 0;
 }
