@@ -163,6 +163,49 @@ TEST_F(RimudCli, EmptyLogGivesOneFinalLineWithNothingKnown) {
   EXPECT_EQ(lines[0]["sensors"][0]["state"], "stale");
 }
 
+TEST_F(RimudCli, AFileWithoutACandumpLineExits65SayingWhatItLooksLike) {
+  // A binary capture (a pcap header and records), and Vector ASC: neither is a candump log.
+  const std::string binary = write("capture.pcap", std::string("\xd4\xc3\xb2\xa1\x02\x00\x04\x00\n\x01\x00\n", 12));
+  auto r = run_process({kRimud, "--replay", binary, "--speed", "max"});
+  EXPECT_EQ(r.exit_status, 65) << r.err;
+  EXPECT_NE(r.err.find("no candump log line in 2 lines: it looks like binary data"), std::string::npos) << r.err;
+  const std::string asc = write("drive.asc",
+                                "date Sam Sep 30 15:06:13.191 2017\nbase hex  timestamps absolute\n"
+                                "   1.015991 1  101             Rx   d 8 01 02 03 04 05 06 07 08\n");
+  r = run_process({kRimud, "--replay", asc, "--speed", "max"});
+  EXPECT_EQ(r.exit_status, 65) << r.err;
+  EXPECT_NE(r.err.find("a Vector ASC log"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("asc2log"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("drive.asc:1: "), std::string::npos) << r.err;
+  // One frame among the junk is a log with malformed lines, not an unreadable file.
+  const std::string mixed = write("mixed.log", "junk\n(1700000000.000000) can0 3A0#00\n");
+  r = run_process({kRimud, "--replay", mixed, "--speed", "max"});
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_NE(r.err.find("1 malformed lines, 1 frames ignored (1 with no node's ID)"), std::string::npos) << r.err;
+}
+
+TEST_F(RimudCli, EpochCsvHasARowPerEpoch) {
+  const std::string csv = path("epochs.csv");
+  const auto r = run_process({kRimud, "--replay", kSample, "--speed", "max", "--epoch-csv", csv});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  std::istringstream in(rimu::test::read_file(csv));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("# rimud epoch CSV", 0), 0U) << line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("t_s,epoch,in_use,parity_d,parity_threshold,sequential_evidence,s1_state,", 0), 0U) << line;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_NE(r.err.find(" " + std::to_string(rows) + " epochs"), std::string::npos) << r.err;
+  // An unwritable path is refused before the replay starts; a journal has no epochs.
+  const auto bad = run_process({kRimud, "--replay", kSample, "--epoch-csv", path("no/such/dir/e.csv")});
+  EXPECT_EQ(bad.exit_status, 73) << bad.err;
+  EXPECT_NE(bad.err.find("no/such/dir/e.csv"), std::string::npos) << bad.err;
+  const std::string journal = write("health.jsonl", "{\"class\":\"HEALTH\",\"time\":\"2026-01-01T00:00:00Z\"}\n");
+  const auto from_journal = run_process({kRimud, "--replay", journal, "--epoch-csv", csv});
+  EXPECT_EQ(from_journal.exit_status, 64) << from_journal.err;
+}
+
 TEST_F(RimudCli, ReplayUsesTheConfiguredNodes) {
   // A configuration that puts node 3 on another identifier: the sample's 0x103 frames are
   // then unknown and node 3 ends stale instead of faulty.
@@ -219,6 +262,7 @@ TEST_F(RimudCli, ReplayServesTheHealthSocket) {
   }
   ASSERT_EQ(stats["class"], "STATS");
   EXPECT_GT(stats["replay"]["frames"].get<int>(), 0);
+  EXPECT_EQ(stats["replay"]["ignored_frames"]["total"], 0);  // the sample holds only the nodes' frames
   EXPECT_EQ(stats["nodes"].size(), 7U);
   EXPECT_TRUE(stats["nodes"][0]["clock"]["drift_ppm"].is_number());
   EXPECT_TRUE(stats["latency"]["alignment_wait"]["p99_us"].is_number());
