@@ -44,7 +44,14 @@ std::string quoted(const std::string& text) {
   return out + "'";
 }
 
-std::string sensor_column(int k, const char* what) { return "s" + std::to_string(k) + "_" + what; }
+std::string sensor_column(int k, const char* what) {
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "s" + to_string(k).
+  std::string name(1, 's');
+  name += std::to_string(k);
+  name += '_';
+  name += what;
+  return name;
+}
 
 // Runs argv to its end; stdout to /dev/null when quiet_stdout. The exit status, or throws
 // ReportError when it cannot be started or dies of a signal.
