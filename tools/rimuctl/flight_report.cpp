@@ -208,10 +208,10 @@ std::string flight_report_script(const EpochCsvLayout& layout, const std::string
     << "set ylabel 'ratio'\nset logscale y\nplot \\\n"
     << "  " << data
     << " using 't_s':(column('parity_d')/column('parity_threshold')) with lines lw 1 lc rgb '#1f77b4' "
-       "title 'parity D / threshold (per epoch)', \\\n"
+       "title 'parity D, per epoch', \\\n"
     << "  " << data
     << " using 't_s':(column('sequential_evidence') > 0 ? column('sequential_evidence') : NaN) with lines lw 1.5 "
-       "lc rgb '#d62728' title 'sequential evidence / threshold', \\\n"
+       "lc rgb '#d62728' title 'sequential evidence', \\\n"
     << "  1 with lines lw 2 dt 2 lc rgb 'black' title 'threshold'\n"
     << "unset logscale y\n\nunset multiplot\n";
   return s.str();
