@@ -9,7 +9,9 @@
 #include <boost/asio/signal_set.hpp>
 
 #include "daemon/app/health_outputs.hpp"
+#include "daemon/app/epoch_csv.hpp"
 #include "daemon/app/health_service.hpp"
+#include "daemon/app/replay_summary.hpp"
 #include "daemon/app/server_settings.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/json/health_json.hpp"
@@ -19,20 +21,6 @@
 
 namespace rimu::daemon {
 namespace {
-
-nlohmann::json replay_stats(const std::string& path, const replay::LogReplay& replay) {
-  const replay::CandumpReadCounts& c = replay.reader().counts();
-  return nlohmann::json{{"log", path},
-                        {"finished", replay.counts().finished},
-                        {"lines", c.lines},
-                        {"frames", c.frames},
-                        {"comments", c.comments},
-                        {"dropcount_lines", c.dropcount_lines},
-                        {"dropped_frames", c.dropped_frames},
-                        {"blank", c.blank},
-                        {"malformed", c.invalid},
-                        {"unmatched_interface", replay.counts().unmatched_interface}};
-}
 
 // The shutdown half both replays share: SIGINT/SIGTERM end a replay early as if the log had
 // ended; with --hold they end the serving afterwards.
@@ -151,7 +139,14 @@ int replay_journal(const CommandLine& cl, std::FILE* out, std::ostream& err) {
 
 int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   const std::string& path = *cl.replay_path;
-  if (replay::looks_like_journal(path)) return replay_journal(cl, out, err);
+  if (replay::looks_like_journal(path)) {
+    if (cl.epoch_csv_path) {
+      err << "rimud: --epoch-csv: " << path
+          << " is a health journal, which has no epochs to write; give a candump log\n";
+      return kExitUsage;
+    }
+    return replay_journal(cl, out, err);
+  }
 
   DaemonConfig config;
   try {
@@ -198,8 +193,9 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     return kExitNoInput;
   }
 
-  PipelineHealthService service(*pipeline, nullptr,
-                                [&](nlohmann::json& stats) { stats["replay"] = replay_stats(path, *replay); });
+  PipelineHealthService service(*pipeline, nullptr, [&](nlohmann::json& stats) {
+    stats["replay"] = replay_stats_json(path, *replay, *pipeline);
+  });
   HealthOutputs outputs(*pipeline);
   outputs.write_lines_to(out);
   std::unique_ptr<HealthServer> server;
@@ -213,26 +209,44 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     }
     outputs.publish_to(server.get());
   }
-  pipeline->set_epoch_listener([&](const EpochReport& r) { outputs.on_epoch(r); });
+  std::optional<EpochCsv> epoch_csv;
+  if (cl.epoch_csv_path) {
+    try {
+      epoch_csv.emplace(*cl.epoch_csv_path, config.node_count);
+    } catch (const std::exception& e) {
+      err << "rimud: " << e.what() << "\n";
+      return kExitCantCreate;
+    }
+  }
+  pipeline->set_epoch_listener([&](const EpochReport& r) {
+    outputs.on_epoch(r);
+    if (epoch_csv) epoch_csv->write(r, pipeline->engine());
+  });
 
   bool ended = false;
+  int status = 0;
   auto finish = [&] {
     if (ended) return;
     ended = true;
     replay->stop();
     // No flush past the last frame: epochs after the nodes' last samples would only say
     // "stale" about a log that merely ended. The final state is the last epoch's.
-    const replay::LogReplayCounts& rc = replay->counts();
     outputs.write_final();
     if (server) server->publish(health_object(*pipeline), true, pipeline->epochs());
-    const replay::CandumpReadCounts& c = replay->reader().counts();
-    err << "rimud: replayed " << path << ": " << c.lines << " lines, " << c.frames << " frames, " << pipeline->epochs()
-        << " epochs, " << pipeline->health_changes() << " health changes, " << c.invalid << " malformed lines";
-    if (rc.unmatched_interface != 0) {
-      err << ", " << rc.unmatched_interface << " frames on interfaces no source is named after";
+    if (const std::optional<std::string> unreadable = unreadable_log_message(path, replay->reader())) {
+      err << *unreadable;
+      status = kExitDataError;
+    } else {
+      err << replay_summary(path, *replay, *pipeline);
     }
-    err << "\n";
-    if (c.invalid != 0) err << replay->reader().problem_report();
+    if (epoch_csv) {
+      try {
+        epoch_csv->close();
+      } catch (const std::exception& e) {
+        err << "rimud: " << e.what() << "\n";
+        if (status == 0) status = kExitIoError;
+      }
+    }
   };
   ReplayLifetime lifetime(io, [&] {
     finish();
@@ -241,7 +255,8 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   });
   replay->start([&] {
     finish();
-    if (!cl.hold) {
+    // A log rimud could not read is no replay to keep serving.
+    if (!cl.hold || status != 0) {
       if (server) server->stop();
       lifetime.cancel();
       io.stop();
@@ -254,7 +269,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     return kExitSoftware;
   }
   for (auto& s : sources) s->stop();
-  return 0;
+  return status;
 }
 
 }  // namespace rimu::daemon
