@@ -1,6 +1,7 @@
 #pragma once
 // The health socket's settings from the configuration's [socket] table.
 
+#include <chrono>
 #include <iostream>
 #include <string>
 
@@ -21,6 +22,9 @@ inline HealthServerSettings server_settings(const DaemonConfig& c) {
   if (c.socket.tcp_port != 0) s.tcp_port = c.socket.tcp_port;
   s.admin_groups = c.socket.admin_groups;
   s.max_clients = c.socket.max_clients;
+  s.max_clients_per_user = c.socket.max_clients_per_user;
+  s.admin_reserve = c.socket.admin_reserve;
+  s.idle_timeout = std::chrono::seconds(c.socket.idle_timeout_s);
   s.release = RIMUD_VERSION;
   // Refused and dropped clients, failed accepts: an operator reads them in the journal.
   s.on_event = [](const std::string& text) { std::cerr << "rimud: health socket: " << text << std::endl; };

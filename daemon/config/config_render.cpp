@@ -95,7 +95,10 @@ std::string effective_config_toml(const DaemonConfig& c) {
                      {"group", c.socket.group},
                      {"tcp_port", static_cast<std::int64_t>(c.socket.tcp_port)},
                      {"admin_groups", string_array(c.socket.admin_groups)},
-                     {"max_clients", static_cast<std::int64_t>(c.socket.max_clients)}};
+                     {"max_clients", static_cast<std::int64_t>(c.socket.max_clients)},
+                     {"max_clients_per_user", static_cast<std::int64_t>(c.socket.max_clients_per_user)},
+                     {"admin_reserve", static_cast<std::int64_t>(c.socket.admin_reserve)},
+                     {"idle_timeout_s", c.socket.idle_timeout_s}};
   root.insert("socket", std::move(socket));
   const RecorderConfig& r = c.recorder;
   root.insert("recorder", toml::table{{"enabled", r.enabled},
@@ -176,7 +179,10 @@ nlohmann::json config_object(const DaemonConfig& c) {
         {"group", c.socket.group},
         {"tcp_port", c.socket.tcp_port},
         {"admin_groups", c.socket.admin_groups},
-        {"max_clients", c.socket.max_clients}}},
+        {"max_clients", c.socket.max_clients},
+        {"max_clients_per_user", c.socket.max_clients_per_user},
+        {"admin_reserve", c.socket.admin_reserve},
+        {"idle_timeout_s", c.socket.idle_timeout_s}}},
       {"recorder",
        {{"enabled", c.recorder.enabled},
         {"frames_path", c.recorder.frames_path},

@@ -31,6 +31,12 @@ inline constexpr std::uint32_t kDefaultSlcanBitrate_bps = 1'000'000;  // protoco
 inline constexpr const char* kDefaultSocketPath = protocol::kDefaultSocketPath;
 inline constexpr unsigned kDefaultSocketMode = 0660;
 inline constexpr std::size_t kDefaultMaxClients = 256;
+// No lockout (issue 17): one user may hold an eighth of the slots, eight are kept for root and
+// the admin groups, and a client that neither watches nor asks anything for a minute goes.
+inline constexpr std::size_t kDefaultMaxClientsPerUser = 32;
+inline constexpr std::size_t kDefaultAdminReserve = 8;
+inline constexpr std::int64_t kDefaultIdleTimeout_s = 60;
+inline constexpr std::int64_t kMaxIdleTimeout_s = 86400;
 inline constexpr const char* kDefaultFramesPath = "/var/lib/rimud/frames.log";
 inline constexpr const char* kDefaultJournalPath = "/var/lib/rimud/health.jsonl";
 inline constexpr std::uint64_t kDefaultFramesMaxBytes = 64ULL << 20;
@@ -73,6 +79,9 @@ struct SocketConfig {
   std::uint16_t tcp_port = 0;  // 0: no TCP listener (loopback only when set)
   std::vector<std::string> admin_groups;
   std::size_t max_clients = kDefaultMaxClients;
+  std::size_t max_clients_per_user = kDefaultMaxClientsPerUser;
+  std::size_t admin_reserve = kDefaultAdminReserve;
+  std::int64_t idle_timeout_s = kDefaultIdleTimeout_s;
 };
 
 struct RecorderConfig {

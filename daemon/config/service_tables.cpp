@@ -1,4 +1,5 @@
 // [socket], [recorder] and [daemon]: how rimud serves its results, records, and runs.
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -36,7 +37,8 @@ void read_socket(const StrictTable& root, DaemonConfig& c) {
   const std::optional<StrictTable> t = child_table(root, "socket");
   if (!t) return;
   SocketConfig& s = c.socket;
-  t->allow_only({"enabled", "path", "mode", "group", "tcp_port", "admin_groups", "max_clients"});
+  t->allow_only({"enabled", "path", "mode", "group", "tcp_port", "admin_groups", "max_clients", "max_clients_per_user",
+                 "admin_reserve", "idle_timeout_s"});
   assign_if(s.enabled, t->boolean("enabled"));
   if (assign_if(s.path, t->string("path"))) {
     if (s.path.empty() || s.path.size() > kMaxUnixPathBytes || s.path.find('\0') != std::string::npos) {
@@ -52,6 +54,20 @@ void read_socket(const StrictTable& root, DaemonConfig& c) {
     s.admin_groups = std::move(*groups);
   }
   assign_if(s.max_clients, t->integer("max_clients", 1, 65536));
+  // Unset, the per-user limit and the reserve follow a smaller max_clients (an eighth of it
+  // for the reserve), so that a small max_clients alone never shuts every user out.
+  if (!assign_if(s.max_clients_per_user, t->integer("max_clients_per_user", 1, 65536))) {
+    s.max_clients_per_user = std::min(kDefaultMaxClientsPerUser, s.max_clients);
+  }
+  const toml::node* reserve = t->get("admin_reserve");
+  if (!assign_if(s.admin_reserve, t->integer("admin_reserve", 0, 65535))) {
+    s.admin_reserve = std::min(kDefaultAdminReserve, s.max_clients / 8);
+  } else if (reserve != nullptr && s.admin_reserve >= s.max_clients) {
+    t->complain_about(*reserve, "admin_reserve",
+                      std::to_string(s.admin_reserve) + " is not below max_clients (" + std::to_string(s.max_clients) +
+                          "): no unprivileged client could connect");
+  }
+  assign_if(s.idle_timeout_s, t->integer("idle_timeout_s", 1, kMaxIdleTimeout_s));
 }
 
 void read_recorder(const StrictTable& root, DaemonConfig& c) {

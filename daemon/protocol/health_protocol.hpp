@@ -27,6 +27,10 @@ inline constexpr char kClassConfig[] = "CONFIG";
 inline constexpr char kClassWatch[] = "WATCH";
 inline constexpr char kClassReset[] = "RESET";
 inline constexpr char kClassError[] = "ERROR";
+// The "reason" of an ERROR after which rimud closes the connection: refused at connect
+// (max_clients, max_clients_per_user or the admin reserve), or closed for idling.
+inline constexpr char kReasonTooManyClients[] = "too_many_clients";
+inline constexpr char kReasonIdle[] = "idle";
 
 // Request words: a request is "?WORD;" or "?WORD=<JSON object>;" (protocol.md "Requests").
 inline constexpr char kRequestMark = '?';

@@ -5,6 +5,7 @@ pkg_check_modules(RIMU_SERVER_SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 add_library(rimu_health_server STATIC
   request_line.cpp
   peer_authoriser.cpp
+  client_admission.cpp
   unix_socket_file.cpp
   activation_sockets.cpp
   client_session.cpp

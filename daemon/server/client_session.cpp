@@ -16,6 +16,7 @@ ClientSession::ClientSession(StreamSocket socket, PeerCredentials peer, std::str
                              ClientSessionHost& host)
     : socket_(std::move(socket)),
       timer_(socket_.get_executor()),
+      idle_timer_(socket_.get_executor()),
       peer_(peer),
       description_(std::move(description)),
       limits_(limits),
@@ -24,7 +25,29 @@ ClientSession::ClientSession(StreamSocket socket, PeerCredentials peer, std::str
 
 void ClientSession::start(SharedLine greeting) {
   send(std::move(greeting));
-  if (state_ == State::open) read_next();
+  if (state_ != State::open) return;
+  last_heard_ = std::chrono::steady_clock::now();
+  if (limits_.idle_timeout.count() > 0) arm_idle_timer(limits_.idle_timeout);
+  read_next();
+}
+
+// Armed once and re-armed on expiry, not at every read: the deadline counts from the client's
+// last byte (last_heard_), so a busy client costs a clock read per read, no timer churn. A
+// watcher is exempt (it asked to be sent things and may rightly say nothing); the timer keeps
+// running so that one which stops watching and then falls silent is closed in its turn.
+void ClientSession::arm_idle_timer(std::chrono::steady_clock::duration after) {
+  const std::uint64_t generation = ++idle_generation_;
+  idle_timer_.expires_after(after);
+  idle_timer_.async_wait([self = shared_from_this(), generation](const boost::system::error_code& ec) {
+    if (ec || generation != self->idle_generation_ || self->state_ != State::open) return;
+    const auto silent_for = std::chrono::steady_clock::now() - self->last_heard_;
+    if (self->watch_.enabled || silent_for < self->limits_.idle_timeout) {
+      self->arm_idle_timer(self->watch_.enabled ? self->limits_.idle_timeout : self->limits_.idle_timeout - silent_for);
+      return;
+    }
+    if (self->host_ != nullptr) self->host_->handle_framing_failure(*self, FramingFailure::idle_timeout);
+    if (self->state_ == State::open) self->close(SessionEnd::idle_timeout);
+  });
 }
 
 void ClientSession::read_next() {
@@ -39,6 +62,7 @@ void ClientSession::on_read(const boost::system::error_code& ec, std::size_t byt
     close(ec == boost::asio::error::eof ? SessionEnd::peer_closed : SessionEnd::read_error);
     return;
   }
+  if (limits_.idle_timeout.count() > 0) last_heard_ = std::chrono::steady_clock::now();
   bool completed_a_line = false;
   const auto outcome = lines_.feed(std::string_view(read_buffer_.data(), bytes), [&](std::string_view line) {
     completed_a_line = true;
@@ -143,6 +167,8 @@ void ClientSession::close(SessionEnd why) {
   state_ = State::closed;
   ++timer_generation_;
   timer_.cancel();
+  ++idle_generation_;
+  idle_timer_.cancel();
   boost::system::error_code ignored;
   socket_.shutdown(StreamSocket::shutdown_both, ignored);
   socket_.close(ignored);

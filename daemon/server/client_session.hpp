@@ -33,10 +33,12 @@ enum class SessionEnd {
   slow_consumer,      // output queue would pass its bound
   oversized_request,  // after the ERROR was flushed (or the flush timed out)
   request_timeout,    // likewise
+  idle_timeout,       // not watching and no byte for SessionLimits::idle_timeout; likewise
   server_stop,
 };
 
-enum class FramingFailure { oversized_request, request_timeout };
+// What the session asks its host to answer (with a last ERROR) before it closes.
+enum class FramingFailure { oversized_request, request_timeout, idle_timeout };
 
 class ClientSession;
 
@@ -61,6 +63,9 @@ struct SessionLimits {
   std::chrono::milliseconds partial_request_timeout;
   // How long a closing session may take to flush its last ERROR to a client not reading.
   std::chrono::milliseconds final_flush_timeout{2000};
+  // A client that is not watching and sends nothing for this long holds a slot for nothing
+  // (the lockout of issue 17); 0: never.
+  std::chrono::milliseconds idle_timeout{0};
 };
 
 class ClientSession : public std::enable_shared_from_this<ClientSession> {
@@ -92,6 +97,7 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   void on_read(const boost::system::error_code& ec, std::size_t bytes);
   void arm_timer(std::chrono::milliseconds after, FramingFailure on_expiry);
   void disarm_timer();
+  void arm_idle_timer(std::chrono::steady_clock::duration after);
   void write_next();
   void on_write(const boost::system::error_code& ec, std::size_t bytes);
 
@@ -99,6 +105,10 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   boost::asio::steady_timer timer_;
   std::uint64_t timer_generation_ = 0;  // a stale expiry (re-armed since) is ignored
   bool timer_armed_ = false;
+  // Its own timer: an unfinished line's deadline and the idle deadline run side by side.
+  boost::asio::steady_timer idle_timer_;
+  std::uint64_t idle_generation_ = 0;
+  std::chrono::steady_clock::time_point last_heard_{};
   PeerCredentials peer_;
   std::string description_;
   SessionLimits limits_;

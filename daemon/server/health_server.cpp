@@ -19,6 +19,7 @@
 
 #include "daemon/protocol/health_protocol.hpp"
 #include "daemon/server/activation_sockets.hpp"
+#include "daemon/server/client_admission.hpp"
 #include "daemon/server/client_session.hpp"
 #include "daemon/server/peer_authoriser.hpp"
 #include "daemon/server/request_line.hpp"
@@ -41,6 +42,21 @@ SharedLine line_of(const nlohmann::json& object) {
 SharedLine error_line(const std::string& message) {
   return line_of(nlohmann::json{{protocol::kClassKey, protocol::kClassError}, {"message", message}});
 }
+
+// An ERROR that ends the connection for a reason a client should act on: "reason" is a
+// fixed word a program can test (rimuctl's "rimud refused: too many clients"), the message
+// the numbers.
+SharedLine closing_error_line(const char* reason, const std::string& message) {
+  return line_of(
+      nlohmann::json{{protocol::kClassKey, protocol::kClassError}, {"reason", reason}, {"message", message}});
+}
+
+std::string duration_text(std::chrono::milliseconds t) {
+  if (t.count() % 1000 == 0) return std::to_string(t.count() / 1000) + " s";
+  return std::to_string(t.count()) + " ms";
+}
+
+ClientUser user_of(const PeerCredentials& peer) { return peer.known ? ClientUser{peer.uid} : ClientUser{}; }
 
 std::string request_label(RequestKind kind) {
   std::string label(1, protocol::kRequestMark);
@@ -162,6 +178,7 @@ class HealthServer::Impl final : public ClientSessionHost {
   HealthServerSettings settings_;
   HealthProvider& provider_;
   std::optional<PeerAuthoriser> authoriser_;
+  std::optional<ClientAdmission> admission_;
   std::vector<std::shared_ptr<Listener>> listeners_;
   std::unordered_map<ClientSession*, std::shared_ptr<ClientSession>> sessions_;
   std::atomic<std::size_t> client_count_{0};
@@ -187,6 +204,12 @@ void HealthServer::Impl::start() {
   if (started_) return;
   try {
     authoriser_.emplace(settings_.admin_groups);
+    try {
+      admission_.emplace(
+          AdmissionLimits{settings_.max_clients, settings_.max_clients_per_user, settings_.admin_reserve});
+    } catch (const std::invalid_argument& e) {
+      throw std::system_error(EINVAL, std::generic_category(), std::string("health socket: ") + e.what());
+    }
     const gid_t socket_group = settings_.unix_group.empty()
                                    ? getegid()
                                    : resolve_group(settings_.unix_group, "health socket " + settings_.unix_path);
@@ -267,6 +290,7 @@ void HealthServer::Impl::stop() {
     own_socket_file_.reset();
   }
   bound_tcp_port_.reset();
+  admission_.reset();  // the sessions went without session_ended: start() counts afresh
   started_ = false;
 }
 
@@ -311,22 +335,24 @@ void HealthServer::Impl::on_accepted(StreamSocket socket, int family) {
     description = "TCP client " + remote_address(socket.native_handle());
   }
 
-  if (sessions_.size() >= settings_.max_clients) {
-    ++counters_.refused_full;
+  const ClientUser user = user_of(peer);
+  const AdmissionDecision decision = admission_->admit(user, [&] { return authoriser_->authorise(peer).allowed; });
+  if (!decision.admitted()) {
+    ++(decision.refusal == AdmissionRefusal::per_user_limit ? counters_.refused_per_user : counters_.refused_full);
     // Best effort and non-blocking: the refused client gets a reason if it is listening.
-    const auto refusal = error_line("too many clients (" + std::to_string(sessions_.size()) + " connected)");
+    const auto refusal = closing_error_line(protocol::kReasonTooManyClients, decision.message);
     boost::system::error_code ignored;
     socket.non_blocking(true, ignored);
     socket.write_some(boost::asio::buffer(*refusal), ignored);
     socket.close(ignored);
-    event(description + " refused: " + std::to_string(settings_.max_clients) + " clients connected");
+    event(description + " refused: " + decision.message);
     return;
   }
-  auto session =
-      std::make_shared<ClientSession>(std::move(socket), peer, std::move(description),
-                                      SessionLimits{settings_.max_request_bytes, settings_.max_pending_bytes_per_client,
-                                                    settings_.partial_request_timeout},
-                                      *this);
+  auto session = std::make_shared<ClientSession>(
+      std::move(socket), peer, std::move(description),
+      SessionLimits{settings_.max_request_bytes, settings_.max_pending_bytes_per_client,
+                    settings_.partial_request_timeout, SessionLimits{}.final_flush_timeout, settings_.idle_timeout},
+      *this);
   sessions_.emplace(session.get(), session);
   client_count_.store(sessions_.size(), std::memory_order_relaxed);
   ++counters_.accepted;
@@ -339,7 +365,8 @@ void HealthServer::Impl::session_ended(ClientSession& session, SessionEnd why) {
     event(session.description() + " dropped: output queue passed " +
           std::to_string(settings_.max_pending_bytes_per_client) + " bytes (not reading)");
   }
-  sessions_.erase(&session);
+  if (why == SessionEnd::idle_timeout) ++counters_.closed_idle;
+  if (sessions_.erase(&session) != 0) admission_->release(user_of(session.peer()));
   client_count_.store(sessions_.size(), std::memory_order_relaxed);
 }
 
@@ -349,6 +376,11 @@ void HealthServer::Impl::handle_framing_failure(ClientSession& session, FramingF
     session.send_and_close(
         error_line("request line longer than " + std::to_string(settings_.max_request_bytes) + " bytes; closing"),
         SessionEnd::oversized_request);
+  } else if (failure == FramingFailure::idle_timeout) {
+    session.send_and_close(
+        closing_error_line(protocol::kReasonIdle, "idle for " + duration_text(settings_.idle_timeout) +
+                                                      ": no request and not watching; closing"),
+        SessionEnd::idle_timeout);
   } else {
     ++counters_.timed_out_requests;
     session.send_and_close(error_line("request line not finished within " +
@@ -382,7 +414,11 @@ nlohmann::json HealthServer::Impl::server_object() const {
   return {{"clients", sessions_.size()},
           {"max_clients", settings_.max_clients},
           {"accepted", counters_.accepted},
+          {"max_clients_per_user", settings_.max_clients_per_user},
+          {"admin_reserve", settings_.admin_reserve},
           {"refused_full", counters_.refused_full},
+          {"refused_per_user", counters_.refused_per_user},
+          {"closed_idle", counters_.closed_idle},
           {"dropped_slow", counters_.dropped_slow},
           {"oversized_requests", counters_.oversized_requests},
           {"timed_out_requests", counters_.timed_out_requests},

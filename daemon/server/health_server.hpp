@@ -67,13 +67,22 @@ struct HealthServerSettings {
   std::chrono::milliseconds partial_request_timeout{10'000};
   // Told about dropped and refused clients (one line of text each); null = silent.
   std::function<void(const std::string&)> on_event;
+  // No lockout (issue 17): a client neither watching nor sending anything for this long gets
+  // an ERROR and is closed (0: never); one unprivileged uid (all TCP peers count as one
+  // user, "tcp") holds at most max_clients_per_user sessions; the last admin_reserve of
+  // max_clients are only for uid 0 and admin group members. See client_admission.hpp.
+  std::chrono::milliseconds idle_timeout{0};
+  std::size_t max_clients_per_user = 256;
+  std::size_t admin_reserve = 0;
 };
 
 // What the server itself has seen; also merged into every STATS reply as "server".
 struct HealthServerCounters {
-  std::uint64_t accepted = 0;      // connections that got a session
-  std::uint64_t refused_full = 0;  // turned away at max_clients
-  std::uint64_t dropped_slow = 0;  // output queue passed max_pending_bytes_per_client
+  std::uint64_t accepted = 0;          // connections that got a session
+  std::uint64_t refused_full = 0;      // turned away at max_clients, or at the admin reserve
+  std::uint64_t refused_per_user = 0;  // turned away at max_clients_per_user
+  std::uint64_t closed_idle = 0;       // closed after idle_timeout without a byte, not watching
+  std::uint64_t dropped_slow = 0;      // output queue passed max_pending_bytes_per_client
   std::uint64_t oversized_requests = 0;
   std::uint64_t timed_out_requests = 0;
   std::uint64_t malformed_requests = 0;  // unknown, unparsable or invalid arguments

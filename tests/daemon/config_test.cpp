@@ -225,7 +225,9 @@ bool same(const DaemonConfig& a, const DaemonConfig& b) {
   const auto& s = a.socket;
   const auto& t = b.socket;
   if (s.enabled != t.enabled || s.path != t.path || s.mode != t.mode || s.group != t.group ||
-      s.tcp_port != t.tcp_port || s.admin_groups != t.admin_groups || s.max_clients != t.max_clients) {
+      s.tcp_port != t.tcp_port || s.admin_groups != t.admin_groups || s.max_clients != t.max_clients ||
+      s.max_clients_per_user != t.max_clients_per_user || s.admin_reserve != t.admin_reserve ||
+      s.idle_timeout_s != t.idle_timeout_s) {
     return false;
   }
   const auto& r = a.recorder;

@@ -204,9 +204,9 @@ TEST(RimudLive, HealthSocketEventsReachTheLog) {
   rimu::test::LineClient second(rig.socket_path(), 5000);
   ASSERT_TRUE(second.connected()) << daemon.err();
   const std::string expected = "rimud: health socket: ";
-  ASSERT_TRUE(daemon.stderr_shows("refused: 1 clients connected")) << daemon.err();
+  ASSERT_TRUE(daemon.stderr_shows("refused: too many clients (1 connected, max_clients 1)")) << daemon.err();
   const std::string err = daemon.err();
-  const std::size_t at = err.find("refused: 1 clients connected");
+  const std::size_t at = err.find("refused: too many clients (1 connected, max_clients 1)");
   EXPECT_NE(err.rfind(expected, at), std::string::npos) << err;
   first.send("?HEALTH;\n");
   EXPECT_EQ(json::parse(first.read_line(2000))["class"], "HEALTH") << "the first client is still served";

@@ -6,9 +6,11 @@
 # tests/server and rimu_daemon_test_support from tests/daemon.
 rimud_add_gtest(robustness_test
   SOURCES pipeline_faults_test.cpp recorder_full_disk_test.cpp connect_close_test.cpp fuzz_findings_test.cpp
-          end_of_time_test.cpp rimud_signals_test.cpp config_layer_checks_test.cpp
+          end_of_time_test.cpp rimud_signals_test.cpp rimud_lockout_test.cpp
+          config_layer_checks_test.cpp
   LIBS rimu_daemon_pipeline rimu_candump rimu_server_test_support rimu_transport_codec rimu_transport rimu_replay
        rimu_daemon_test_support rimu_alignment rimu_fdi
   LABELS robustness)
-target_compile_definitions(robustness_test PRIVATE RIMUD_BINARY="$<TARGET_FILE:rimud>")
-add_dependencies(robustness_test rimud)
+target_compile_definitions(robustness_test PRIVATE RIMUD_BINARY="$<TARGET_FILE:rimud>"
+                                                   RIMUCTL_BINARY="$<TARGET_FILE:rimuctl>")
+add_dependencies(robustness_test rimud rimuctl)

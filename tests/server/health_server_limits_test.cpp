@@ -2,8 +2,10 @@
 // clients, slow consumers, and many short connections.
 #include <dirent.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <thread>
 
 #include "tests/server/health_server_fixture.hpp"
 
@@ -105,7 +107,8 @@ TEST_F(Limits, TwoHundredFiftySixClientsAtOnceAndTheNextIsRefused) {
   LineClient refused = LineClient::connect_unix(socket_path());
   const auto reply = refused.read_json();
   EXPECT_EQ(reply["class"], "ERROR");
-  EXPECT_EQ(reply["message"], "too many clients (256 connected)");
+  EXPECT_EQ(reply["message"], "too many clients (256 connected, max_clients 256)");
+  EXPECT_EQ(reply["reason"], "too_many_clients");
   EXPECT_TRUE(refused.wait_closed());
   EXPECT_EQ(counters().refused_full, 1u);
 
@@ -114,6 +117,102 @@ TEST_F(Limits, TwoHundredFiftySixClientsAtOnceAndTheNextIsRefused) {
   LineClient newcomer = connect();
   newcomer.send("?HEALTH;\n");
   EXPECT_EQ(newcomer.read_json()["class"], "HEALTH");
+}
+
+// No lockout (issue 17): a client that neither watches nor asks holds a slot for nothing.
+TEST_F(Limits, AnIdleClientIsClosedWithAReasonAWatcherAndATalkerAreNot) {
+  auto settings = default_settings();
+  settings.idle_timeout = 1s;
+  start_server(settings);
+  LineClient idle = connect();
+  LineClient watcher = connect();
+  watcher.send("?WATCH={\"enable\":true}\n");
+  EXPECT_EQ(watcher.read_json()["class"], "WATCH");
+  EXPECT_EQ(watcher.read_json()["class"], "HEALTH");
+  // The talker asks five times a timeout, for more than a timeout: it is never idle.
+  {
+    LineClient talker = connect();
+    const auto talking_since = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - talking_since < 1500ms) {
+      talker.send("?VERSION;\n");
+      EXPECT_EQ(talker.read_json()["class"], "VERSION");
+      std::this_thread::sleep_for(200ms);
+    }
+  }  // hung up: it would be idle in its turn
+  const auto closing = idle.read_json(5s);
+  EXPECT_EQ(closing["class"], "ERROR");
+  EXPECT_EQ(closing["reason"], "idle");
+  EXPECT_EQ(closing["message"], "idle for 1 s: no request and not watching; closing");
+  EXPECT_TRUE(idle.wait_closed());
+  EXPECT_EQ(counters().closed_idle, 1u);
+  // More than a timeout has passed since the watcher's last byte: it is still served.
+  publish(nlohmann::json{{"class", "HEALTH"}, {"epoch", 7}}, true, 7);
+  EXPECT_EQ(watcher.read_json()["epoch"], 7);
+  // A watcher that stops watching is idle from its last byte.
+  watcher.send("?WATCH={\"enable\":false}\n");
+  EXPECT_EQ(watcher.read_json()["class"], "WATCH");
+  EXPECT_EQ(watcher.read_json(5s)["reason"], "idle");
+  EXPECT_TRUE(watcher.wait_closed());
+  EXPECT_EQ(counters().closed_idle, 2u);
+}
+
+// Every TCP peer counts as the one user "tcp"; a Unix peer of the same uid is another user.
+TEST_F(Limits, PerUserLimitRefusesWithAReasonOverTcpAndLeavesUnixClientsIn) {
+  auto settings = default_settings();
+  settings.tcp_port = 0;
+  settings.max_clients_per_user = 3;
+  start_server(settings);
+  const std::uint16_t port = *io_.run([&] { return server_->bound_tcp_port(); });
+  std::vector<LineClient> tcp;
+  for (int i = 0; i < 3; ++i) {
+    tcp.push_back(LineClient::connect_tcp("127.0.0.1", port));
+    EXPECT_EQ(tcp.back().read_json()["class"], "VERSION") << i;
+  }
+  LineClient fourth = LineClient::connect_tcp("127.0.0.1", port);
+  const auto refusal = fourth.read_json();
+  EXPECT_EQ(refusal["class"], "ERROR");
+  EXPECT_EQ(refusal["reason"], "too_many_clients");
+  EXPECT_EQ(refusal["message"],
+            "too many clients (the tcp user (every TCP client) has 3 connections, "
+            "max_clients_per_user 3)");
+  EXPECT_TRUE(fourth.wait_closed());
+  LineClient unix_peer = connect();
+  unix_peer.send("?HEALTH;\n");
+  EXPECT_EQ(unix_peer.read_json()["class"], "HEALTH");
+  EXPECT_EQ(counters().refused_per_user, 1u);
+  tcp.pop_back();  // its slot is the tcp user's again
+  EXPECT_TRUE(eventually([&] { return client_count() == 3; }));
+  LineClient again = LineClient::connect_tcp("127.0.0.1", port);
+  EXPECT_EQ(again.read_json()["class"], "VERSION");
+}
+
+// The reserve: unprivileged peers (TCP here) fill the open slots; an admin still gets in.
+TEST_F(Limits, TheAdminReserveLetsAnAdminInWhenOthersFilledTheRest) {
+  auto settings = default_settings();
+  settings.tcp_port = 0;
+  settings.max_clients = 4;
+  settings.admin_reserve = 2;
+  settings.admin_groups = {group_name(getegid())};  // so this process is an admin, root or not
+  start_server(settings);
+  const std::uint16_t port = *io_.run([&] { return server_->bound_tcp_port(); });
+  std::vector<LineClient> tcp;
+  for (int i = 0; i < 2; ++i) {
+    tcp.push_back(LineClient::connect_tcp("127.0.0.1", port));
+    EXPECT_EQ(tcp.back().read_json()["class"], "VERSION") << i;
+  }
+  LineClient third = LineClient::connect_tcp("127.0.0.1", port);
+  const auto refusal = third.read_json();
+  EXPECT_EQ(refusal["reason"], "too_many_clients");
+  EXPECT_EQ(refusal["message"],
+            "too many clients (2 connected; the last 2 of max_clients 4 are kept for root and the admin groups)");
+  LineClient admin = connect();
+  LineClient admin2 = connect();
+  admin2.send("?STATS;\n");
+  const auto stats = admin2.read_json();
+  EXPECT_EQ(stats["server"]["admin_reserve"], 2);
+  EXPECT_EQ(stats["server"]["refused_full"], 1);
+  LineClient over = LineClient::connect_unix(socket_path());
+  EXPECT_EQ(over.read_json()["message"], "too many clients (4 connected, max_clients 4)");
 }
 
 TEST_F(Limits, WatcherThatNeverReadsIsDroppedOthersGetEverything) {

@@ -37,7 +37,17 @@ HealthConnection::HealthConnection(std::string socket_path, std::chrono::millise
   }
   if (result) throw ConnectionError(describe_connect_failure(result));
   version_ = next_object(timeout_);
-  if (text_field(version_, protocol::kClassKey, "") != protocol::kClassVersion) {
+  const std::string greeting_class = text_field(version_, protocol::kClassKey, "");
+  // Refused at the door (docs/protocol.md "Limits"): rimud says why instead of greeting.
+  if (greeting_class == protocol::kClassError) {
+    const std::string message = text_field(version_, "message", version_.dump());
+    const bool too_many = text_field(version_, "reason", "") == protocol::kReasonTooManyClients;
+    if (too_many && !message.starts_with("too many clients")) {
+      throw DaemonError("rimud refused: too many clients (" + message + ")");
+    }
+    throw DaemonError("rimud refused: " + message);
+  }
+  if (greeting_class != protocol::kClassVersion) {
     throw ConnectionError(path_ + " did not greet with a VERSION object (is it rimud?): " + version_.dump());
   }
   int proto_major = 0;
