@@ -29,6 +29,8 @@ void HealthOutputs::write_final() {
   const nlohmann::json health = health_object(pipeline_);
   write_line(health);
   if (recorder_ != nullptr) recorder_->record_health(health);
+  // Every watcher too, changed or not: its last object is the final state.
+  if (server_ != nullptr) server_->publish(health, true, pipeline_.epochs());
 }
 
 }  // namespace rimu::daemon

@@ -24,8 +24,8 @@ class HealthOutputs {
   void publish_to(HealthServer* server) { server_ = server; }
 
   void on_epoch(const EpochReport& report);
-  // The last word: the current HEALTH to the line output and the journal (replay end,
-  // shutdown), so that the last line of either is the final state.
+  // The last word: the current HEALTH to the line output, the journal and every watcher
+  // (replay end, shutdown), so that the last line of each is the final state.
   void write_final();
 
   std::uint64_t lines_written() const { return lines_written_; }

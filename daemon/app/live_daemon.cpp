@@ -19,6 +19,7 @@
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
 #include "daemon/app/server_settings.hpp"
+#include "daemon/app/termination_signals.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
 #include "daemon/pipeline/pipeline.hpp"
@@ -207,17 +208,19 @@ void LiveDaemon::shutdown(const char* why) {
   stopping_ = true;
   notifier_.stopping();
   std::cerr << "rimud: " << why << ": shutting down (" << summary() << ")" << std::endl;
+  // The last word (journal, watchers) is the state the signal found: written before the
+  // sources stop, whose going down it must not report.
+  outputs_.write_final();
+  if (recorder_) recorder_->flush();
   for (auto& s : sources_) s->stop();
   deadline_timer_.cancel();
   flush_timer_.cancel();
   watchdog_timer_.cancel();
-  if (recorder_) {
-    outputs_.write_final();
-    recorder_->flush();
-  }
   if (server_) server_->stop();
   boost::system::error_code ignored;
   signals_.cancel(ignored);
+  // From here to exit no handler waits: a further SIGTERM stays pending, not fatal.
+  block_termination_signals();
   io_.stop();
 }
 
@@ -237,6 +240,8 @@ std::string LiveDaemon::summary() const {
 }
 
 int LiveDaemon::run() {
+  // signals_ exists: what main held blocked is taken by it now, handled once the loop runs.
+  unblock_termination_signals();
   config_text_ = effective_config_toml(config_);
   pipeline_.set_epoch_listener([this](const EpochReport& r) { on_epoch(r); });
 
@@ -246,6 +251,8 @@ int LiveDaemon::run() {
     drivers::FrameSource& s = *sources_.back();
     s.on_frame([this](const drivers::ReceivedFrame& f) { on_frame(f); });
     s.on_status([this, index](const std::string& name, const drivers::SourceStatus& st) {
+      // Stopping the sources at shutdown is no news: the final HEALTH is the state before.
+      if (stopping_) return;
       pipeline_.note_source_status(index, st);
       std::cerr << "rimud: source " << name << ": " << drivers::to_string(st.state)
                 << (st.error.empty() ? "" : " (" + st.error + ")") << std::endl;
@@ -302,7 +309,9 @@ int LiveDaemon::run() {
 int run_daemon(const DaemonConfig& config, const CommandLine& command_line) {
   try {
     LiveDaemon daemon(config, command_line);
-    return daemon.run();
+    const int status = daemon.run();
+    block_termination_signals();  // before the signal set goes with the daemon
+    return status;
   } catch (const ConfigError& e) {
     std::cerr << e.what() << std::endl;
     return kExitConfigError;

@@ -7,6 +7,7 @@
 #include "daemon/app/command_line.hpp"
 #include "daemon/app/live_daemon.hpp"
 #include "daemon/app/replay_run.hpp"
+#include "daemon/app/termination_signals.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
 #include "daemon/pipeline/pipeline.hpp"
@@ -31,7 +32,11 @@ int check_config(const std::string& path) {
 int run(int argc, char** argv) {
   CommandLine cl;
   if (const std::optional<int> status = parse_command_line(argc, argv, cl)) return *status;
-  if (cl.check_config_path) return check_config(*cl.check_config_path);
+  if (cl.check_config_path) {
+    // No handler to wait for: a check is ended by a signal as any command is.
+    unblock_termination_signals();
+    return check_config(*cl.check_config_path);
+  }
   if (cl.replay_path) return run_replay(cl, stdout, std::cerr);
   DaemonConfig config;
   try {
@@ -50,6 +55,10 @@ int main(int argc, char** argv) {
   // default action ends the process: the health monitor would die of its own recorder. Ignored,
   // the write fails with EFBIG instead, and the recorder counts and reports it (STATS).
   std::signal(SIGXFSZ, SIG_IGN);
+  ignore_broken_pipes();
+  // Before anything else: a SIGTERM while the configuration loads waits for the daemon's
+  // handler (termination_signals.hpp) instead of killing it.
+  block_termination_signals();
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

@@ -1,4 +1,5 @@
 #include "daemon/app/replay_run.hpp"
+#include "daemon/app/termination_signals.hpp"
 
 #include <csignal>
 #include <memory>
@@ -41,7 +42,11 @@ class ReplayLifetime {
   ReplayLifetime(boost::asio::io_context& io, std::function<void()> on_signal)
       : signals_(io, SIGINT, SIGTERM), on_signal_(std::move(on_signal)) {
     wait();
+    unblock_termination_signals();  // main blocked them until this handler existed
   }
+  ~ReplayLifetime() { block_termination_signals(); }
+  ReplayLifetime(const ReplayLifetime&) = delete;
+  ReplayLifetime& operator=(const ReplayLifetime&) = delete;
   void cancel() {
     boost::system::error_code ignored;
     signals_.cancel(ignored);
@@ -223,8 +228,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     // No flush past the last frame: epochs after the nodes' last samples would only say
     // "stale" about a log that merely ended. The final state is the last epoch's.
     const replay::LogReplayCounts& rc = replay->counts();
-    outputs.write_final();
-    if (server) server->publish(health_object(*pipeline), true, pipeline->epochs());
+    outputs.write_final();  // to the watchers too
     const replay::CandumpReadCounts& c = replay->reader().counts();
     err << "rimud: replayed " << path << ": " << c.lines << " lines, " << c.frames << " frames, " << pipeline->epochs()
         << " epochs, " << pipeline->health_changes() << " health changes, " << c.invalid << " malformed lines";

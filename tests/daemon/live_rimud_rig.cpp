@@ -85,7 +85,8 @@ LiveRimud::LiveRimud(const std::string& stem, LiveRimudOptions options)
   write_file(config_, base_config_);
   const EnvironmentFor environment(options.environment);
   const FileSizeLimitFor limit(options.file_size_limit_bytes);
-  daemon_ = std::make_unique<RunningProcess>(std::vector<std::string>{RIMUD_BINARY, "--config", config_});
+  daemon_ =
+      std::make_unique<RunningProcess>(std::vector<std::string>{RIMUD_BINARY, "--config", config_}, options.stderr_to);
 }
 
 LiveRimud::~LiveRimud() {

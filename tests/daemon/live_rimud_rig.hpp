@@ -26,6 +26,8 @@ struct LiveRimudOptions {
   std::string extra_config;
   rlim_t file_size_limit_bytes = 0;                              // RLIMIT_FSIZE for rimud alone; 0: none
   std::vector<std::pair<std::string, std::string>> environment;  // set for rimud alone
+  // rimud's stderr a pipe nobody reads any more (see RunningProcess::Stderr).
+  RunningProcess::Stderr stderr_to = RunningProcess::Stderr::file;
 };
 
 class LiveRimud {
@@ -33,7 +35,7 @@ class LiveRimud {
   // Writes the configuration and starts rimud on it; throws naming what failed.
   LiveRimud(const std::string& stem, LiveRimudOptions options);
   explicit LiveRimud(const std::string& stem, const std::string& extra_config = "")
-      : LiveRimud(stem, LiveRimudOptions{extra_config, 0, {}}) {}
+      : LiveRimud(stem, LiveRimudOptions{extra_config, 0, {}, RunningProcess::Stderr::file}) {}
   // Stops the feeder, closes the bus, kills rimud if it still runs, removes the directory.
   ~LiveRimud();
   LiveRimud(const LiveRimud&) = delete;

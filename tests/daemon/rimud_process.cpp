@@ -78,12 +78,19 @@ ProcessResult run_process(const std::vector<std::string>& argv) {
 
 namespace {
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path,
+            bool stderr_to_closed_pipe) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  int pipe_ends[2] = {-1, -1};
+  if (stderr_to_closed_pipe) {
+    if (::pipe2(pipe_ends, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
+    posix_spawn_file_actions_adddup2(&actions, pipe_ends[1], 2);  // dup2 clears O_CLOEXEC on 2
+  } else {
+    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  }
   std::vector<char*> args;
   args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -91,13 +98,17 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path, c
   pid_t pid = -1;
   const int rc = ::posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
+  // Both ends go here: with the reader closed, every write to the child's stderr is EPIPE.
+  if (pipe_ends[0] >= 0) ::close(pipe_ends[0]);
+  if (pipe_ends[1] >= 0) ::close(pipe_ends[1]);
   return rc == 0 ? pid : -1;
 }
 
 }  // namespace
 
-RunningProcess::RunningProcess(const std::vector<std::string>& argv) : dir_(make_temp_dir("rimud-proc")) {
-  pid_ = spawn(argv, dir_ + "/stdout", dir_ + "/stderr");
+RunningProcess::RunningProcess(const std::vector<std::string>& argv, Stderr stderr_to)
+    : dir_(make_temp_dir("rimud-proc")) {
+  pid_ = spawn(argv, dir_ + "/stdout", dir_ + "/stderr", stderr_to == Stderr::closed_pipe);
   if (pid_ < 0) throw std::runtime_error("cannot start " + argv[0]);
 }
 
@@ -123,6 +134,7 @@ int RunningProcess::wait(int timeout_ms) {
     const pid_t r = ::waitpid(pid_, &status, WNOHANG);
     if (r == pid_) {
       reaped_ = true;
+      if (WIFSIGNALED(status)) end_signal_ = WTERMSIG(status);
       return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     }
     if (std::chrono::steady_clock::now() > until) return -1;

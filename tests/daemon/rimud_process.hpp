@@ -15,7 +15,10 @@ namespace rimu::test {
 // destruction.
 class RunningProcess {
  public:
-  explicit RunningProcess(const std::vector<std::string>& argv);
+  // closed_pipe: stderr is a pipe whose reading end is closed before the child runs (a log
+  // reader that has gone); err() is then empty.
+  enum class Stderr { file, closed_pipe };
+  explicit RunningProcess(const std::vector<std::string>& argv, Stderr stderr_to = Stderr::file);
   ~RunningProcess();
   RunningProcess(const RunningProcess&) = delete;
   RunningProcess& operator=(const RunningProcess&) = delete;
@@ -24,6 +27,8 @@ class RunningProcess {
   void signal(int sig) const;
   // Waits up to timeout_ms; the exit status, or -1 on timeout / abnormal end.
   int wait(int timeout_ms);
+  // The signal that ended it, once wait() has seen it end; 0 if it exited.
+  int end_signal() const { return end_signal_; }
   std::string out() const;
   std::string err() const;
   // Waits up to timeout for `text` in its stderr after the first `from` bytes (a log line is
@@ -34,6 +39,7 @@ class RunningProcess {
  private:
   int pid_ = -1;
   bool reaped_ = false;
+  int end_signal_ = 0;
   std::string dir_;
 };
 

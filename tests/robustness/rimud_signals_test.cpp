@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -69,7 +70,7 @@ class SevenNodeRimud : public test::LiveRimud {
     start_feeding(feed_seven_nodes);
   }
   explicit SevenNodeRimud(const std::string& stem, const std::string& extra_config = "")
-      : SevenNodeRimud(stem, test::LiveRimudOptions{extra_config, 0, {}}) {}
+      : SevenNodeRimud(stem, test::LiveRimudOptions{extra_config, 0, {}, test::RunningProcess::Stderr::file}) {}
 };
 
 // The epoch of the first HEALTH reply past `after` (the pipeline goes on); if none comes in
@@ -224,6 +225,109 @@ TEST(RimudSignals, SighupRereadsTheConfigurationAndSaysWhichOfThreeItIs) {
   rig.daemon().signal(SIGTERM);
   EXPECT_EQ(rig.daemon().wait(10'000), 0) << rig.daemon().err();
   (void)std::system(("rm -rf '" + notify_dir + "'").c_str());
+}
+
+// Issue 17, "Signals": rimud whose stderr reader has gone (a wrapper, `| tee`, a restarted
+// log reader). Before SIGPIPE was ignored, its first log line ("source vbus0: up", before the
+// socket even listened) killed it with signal 13, which systemd counts as a clean exit.
+TEST(RimudSignals, AClosedStderrPipeDoesNotEndTheDaemon) {
+  test::LiveRimudOptions options;
+  options.stderr_to = test::RunningProcess::Stderr::closed_pipe;
+  SevenNodeRimud rig("rimud-sigpipe", options);
+  test::LineClient client(rig.socket_path(), 10'000);
+  ASSERT_TRUE(client.connected()) << "rimud did not come up (end signal " << rig.daemon().end_signal() << ")";
+  const int first = epoch_after(client, 0);
+  EXPECT_GT(first, 0);
+  rig.daemon().signal(SIGHUP);  // more log lines, each an EPIPE
+  EXPECT_GT(epoch_after(client, first), first) << "epochs stopped after the SIGHUP's log lines";
+  rig.stop_feeding();
+  rig.daemon().signal(SIGTERM);
+  EXPECT_EQ(rig.daemon().wait(10'000), 0);
+  EXPECT_EQ(rig.daemon().end_signal(), 0);
+}
+
+bool signal_pending(int pid, int sig) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("SigPnd:", 0) != 0 && line.rfind("ShdPnd:", 0) != 0) continue;
+    const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+    if ((mask >> (sig - 1)) & 1ULL) return true;
+  }
+  return false;
+}
+
+// A SIGTERM while the configuration loads (made observable with a FIFO as the configuration
+// file: rimud waits in its read until the test writes it) used to take the default action,
+// death by SIGTERM. Held blocked until the handler exists, it is handled: a clean stop.
+TEST(RimudSignals, SigtermWhileTheConfigurationLoadsEndsWithACleanExit) {
+  const std::string dir = test::make_temp_dir("rimud-early-term");
+  const std::string config = dir + "/rimud.toml";
+  const std::string bus = dir + "/bus.fifo";
+  ASSERT_EQ(::mkfifo(config.c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(bus.c_str(), 0600), 0);
+  test::RunningProcess rimud({RIMUD_BINARY, "--config", config});
+  int writer = -1;
+  // Open once rimud is reading it (ENXIO until then), so that the signal lands mid-load.
+  ASSERT_TRUE(test::wait_until([&] {
+    writer = ::open(config.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    return writer >= 0 || rimud.wait(0) != -1 || rimud.end_signal() != 0;
+  })) << rimud.err();
+  ASSERT_GE(writer, 0) << "rimud ended before reading its configuration: " << rimud.err();
+  rimud.signal(SIGTERM);
+  // Taken (the process gone) or held: never a fixed sleep.
+  ASSERT_TRUE(test::wait_until([&] { return signal_pending(rimud.pid(), SIGTERM) || rimud.wait(0) != -1; }));
+  EXPECT_EQ(rimud.end_signal(), 0) << "rimud died of SIGTERM while loading its configuration";
+  const std::string text = "[[source]]\nkind = \"virtual\"\npath = \"" + bus +
+                           "\"\nname = \"vbus0\"\n[socket]\npath = \"" + dir + "/rimud.sock\"\n";
+  ASSERT_EQ(::write(writer, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  ::close(writer);
+  EXPECT_EQ(rimud.wait(10'000), 0) << rimud.err();
+  EXPECT_EQ(rimud.end_signal(), 0);
+  EXPECT_NE(rimud.err().find("rimud: SIGTERM: shutting down"), std::string::npos) << rimud.err();
+  (void)std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+// The last HEALTH a watcher (and the journal) gets after SIGTERM is the state before the
+// signal: the bus up, the nodes ok. Before, the sources were stopped first, and the last
+// objects reported them down.
+TEST(RimudSignals, TheFinalHealthAfterSigtermIsTheStateBeforeIt) {
+  // The feed runs on through the SIGTERM (stopped, the nodes would be stale by the end): its
+  // writes after rimud has gone must fail with EPIPE, not end this process.
+  struct IgnoreBrokenPipes {
+    IgnoreBrokenPipes() : previous(std::signal(SIGPIPE, SIG_IGN)) {}
+    ~IgnoreBrokenPipes() { std::signal(SIGPIPE, previous); }
+    void (*previous)(int);
+  } ignore_broken_pipes;
+  SevenNodeRimud rig("rimud-final",
+                     "[recorder]\nenabled = true\nframes_path = \"\"\njournal_path = \"@DIR@/health.jsonl\"\n");
+  test::LineClient watcher(rig.socket_path(), 10'000);
+  ASSERT_TRUE(watcher.connected()) << rig.daemon().err();
+  epoch_after(watcher, 0);
+  // Until the nodes are ok (the clock fits need a few epochs of frames).
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        const json h = test::LiveRimud::ask(watcher, "?HEALTH;", "HEALTH");
+        return h.value("class", "") == "HEALTH" && h["sensors"][0]["state"] == "ok" &&
+               h["bus"]["sources"][0]["state"] == "up";
+      },
+      30s))
+      << rig.daemon().err();
+  ASSERT_EQ(test::LiveRimud::ask(watcher, "?WATCH={\"enable\":true}", "WATCH").value("class", ""), "WATCH");
+  rig.daemon().signal(SIGTERM);
+  json last;
+  for (std::string line = watcher.read_line(10'000); !line.empty(); line = watcher.read_line(10'000)) {
+    const json j = json::parse(line);
+    if (j.value("class", "") == "HEALTH") last = j;
+  }
+  EXPECT_EQ(rig.daemon().wait(10'000), 0) << rig.daemon().err();
+  ASSERT_FALSE(last.is_null()) << "no HEALTH after SIGTERM";
+  EXPECT_EQ(last["bus"]["sources"][0]["state"], "up") << last.dump();
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(last["sensors"][k]["state"], "ok") << k << ": " << last.dump();
+  const std::vector<json> journal = test::parse_json_lines(test::read_file(rig.dir() + "/health.jsonl"));
+  ASSERT_FALSE(journal.empty());
+  EXPECT_EQ(journal.back()["bus"]["sources"][0]["state"], "up") << journal.back().dump();
+  EXPECT_EQ(journal.back()["epoch"], last["epoch"]);
 }
 
 // Every internet socket rimud holds, as "tcp 0100007F:BC46 0A" (file, local address, state)
