@@ -1,7 +1,7 @@
 add_library(rimu_server_test_support STATIC server_test_support.cpp)
 target_link_libraries(rimu_server_test_support PUBLIC rimu_health_server PRIVATE rimud_warnings)
 
-# The request grammar and the line assembler (pure); docs/protocol.md against
+# The request grammar, the line assembler and the client admission limits (pure); docs/protocol.md against
 # daemon/protocol/health_protocol.hpp; the server over real Unix and TCP sockets with a
 # scripted HealthProvider (protocol, limits, socket file, reset authorisation, socket
 # activation); systemd notification and privilege drop.
