@@ -1,4 +1,5 @@
 #include "daemon/app/replay_run.hpp"
+#include "daemon/app/termination_signals.hpp"
 
 #include <csignal>
 #include <memory>
@@ -29,7 +30,11 @@ class ReplayLifetime {
   ReplayLifetime(boost::asio::io_context& io, std::function<void()> on_signal)
       : signals_(io, SIGINT, SIGTERM), on_signal_(std::move(on_signal)) {
     wait();
+    unblock_termination_signals();  // main blocked them until this handler existed
   }
+  ~ReplayLifetime() { block_termination_signals(); }
+  ReplayLifetime(const ReplayLifetime&) = delete;
+  ReplayLifetime& operator=(const ReplayLifetime&) = delete;
   void cancel() {
     boost::system::error_code ignored;
     signals_.cancel(ignored);
@@ -231,8 +236,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     replay->stop();
     // No flush past the last frame: epochs after the nodes' last samples would only say
     // "stale" about a log that merely ended. The final state is the last epoch's.
-    outputs.write_final();
-    if (server) server->publish(health_object(*pipeline), true, pipeline->epochs());
+    outputs.write_final();  // to the watchers too
     if (const std::optional<std::string> unreadable = unreadable_log_message(path, replay->reader())) {
       err << *unreadable;
       status = kExitDataError;
