@@ -49,6 +49,7 @@ add_library(rimu_daemon_pipeline STATIC
   pipeline/pipeline.cpp
   json/health_json.cpp
   recorder/rotating_file.cpp
+  recorder/recorder_writer.cpp
   recorder/recorder.cpp)
 target_link_libraries(rimu_daemon_pipeline
   PUBLIC rimu_daemon_config rimu_replay rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json

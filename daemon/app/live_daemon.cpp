@@ -145,7 +145,10 @@ void LiveDaemon::arm_flush() {
   flush_timer_.expires_after(std::chrono::milliseconds(config_.recorder.flush_interval_ms));
   flush_timer_.async_wait([this](const boost::system::error_code& ec) {
     if (ec || stopping_) return;
-    if (recorder_) recorder_->flush();
+    if (recorder_) {
+      recorder_->flush();
+      if (const std::optional<std::string> m = recorder_->overflow_report()) std::cerr << "rimud: " << *m << std::endl;
+    }
     arm_flush();
   });
 }
@@ -213,7 +216,7 @@ void LiveDaemon::shutdown(const char* why) {
   watchdog_timer_.cancel();
   if (recorder_) {
     outputs_.write_final();
-    recorder_->flush();
+    recorder_->drain();
   }
   if (server_) server_->stop();
   boost::system::error_code ignored;

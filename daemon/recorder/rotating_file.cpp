@@ -32,7 +32,21 @@ bool RotatingFile::open() {
   size_ = ::fstat(fd_, &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
   size_ += buffer_.size();
   stats_.last_error.clear();
+  // The file may be new: its name must survive a power cut as well as its data.
+  sync_directory();
   return true;
+}
+
+void RotatingFile::sync_directory() {
+  const std::string::size_type slash = path_.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path_.substr(0, slash);
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) return;  // not ours to fail on: the file itself is open
+  if (::fsync(dfd) != 0 && errno != EINVAL && errno != EROFS) {
+    ++stats_.sync_errors;
+    stats_.last_error = dir + ": cannot sync the directory: " + std::generic_category().message(errno);
+  }
+  ::close(dfd);
 }
 
 void RotatingFile::close() {
@@ -64,6 +78,24 @@ void RotatingFile::write_out(std::string_view bytes) {
 
 void RotatingFile::append(std::string_view bytes) {
   if (max_bytes_ != 0 && size_ != 0 && size_ + bytes.size() > max_bytes_) rotate();
+  buffer(bytes);
+}
+
+void RotatingFile::append_lines(std::string_view lines) {
+  if (max_bytes_ == 0 || size_ + lines.size() <= max_bytes_) {
+    buffer(lines);
+    return;
+  }
+  // The limit falls inside: line by line, so the rotation comes between two lines.
+  while (!lines.empty()) {
+    const std::string_view::size_type end = lines.find('\n');
+    const std::size_t length = end == std::string_view::npos ? lines.size() : end + 1;
+    append(lines.substr(0, length));
+    lines.remove_prefix(length);
+  }
+}
+
+void RotatingFile::buffer(std::string_view bytes) {
   if (buffer_.size() + bytes.size() > kBufferBytes) {
     write_out(buffer_);
     buffer_.clear();
@@ -82,8 +114,20 @@ void RotatingFile::flush() {
   buffer_.clear();
 }
 
-void RotatingFile::reopen() {
+bool RotatingFile::sync() {
   flush();
+  if (fd_ < 0) return false;
+  if (::fdatasync(fd_) != 0) {
+    ++stats_.sync_errors;
+    stats_.last_error = path_ + ": fdatasync failed: " + std::generic_category().message(errno);
+    return false;
+  }
+  ++stats_.syncs;
+  return true;
+}
+
+void RotatingFile::reopen() {
+  sync();  // the old file (logrotate's now) complete on the disk before it is let go
   close();
   ++stats_.reopens;
   size_ = 0;
@@ -91,7 +135,9 @@ void RotatingFile::reopen() {
 }
 
 void RotatingFile::rotate() {
-  flush();
+  // On the disk before it is renamed: a power cut after the rename must not find path.1
+  // short of lines the new path no longer has.
+  sync();
   close();
   // path.(keep-1) -> path.keep, ..., path -> path.1; rename(2) replaces the oldest.
   for (int i = keep_ - 1; i >= 1; --i) {
@@ -104,7 +150,7 @@ void RotatingFile::rotate() {
   }
   ++stats_.rotations;
   size_ = 0;
-  open();
+  open();  // syncs the directory: the renames and the new name together
 }
 
 }  // namespace rimu::daemon

@@ -1,9 +1,14 @@
 #pragma once
 // An append-only log file that the daemon writes through its own buffer: rotated by size
-// (path -> path.1 -> ... -> path.N, the oldest dropped), flushed when told (the recorder's
-// one-second timer) or when the buffer fills, reopened on SIGHUP (after logrotate moved it).
-// A file that cannot be opened or written never stops the daemon: the data is dropped,
-// counted, and the error kept for STATS; the next flush tries to open it again.
+// (path -> path.1 -> ... -> path.N, the oldest dropped), flushed when told or when the buffer
+// fills, synced to the disk when told (sync(): fdatasync, the recorder's flush interval),
+// reopened on SIGHUP (after logrotate moved it). A file that cannot be opened or written
+// never stops the daemon: the data is dropped, counted, and the error kept for STATS; the
+// next flush tries to open it again. Every call may block on the disk: the recorder makes
+// them on its writer thread only (recorder_writer.hpp).
+//
+// Power cuts: a rotated file is synced before it is renamed, and the directory is synced
+// after every rename and create, so a cut at any point leaves each line in exactly one file.
 
 #include <cstdint>
 #include <string>
@@ -17,7 +22,9 @@ struct RotatingFileStats {
   std::uint64_t rotations = 0;
   std::uint64_t reopens = 0;
   std::uint64_t write_errors = 0;
-  std::string last_error;  // empty when the last operation succeeded
+  std::uint64_t syncs = 0;        // fdatasync calls that succeeded
+  std::uint64_t sync_errors = 0;  // fdatasync (or the directory's fsync) failures
+  std::string last_error;         // empty when the last operation succeeded
 };
 
 class RotatingFile {
@@ -33,7 +40,12 @@ class RotatingFile {
   // Buffers; writes out when the buffer is full. Rotation happens between writes, so a
   // line (one append) is never split across two files.
   void append(std::string_view bytes);
+  // Many whole lines at once ('\n'-terminated): rotation still falls between two lines.
+  void append_lines(std::string_view lines);
   void flush();
+  // flush, then fdatasync: what was appended so far survives a power cut. False on failure
+  // (counted in sync_errors, the reason in last_error).
+  bool sync();
   void reopen();  // flush, close, open the path anew (SIGHUP)
 
   const std::string& path() const { return path_; }
@@ -45,7 +57,9 @@ class RotatingFile {
   bool open();
   void close();
   void rotate();
+  void buffer(std::string_view bytes);
   void write_out(std::string_view bytes);
+  void sync_directory();
 
   std::string path_;
   std::uint64_t max_bytes_;

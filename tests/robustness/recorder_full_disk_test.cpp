@@ -44,10 +44,10 @@ RecorderConfig frames_to(const std::string& path) {
 
 TEST(FullDisk, EveryWriteFailingIsDroppedCountedAndReportedNeverThrown) {
   Recorder recorder(frames_to("/dev/full"), {"can0"});
-  ASSERT_NE(recorder.frames_file(), nullptr);
+  ASSERT_TRUE(recorder.records_frames());
   for (int i = 0; i < 2000; ++i) recorder.record_frame(frame(i));
-  EXPECT_NO_THROW(recorder.flush());
-  const RotatingFileStats& s = recorder.frames_file()->stats();
+  EXPECT_NO_THROW(recorder.drain());
+  const RotatingFileStats s = recorder.files().frames.stats;
   EXPECT_EQ(s.bytes_written, 0U);
   EXPECT_GT(s.bytes_dropped, 2000U * 40U);  // every line (~47 bytes) lost, and counted
   EXPECT_GE(s.write_errors, 1U);
@@ -58,8 +58,8 @@ TEST(FullDisk, EveryWriteFailingIsDroppedCountedAndReportedNeverThrown) {
   // It keeps trying (a fresh open at every flush) and keeps failing the same way.
   const std::uint64_t errors = s.write_errors;
   for (int i = 0; i < 100; ++i) recorder.record_frame(frame(i));
-  EXPECT_NO_THROW(recorder.flush());
-  EXPECT_GT(recorder.frames_file()->stats().write_errors, errors);
+  EXPECT_NO_THROW(recorder.drain());
+  EXPECT_GT(recorder.files().frames.stats.write_errors, errors);
 
   // STATS carries it.
   const nlohmann::json stats = recorder.stats_object();
@@ -107,9 +107,9 @@ TEST(FullDisk, AFileThatFillsUpAndHasRoomAgainGoesOnAndStaysReadable) {
       ASSERT_TRUE(limit.ok());
       for (int i = 0; i < 3000; ++i) {
         recorder.record_frame(frame(i));
-        if (i % 100 == 99) recorder.flush();  // the daemon's one-second timer
+        if (i % 100 == 99) recorder.drain();  // the daemon's one-second timer, waited for
       }
-      const RotatingFileStats& s = recorder.frames_file()->stats();
+      const RotatingFileStats s = recorder.files().frames.stats;
       EXPECT_EQ(s.bytes_written, kRoom);
       EXPECT_GT(s.bytes_dropped, 0U);
       EXPECT_GE(s.write_errors, 1U);
@@ -117,8 +117,8 @@ TEST(FullDisk, AFileThatFillsUpAndHasRoomAgainGoesOnAndStaysReadable) {
     }
     // Room again: the next flush reopens and the frames recorded from now on are written.
     for (int i = 3000; i < 3200; ++i) recorder.record_frame(frame(i));
-    recorder.flush();
-    const RotatingFileStats& s = recorder.frames_file()->stats();
+    recorder.drain();
+    const RotatingFileStats s = recorder.files().frames.stats;
     EXPECT_GT(s.bytes_written, kRoom);
     EXPECT_TRUE(s.last_error.empty()) << s.last_error;
   }
