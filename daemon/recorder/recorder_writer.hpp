@@ -39,8 +39,8 @@ struct RecorderWriterSnapshot {
   std::size_t queued = 0;             // handed over, not yet written
   std::size_t queued_high_water = 0;  // the most ever queued at once
   std::uint64_t batches_written = 0;
-  std::uint64_t syncs = 0;            // sync rounds completed (both files)
-  std::int64_t sync_max_ns = 0;       // the slowest round: write out + fdatasync
+  std::uint64_t syncs = 0;       // sync rounds completed (both files)
+  std::int64_t sync_max_ns = 0;  // the slowest round: write out + fdatasync
   std::int64_t sync_last_ns = 0;
 };
 

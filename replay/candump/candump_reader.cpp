@@ -12,6 +12,9 @@ namespace {
 
 constexpr std::size_t kBufferSize = std::size_t{64} * 1024;
 constexpr const char* kOverlong = "line longer than 4096 characters";
+constexpr const char* kCut =
+    "the last line has no newline: cut short (the recorder stopped by a crash or a power cut "
+    "while writing it); not replayed";
 
 }  // namespace
 
@@ -48,9 +51,11 @@ CandumpReader::LineResult CandumpReader::read_line(std::string_view& line) {
     }
     if (eof_) {
       if (begin_ == end_) return overlong ? LineResult::overlong : LineResult::end;
-      line = std::string_view(start, end_ - begin_);  // a last line without '\n'
+      // A last line without '\n' is the line a crash or a power cut interrupted: what
+      // parses of it may be a shorter frame than was written (data cut after two digits).
+      line = std::string_view(start, end_ - begin_);
       begin_ = end_;
-      return overlong ? LineResult::overlong : LineResult::line;
+      return overlong ? LineResult::overlong : LineResult::cut;
     }
     // Move the partial line to the front and read more behind it.
     if (begin_ != 0) {
@@ -80,6 +85,10 @@ bool CandumpReader::next(CandumpRecord& out) {
       if (problems_.size() < problems_kept_) {
         problems_.push_back(CandumpProblem{counts_.lines, kOverlong, {}});
       }
+      continue;
+    }
+    if (result == LineResult::cut) {
+      note_problem(text, kCut);
       continue;
     }
     const CandumpLine line = parse_candump_line(text);

@@ -2,7 +2,9 @@
 // Reads a candump log one line at a time, in constant memory: frames come out with their
 // timestamps and interface names; comments, DROPCOUNT and blank lines are skipped and
 // counted; lines that are none of these are counted and reported with their line number
-// and the reason, and reading goes on.
+// and the reason, and reading goes on. A last line without its newline (a log cut by a
+// crash or a power cut) is reported the same way and not replayed: every whole line
+// before it is.
 
 #include <cstdint>
 #include <fstream>
@@ -65,7 +67,7 @@ class CandumpReader {
   const std::string& name() const { return name_; }
 
  private:
-  enum class LineResult : std::uint8_t { line, overlong, end };
+  enum class LineResult : std::uint8_t { line, overlong, cut, end };
   LineResult read_line(std::string_view& line);
   void note_problem(std::string_view line, const char* reason);
 

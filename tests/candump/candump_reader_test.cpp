@@ -42,7 +42,7 @@ const char* const kRecorded =
     "(1700000000.0007)  can0 101#00\n"
     "(1700000000.000800)  can0 101#0A1B2C3D4E5F60Z1\n"
     "DROPCOUNT: dropped 1 CAN frame on 'can0' socket (total drops 3)\n"
-    "(1700000000.000900)  can0 107#00000080000000FF";  // no final newline
+    "(1700000000.000900)  can0 107#00000080000000FF\n";
 
 TEST(CandumpReader, ReadsEveryKindAndReportsGarbageByLine) {
   std::istringstream in(kRecorded);
@@ -81,6 +81,31 @@ TEST(CandumpReader, ReadsEveryKindAndReportsGarbageByLine) {
   EXPECT_EQ(reader.problem_report(),
             "bench.log:10: timestamp needs 6 or 9 decimals: (1700000000.0007)  can0 101#00\n"
             "bench.log:11: data is not hexadecimal: (1700000000.000800)  can0 101#0A1B2C3D4E5F60Z1\n");
+}
+
+// A log the recorder was writing when the power went: the last line stops mid-frame. What
+// parses of it would be a different, shorter frame, so it is reported and not replayed;
+// every whole line before it is.
+TEST(CandumpReader, ALastLineCutShortIsReportedNotReplayed) {
+  const std::string whole =
+      "(1700000000.000100) can0 101#0A1B2C3D4E5F6001\n"
+      "(1700000000.000200) can0 102#40420F0000000002\n";
+  // The last: ext4 can leave a cut file's tail as zeros (its size committed, its data not).
+  for (const std::string& cut : {std::string("(1700000000.000300) can0 103#40420F"), std::string("(1700000000.0003"),
+                                 std::string("("), std::string("\0\0\0", 3)}) {
+    SCOPED_TRACE(cut);
+    std::istringstream in(whole + cut);
+    CandumpReader reader(in, "cut.log");
+    const std::vector<Read> frames = read_all(reader);
+    ASSERT_EQ(frames.size(), 2U);
+    EXPECT_EQ(frames[1].frame.id, 0x102U);
+    EXPECT_EQ(reader.counts().lines, 3U);
+    EXPECT_EQ(reader.counts().invalid, 1U);
+    ASSERT_EQ(reader.problems().size(), 1U);
+    EXPECT_EQ(reader.problems()[0].line_number, 3U);
+    EXPECT_NE(reader.problems()[0].reason.find("no newline: cut short"), std::string::npos);
+    EXPECT_NE(reader.problem_report().find("cut.log:3: the last line has no newline"), std::string::npos);
+  }
 }
 
 TEST(CandumpReader, KeepsOnlyTheFirstProblemsButCountsAll) {
