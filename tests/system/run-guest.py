@@ -18,9 +18,18 @@ it is recorded in run/ttyS1-out.bin, and steps ask for host actions on it by pri
                                                     back <s> seconds later (the outage's length
                                                     then does not depend on the guest's pace)
 
+    HOST power-cut <note>                           kill QEMU at once (no shutdown: the guest's
+                                                    page cache is lost, as in a power cut) and
+                                                    boot again on the same disks
+                                                    (--persistent-disk), continuing with the
+                                                    step after this one; <note> ([A-Za-z0-9._:,-],
+                                                    at most 200) reaches it as $SYSTEM_BOOT_NOTE
+
 on the console. Requests run in order, one at a time. With --artifacts DIR the guest also
 gets a virtio disk; init writes a tar of what steps left in $SYSTEM_ARTIFACTS onto it, and
-it is unpacked into DIR after the run. Each check is one line
+it is unpacked into DIR after the run. With --persistent-disk MIB it gets an ext4 disk
+(made here by mkfs.ext4) that outlives a power cut, named to the guest by rimud.disk=.
+Each check is one line
 `RESULT <name> PASS|FAIL <detail>`; the run ends with `<name>: N passed, N failed` and exits
 non-zero unless every check passed and every step ran, finished and reported.
 
@@ -44,6 +53,7 @@ RESULT_RE = re.compile(r"RESULT (\S+) (PASS|FAIL)\s?(.*)$")
 STEP_BEGIN_RE = re.compile(r"STEP-BEGIN (\S+)$")
 STEP_END_RE = re.compile(r"STEP-END (\S+) rc=(\d+)$")
 HOST_RE = re.compile(r"HOST (\S+)\s?(.*)$")
+POWER_CUT_NOTE_RE = re.compile(r"[A-Za-z0-9._:,-]{0,200}")
 # SeaBIOS and the kernel's early console clear the screen; their escapes can share a line
 # with the first thing init prints.
 TERMINAL_ESCAPE_RE = re.compile(r"\x1b(?:\[[0-9;?]*[A-Za-z]|c)")
@@ -258,6 +268,7 @@ class HostRequests:
     def __init__(self, serial, files, tally, guest_gone, usb_serial=None, monitor=None):
         self.serial, self.files, self.tally, self.guest_gone = serial, files, tally, guest_gone
         self.usb_serial, self.monitor = usb_serial, monitor
+        self.power_cut = None  # main() sets it: cuts the power for (step, note)
         self.background = []
         self.requests = queue.Queue()
 
@@ -285,7 +296,16 @@ class HostRequests:
             if self.usb_serial is None:
                 raise ValueError("the guest has no USB serial adapter (run-guest.py --usb-serial)")
             return self.handle_usb(verb[len("usb-"):], words, step, where)
-        if verb == "serial-expect":
+        if verb == "power-cut":
+            if self.power_cut is None:
+                raise ValueError("power-cut needs a disk that outlives it (run-guest.py --persistent-disk)")
+            note = words[0] if words else ""
+            if len(words) > 1 or not POWER_CUT_NOTE_RE.fullmatch(note):
+                raise ValueError("usage: power-cut [<note>]: one word of [A-Za-z0-9._:,-], at most 200")
+            if step is None:
+                raise ValueError("power-cut outside a step")
+            self.power_cut(step, note)
+        elif verb == "serial-expect":
             if len(words) != 3:
                 raise ValueError("usage: serial-expect <check> <text> <timeout_s>")
             check, text, timeout_s = words[0], codecs.decode(words[1], "unicode_escape").encode("latin-1"), float(words[2])
@@ -467,6 +487,8 @@ def main():
     ap.add_argument("--artifacts", help="give the guest a disk for its artifacts; unpack them here")
     ap.add_argument("--usb-serial", action="store_true",
                     help="give the guest a hot-pluggable USB serial adapter (FTDI, /dev/ttyUSB0) on an xHCI controller")
+    ap.add_argument("--persistent-disk", type=int, metavar="MIB",
+                    help="give the guest an ext4 disk of MIB MiB that survives a HOST power-cut")
     args = ap.parse_args()
 
     tally = Tally()
@@ -507,17 +529,30 @@ def main():
     corrupt = os.environ.get("RIMUD_SYSTEM_CORRUPT_EXPECTED", "0") not in ("", "0")
     append = (f"console=ttyS0 loglevel=3 panic=-1 rdinit=/init "
               f"rimud.step_timeout={int(args.step_timeout)} rimud.corrupt_expected={1 if corrupt else 0}")
-    command = [qemu, "-machine", "pc", "-accel", "tcg", "-m", args.memory, "-smp", "1",
-               "-nodefaults", "-no-user-config", "-nographic", "-no-reboot", "-rtc", "base=utc",
-               "-kernel", args.kernel, "-initrd", args.initrd, "-append", append,
-               "-serial", f"file:{console_path}",
-               "-serial", f"pipe:{os.path.join(args.work_dir, 'ttyS1')}"]
+    # -append and the console (the first -serial: ttyS0) are set per boot, below.
+    command_head = [qemu, "-machine", "pc", "-accel", "tcg", "-m", args.memory, "-smp", "1",
+                    "-nodefaults", "-no-user-config", "-nographic", "-no-reboot", "-rtc", "base=utc",
+                    "-kernel", args.kernel, "-initrd", args.initrd]
+    command = ["-serial", f"pipe:{os.path.join(args.work_dir, 'ttyS1')}"]
     artifact_disk = os.path.join(args.work_dir, "artifacts.img")
     if args.artifacts:
         # A raw disk without a file system: the guest writes one tar stream onto it.
         with open(artifact_disk, "wb") as f:
             f.truncate(ARTIFACT_DISK_BYTES)
         command += ["-drive", f"file={artifact_disk},format=raw,if=virtio,cache=unsafe"]
+    if args.persistent_disk:
+        # cache=writeback: what the guest wrote to the disk survives QEMU's death (it is in
+        # the host's page cache); what it had not written yet is lost with the guest's RAM.
+        disk = os.path.join(args.work_dir, "persistent.img")
+        with open(disk, "wb") as f:
+            f.truncate(args.persistent_disk << 20)
+        mkfs = shutil.which("mkfs.ext4") or shutil.which("mkfs.ext4", path="/usr/sbin:/sbin") or "mkfs.ext4"
+        made = subprocess.run([mkfs, "-q", "-F", "-L", "rimud-disk", disk], capture_output=True, text=True)
+        if made.returncode != 0:
+            tally.add("host:persistent-disk", False, f"mkfs.ext4 {disk}: {made.stderr.strip()}")
+            report_and_exit()
+        command += ["-drive", f"file={disk},format=raw,if=virtio,cache=writeback"]
+        append += f" rimud.disk=/dev/{'vdb' if args.artifacts else 'vda'}"
     usb_serial = monitor = None
     if args.usb_serial:
         # QEMU's usb-serial is an FTDI FT232 (the guest's ftdi_sio); the monitor socket lets
@@ -530,15 +565,15 @@ def main():
         monitor = Monitor(monitor_path)
         command += ["-device", "qemu-xhci,id=xhci", "-chardev", f"pipe,id=usbserial,path={usb_base}",
                     "-device", USB_SERIAL_DEVICE, "-monitor", f"unix:{monitor_path},server=on,wait=off"]
-    with open(os.path.join(args.work_dir, "qemu-command.txt"), "w") as f:
-        f.write(" ".join(command) + "\n")
-
-    boot_time = time.monotonic()
-    with open(qemu_log_path, "wb") as qemu_log:
-        process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=qemu_log, stderr=subprocess.STDOUT)
-    guest_gone = lambda: process.poll() is not None
+    started = time.monotonic()
+    state = {"process": None, "cut": None}
+    guest_gone = lambda: state["process"] is None or state["process"].poll() is not None
     requests = HostRequests(serial, files, tally, guest_gone, usb_serial, monitor)
-    console = ConsoleReader(console_path, tally, requests, boot_time)
+    if args.persistent_disk:
+        def power_cut(step, note):
+            state["cut"] = (step, note, time.monotonic())
+            state["process"].kill()  # SIGKILL: no shutdown, nothing flushed
+        requests.power_cut = power_cut
     pump = threading.Thread(target=serial.pump, daemon=True)
     worker = threading.Thread(target=requests.run, daemon=True)
     pump.start()
@@ -548,20 +583,49 @@ def main():
         usb_pump.start()
 
     timed_out = False
-    while process.poll() is None:
-        console.poll()
-        if time.monotonic() - boot_time > args.timeout:
-            timed_out = True
-            process.terminate()
-            try:
-                process.wait(5)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+    boot = 1
+    boot_append = ""
+    while True:
+        boot_time = time.monotonic()
+        boot_console = console_path if boot == 1 else os.path.join(args.work_dir, f"console-boot{boot}.log")
+        if os.path.exists(boot_console):
+            os.unlink(boot_console)
+        boot_command = (command_head + ["-append", append + boot_append, "-serial", f"file:{boot_console}"] +
+                        command)
+        with open(os.path.join(args.work_dir, "qemu-command.txt"), "a" if boot > 1 else "w") as f:
+            f.write(" ".join(boot_command) + "\n")
+        with open(qemu_log_path, "ab" if boot > 1 else "wb") as qemu_log:
+            process = subprocess.Popen(boot_command, stdin=subprocess.DEVNULL, stdout=qemu_log, stderr=subprocess.STDOUT)
+        state["process"] = process
+        console = ConsoleReader(boot_console, tally, requests, boot_time)
+        while process.poll() is None:
+            console.poll()
+            if time.monotonic() - started > args.timeout:
+                timed_out = True
+                process.terminate()
+                try:
+                    process.wait(5)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+                    process.wait()
+                break
+            time.sleep(0.05)
+        console.flush()
+        cut = state["cut"]
+        if timed_out or cut is None:
             break
-        time.sleep(0.05)
-    console.flush()
-    elapsed_s = time.monotonic() - boot_time
+        # The step that asked for the cut ends with it; the next boot starts after it.
+        step, note, at = cut
+        state["cut"] = None
+        tally.ended[step] = 0
+        tally.current_step = None
+        tally.add(f"host:{step}:power-cut", True,
+                  f"QEMU killed {time.monotonic() - at:.2f} s after the request, {at - boot_time:.1f} s into boot {boot} "
+                  f"(no shutdown); boot {boot + 1} on the same disks", step, host=True)
+        boot += 1
+        boot_append = f" rimud.boot={boot} rimud.after_step={step}" + (f" rimud.note={note}" if note else "")
+        print(f"system-test: {args.name}: power cut in step {step}; booting again ({boot})")
+    elapsed_s = time.monotonic() - started
     requests.finish()
     worker.join(10)
     for t in requests.background:

@@ -5,11 +5,12 @@
 #
 #   system-test.sh --name NAME --work-dir DIR --steps DIR [--cache-dir DIR] [--bin FILE]...
 #                  [--file FILE]... [--module NAME]... [--artifacts DIR] [--usb-serial]
-#                  [--timeout S] [--step-timeout S]
+#                  [--persistent-disk MIB] [--timeout S] [--step-timeout S]
 #
 # --module adds a kernel module (and what it needs) to the guest; --artifacts gives the
 # guest a disk for the files its steps leave in $SYSTEM_ARTIFACTS, unpacked into DIR;
-# --usb-serial a hot-pluggable USB serial adapter (run-guest.py).
+# --usb-serial a hot-pluggable USB serial adapter; --persistent-disk an ext4 disk that
+# outlives a HOST power-cut, after which the guest boots again on it (run-guest.py).
 #
 # The cache defaults to $RIMUD_GUEST_CACHE, else DIR/../guest-cache.
 set -uo pipefail
@@ -17,7 +18,7 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 name=""; work_dir=""; steps=""; cache_dir="${RIMUD_GUEST_CACHE:-}"
 timeout_s=240; step_timeout_s=120
-bins=(); files=(); modules=(); artifacts=(); usb_serial=()
+bins=(); files=(); modules=(); artifacts=(); usb_serial=(); persistent_disk=()
 while (($#)); do
   case "$1" in
     --name) name="$2"; shift 2 ;;
@@ -29,6 +30,7 @@ while (($#)); do
     --module) modules+=(--module "$2"); shift 2 ;;
     --artifacts) artifacts=(--artifacts "$2"); shift 2 ;;
     --usb-serial) usb_serial=(--usb-serial); shift ;;
+    --persistent-disk) persistent_disk=(--persistent-disk "$2"); shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
     --step-timeout) step_timeout_s="$2"; shift 2 ;;
     *) echo "system-test: unknown argument '$1'" >&2; exit 2 ;;
@@ -55,4 +57,4 @@ echo "system-test: guest built in $(awk -v a="$started" -v b="$built" 'BEGIN { p
 exec /usr/bin/python3 "$here/run-guest.py" --name "$name" \
   --kernel "$work_dir/guest/kernel" --initrd "$work_dir/guest/initramfs.cpio.gz" \
   --work-dir "$work_dir/run" --steps "$steps" --timeout "$timeout_s" \
-  --step-timeout "$step_timeout_s" "${files[@]}" "${artifacts[@]}" "${usb_serial[@]}"
+  --step-timeout "$step_timeout_s" "${files[@]}" "${artifacts[@]}" "${usb_serial[@]}" "${persistent_disk[@]}"
