@@ -19,6 +19,7 @@
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
 #include "daemon/app/server_settings.hpp"
+#include "daemon/app/stderr_writer.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
 #include "daemon/pipeline/pipeline.hpp"
@@ -69,7 +70,7 @@ class LiveDaemon {
         cl_(cl),
         pipeline_(config_),
         outputs_(pipeline_),
-        service_(pipeline_, nullptr),
+        service_(pipeline_, nullptr, [this](nlohmann::json& s) { s["log"] = log_.stats_object(); }),
         deadline_timer_(io_),
         flush_timer_(io_),
         watchdog_timer_(io_),
@@ -88,6 +89,8 @@ class LiveDaemon {
   void shutdown(const char* why);
   std::string summary() const;
 
+  // First in, last out: every line the daemon logs goes through it, off the io thread.
+  StderrWriter log_;
   DaemonConfig config_;
   const CommandLine& cl_;
   boost::asio::io_context io_;
