@@ -28,7 +28,9 @@ it is recorded in run/ttyS1-out.bin, and steps ask for host actions on it by pri
 on the console. Requests run in order, one at a time. With --artifacts DIR the guest also
 gets a virtio disk; init writes a tar of what steps left in $SYSTEM_ARTIFACTS onto it, and
 it is unpacked into DIR after the run. With --persistent-disk MIB it gets an ext4 disk
-(made here by mkfs.ext4) that outlives a power cut, named to the guest by rimud.disk=.
+(made here by mkfs.ext4) that outlives a power cut, named to the guest by rimud.disk=; with
+--slow-disk MIB another, which QEMU throttles as a slow SD card would be (SLOW_DISK_THROTTLE),
+named by rimud.slow_disk=.
 Each check is one line
 `RESULT <name> PASS|FAIL <detail>`; the run ends with `<name>: N passed, N failed` and exits
 non-zero unless every check passed and every step ran, finished and reported.
@@ -429,6 +431,10 @@ class ConsoleReader:
 
 
 ARTIFACT_DISK_BYTES = 64 << 20
+# A slow SD card's worth: 25 requests a second, 2 MB/s. Every fdatasync (data, then ext4's
+# journal commit with its flushes) then takes a few hundred ms, as on a card doing its
+# garbage collection.
+SLOW_DISK_THROTTLE = ",throttling.iops-total=25,throttling.bps-total=2097152"
 
 
 def unpack_artifacts(disk, out_dir, tally):
@@ -487,6 +493,8 @@ def main():
     ap.add_argument("--artifacts", help="give the guest a disk for its artifacts; unpack them here")
     ap.add_argument("--usb-serial", action="store_true",
                     help="give the guest a hot-pluggable USB serial adapter (FTDI, /dev/ttyUSB0) on an xHCI controller")
+    ap.add_argument("--slow-disk", type=int, metavar="MIB",
+                    help="give the guest an ext4 disk of MIB MiB that QEMU throttles (a slow SD card)")
     ap.add_argument("--persistent-disk", type=int, metavar="MIB",
                     help="give the guest an ext4 disk of MIB MiB that survives a HOST power-cut")
     args = ap.parse_args()
@@ -540,19 +548,27 @@ def main():
         with open(artifact_disk, "wb") as f:
             f.truncate(ARTIFACT_DISK_BYTES)
         command += ["-drive", f"file={artifact_disk},format=raw,if=virtio,cache=unsafe"]
-    if args.persistent_disk:
-        # cache=writeback: what the guest wrote to the disk survives QEMU's death (it is in
-        # the host's page cache); what it had not written yet is lost with the guest's RAM.
-        disk = os.path.join(args.work_dir, "persistent.img")
+    disks = 1 if args.artifacts else 0
+    for size_mib, name, throttle, param in ((args.persistent_disk, "persistent.img", "", "disk"),
+                                            (args.slow_disk, "slow.img", SLOW_DISK_THROTTLE, "slow_disk")):
+        if not size_mib:
+            continue
+        # What the guest wrote to the disk survives QEMU's death (it is in the host's page
+        # cache); what it had not written yet is lost with the guest's RAM: a power cut.
+        # cache=unsafe: the guest's flushes complete once QEMU has written (the guest's view
+        # of durability), without the host's own fdatasync, whose time on a busy host would
+        # be counted against the guest's flush interval.
+        disk = os.path.join(args.work_dir, name)
         with open(disk, "wb") as f:
-            f.truncate(args.persistent_disk << 20)
+            f.truncate(size_mib << 20)
         mkfs = shutil.which("mkfs.ext4") or shutil.which("mkfs.ext4", path="/usr/sbin:/sbin") or "mkfs.ext4"
-        made = subprocess.run([mkfs, "-q", "-F", "-L", "rimud-disk", disk], capture_output=True, text=True)
+        made = subprocess.run([mkfs, "-q", "-F", "-L", name[:-4], disk], capture_output=True, text=True)
         if made.returncode != 0:
-            tally.add("host:persistent-disk", False, f"mkfs.ext4 {disk}: {made.stderr.strip()}")
+            tally.add("host:disk", False, f"mkfs.ext4 {disk}: {made.stderr.strip()}")
             report_and_exit()
-        command += ["-drive", f"file={disk},format=raw,if=virtio,cache=writeback"]
-        append += f" rimud.disk=/dev/{'vdb' if args.artifacts else 'vda'}"
+        command += ["-drive", f"file={disk},format=raw,if=virtio,cache=unsafe{throttle}"]
+        append += f" rimud.{param}=/dev/vd{'abcdefgh'[disks]}"
+        disks += 1
     usb_serial = monitor = None
     if args.usb_serial:
         # QEMU's usb-serial is an FTDI FT232 (the guest's ftdi_sio); the monitor socket lets

@@ -5,12 +5,13 @@
 #
 #   system-test.sh --name NAME --work-dir DIR --steps DIR [--cache-dir DIR] [--bin FILE]...
 #                  [--file FILE]... [--module NAME]... [--artifacts DIR] [--usb-serial]
-#                  [--persistent-disk MIB] [--timeout S] [--step-timeout S]
+#                  [--persistent-disk MIB] [--slow-disk MIB] [--timeout S] [--step-timeout S]
 #
 # --module adds a kernel module (and what it needs) to the guest; --artifacts gives the
 # guest a disk for the files its steps leave in $SYSTEM_ARTIFACTS, unpacked into DIR;
 # --usb-serial a hot-pluggable USB serial adapter; --persistent-disk an ext4 disk that
-# outlives a HOST power-cut, after which the guest boots again on it (run-guest.py).
+# outlives a HOST power-cut, after which the guest boots again on it; --slow-disk a
+# throttled ext4 disk (run-guest.py).
 #
 # The cache defaults to $RIMUD_GUEST_CACHE, else DIR/../guest-cache.
 set -uo pipefail
@@ -30,7 +31,8 @@ while (($#)); do
     --module) modules+=(--module "$2"); shift 2 ;;
     --artifacts) artifacts=(--artifacts "$2"); shift 2 ;;
     --usb-serial) usb_serial=(--usb-serial); shift ;;
-    --persistent-disk) persistent_disk=(--persistent-disk "$2"); shift 2 ;;
+    --persistent-disk) persistent_disk+=(--persistent-disk "$2"); shift 2 ;;
+    --slow-disk) persistent_disk+=(--slow-disk "$2"); shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
     --step-timeout) step_timeout_s="$2"; shift 2 ;;
     *) echo "system-test: unknown argument '$1'" >&2; exit 2 ;;

@@ -78,7 +78,9 @@ set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERI
 
 # system_power_cut (issue 17): rimud records onto an ext4 disk in the guest, the host cuts
 # the power (QEMU killed) and boots the guest again on the same disk: the recording replays
-# and misses at most the flush interval + 1 s. Both boots in one entry.
+# and misses at most the flush interval + 1 s. Both boots in one entry; in the second, 4,000
+# frames/s recorded onto a fast and a throttled disk (--slow-disk): no kernel drops, the
+# same epoch latency.
 add_test(NAME system_power_cut
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/../system-test.sh
           --name system_power_cut
@@ -87,9 +89,11 @@ add_test(NAME system_power_cut
           --steps ${CMAKE_CURRENT_SOURCE_DIR}/power-cut-steps
           --module virtio_pci --module virtio_blk --module ext4 --module crc32c_generic
           --artifacts ${CMAKE_CURRENT_BINARY_DIR}/system_power_cut/artifacts
-          --persistent-disk 64 --timeout 300
+          --persistent-disk 64 --slow-disk 64 --timeout 300
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimu-notify-listen>
-          --file ${data}/healthy_static_15s.log --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
+          --bin $<TARGET_FILE:rimuctl> --bin $<TARGET_FILE:rimu-health-verdict>
+          --file ${data}/healthy_static_15s.log --file ${data}/healthy_static_10s.log
+          --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
           --file ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml)
 # RUN_SERIAL: it plays a log at real time on the guest's one emulated CPU (as system_daemon).
 set_tests_properties(system_power_cut PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE)

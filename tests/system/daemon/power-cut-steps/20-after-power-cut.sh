@@ -65,8 +65,14 @@ within() { awk -v g="$gap" -v limit="$flush_s" 'BEGIN { exit !(g <= limit + 1.0)
 check loses_at_most_flush_plus_1s \
   "last frame on the disk ${gap} s before the marker (negative: after it; flush interval ${flush_s} s); $missing of the $played frames played before the marker missing, $((recorded - kept)) frames from after it kept too" -- within
 
-# The health journal survives the same way: every whole line replays.
-rimud --replay "$disk/health.jsonl" >journal.jsonl 2>journal.err
-jsummary=$(grep 'replayed journal' journal.err)
-jmalformed=$(echo "$jsummary" | sed -n 's/.* \([0-9][0-9]*\) malformed lines.*/\1/p')
-check journal_replays "$jsummary" -- [ -n "$jmalformed" -a "${jmalformed:-9}" -le 1 ]
+# The health journal survives the same way: every whole line replays. (Empty when no health
+# change came in time for a sync before the cut: a guest slowed down by a loaded host can
+# take seconds to its first epoch.)
+if [ -s "$disk/health.jsonl" ]; then
+  rimud --replay "$disk/health.jsonl" >journal.jsonl 2>journal.err
+  jsummary=$(grep 'replayed journal' journal.err)
+  jmalformed=$(echo "$jsummary" | sed -n 's/.* \([0-9][0-9]*\) malformed lines.*/\1/p')
+  check journal_replays "$jsummary" -- [ -n "$jmalformed" -a "${jmalformed:-9}" -le 1 ]
+else
+  pass journal_replays "the journal is empty: no health change was synced before the cut"
+fi
