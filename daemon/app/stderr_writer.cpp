@@ -98,8 +98,8 @@ void StderrWriter::run() {
     bool ok = write_all(fd_, writing_);
     if (dropped != 0) {
       // After the lines that did fit: the gap sits where the drops happened, or after it.
-      const std::string notice = "rimud: " + std::to_string(dropped) +
-                                 " log lines dropped: stderr (the journal) did not keep up\n";
+      const std::string notice =
+          "rimud: " + std::to_string(dropped) + " log lines dropped: stderr (the journal) did not keep up\n";
       ok = write_all(fd_, notice) && ok;
     }
     writing_.clear();

@@ -70,11 +70,12 @@ bool RecorderWriter::hand_off_locked() {
   return true;
 }
 
-// The current batch goes over with the flag; when no batch is free, the last queued one
-// carries it instead (it is written before anything the current batch holds).
+// The current batch goes over with the flag. When no batch is free (the disk is a whole
+// pool behind) the writer takes the request with the next batch it starts on: the queued
+// batches are the writer's to read without the lock, so they are not marked.
 void RecorderWriter::mark_locked(bool Batch::*flag) {
   if (free_count_ == 0) {
-    pool_[queued_[(queued_head_ + queued_count_ - 1) % queued_.size()]].*flag = true;
+    (flag == &Batch::sync_after ? pending_sync_ : pending_reopen_) = true;
     return;
   }
   pool_[current_].*flag = true;
@@ -121,8 +122,12 @@ void RecorderWriter::run() {
     work_.wait(lock, [this] { return queued_count_ > 0 || stopping_; });
     if (queued_count_ == 0) return;  // stopping, and everything written
     const std::size_t index = queued_[queued_head_];
+    Batch& b = pool_[index];
+    const bool sync = b.sync_after || pending_sync_;
+    const bool reopen = b.reopen_after || pending_reopen_;
+    b.sync_after = b.reopen_after = pending_sync_ = pending_reopen_ = false;
     lock.unlock();
-    write(pool_[index]);
+    write(b, sync, reopen);
     lock.lock();
     queued_head_ = (queued_head_ + 1) % queued_.size();
     --queued_count_;
@@ -135,22 +140,20 @@ void RecorderWriter::run() {
 }
 
 // Called without the lock: the batch is the writer's until it is back in the free ring.
-void RecorderWriter::write(Batch& b) {
+void RecorderWriter::write(Batch& b, bool sync, bool reopen) {
   if (frames_ && !b.frames.empty()) frames_->append_lines(b.frames);
   if (journal_ && !b.journal.empty()) journal_->append_lines(b.journal);
   b.frames.clear();
   b.journal.clear();
   // Written through to the kernel at once: a crash of the process then loses nothing
   // handed over; only a power cut needs the sync.
-  if (b.sync_after) {
+  if (sync) {
     sync_files();
   } else {
     if (frames_) frames_->flush();
     if (journal_) journal_->flush();
   }
-  if (b.reopen_after) reopen_files();
-  b.sync_after = false;
-  b.reopen_after = false;
+  if (reopen) reopen_files();
 }
 
 void RecorderWriter::sync_files() {

@@ -87,7 +87,7 @@ class RecorderWriter {
   bool hand_off_locked();
   void mark_locked(bool Batch::*flag);
   void run();
-  void write(Batch& b);
+  void write(Batch& b, bool sync, bool reopen);
   void sync_files();
   void reopen_files();
   void take_snapshot_locked();
@@ -108,6 +108,8 @@ class RecorderWriter {
   std::condition_variable work_;  // the writer waits for batches
   std::condition_variable done_;  // drain() and a full pool wait for the writer
   bool stopping_ = false;
+  bool pending_sync_ = false;  // asked for while no batch was free
+  bool pending_reopen_ = false;
   std::uint64_t handed_ = 0;   // batches handed over
   std::uint64_t written_ = 0;  // batches the writer has finished with (flags included)
   RecorderWriterSnapshot snapshot_;

@@ -8,6 +8,7 @@
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
 log="$SYSTEM_FILES/healthy_static_10s.log"
+filler_gap_ms=0.3
 
 mkdir -p /mnt/fast /mnt/slow
 mount -t tmpfs tmpfs /mnt/fast
@@ -29,8 +30,9 @@ record_at_4khz() {
   canplayer -I "$log" "$VCAN=can0" &
   _player=$!; track "$_player"
   # 0.3 ms apart, ~3,300 frames/s asked for, on an ID no node uses (the router counts and
-  # ignores them); what the emulated CPU achieves is in the figures (received / 10 s).
-  cangen "$VCAN" -g 0.3 -I 7A0 -L 8 -D i &
+  # ignores them); what the emulated CPU achieves is in the figures (received / 10 s): under
+  # TCG cangen manages ~150/s, the same with 1 ms gaps.
+  cangen "$VCAN" -g "$filler_gap_ms" -I 7A0 -L 8 -D i &
   _filler=$!; track "$_filler"
   background_wait "$_player" 30
   kill "$_filler" 2>/dev/null; wait "$_filler" 2>/dev/null
