@@ -36,9 +36,11 @@ StderrWriter::StderrWriter(int fd, std::size_t queue_bytes) : fd_(fd), queue_byt
 StderrWriter::~StderrWriter() {
   std::cerr.rdbuf(previous_);
   {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    if (!line_.empty()) {  // a last line without its '\n' still goes out
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!line_.empty()) {
+      // A last line without its '\n' still goes out: at shutdown it may wait for room.
       line_ += '\n';
+      room_.wait(lock, [this] { return queued_.size() + line_.size() <= queue_bytes_; });
       queue_line_locked();
     }
     stopping_ = true;
@@ -92,6 +94,7 @@ void StderrWriter::run() {
     wake_.wait(lock, [this] { return !queued_.empty() || stopping_; });
     if (queued_.empty()) return;
     writing_.swap(queued_);
+    room_.notify_all();
     const std::uint64_t dropped = dropped_lines_ - dropped_reported_;
     dropped_reported_ = dropped_lines_;
     lock.unlock();

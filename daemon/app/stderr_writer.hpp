@@ -5,7 +5,8 @@
 // While a StderrWriter lives, std::cerr goes into a bounded queue of whole lines instead,
 // and its thread writes them to the descriptor. A line that finds the queue full is dropped
 // and counted (STATS "log", and a line saying how many once the writer catches up), never
-// waited for. The destructor puts std::cerr back and writes out what is queued.
+// waited for. The destructor puts std::cerr back and writes out what is queued (and a last
+// line without its newline, waiting for room if it must).
 //
 // Thread use: std::cerr may be written from any thread (a mutex guards the line and the
 // queue); appending a line is O(length), no allocation (both buffers reserved).
@@ -48,9 +49,10 @@ class StderrWriter final : public std::streambuf {
   std::streambuf* previous_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::string line_;     // the line being written, up to its '\n'
-  std::string queued_;   // whole lines, for the thread
-  std::string writing_;  // the thread's, swapped with queued_
+  std::condition_variable room_;  // the queue was emptied (only the destructor waits)
+  std::string line_;              // the line being written, up to its '\n'
+  std::string queued_;            // whole lines, for the thread
+  std::string writing_;           // the thread's, swapped with queued_
   bool stopping_ = false;
   std::uint64_t queued_lines_ = 0;
   std::uint64_t dropped_lines_ = 0;
