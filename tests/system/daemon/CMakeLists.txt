@@ -81,6 +81,9 @@ set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERI
 # and misses at most the flush interval + 1 s. Both boots in one entry; in the second, 4,000
 # frames/s recorded onto a fast and a throttled disk (--slow-disk): no kernel drops, the
 # same epoch latency.
+# Not in the sanitizer build: it plays at real time, and under ASan rimud needs 2 to 4 times
+# the guest's emulated CPU (the reason system_daemon keeps only three steps there).
+if(NOT RIMUD_SANITIZE)
 add_test(NAME system_power_cut
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/../system-test.sh
           --name system_power_cut
@@ -97,6 +100,7 @@ add_test(NAME system_power_cut
           --file ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml)
 # RUN_SERIAL: it plays a log at real time on the guest's one emulated CPU (as system_daemon).
 set_tests_properties(system_power_cut PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
 
 add_test(NAME system_daemon_replay_agreement
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay-agreement.sh
