@@ -1,8 +1,9 @@
 #pragma once
 // The daemon proper: the configured sources, the pipeline, the health socket, the recorder,
-// systemd's notify/watchdog and the signals, all on one io_context in one thread.
+// systemd's notify/watchdog and the signals, all on one io_context in one thread (the
+// recorder's disk I/O and the log lines have threads of their own: it never waits on them).
 //   SIGTERM, SIGINT: clean shutdown (sources closed, final HEALTH journalled, recorder
-//                    flushed, socket removed), exit 0.
+//                    drained and synced, socket removed), exit 0.
 //   SIGHUP:          the recorder reopens its files (after logrotate); the configuration
 //                    file is read again and a change is reported (it applies at restart).
 
