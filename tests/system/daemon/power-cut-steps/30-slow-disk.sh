@@ -60,7 +60,13 @@ check slow_disk_is_slow "the slow disk's slowest sync ${slow_sync_max} ms (fast:
   awk -v s="$slow_sync_max" 'BEGIN { exit !(s >= 50) }'
 check no_kernel_drops "STATS drops.kernel on the slow disk: $slow_drops" -- [ "$slow_drops" = 0 ]
 check nothing_dropped_by_the_recorder "recorder: $slow_recorded frames written, $slow_lost dropped" -- [ "$slow_lost" = 0 ]
-# Unchanged: at most twice the fast run's + 5 ms (under TCG the guest's pace varies with the
-# host's load); a loop that waited for the disk would add the syncs' hundreds of ms.
+# Unchanged: at most twice the fast run's + 5 ms; a loop that waited for the disk would add
+# the syncs' hundreds of ms. Judged only when the fast run kept up (p99 under 100 ms): on a
+# loaded host the emulated CPU falls seconds behind on tmpfs as well, and the latency then
+# measures the emulator. Not judged is said on the console, and is no pass.
 same_p99() { awk -v f="$fast_p99" -v s="$slow_p99" 'BEGIN { exit !(s <= 2 * f + 5000) }'; }
-check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us on the fast one" -- same_p99
+if awk -v f="$fast_p99" 'BEGIN { exit !(f < 100000) }'; then
+  check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us on the fast one" -- same_p99
+else
+  echo "NOTE 30-slow-disk: p99 not judged: the fast run's p99 was ${fast_p99} us (the emulated CPU did not keep up); slow ${slow_p99} us"
+fi
