@@ -37,16 +37,15 @@ wait_for 10 receivers_at_least "$VCAN" 1 || fail listener "rimud not on $VCAN"
 canplayer -I "$log" "$VCAN=can0" &
 track $!
 sleep 8
-# The marker is the one frame of the run that is not a sample: once rimud's STATS count it,
-# rimud has read every frame before it (the cut then measures the recorder, not how far a
-# guest slowed down by a loaded host lets rimud fall behind the bus).
-rimuctl --socket "$RIMUD_SOCKET" --timeout 5 stats --json >before.json 2>/dev/null
-before=$(json_value before.json /frames/not_samples)
+# The marker is the one frame of the run that is not a sample (the log holds node samples
+# only): once rimud's STATS count it, rimud has read every frame before it (the cut then
+# measures the recorder, not how far a guest slowed down by a loaded host lets rimud fall
+# behind the bus).
 cansend "$VCAN" 7FF#4355540A
 background_wait "$marker_pid" 10
 marker=$(awk '{ print substr($1, 2, length($1) - 2); exit }' marker.log)
-wait_for 20 stats_at_least /frames/not_samples "$((${before:-0} + 1))" ||
-  fail marker_read "rimud's STATS did not count the marker within 20 s (not_samples was ${before:-?})"
+wait_for 20 stats_at_least /frames/not_samples 1 ||
+  fail marker_read "rimud's STATS did not count the marker within 20 s"
 check marker "marker frame at $marker (read by rimud), $(count_lines "$disk/frames.log") lines in the newest file before the cut" -- [ -n "$marker" ]
 host_request power-cut "$marker"
 # The host kills the machine now; nothing below runs unless it did not.
