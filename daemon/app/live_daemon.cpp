@@ -19,6 +19,7 @@
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
 #include "daemon/app/server_settings.hpp"
+#include "daemon/app/stderr_writer.hpp"
 #include "daemon/app/termination_signals.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
@@ -70,7 +71,7 @@ class LiveDaemon {
         cl_(cl),
         pipeline_(config_),
         outputs_(pipeline_),
-        service_(pipeline_, nullptr),
+        service_(pipeline_, nullptr, [this](nlohmann::json& s) { s["log"] = log_.stats_object(); }),
         deadline_timer_(io_),
         flush_timer_(io_),
         watchdog_timer_(io_),
@@ -89,6 +90,8 @@ class LiveDaemon {
   void shutdown(const char* why);
   std::string summary() const;
 
+  // First in, last out: every line the daemon logs goes through it, off the io thread.
+  StderrWriter log_;
   DaemonConfig config_;
   const CommandLine& cl_;
   boost::asio::io_context io_;
@@ -146,7 +149,10 @@ void LiveDaemon::arm_flush() {
   flush_timer_.expires_after(std::chrono::milliseconds(config_.recorder.flush_interval_ms));
   flush_timer_.async_wait([this](const boost::system::error_code& ec) {
     if (ec || stopping_) return;
-    if (recorder_) recorder_->flush();
+    if (recorder_) {
+      recorder_->flush();
+      if (const std::optional<std::string> m = recorder_->overflow_report()) std::cerr << "rimud: " << *m << std::endl;
+    }
     arm_flush();
   });
 }
@@ -211,11 +217,11 @@ void LiveDaemon::shutdown(const char* why) {
   // The last word (journal, watchers) is the state the signal found: written before the
   // sources stop, whose going down it must not report.
   outputs_.write_final();
-  if (recorder_) recorder_->flush();
   for (auto& s : sources_) s->stop();
   deadline_timer_.cancel();
   flush_timer_.cancel();
   watchdog_timer_.cancel();
+  if (recorder_) recorder_->drain();
   if (server_) server_->stop();
   boost::system::error_code ignored;
   signals_.cancel(ignored);

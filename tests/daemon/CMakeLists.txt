@@ -13,9 +13,9 @@ target_compile_definitions(rimu_daemon_test_support PRIVATE RIMUD_BINARY="$<TARG
 # FIFO virtual source (signals, recorder, socket); schema/enums.schema.json against the code's names.
 rimud_add_gtest(daemon_test
   SOURCES config_test.cpp strict_toml_test.cpp setting_keys_test.cpp recorder_test.cpp playback_pacer_test.cpp
-          rimud_cli_test.cpp rimud_live_test.cpp schema_enums_test.cpp real_logs_test.cpp
+          stderr_writer_test.cpp rimud_cli_test.cpp rimud_live_test.cpp schema_enums_test.cpp real_logs_test.cpp
   LIBS rimu_daemon_config rimu_strict_toml rimu_daemon_pipeline rimu_daemon_test_support rimu_candump
-       rimu_transport rimu_replay
+       rimu_transport rimu_replay rimu_daemon_app
   LABELS daemon)
 # Other people's logs (real-data/README.md): CI has shared/ beside the clone, so ../shared.
 set(RIMU_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/real-data" CACHE PATH
