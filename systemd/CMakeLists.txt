@@ -21,6 +21,8 @@ install(CODE "
   set(RIMUD_UNIT_WORK_DIR \"${CMAKE_CURRENT_BINARY_DIR}/units-for-install\")")
 install(SCRIPT install-units.cmake)
 install(FILES rimud.sysusers DESTINATION ${RIMUD_SYSUSERS_DIR} RENAME rimud.conf)
+set(RIMUD_CATALOG_DIR "lib/systemd/catalog" CACHE STRING "where journal catalog files are installed (relative to the prefix)")
+install(FILES rimud.catalog DESTINATION ${RIMUD_CATALOG_DIR})
 install(FILES ${PROJECT_SOURCE_DIR}/docs/protocol.md ${PROJECT_SOURCE_DIR}/docs/configuration.md
               ${PROJECT_SOURCE_DIR}/docs/daemon.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -1,8 +1,9 @@
 #pragma once
 // Where each epoch's health goes: on a change, one HEALTH object to every output (the
-// replay's JSON Lines on stdout, the recorder's journal, the socket's watchers); on other
-// epochs, only to the socket (watchers with an "epochs":N cadence), and only when a client
-// is connected, so an idle daemon builds no JSON. The socket server queues per client with a
+// replay's JSON Lines on stdout, the recorder's journal, the socket's watchers) and an entry
+// per sensor that changed to journald (under systemd); on other epochs, only to the socket
+// (watchers with an "epochs":N cadence), and only when a client is connected, so an idle
+// daemon builds no JSON. The socket server queues per client with a
 // bound, so a slow client never holds the pipeline up.
 
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "daemon/pipeline/pipeline.hpp"
 #include "daemon/recorder/recorder.hpp"
 #include "daemon/server/health_server.hpp"
+#include "daemon/service/health_journal.hpp"
 
 namespace rimu::daemon {
 
@@ -22,6 +24,7 @@ class HealthOutputs {
   void write_lines_to(std::FILE* out) { lines_ = out; }
   void record_to(Recorder* recorder) { recorder_ = recorder; }
   void publish_to(HealthServer* server) { server_ = server; }
+  void journal_to(HealthJournal* journal) { journal_ = journal; }
 
   void on_epoch(const EpochReport& report);
   // The last word: the current HEALTH to the line output and the journal (replay end,
@@ -37,6 +40,7 @@ class HealthOutputs {
   std::FILE* lines_ = nullptr;
   Recorder* recorder_ = nullptr;
   HealthServer* server_ = nullptr;
+  HealthJournal* journal_ = nullptr;
   std::uint64_t lines_written_ = 0;
   std::string line_;
 };

@@ -18,11 +18,13 @@
 
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
+#include "daemon/app/journal_nodes.hpp"
 #include "daemon/app/server_settings.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
 #include "daemon/pipeline/pipeline.hpp"
 #include "daemon/recorder/recorder.hpp"
+#include "daemon/service/health_journal.hpp"
 #include "daemon/service/privilege_drop.hpp"
 #include "daemon/service/service_notifier.hpp"
 #include "drivers/transport/host_clock.hpp"
@@ -96,6 +98,7 @@ class LiveDaemon {
   std::unique_ptr<Recorder> recorder_;
   PipelineHealthService service_;
   std::unique_ptr<HealthServer> server_;
+  std::unique_ptr<HealthJournal> journal_;  // under systemd only: transitions to journald
   std::vector<std::unique_ptr<drivers::FrameSource>> sources_;
   ServiceNotifier notifier_;
   boost::asio::steady_timer deadline_timer_;
@@ -265,6 +268,11 @@ int LiveDaemon::run() {
       return kExitUnavailable;
     }
     outputs_.publish_to(server_.get());
+  }
+
+  if (stderr_is_journal()) {
+    journal_ = std::make_unique<HealthJournal>(journal_nodes(config_));
+    outputs_.journal_to(journal_.get());
   }
 
   // Devices and the socket are open: nothing further needs root.
