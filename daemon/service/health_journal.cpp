@@ -65,7 +65,8 @@ std::vector<std::string> transition_fields(int sensor_1based, const JournalNode&
   if (now.reason != fdi::HealthReason::none) message += " (" + reason + ")";
   message += ", was " + std::string(fdi::to_string(was_state));
   if (was_reason != fdi::HealthReason::none) message += " (" + std::string(fdi::to_string(was_reason)) + ")";
-  if (now.state == fdi::SensorState::faulty) message += "; fault estimate " + number(now.fault_estimate_mps2) + " m/s^2";
+  if (now.state == fdi::SensorState::faulty)
+    message += "; fault estimate " + number(now.fault_estimate_mps2) + " m/s^2";
   return {
       "MESSAGE=" + message,
       "MESSAGE_ID=" + std::string(journal_message_id(now.state)),

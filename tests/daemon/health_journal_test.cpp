@@ -42,7 +42,8 @@ TEST(HealthJournalFields, FaultyTransitionCarriesEveryField) {
   ASSERT_FALSE(fields.empty());
   EXPECT_EQ(fields.front().rfind("MESSAGE=", 0), 0U) << "MESSAGE first";
   const auto m = as_map(fields);
-  EXPECT_EQ(m.at("MESSAGE"), "sensor 3 (node 0x103 on can0): faulty (parity_single), was ok; fault estimate 0.0812 m/s^2");
+  EXPECT_EQ(m.at("MESSAGE"),
+            "sensor 3 (node 0x103 on can0): faulty (parity_single), was ok; fault estimate 0.0812 m/s^2");
   EXPECT_EQ(m.at("MESSAGE_ID"), "ada6f6e9335143f58cf4fc0c5f6b32c6");
   EXPECT_EQ(m.at("PRIORITY"), "3");
   EXPECT_EQ(m.at("RIMU_SENSOR"), "3");
@@ -76,7 +77,8 @@ TEST(HealthJournalFields, PriorityAndIdFollowTheState) {
 
 TEST(HealthJournalFields, OkMessageNamesNoReason) {
   fdi::SensorHealth now;  // ok, none
-  const auto m = as_map(transition_fields(7, JournalNode{0x107, "vcan0"}, SensorState::stale, HealthReason::no_data, now));
+  const auto m =
+      as_map(transition_fields(7, JournalNode{0x107, "vcan0"}, SensorState::stale, HealthReason::no_data, now));
   EXPECT_EQ(m.at("MESSAGE"), "sensor 7 (node 0x107 on vcan0): ok, was stale (no_data)");
   EXPECT_EQ(m.at("RIMU_REASON"), "none");
   EXPECT_EQ(m.at("PRIORITY"), "6");
@@ -145,8 +147,8 @@ TEST(HealthJournal, EveryMessageIdIsInTheCatalog) {
   for (std::string line; std::getline(in, line);) {
     if (line.rfind("-- ", 0) == 0) headers.insert(line.substr(3));
   }
-  for (SensorState s : {SensorState::ok, SensorState::suspect, SensorState::faulty, SensorState::stale,
-                        SensorState::invalid}) {
+  for (SensorState s :
+       {SensorState::ok, SensorState::suspect, SensorState::faulty, SensorState::stale, SensorState::invalid}) {
     EXPECT_EQ(headers.count(std::string(journal_message_id(s))), 1U) << fdi::to_string(s);
   }
   EXPECT_EQ(headers.size(), 5U);
