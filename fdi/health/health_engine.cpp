@@ -517,4 +517,27 @@ void HealthEngine::reset_all(std::int64_t time_ns) {
   for (int k = 0; k < state_->n; ++k) reset(k, time_ns);
 }
 
+bool HealthEngine::carry_over(const HealthStatus& previous) {
+  State& s = *state_;
+  if (previous.sensor_count != s.n) return false;
+  for (int k = 0; k < s.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    SensorHealth& h = s.status.sensors[i];
+    h = previous.sensors[i];
+    if (h.state == SensorState::suspect) {
+      h.state = SensorState::ok;
+      h.reason = HealthReason::none;
+      h.confidence = 1.0;
+    }
+  }
+  s.status.time_ns = previous.time_ns;
+  s.status.epoch = previous.epoch;
+  s.status.isolations_total = previous.isolations_total;
+  s.status.last_fault_class = previous.last_fault_class;
+  s.status.in_use = previous.in_use;
+  s.status.capability = previous.capability;
+  s.status.fault_present_not_isolable = previous.fault_present_not_isolable;
+  return true;
+}
+
 }  // namespace rimu::fdi

@@ -81,6 +81,13 @@ class HealthEngine {
   bool reset(int sensor, std::int64_t time_ns);
   void reset_all(std::int64_t time_ns);
 
+  // Takes over what an engine of the same sensors reported last (its status()): latched faults
+  // stay latched with their reason, time and estimate, counters and the epoch count go on. A
+  // reload of the configuration builds a new engine and must not release a fault. Accumulated
+  // evidence does not carry: a suspect sensor starts again as ok. False (nothing taken) when
+  // the sensor count differs.
+  bool carry_over(const HealthStatus& previous);
+
  private:
   struct State;
   std::unique_ptr<State> state_;

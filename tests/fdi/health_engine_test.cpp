@@ -128,6 +128,38 @@ TEST(HealthEngine, LargeSingleFaultLatchesWithinTwoEpochsUntilReset) {
   EXPECT_FALSE(rig.engine().reset(-1, 0));
 }
 
+// A configuration reload builds a new engine; the latched fault, its reason and the counts
+// go on in it, under the new settings.
+TEST(HealthEngine, CarryOverKeepsTheLatchedFaultInANewEngine) {
+  Rig rig;
+  rig.run(100);
+  rig.bias[3] = 20 * kSigma;
+  rig.run(3);
+  ASSERT_EQ(rig.sensor(3).state, SensorState::faulty);
+  rig.bias[3] = 0.0;
+  const HealthStatus before = rig.engine().status();
+
+  HealthEngineSettings other;
+  other.detector = DetectorKind::modified_epsa;
+  rig.engine() = HealthEngine(rig.geometry(), NoiseModel::uniform(7, kSigma), other);
+  ASSERT_TRUE(rig.engine().carry_over(before));
+  EXPECT_EQ(rig.sensor(3).state, SensorState::faulty);
+  const HealthStatus& s = rig.run(200);
+  EXPECT_EQ(s.detector, DetectorKind::modified_epsa);
+  EXPECT_EQ(faulty_set(s), SensorSet{3}) << "the reload must not release the fault, nor blame another";
+  EXPECT_EQ(rig.sensor(3).reason, HealthReason::parity_single);
+  EXPECT_EQ(rig.sensor(3).since_ns, before.sensors[3].since_ns);
+  EXPECT_EQ(rig.sensor(3).isolations, 1U);
+  EXPECT_EQ(s.isolations_total, before.isolations_total);
+  EXPECT_FALSE(s.in_use.contains(3));
+  EXPECT_EQ(s.epoch, before.epoch + 200) << "the epoch count goes on";
+  EXPECT_EQ(rig.sensor(0).epochs_in_use, before.sensors[0].epochs_in_use + 200);
+
+  HealthEngine five(Geometry::cone(5), NoiseModel::uniform(5, kSigma), {});
+  EXPECT_FALSE(five.carry_over(before)) << "7 sensors into 5";
+  EXPECT_EQ(five.status().epoch, 0U);
+}
+
 TEST(HealthEngine, DoubleFaultThenReconfigurationDownToNoFdi) {
   Rig rig;
   rig.run(100);
