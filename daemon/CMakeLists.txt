@@ -60,6 +60,7 @@ add_library(rimu_daemon_app STATIC
   app/health_service.cpp
   app/health_outputs.cpp
   app/journal_nodes.cpp
+  app/config_reload.cpp
   app/replay_run.cpp
   app/live_daemon.cpp)
 target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERSION}")

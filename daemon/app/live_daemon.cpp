@@ -16,6 +16,7 @@
 
 #include <boost/asio/signal_set.hpp>
 
+#include "daemon/app/config_reload.hpp"
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
 #include "daemon/app/journal_nodes.hpp"
@@ -87,6 +88,9 @@ class LiveDaemon {
   void arm_watchdog();
   void wait_signal();
   void on_hangup();
+  void apply_reload(ReloadPlan& plan);
+  void open_recorder();
+  std::string running_status() const;
   void shutdown(const char* why);
   std::string summary() const;
 
@@ -181,28 +185,62 @@ void LiveDaemon::wait_signal() {
   });
 }
 
+// systemctl reload (ExecReload= sends SIGHUP): RELOADING=1, the recorder's files reopened
+// (logrotate), the configuration file read again and applied where a reload can
+// (config_reload.hpp), READY=1 with the outcome in STATUS=. A file that does not load, or a
+// change only a restart applies, keeps the running configuration and says why.
 void LiveDaemon::on_hangup() {
+  notifier_.reloading();
   if (recorder_) {
     recorder_->reopen();
     std::cerr << "rimud: SIGHUP: recorder files reopened" << std::endl;
   }
-  if (!cl_.config_path) return;
-  try {
-    const DaemonConfig fresh = load_config_file(*cl_.config_path);
-    if (effective_config_toml(fresh) == config_text_) {
-      std::cerr << "rimud: SIGHUP: " << *cl_.config_path << " unchanged" << std::endl;
-    } else {
-      // Sources, geometry and the engine cannot change under a running pipeline without
-      // losing its latched state; say so rather than half-apply.
-      std::cerr << "rimud: SIGHUP: " << *cl_.config_path
-                << " has changed and is valid; restart rimud to apply it (running configuration unchanged)"
-                << std::endl;
-      notifier_.status("configuration changed on disk; restart to apply");
-    }
-  } catch (const ConfigError& e) {
-    std::cerr << "rimud: SIGHUP: " << *cl_.config_path << " is not valid; keeping the running configuration:\n"
-              << e.what() << std::endl;
+  std::string outcome;
+  if (cl_.config_path) {
+    ReloadPlan plan = plan_reload(config_, *cl_.config_path);
+    if (plan.outcome == ReloadPlan::Outcome::apply) apply_reload(plan);
+    std::cerr << "rimud: reload: " << plan.message << std::endl;
+    outcome = plan.outcome == ReloadPlan::Outcome::apply || plan.outcome == ReloadPlan::Outcome::unchanged
+                  ? "; reload: " + plan.message
+                  : "; reload refused: " + plan.message;
   }
+  notifier_.ready(running_status() + outcome);
+}
+
+void LiveDaemon::apply_reload(ReloadPlan& plan) {
+  try {
+    pipeline_.apply_health_settings(*plan.fresh);
+  } catch (const ConfigError& e) {
+    plan.outcome = ReloadPlan::Outcome::invalid;
+    plan.message = *cl_.config_path + ": the health engine refused it, running configuration kept: " + e.what();
+    return;
+  }
+  config_ = std::move(*plan.fresh);
+  config_text_ = effective_config_toml(config_);
+  if (plan.recorder_changed) {
+    outputs_.record_to(nullptr);
+    service_.set_recorder(nullptr);
+    if (recorder_) recorder_->flush();
+    recorder_.reset();
+    flush_timer_.cancel();
+    open_recorder();
+  }
+}
+
+void LiveDaemon::open_recorder() {
+  if (!config_.recorder.enabled) return;
+  std::vector<std::string> names = config_.source_names();
+  recorder_ = std::make_unique<Recorder>(config_.recorder, std::move(names));
+  outputs_.record_to(recorder_.get());
+  service_.set_recorder(recorder_.get());
+  arm_flush();
+}
+
+std::string LiveDaemon::running_status() const {
+  std::ostringstream status;
+  status << "reading " << sources_.size() << " source(s), " << config_.node_count << " nodes at "
+         << config_.sample_rate_hz << " Hz";
+  return status.str();
 }
 
 void LiveDaemon::shutdown(const char* why) {
@@ -286,18 +324,9 @@ int LiveDaemon::run() {
     }
   }
   // Opened as the user the daemon runs as, so SIGHUP can reopen them.
-  if (config_.recorder.enabled) {
-    std::vector<std::string> names = config_.source_names();
-    recorder_ = std::make_unique<Recorder>(config_.recorder, std::move(names));
-    outputs_.record_to(recorder_.get());
-    service_.set_recorder(recorder_.get());
-    arm_flush();
-  }
+  open_recorder();
   wait_signal();
-  std::ostringstream status;
-  status << "reading " << sources_.size() << " source(s), " << config_.node_count << " nodes at "
-         << config_.sample_rate_hz << " Hz";
-  notifier_.ready(status.str());
+  notifier_.ready(running_status());
   notifier_.watchdog();
   arm_watchdog();
   std::cerr << "rimud: running (" << config_.origin << ")" << std::endl;

@@ -3,8 +3,9 @@
 // systemd's notify/watchdog and the signals, all on one io_context in one thread.
 //   SIGTERM, SIGINT: clean shutdown (sources closed, final HEALTH journalled, recorder
 //                    flushed, socket removed), exit 0.
-//   SIGHUP:          the recorder reopens its files (after logrotate); the configuration
-//                    file is read again and a change is reported (it applies at restart).
+//   SIGHUP:          systemctl reload: the recorder reopens its files (after logrotate); the
+//                    configuration file is read again and applied where a reload can
+//                    (config_reload.hpp), else the running one is kept and the reason logged.
 
 #include <optional>
 #include <string>

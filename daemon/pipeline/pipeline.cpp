@@ -191,4 +191,24 @@ bool Pipeline::reset_sensor(int sensor_1based, std::string& message) {
   return true;
 }
 
+void Pipeline::apply_health_settings(const DaemonConfig& fresh) {
+  fdi::HealthEngine engine = make_engine(fresh);
+  if (!engine.carry_over(engine_.status())) {
+    throw ConfigError(
+        {ConfigProblem{fresh.origin, 0, "imu.node_count", "a reload cannot change the number of sensors"}});
+  }
+  engine_ = std::move(engine);
+  // Only what the engine reads; everything else is equal (the reload checked), and the router
+  // and aligner built from it stay as they are.
+  config_.fdi = fresh.fdi;
+  config_.sigma_mps2 = fresh.sigma_mps2;
+  config_.cone_half_angle_deg = fresh.cone_half_angle_deg;
+  for (std::size_t i = 0; i < config_.nodes.size() && i < fresh.nodes.size(); ++i) {
+    config_.nodes[i].axis = fresh.nodes[i].axis;
+    config_.nodes[i].axis_configured = fresh.nodes[i].axis_configured;
+    config_.nodes[i].sigma_mps2 = fresh.nodes[i].sigma_mps2;
+  }
+  config_.recorder = fresh.recorder;
+}
+
 }  // namespace rimu::daemon

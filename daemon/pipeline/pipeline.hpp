@@ -75,6 +75,12 @@ class Pipeline {
   // Clears the latched fault of a sensor (1-based). The message says what changed, or why not.
   bool reset_sensor(int sensor_1based, std::string& message);
 
+  // A reload: the health engine rebuilt with `fresh`'s FDI settings, noise and geometry, the
+  // running one's latched faults and counts carried over (HealthEngine::carry_over); the
+  // alignment, the nodes' identifiers and the sources stay (daemon/app/config_reload.hpp says
+  // which keys may differ). Throws ConfigError, with nothing changed, when the engine refuses.
+  void apply_health_settings(const DaemonConfig& fresh);
+
   // For the live daemon to record frame-receipt-to-push latency (it has the clock).
   void record_push_latency(std::int64_t latency_ns) { push_latency_.record(latency_ns); }
 

@@ -2,6 +2,8 @@
 
 #include <systemd/sd-daemon.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <string>
 
@@ -31,6 +33,14 @@ void ServiceNotifier::ready(std::string_view status) { sd_notify(0, ("READY=1\nS
 void ServiceNotifier::status(std::string_view text) { sd_notify(0, ("STATUS=" + one_line(text)).c_str()); }
 
 void ServiceNotifier::stopping() { sd_notify(0, "STOPPING=1"); }
+
+void ServiceNotifier::reloading() {
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);
+  const auto usec =
+      static_cast<std::uint64_t>(now.tv_sec) * 1'000'000U + static_cast<std::uint64_t>(now.tv_nsec) / 1000U;
+  sd_notify(0, ("RELOADING=1\nMONOTONIC_USEC=" + std::to_string(usec)).c_str());
+}
 
 bool ServiceNotifier::watchdog(Clock::time_point now) {
   if (watchdog_interval_us_ == 0) return false;

@@ -21,6 +21,9 @@ class ServiceNotifier {
   void ready(std::string_view status);  // READY=1 and STATUS=status in one datagram
   void status(std::string_view text);   // STATUS=text (newlines replaced: one line)
   void stopping();                      // STOPPING=1, before an orderly shutdown
+  // RELOADING=1 with MONOTONIC_USEC= (CLOCK_MONOTONIC now, as systemd.service(5) asks of a
+  // reload), before the configuration is read again; ready() ends the reload.
+  void reloading();
 
   // WATCHDOG=1 at most once per half of WATCHDOG_USEC, so calling it every epoch is cheap.
   // Returns true when a keep-alive was actually sent.

@@ -13,9 +13,9 @@ target_compile_definitions(rimu_daemon_test_support PRIVATE RIMUD_BINARY="$<TARG
 # FIFO virtual source (signals, recorder, socket).
 rimud_add_gtest(daemon_test
   SOURCES config_test.cpp strict_toml_test.cpp setting_keys_test.cpp recorder_test.cpp playback_pacer_test.cpp
-          rimud_cli_test.cpp rimud_live_test.cpp health_journal_test.cpp
+          rimud_cli_test.cpp rimud_live_test.cpp health_journal_test.cpp config_reload_test.cpp
   LIBS rimu_daemon_config rimu_strict_toml rimu_daemon_pipeline rimu_daemon_test_support rimu_candump
-       rimu_transport rimu_replay rimu_service
+       rimu_transport rimu_replay rimu_service rimu_daemon_app
   LABELS daemon)
 target_compile_definitions(daemon_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log"

@@ -2,7 +2,7 @@
 // limit (systemd's LimitFSIZE=, `ulimit -f`), under which the kernel sends SIGXFSZ to a
 // process that writes past it, and SIGHUP after the configuration file was edited
 // (docs/robustness.md, rows "a full disk under the recorder" and "a config that changes
-// under SIGHUP"); and what it listens on (issue 8, Security: no network listener unless
+// under SIGHUP", what a reload applies); and what it listens on (issue 8, Security: no network listener unless
 // configured, the TCP option on loopback only). The bus is a `kind = "virtual"` FIFO source (no vcan on this machine),
 // written in real time with seven nodes' sample frames stamped by the host clock.
 
@@ -152,6 +152,10 @@ class NotifyListener {
     }
     return received_;
   }
+  void clear() {
+    (void)drain();
+    received_.clear();
+  }
 
  private:
   std::string path_;
@@ -159,7 +163,7 @@ class NotifyListener {
   std::string received_;
 };
 
-TEST(RimudSignals, SighupRereadsTheConfigurationAndSaysWhichOfThreeItIs) {
+TEST(RimudSignals, SighupReloadsTheConfigurationWhereItCanAndSaysWhy) {
   const std::string notify_dir = test::make_temp_dir("rimud-notify");
   NotifyListener notify(notify_dir + "/notify");
   test::LiveRimudOptions options;
@@ -169,7 +173,7 @@ TEST(RimudSignals, SighupRereadsTheConfigurationAndSaysWhichOfThreeItIs) {
   ASSERT_TRUE(client.connected()) << rig.daemon().err();
   const std::string cfg = rig.config_path();
   int last_epoch = 0;
-  // After each SIGHUP the daemon serves on, with the configuration it started with.
+  // After each SIGHUP the daemon serves on, epochs still coming.
   const auto still_serving = [&](const char* after) {
     const int epoch = epoch_after(client, last_epoch);
     const json health = test::LiveRimud::ask(client, "?HEALTH;", "HEALTH");
@@ -178,45 +182,83 @@ TEST(RimudSignals, SighupRereadsTheConfigurationAndSaysWhichOfThreeItIs) {
     last_epoch = health["epoch"].get<int>();
     EXPECT_EQ(health["sensors"].size(), 7U) << after;
   };
+  // Each reload is RELOADING=1 with MONOTONIC_USEC=, then READY=1 with the outcome in STATUS=.
+  const auto notified = [&](const std::string& status_part) {
+    std::string seen;
+    const bool ok = test::wait_until([&] {
+      seen = notify.drain();
+      const auto reloading = seen.rfind("RELOADING=1\nMONOTONIC_USEC=");
+      const auto ready = seen.rfind("READY=1\nSTATUS=");
+      return reloading != std::string::npos && ready != std::string::npos && ready > reloading &&
+             seen.find(status_part, ready) != std::string::npos;
+    });
+    EXPECT_TRUE(ok) << "wanted RELOADING=1, MONOTONIC_USEC=, then READY=1 and STATUS= with '" << status_part
+                    << "'; datagrams:\n"
+                    << seen;
+    notify.clear();
+  };
   ASSERT_TRUE(rig.daemon().stderr_shows("rimud: running (")) << rig.daemon().err();
   still_serving("start");
+  notify.clear();
 
   // 1. Touched but not changed (a comment and white space do not change the effective one).
   std::size_t from = rig.daemon().err().size();
   test::write_file(cfg, "# edited, same settings\n" + rig.base_config() + "\n\n");
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " unchanged", from)) << rig.daemon().err();
+  EXPECT_TRUE(rig.daemon().stderr_shows("rimud: reload: " + cfg + " unchanged", from)) << rig.daemon().err();
+  notified("reload: " + cfg + " unchanged");
   still_serving("unchanged");
 
-  // 2. Changed and valid: reported, also as the service status; not applied until restart.
+  // 2. Changed and valid, but only a restart applies it: named, nothing applied.
   from = rig.daemon().err().size();
-  test::write_file(cfg, rig.base_config() + "[alignment]\nlatency_budget_us = 30000\n");
+  test::write_file(cfg, rig.base_config() + "[alignment]\nlatency_budget_us = 30000\n[fdi]\npersistence_k = 4\n");
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " has changed and is valid; restart rimud to apply it", from))
+  EXPECT_TRUE(rig.daemon().stderr_shows("rimud: reload: " + cfg +
+                                            " is valid but changes alignment.latency_budget_us, which only a restart "
+                                            "applies; running configuration kept (nothing applied)",
+                                        from))
       << rig.daemon().err();
-  still_serving("changed");
-  const json config = test::LiveRimud::ask(client, "?CONFIG;", "CONFIG");
-  EXPECT_EQ(config.dump().find("30000"), std::string::npos) << "applied without a restart: " << config.dump();
-  EXPECT_TRUE(test::wait_until([&] {
-    return notify.drain().find("STATUS=configuration changed on disk; restart to apply") != std::string::npos;
-  })) << notify.drain();
+  notified("reload refused: " + cfg + " is valid but changes alignment.latency_budget_us");
+  still_serving("restart-only change");
+  json config = test::LiveRimud::ask(client, "?CONFIG;", "CONFIG");
+  EXPECT_EQ(config["alignment"]["latency_budget_us"], 20000) << config.dump();
+  EXPECT_EQ(config["fdi"]["persistence_k"], 3) << "half-applied: " << config.dump();
 
-  // 3. Not valid, in a way only the health engine used to see (the loader accepted it and a
-  // restart would then have failed): refused, naming the key and its line.
+  // 3. A change a reload applies: the detector and its persistence, at once, in CONFIG and
+  // HEALTH, without a restart (the same process answers on the same connection).
+  from = rig.daemon().err().size();
+  test::write_file(cfg, rig.base_config() + "[fdi]\ndetector = \"modified-epsa\"\npersistence_k = 4\n");
+  rig.daemon().signal(SIGHUP);
+  EXPECT_TRUE(rig.daemon().stderr_shows("rimud: reload: " + cfg + ": applied fdi.detector, fdi.persistence_k", from))
+      << rig.daemon().err();
+  notified("reload: " + cfg + ": applied fdi.detector, fdi.persistence_k");
+  still_serving("applied");
+  config = test::LiveRimud::ask(client, "?CONFIG;", "CONFIG");
+  EXPECT_EQ(config["fdi"]["persistence_k"], 4) << config.dump();
+  EXPECT_EQ(config["fdi"]["detector"], "modified-epsa") << config.dump();
+  const json health = test::LiveRimud::ask(client, "?HEALTH;", "HEALTH");
+  EXPECT_EQ(health["method"], "modified-epsa") << health.dump();
+  for (const json& sensor : health["sensors"]) EXPECT_EQ(sensor["state"], "ok") << health.dump();
+
+  // 4. Not valid, in a way only the health engine used to see: refused, naming the key and
+  // its line; the applied configuration of step 3 stays.
   from = rig.daemon().err().size();
   test::write_file(cfg, rig.base_config() + "[fdi]\nflat_line_epochs = 1\n");
   const std::string line = std::to_string(std::count(rig.base_config().begin(), rig.base_config().end(), '\n') + 2);
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " is not valid; keeping the running configuration", from))
+  EXPECT_TRUE(rig.daemon().stderr_shows("rimud: reload: " + cfg + " is not valid, running configuration kept: ", from))
       << rig.daemon().err();
   EXPECT_TRUE(rig.daemon().stderr_shows(cfg + ":" + line + ": fdi.flat_line_epochs:", from)) << rig.daemon().err();
+  notified("reload refused: " + cfg + " is not valid");
   still_serving("invalid (engine)");
+  config = test::LiveRimud::ask(client, "?CONFIG;", "CONFIG");
+  EXPECT_EQ(config["fdi"]["persistence_k"], 4) << config.dump();
 
   // ...and a plain syntax error.
   from = rig.daemon().err().size();
   test::write_file(cfg, rig.base_config() + "[imu\n");
   rig.daemon().signal(SIGHUP);
-  EXPECT_TRUE(rig.daemon().stderr_shows("SIGHUP: " + cfg + " is not valid; keeping the running configuration", from))
+  EXPECT_TRUE(rig.daemon().stderr_shows("rimud: reload: " + cfg + " is not valid, running configuration kept: ", from))
       << rig.daemon().err();
   still_serving("invalid (syntax)");
 
