@@ -139,19 +139,22 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   EXPECT_GT(stats["recorder"]["frames"].get<std::size_t>(), 0U);
   EXPECT_GT(stats["latency"]["receipt_to_push"]["count"].get<std::size_t>(), 100U);
 
-  // SIGHUP re-reads the configuration: a valid change is reported (it applies at restart),
-  // an invalid one is reported with its errors, and the daemon runs on either way.
+  // SIGHUP re-reads the configuration: a valid change only a restart applies is named, an
+  // invalid one is reported with its errors, and the daemon runs on either way (what a reload
+  // does apply: RimudSignals.SighupReloadsTheConfigurationWhereItCanAndSaysWhy).
   // Each rewrite waits for the verdict on the one before (rimud reads the file when it
   // handles the signal, which a loaded machine may delay).
   const std::string original = rimu::test::read_file(cfg);
   std::size_t from = daemon.err().size();
   rimu::test::write_file(cfg, original + "[daemon]\nuser = \"\"\n[imu]\nsample_rate_hz = 200\n");
   daemon.signal(SIGHUP);
-  ASSERT_TRUE(daemon.stderr_shows("SIGHUP: " + cfg + " has changed", from)) << daemon.err();
+  ASSERT_TRUE(
+      daemon.stderr_shows("reload: " + cfg + " is valid but changes alignment.epoch_rate_hz, imu.sample_rate_hz", from))
+      << daemon.err();
   from = daemon.err().size();
   rimu::test::write_file(cfg, original + "[imu]\nnode_count = 99\n");
   daemon.signal(SIGHUP);
-  ASSERT_TRUE(daemon.stderr_shows("SIGHUP: " + cfg + " is not valid", from)) << daemon.err();
+  ASSERT_TRUE(daemon.stderr_shows("reload: " + cfg + " is not valid", from)) << daemon.err();
   rimu::test::write_file(cfg, original);
   client.send("?HEALTH;\n");
   bool answered = false;
@@ -166,10 +169,14 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   ASSERT_EQ(daemon.wait(10000), 0) << daemon.err();
   const std::string err = daemon.err();
   EXPECT_NE(err.find("SIGHUP: recorder files reopened"), std::string::npos) << err;
-  EXPECT_NE(err.find("SIGHUP: " + cfg + " unchanged"), std::string::npos) << err;
-  EXPECT_NE(err.find("SIGHUP: " + cfg + " has changed and is valid; restart rimud to apply it"), std::string::npos)
+  EXPECT_NE(err.find("rimud: reload: " + cfg + " unchanged"), std::string::npos) << err;
+  EXPECT_NE(err.find("rimud: reload: " + cfg +
+                     " is valid but changes alignment.epoch_rate_hz, imu.sample_rate_hz, which only a restart applies; "
+                     "running configuration kept (nothing applied)"),
+            std::string::npos)
       << err;
-  EXPECT_NE(err.find("SIGHUP: " + cfg + " is not valid; keeping the running configuration"), std::string::npos) << err;
+  EXPECT_NE(err.find("rimud: reload: " + cfg + " is not valid, running configuration kept: "), std::string::npos)
+      << err;
   EXPECT_NE(err.find(cfg + ":"), std::string::npos) << "the invalid file's problems name it\n" << err;
   EXPECT_NE(err.find("SIGTERM: shutting down"), std::string::npos) << err;
   EXPECT_NE(::access(sock.c_str(), F_OK), 0) << "socket file left behind";
