@@ -5,6 +5,7 @@
 #include <syslog.h>
 #include <systemd/sd-journal.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
