@@ -38,24 +38,28 @@ TEST_F(ConfigReload, UnchangedFile) {
 }
 
 TEST_F(ConfigReload, EngineAndRecorderSettingsApply) {
-  write("[fdi]\ndetector = \"modified-epsa\"\npersistence_k = 4\n[noise]\nsigma_mps2 = 0.02\n"
-        "[recorder]\nenabled = true\n");
+  write(
+      "[fdi]\ndetector = \"modified-epsa\"\npersistence_k = 4\n[noise]\nsigma_mps2 = 0.02\n"
+      "[recorder]\nenabled = true\n");
   const ReloadPlan p = plan_reload(running_, path_);
   ASSERT_EQ(p.outcome, ReloadPlan::Outcome::apply) << p.message;
   // In the CONFIG object's key order; the nodes' sigmas follow [noise] (none has its own).
-  EXPECT_EQ(p.changed, (std::vector<std::string>{"fdi.detector", "fdi.persistence_k", "node[0].sigma_mps2", "node[1].sigma_mps2", "node[2].sigma_mps2",
-                                                  "node[3].sigma_mps2", "node[4].sigma_mps2", "node[5].sigma_mps2",
-                                                  "node[6].sigma_mps2", "noise.sigma_mps2", "recorder.enabled"}));
+  EXPECT_EQ(p.changed, (std::vector<std::string>{"fdi.detector", "fdi.persistence_k", "node[0].sigma_mps2",
+                                                 "node[1].sigma_mps2", "node[2].sigma_mps2", "node[3].sigma_mps2",
+                                                 "node[4].sigma_mps2", "node[5].sigma_mps2", "node[6].sigma_mps2",
+                                                 "noise.sigma_mps2", "recorder.enabled"}));
   EXPECT_TRUE(p.restart_only.empty());
   EXPECT_TRUE(p.recorder_changed);
   ASSERT_TRUE(p.fresh.has_value());
   EXPECT_EQ(p.fresh->fdi.persistence_k, 4);
-  EXPECT_EQ(p.message.rfind(path_ + ": applied fdi.detector, fdi.persistence_k, node[0].sigma_mps2", 0), 0U) << p.message;
+  EXPECT_EQ(p.message.rfind(path_ + ": applied fdi.detector, fdi.persistence_k, node[0].sigma_mps2", 0), 0U)
+      << p.message;
 }
 
 TEST_F(ConfigReload, StructuralChangeNeedsARestartAndAppliesNothing) {
-  write("[fdi]\npersistence_k = 4\n[socket]\nmax_clients = 8\n[[source]]\nkind = \"socketcan\"\n"
-        "interface = \"vcan1\"\nnodes = [1, 2, 3, 4, 5, 6, 7]\n");
+  write(
+      "[fdi]\npersistence_k = 4\n[socket]\nmax_clients = 8\n[[source]]\nkind = \"socketcan\"\n"
+      "interface = \"vcan1\"\nnodes = [1, 2, 3, 4, 5, 6, 7]\n");
   const ReloadPlan p = plan_reload(running_, path_);
   ASSERT_EQ(p.outcome, ReloadPlan::Outcome::needs_restart) << p.message;
   // The source's name is its interface's, and each node names its source.
@@ -64,10 +68,11 @@ TEST_F(ConfigReload, StructuralChangeNeedsARestartAndAppliesNothing) {
                                       "node[4].source", "node[5].source", "node[6].source", "socket.max_clients",
                                       "source[0].interface", "source[0].name"}));
   EXPECT_FALSE(p.fresh.has_value());
-  EXPECT_EQ(p.message, path_ + " is valid but changes node[0].source, node[1].source, node[2].source, node[3].source, "
-                               "node[4].source, node[5].source, node[6].source, socket.max_clients, "
-                               "source[0].interface, source[0].name, which only a restart applies; running "
-                               "configuration kept (nothing applied)");
+  EXPECT_EQ(p.message, path_ +
+                           " is valid but changes node[0].source, node[1].source, node[2].source, node[3].source, "
+                           "node[4].source, node[5].source, node[6].source, socket.max_clients, "
+                           "source[0].interface, source[0].name, which only a restart applies; running "
+                           "configuration kept (nothing applied)");
 }
 
 TEST_F(ConfigReload, InvalidFileKeepsTheRunningOneAndSaysWhy) {
@@ -85,14 +90,14 @@ TEST_F(ConfigReload, InvalidFileKeepsTheRunningOneAndSaysWhy) {
 }
 
 TEST(ConfigReloadKeys, WhatAReloadCanChange) {
-  for (const char* k : {"fdi.detector", "fdi.sequential.decision_margin", "noise.sigma_mps2",
-                        "geometry.cone_half_angle_deg", "node[3].axis", "node[12].sigma_mps2", "node[0].axis_from",
-                        "recorder.frames_path"}) {
+  for (const char* k :
+       {"fdi.detector", "fdi.sequential.decision_margin", "noise.sigma_mps2", "geometry.cone_half_angle_deg",
+        "node[3].axis", "node[12].sigma_mps2", "node[0].axis_from", "recorder.frames_path"}) {
     EXPECT_TRUE(runtime_changeable(k)) << k;
   }
-  for (const char* k : {"imu.node_count", "imu.sample_rate_hz", "alignment.latency_budget_us", "can.base_id",
-                        "node[3].can_id", "node[3].source", "source[0].interface", "socket.path", "daemon.user",
-                        "fdi", "nodes[1].axis"}) {
+  for (const char* k :
+       {"imu.node_count", "imu.sample_rate_hz", "alignment.latency_budget_us", "can.base_id", "node[3].can_id",
+        "node[3].source", "source[0].interface", "socket.path", "daemon.user", "fdi", "nodes[1].axis"}) {
     EXPECT_FALSE(runtime_changeable(k)) << k;
   }
 }
