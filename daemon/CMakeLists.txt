@@ -63,6 +63,8 @@ add_library(rimu_daemon_app STATIC
   app/replay_summary.cpp
   app/epoch_csv.cpp
   app/stderr_writer.cpp
+  app/journal_nodes.cpp
+  app/config_reload.cpp
   app/replay_run.cpp
   app/termination_signals.cpp
   app/live_daemon.cpp)

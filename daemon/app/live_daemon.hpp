@@ -4,8 +4,9 @@
 // recorder's disk I/O and the log lines have threads of their own: it never waits on them).
 //   SIGTERM, SIGINT: clean shutdown (sources closed, final HEALTH journalled, recorder
 //                    drained and synced, socket removed), exit 0.
-//   SIGHUP:          the recorder reopens its files (after logrotate); the configuration
-//                    file is read again and a change is reported (it applies at restart).
+//   SIGHUP:          systemctl reload: the recorder reopens its files (after logrotate); the
+//                    configuration file is read again and applied where a reload can
+//                    (config_reload.hpp), else the running one is kept and the reason logged.
 
 #include <optional>
 #include <string>
