@@ -54,6 +54,8 @@ target_link_libraries(rimu_daemon_pipeline
   PUBLIC rimu_daemon_config rimu_replay rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json
   PRIVATE rimud_warnings)
 
+add_subdirectory(metrics)
+
 # The application: command line, the live daemon, the replay run, the socket's provider.
 add_library(rimu_daemon_app STATIC
   app/command_line.cpp
@@ -63,7 +65,7 @@ add_library(rimu_daemon_app STATIC
   app/live_daemon.cpp)
 target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rimu_daemon_app
-  PUBLIC rimu_replay rimu_daemon_pipeline rimu_health_server rimu_service
+  PUBLIC rimu_replay rimu_daemon_pipeline rimu_health_server rimu_service rimu_metrics
   PRIVATE CLI11::CLI11 rimud_warnings)
 
 add_executable(rimud app/main.cpp)

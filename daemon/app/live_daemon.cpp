@@ -18,6 +18,7 @@
 
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
+#include "daemon/app/metrics_endpoint.hpp"
 #include "daemon/app/server_settings.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
@@ -96,6 +97,7 @@ class LiveDaemon {
   std::unique_ptr<Recorder> recorder_;
   PipelineHealthService service_;
   std::unique_ptr<HealthServer> server_;
+  std::unique_ptr<metrics::MetricsServer> metrics_;
   std::vector<std::unique_ptr<drivers::FrameSource>> sources_;
   ServiceNotifier notifier_;
   boost::asio::steady_timer deadline_timer_;
@@ -216,6 +218,7 @@ void LiveDaemon::shutdown(const char* why) {
     recorder_->flush();
   }
   if (server_) server_->stop();
+  if (metrics_) metrics_->stop();
   boost::system::error_code ignored;
   signals_.cancel(ignored);
   io_.stop();
@@ -265,6 +268,12 @@ int LiveDaemon::run() {
       return kExitUnavailable;
     }
     outputs_.publish_to(server_.get());
+  }
+  try {
+    metrics_ = start_metrics_endpoint(io_, config_, pipeline_, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "rimud: " << e.what() << std::endl;
+    return kExitUnavailable;
   }
 
   // Devices and the socket are open: nothing further needs root.

@@ -10,6 +10,7 @@
 
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
+#include "daemon/app/metrics_endpoint.hpp"
 #include "daemon/app/server_settings.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/json/health_json.hpp"
@@ -213,6 +214,13 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     }
     outputs.publish_to(server.get());
   }
+  std::unique_ptr<metrics::MetricsServer> metrics_server;
+  try {
+    metrics_server = start_metrics_endpoint(io, config, *pipeline, err);
+  } catch (const std::exception& e) {
+    err << "rimud: " << e.what() << "\n";
+    return kExitUnavailable;
+  }
   pipeline->set_epoch_listener([&](const EpochReport& r) { outputs.on_epoch(r); });
 
   bool ended = false;
@@ -237,6 +245,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   ReplayLifetime lifetime(io, [&] {
     finish();
     if (server) server->stop();
+    if (metrics_server) metrics_server->stop();
     io.stop();
   });
   replay->start([&] {

@@ -104,6 +104,7 @@ std::string effective_config_toml(const DaemonConfig& c) {
                                       {"frames_keep", r.frames_keep},
                                       {"journal_path", r.journal_path},
                                       {"flush_interval_ms", r.flush_interval_ms}});
+  root.insert("metrics", toml::table{{"listen", c.metrics.listen}});
   root.insert("daemon", toml::table{{"user", c.user}});
 
   std::ostringstream out;
@@ -184,6 +185,7 @@ nlohmann::json config_object(const DaemonConfig& c) {
         {"frames_keep", c.recorder.frames_keep},
         {"journal_path", c.recorder.journal_path},
         {"flush_interval_ms", c.recorder.flush_interval_ms}}},
+      {"metrics", {{"listen", c.metrics.listen}}},
       {"daemon", {{"user", c.user}}},
   };
 }

@@ -75,6 +75,15 @@ struct SocketConfig {
   std::size_t max_clients = kDefaultMaxClients;
 };
 
+// The Prometheus / OpenMetrics endpoint (docs/daemon.md, "Metrics"): off unless a loopback
+// address is configured, since it has no authentication.
+struct MetricsConfig {
+  std::string listen;      // "127.0.0.1:9464" or "[::1]:9464" as configured; empty: no endpoint
+  std::string address;     // the host part, without brackets
+  std::uint16_t port = 0;  // 0: the kernel picks one (tests); rimud logs the bound port
+  bool enabled() const { return !listen.empty(); }
+};
+
 struct RecorderConfig {
   bool enabled = false;
   std::string frames_path = kDefaultFramesPath;             // empty: no frame log
@@ -104,6 +113,7 @@ struct DaemonConfig {
 
   SocketConfig socket;
   RecorderConfig recorder;
+  MetricsConfig metrics;
   std::string user;  // drop privileges to this user when started as root
 
   // Everything derived from the above, for the layers that run it.

@@ -1,5 +1,9 @@
 // [socket], [recorder] and [daemon]: how rimud serves its results, records, and runs.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
 #include "daemon/config/config_steps.hpp"
@@ -70,6 +74,50 @@ void read_recorder(const StrictTable& root, DaemonConfig& c) {
   }
 }
 
+// "host:port" with the host a loopback literal ("[::1]:port" for IPv6): the endpoint has no
+// authentication, so it is never reachable from another machine.
+void read_metrics(const StrictTable& root, DaemonConfig& c) {
+  const std::optional<StrictTable> t = child_table(root, "metrics");
+  if (!t) return;
+  t->allow_only({"listen"});
+  std::string listen;
+  if (!assign_if(listen, t->string("listen")) || listen.empty()) return;
+  const auto refuse = [&](const std::string& why) {
+    t->complain_about(*t->get("listen"), "listen", "'" + listen + "' " + why);
+  };
+  const std::size_t colon = listen.rfind(':');
+  if (colon == std::string::npos || colon + 1 == listen.size()) {
+    refuse("has no port: write \"127.0.0.1:9464\" or \"[::1]:9464\"");
+    return;
+  }
+  std::string host = listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  const std::string port_text = listen.substr(colon + 1);
+  char* end = nullptr;
+  const long port = std::strtol(port_text.c_str(), &end, 10);
+  if (port_text.find_first_not_of("0123456789") != std::string::npos || end == nullptr || *end != '\0' || port < 0 ||
+      port > 65535) {
+    refuse("has no port number 0 .. 65535 after the last ':'");
+    return;
+  }
+  in_addr v4{};
+  in6_addr v6{};
+  const bool is_v4 = ::inet_pton(AF_INET, host.c_str(), &v4) == 1;
+  const bool is_v6 = !is_v4 && ::inet_pton(AF_INET6, host.c_str(), &v6) == 1;
+  if (!is_v4 && !is_v6) {
+    refuse("is not a numeric address and port (a loopback address: 127.0.0.1 or [::1])");
+    return;
+  }
+  const bool loopback = is_v4 ? (ntohl(v4.s_addr) >> 24) == 127 : std::memcmp(&v6, &in6addr_loopback, sizeof v6) == 0;
+  if (!loopback) {
+    refuse("is not a loopback address (127.0.0.0/8 or [::1]): the metrics endpoint has no authentication");
+    return;
+  }
+  c.metrics.listen = listen;
+  c.metrics.address = host;
+  c.metrics.port = static_cast<std::uint16_t>(port);
+}
+
 void read_daemon(const StrictTable& root, DaemonConfig& c) {
   const std::optional<StrictTable> t = child_table(root, "daemon");
   if (!t) return;
@@ -82,6 +130,7 @@ void read_daemon(const StrictTable& root, DaemonConfig& c) {
 void read_service_settings(const StrictTable& root, DaemonConfig& c) {
   read_socket(root, c);
   read_recorder(root, c);
+  read_metrics(root, c);
   read_daemon(root, c);
 }
 

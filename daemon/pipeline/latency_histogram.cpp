@@ -46,4 +46,15 @@ std::int64_t LatencyHistogram::quantile_ns(double q) const {
   return max_ns_;
 }
 
+void LatencyHistogram::cumulative_counts(std::span<const std::int64_t> bounds_ns, std::span<std::uint64_t> out) const {
+  std::uint64_t seen = 0;
+  std::size_t b = 0;
+  for (std::size_t i = 0; i < bounds_ns.size() && i < out.size(); ++i) {
+    const std::int64_t bound = bounds_ns[i];
+    while (b < kBucketCount && bound >= 0 && upper_bound_of(b) <= static_cast<std::uint64_t>(bound))
+      seen += buckets_[b++];
+    out[i] = seen;
+  }
+}
+
 }  // namespace rimu::daemon

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 
 namespace rimu::daemon {
 
@@ -24,6 +25,12 @@ class LatencyHistogram {
   // The smallest bucket bound at or above the q-quantile (0 <= q <= 1), capped at max_ns();
   // 0 when nothing was recorded.
   std::int64_t quantile_ns(double q) const;
+  std::int64_t sum_ns() const { return sum_ns_; }
+  // For each ascending bound, the values recorded in buckets whose upper edge is at or below
+  // it (Prometheus' cumulative `le` buckets): a value straddling a bound is counted at the next
+  // one, so a bucket's count is never more than the values truly at or below its bound. One
+  // pass over the buckets; out has bounds.size() entries.
+  void cumulative_counts(std::span<const std::int64_t> bounds_ns, std::span<std::uint64_t> out) const;
 
  private:
   static std::size_t bucket_of(std::uint64_t v);
