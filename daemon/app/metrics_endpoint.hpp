@@ -27,7 +27,8 @@ inline std::unique_ptr<metrics::MetricsServer> start_metrics_endpoint(boost::asi
   settings.address = config.metrics.address;
   settings.port = config.metrics.port;
   auto server = std::make_unique<metrics::MetricsServer>(
-      io, settings, [&pipeline](metrics::TextFormat format, const metrics::EndpointCounters& counters, std::string& page) {
+      io, settings,
+      [&pipeline](metrics::TextFormat format, const metrics::EndpointCounters& counters, std::string& page) {
         metrics::render(pipeline, metrics::BuildInfo{RIMUD_VERSION}, counters, format, page);
       });
   server->start();

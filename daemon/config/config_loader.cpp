@@ -18,8 +18,8 @@ DaemonConfig read_document(ProblemList& problems, const toml::table& document) {
   c.origin = problems.file();
   c.fdi = fdi::HealthEngineSettings{};
   const StrictTable root = problems.root(document);
-  root.allow_only(
-      {"imu", "alignment", "can", "geometry", "noise", "fdi", "source", "node", "socket", "recorder", "daemon"});
+  root.allow_only({"imu", "alignment", "can", "geometry", "noise", "fdi", "source", "node", "socket", "recorder",
+                   "metrics", "daemon"});
   read_measurement_settings(root, c);
   read_service_settings(root, c);
   const NodeEntries nodes = read_nodes(root, c);

@@ -1,5 +1,7 @@
 #include "daemon/metrics/metrics_request.hpp"
 
+#include <limits>
+
 #include <boost/asio/buffer.hpp>
 #include <boost/beast/http/error.hpp>
 
@@ -9,7 +11,9 @@ namespace http = boost::beast::http;
 
 RequestReader::RequestReader(std::size_t max_header_bytes) : max_header_bytes_(max_header_bytes) {
   parser_.header_limit(static_cast<std::uint32_t>(max_header_bytes));
-  parser_.body_limit(0);
+  // Never read (buffer_body: no storage set up for it, and eager off: the parser stops after
+  // the header): a body is no error of the request line and header that route it.
+  parser_.body_limit(std::numeric_limits<std::uint64_t>::max());
   parser_.eager(false);
 }
 
@@ -35,7 +39,7 @@ bool RequestReader::feed(std::string_view bytes) {
       decide(Route::header_too_large);
       return true;
     }
-    if (ec) {
+    if (ec && !parser_.is_header_done()) {
       decide(Route::bad_request);
       return true;
     }
@@ -45,7 +49,7 @@ bool RequestReader::feed(std::string_view bytes) {
     if (pending_.size() > max_header_bytes_) decide(Route::header_too_large);
     return decided_;
   }
-  const http::request<http::empty_body>& request = parser_.get();
+  const http::request<http::buffer_body>& request = parser_.get();
   const std::string_view target(request.target().data(), request.target().size());
   const std::string_view path = target.substr(0, target.find('?'));
   if (path != "/metrics") {

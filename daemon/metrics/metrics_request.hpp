@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include <boost/beast/http/empty_body.hpp>
+#include <boost/beast/http/buffer_body.hpp>
 #include <boost/beast/http/parser.hpp>
 
 #include "daemon/metrics/metrics_text.hpp"
@@ -46,7 +46,7 @@ class RequestReader {
   void decide(Route route);
 
   std::size_t max_header_bytes_;
-  boost::beast::http::request_parser<boost::beast::http::empty_body> parser_;
+  boost::beast::http::request_parser<boost::beast::http::buffer_body> parser_;
   std::string pending_;  // bytes of an incomplete header: Beast needs the whole header at once
   bool decided_ = false;
   RoutedRequest result_;

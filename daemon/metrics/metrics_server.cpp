@@ -63,15 +63,15 @@ class MetricsServer::Session : public std::enable_shared_from_this<MetricsServer
   // in flight (a refused POST's body): read and discard until the client closes, or the
   // deadline.
   void drain() {
-    socket_.async_read_some(asio::buffer(buffer_), [self = shared_from_this()](const boost::system::error_code& ec,
-                                                                               std::size_t) {
-      if (self->closed_) return;
-      if (ec) {
-        self->close();
-      } else {
-        self->drain();
-      }
-    });
+    socket_.async_read_some(asio::buffer(buffer_),
+                            [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
+                              if (self->closed_) return;
+                              if (ec) {
+                                self->close();
+                              } else {
+                                self->drain();
+                              }
+                            });
   }
 
   void read() {

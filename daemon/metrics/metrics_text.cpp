@@ -61,7 +61,8 @@ constexpr std::array<MetricFamily, kFamilyCount> kFamilies{{
      "sensor, node", "Latest least-squares fault magnitude of the sensor (0 when none)."},
     {"rimud_sensor_bias_estimate_meters_per_second_squared", MetricType::gauge, "meters_per_second_squared",
      "sensor, node", "Tracked slow bias of the sensor, subtracted before FDI (0: tracking off)."},
-    {"rimud_sensor_in_use", MetricType::gauge, "", "sensor, node", "1 if the sensor took part in the last epoch's FDI."},
+    {"rimud_sensor_in_use", MetricType::gauge, "", "sensor, node",
+     "1 if the sensor took part in the last epoch's FDI."},
     {"rimud_sensor_isolations", MetricType::counter, "", "sensor, node",
      "Times the sensor was isolated as faulty (a reset allows more than one)."},
     {"rimud_sensor_epochs", MetricType::counter, "", "sensor, node, kind",
@@ -76,7 +77,8 @@ constexpr std::array<MetricFamily, kFamilyCount> kFamilies{{
     {"rimud_samples", MetricType::counter, "", "source", "Frames decoded into a sensor sample."},
     {"rimud_frames_ignored", MetricType::counter, "", "source, reason",
      "Frames that carried no node's sample, by reason: unknown_id, wrong_length, error_frame, fd, remote, extended."},
-    {"rimud_kernel_drops", MetricType::counter, "", "source", "Frames the kernel's socket queue dropped (SO_RXQ_OVFL)."},
+    {"rimud_kernel_drops", MetricType::counter, "", "source",
+     "Frames the kernel's socket queue dropped (SO_RXQ_OVFL)."},
     {"rimud_malformed", MetricType::counter, "", "source", "Datagrams or lines the source read that were not a frame."},
     {"rimud_epoch_latency_seconds", MetricType::histogram, "seconds", "le",
      "From the frame (or deadline) that completed an epoch to its HEALTH being pushed; live only."},
@@ -91,7 +93,7 @@ constexpr std::array<MetricFamily, kFamilyCount> kFamilies{{
 
 // Bounds of the latency histograms' `le` buckets, in ns.
 constexpr std::array<std::int64_t, 16> kLatencyBounds_ns{
-    10'000,     25'000,     50'000,      100'000,     250'000,     500'000,     1'000'000,     2'500'000,
+    10'000,    25'000,     50'000,     100'000,    250'000,     500'000,     1'000'000,   2'500'000,
     5'000'000, 10'000'000, 25'000'000, 50'000'000, 100'000'000, 250'000'000, 500'000'000, 1'000'000'000};
 
 struct Label {
@@ -202,9 +204,9 @@ class PageWriter {
 constexpr std::array<fdi::SensorState, 5> kStates{fdi::SensorState::ok, fdi::SensorState::suspect,
                                                   fdi::SensorState::faulty, fdi::SensorState::stale,
                                                   fdi::SensorState::invalid};
-constexpr std::array<fdi::FdiCapability, 4> kCapabilities{
-    fdi::FdiCapability::single_and_double, fdi::FdiCapability::single_only, fdi::FdiCapability::detection_only,
-    fdi::FdiCapability::none};
+constexpr std::array<fdi::FdiCapability, 4> kCapabilities{fdi::FdiCapability::single_and_double,
+                                                          fdi::FdiCapability::single_only,
+                                                          fdi::FdiCapability::detection_only, fdi::FdiCapability::none};
 constexpr std::array<BusLevel, 5> kBusLevels{BusLevel::ok, BusLevel::error_warning, BusLevel::error_passive,
                                              BusLevel::bus_off, BusLevel::down};
 
@@ -234,7 +236,7 @@ std::string hex_id(std::uint32_t can_id) {
 
 TextFormat negotiate_format(std::string_view accept_header) {
   return accept_header.find("application/openmetrics-text") != std::string_view::npos ? TextFormat::openmetrics
-                                                                                       : TextFormat::prometheus_0_0_4;
+                                                                                      : TextFormat::prometheus_0_0_4;
 }
 
 std::string_view content_type(TextFormat format) {
