@@ -61,7 +61,8 @@ TEST(MetricsRequest, AHeaderPastTheBoundIs431EvenWithoutItsEnd) {
 }
 
 TEST(MetricsRequest, ByteByByteIsTheSameAsAllAtOnce) {
-  const std::string request = "GET /metrics HTTP/1.1\r\nHost: localhost\r\nAccept: application/openmetrics-text\r\n\r\n";
+  const std::string request =
+      "GET /metrics HTTP/1.1\r\nHost: localhost\r\nAccept: application/openmetrics-text\r\n\r\n";
   RequestReader reader;
   for (std::size_t i = 0; i + 1 < request.size(); ++i) ASSERT_FALSE(reader.feed(request.substr(i, 1))) << i;
   ASSERT_TRUE(reader.feed(request.substr(request.size() - 1)));
