@@ -19,6 +19,7 @@ packages=(
   systemd iproute2
   mmdebstrap
   time
+  prometheus
 )
 
 case "${1:-}" in

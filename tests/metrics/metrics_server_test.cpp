@@ -102,8 +102,8 @@ TEST_F(MetricsServerSocket, AScrapeGetsThePageAndRefusalsTheirStatus) {
   const std::string post = exchange("POST /metrics HTTP/1.1\r\nContent-Length: 5\r\n\r\nhello");
   EXPECT_TRUE(post.starts_with("HTTP/1.1 405 ")) << post;
   EXPECT_TRUE(exchange("BREW /metrics HTCPCP/1.0\r\n\r\n").starts_with("HTTP/1.1 400 "));
-  EXPECT_TRUE(exchange("GET /metrics HTTP/1.1\r\nX: " + std::string(9000, 'a') + "\r\n\r\n")
-                  .starts_with("HTTP/1.1 431 "));
+  EXPECT_TRUE(
+      exchange("GET /metrics HTTP/1.1\r\nX: " + std::string(9000, 'a') + "\r\n\r\n").starts_with("HTTP/1.1 431 "));
   EXPECT_EQ(renders_, 2);
   EXPECT_EQ(on_loop([&] { return server_->counters().rejected_requests; }), 4U);
 }
@@ -154,8 +154,7 @@ TEST(MetricsServer, AnAddressInUseIsAnErrorNamingIt) {
     MetricsServer second(io, s, [](TextFormat, const EndpointCounters&, std::string&) {});
     FAIL() << "two servers on one port";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot listen on 127.0.0.1 port " + std::to_string(s.port)),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("cannot listen on 127.0.0.1 port " + std::to_string(s.port)), std::string::npos)
         << e.what();
   }
 }

@@ -151,7 +151,8 @@ TEST(MetricsText, TheDocsListEveryFamilyOnThePage) {
   while (std::getline(doc, line)) {
     if (line.starts_with("## ")) in_section = line == "## Metrics";
     std::smatch m;
-    if (in_section && std::regex_search(line, m, row)) documented.push_back(m[1].str() + " " + m[2].str() + " " + m[3].str() + " " + m[4].str() + " " + m[5].str());
+    if (in_section && std::regex_search(line, m, row))
+      documented.push_back(m[1].str() + " " + m[2].str() + " " + m[3].str() + " " + m[4].str() + " " + m[5].str());
   }
   const std::string om = page(sample_pipeline(), TextFormat::openmetrics);
   std::vector<std::string> rendered;
@@ -168,7 +169,8 @@ TEST(MetricsText, TheDocsListEveryFamilyOnThePage) {
     const std::string labels = i < metric_families().size() ? std::string(metric_families()[i].labels) : "?";
     const std::size_t help_at = om.find("# HELP " + name + " ");
     const std::size_t help_from = help_at + 8 + name.size();
-    const std::string help = help_at == std::string::npos ? "?" : om.substr(help_from, om.find('\n', help_from) - help_from);
+    const std::string help = help_at == std::string::npos ? "?"
+                                                          : om.substr(help_from, om.find('\n', help_from) - help_from);
     rendered.push_back(name + " " + type + " " + units[name] + " " + labels + " " + help);
     ++i;
   }
