@@ -1,6 +1,7 @@
 # The Prometheus / OpenMetrics endpoint (docs/daemon.md, "Metrics"): the pure page renderer,
 # the request reader (fuzzed: tests/fuzz) and the HTTP server on the daemon's io_context.
 add_library(rimu_metrics STATIC
+  metrics_format.cpp
   metrics_text.cpp
   metrics_request.cpp
   metrics_server.cpp)

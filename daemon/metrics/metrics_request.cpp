@@ -26,28 +26,25 @@ void RequestReader::decide(Route route) {
 
 bool RequestReader::feed(std::string_view bytes) {
   if (decided_) return true;
+  // The header goes to Beast once, whole: fed piecemeal, its parser's resumption skips checks
+  // it makes on a whole buffer (a bare CR), so the same bytes in other chunks would be
+  // decided differently (found by tests/fuzz/metrics_request_fuzz.cpp).
+  const std::size_t from = pending_.size() < 3 ? 0 : pending_.size() - 3;
   pending_.append(bytes);
-  while (!pending_.empty() && !parser_.is_header_done()) {
-    boost::system::error_code ec;
-    const std::size_t used = parser_.put(boost::asio::buffer(pending_.data(), pending_.size()), ec);
-    pending_.erase(0, used);
-    if (ec == http::error::need_more) {
-      if (pending_.size() > max_header_bytes_) decide(Route::header_too_large);
-      return decided_;
-    }
-    if (ec == http::error::header_limit) {
-      decide(Route::header_too_large);
-      return true;
-    }
-    if (ec && !parser_.is_header_done()) {
-      decide(Route::bad_request);
-      return true;
-    }
-    if (used == 0) break;
-  }
-  if (!parser_.is_header_done()) {
+  const std::size_t end = pending_.find("\r\n\r\n", from);
+  if (end == std::string::npos || end + 4 > max_header_bytes_) {
     if (pending_.size() > max_header_bytes_) decide(Route::header_too_large);
     return decided_;
+  }
+  boost::system::error_code ec;
+  parser_.put(boost::asio::buffer(pending_.data(), end + 4), ec);
+  if (ec == http::error::header_limit) {
+    decide(Route::header_too_large);
+    return true;
+  }
+  if (!parser_.is_header_done()) {
+    decide(Route::bad_request);
+    return true;
   }
   const http::request<http::buffer_body>& request = parser_.get();
   const std::string_view target(request.target().data(), request.target().size());

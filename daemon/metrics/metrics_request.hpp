@@ -14,7 +14,7 @@
 #include <boost/beast/http/buffer_body.hpp>
 #include <boost/beast/http/parser.hpp>
 
-#include "daemon/metrics/metrics_text.hpp"
+#include "daemon/metrics/metrics_format.hpp"
 
 namespace rimu::daemon::metrics {
 
@@ -47,7 +47,7 @@ class RequestReader {
 
   std::size_t max_header_bytes_;
   boost::beast::http::request_parser<boost::beast::http::buffer_body> parser_;
-  std::string pending_;  // bytes of an incomplete header: Beast needs the whole header at once
+  std::string pending_;  // the header so far: Beast is given it once it is whole
   bool decided_ = false;
   RoutedRequest result_;
 };

@@ -234,16 +234,6 @@ std::string hex_id(std::uint32_t can_id) {
 
 }  // namespace
 
-TextFormat negotiate_format(std::string_view accept_header) {
-  return accept_header.find("application/openmetrics-text") != std::string_view::npos ? TextFormat::openmetrics
-                                                                                      : TextFormat::prometheus_0_0_4;
-}
-
-std::string_view content_type(TextFormat format) {
-  return format == TextFormat::openmetrics ? "application/openmetrics-text; version=1.0.0; charset=utf-8"
-                                           : "text/plain; version=0.0.4; charset=utf-8";
-}
-
 std::string_view to_string(MetricType type) {
   switch (type) {
     case MetricType::counter: return "counter";

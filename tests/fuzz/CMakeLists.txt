@@ -94,6 +94,10 @@ rimu_add_fuzz_target(slcan SOURCES slcan_fuzz.cpp LIBS rimu_transport_codec DICT
 rimu_add_fuzz_target(sample_codec SOURCES sample_codec_fuzz.cpp LIBS rimu_transport_codec)
 rimu_add_fuzz_target(request_line SOURCES request_line_fuzz.cpp LIBS rimu_health_server
                      DICT dict/request_line.dict)
+# The metrics endpoint's request reader (Beast's HTTP parser and the routing), past its 8 KiB
+# header bound.
+rimu_add_fuzz_target(metrics_request SOURCES metrics_request_fuzz.cpp LIBS rimu_metrics
+                     DICT dict/metrics_request.dict MAX_LEN 12000)
 # The configuration and the pipeline, through the daemon's libraries.
 rimu_add_fuzz_target(config SOURCES config_fuzz.cpp pipeline_invariants.cpp published_objects.cpp
                      LIBS rimu_daemon_pipeline DICT dict/config.dict)

@@ -43,7 +43,17 @@ TEST(MetricsRequest, OtherPathsAre404AndOtherMethods405) {
 }
 
 TEST(MetricsRequest, GarbageIsABadRequest) {
-  EXPECT_EQ(read_whole("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03\r\n\r\n").route, Route::bad_request);
+  using namespace std::string_literals;
+  EXPECT_EQ(read_whole("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03\r\n\r\n"s).route, Route::bad_request);
+  // A bare CR inside the header is refused however the bytes are split (tests/fuzz found a
+  // split that Beast's resumed parse let through as unfinished).
+  const std::string bare_cr = "GET /metrics HTTP/1.1\rHost: x\r\n\r\n";
+  EXPECT_EQ(read_whole(bare_cr).route, Route::bad_request);
+  RequestReader pieces;
+  EXPECT_FALSE(pieces.feed(bare_cr.substr(0, 8)));
+  EXPECT_FALSE(pieces.feed(bare_cr.substr(8, 20)));
+  EXPECT_TRUE(pieces.feed(bare_cr.substr(28)));
+  EXPECT_EQ(pieces.result().route, Route::bad_request);
   EXPECT_EQ(read_whole("GET /metrics SPDY/3\r\n\r\n").route, Route::bad_request);
   EXPECT_EQ(read_whole("GET /metrics HTTP/1.1\r\nNo colon here\r\n\r\n").route, Route::bad_request);
 }
