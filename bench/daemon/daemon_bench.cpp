@@ -6,9 +6,12 @@
 //   HealthObject          one HEALTH object built and serialised.
 //   LiveVirtualSocketpair 7 nodes at 1 kHz in real time over a socketpair into a VirtualSource
 //                         in an io_context, a real health socket with or without a watcher:
-//                         the io thread's CPU share and frame-receipt-to-push latency.
+//                         the io thread's CPU share and frame-receipt-to-push latency; and
+//                         with a scraper fetching /metrics from the same loop at 10 Hz.
+//   MetricsRender         one /metrics page rendered (OpenMetrics) from the sample's pipeline.
 #include <benchmark/benchmark.h>
 
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -28,6 +31,8 @@
 #include "daemon/app/health_service.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/json/health_json.hpp"
+#include "daemon/metrics/metrics_server.hpp"
+#include "daemon/metrics/metrics_text.hpp"
 #include "daemon/pipeline/pipeline.hpp"
 #include "drivers/transport/sample_codec.hpp"
 #include "replay/virtual_source.hpp"
@@ -114,6 +119,44 @@ void BM_HealthObject(benchmark::State& state) {
 }
 BENCHMARK(BM_HealthObject)->Unit(benchmark::kMicrosecond);
 
+void BM_MetricsRender(benchmark::State& state) {
+  Pipeline pipeline(rimu::daemon::embedded_default_config());
+  for (const ReceivedFrame& f : frames()) pipeline.receive(f);
+  std::string page;
+  for (auto _ : state) {
+    rimu::daemon::metrics::render(pipeline, {"bench"}, {}, rimu::daemon::metrics::TextFormat::openmetrics, page);
+    benchmark::DoNotOptimize(page.data());
+  }
+  state.counters["bytes"] = static_cast<double>(page.size());
+}
+BENCHMARK(BM_MetricsRender)->Unit(benchmark::kMicrosecond);
+
+// GET /metrics every period until stop, as Prometheus does (one connection per scrape here,
+// which costs the server an accept more than a keep-alive scraper would).
+std::uint64_t scrape_until(std::uint16_t port, std::chrono::milliseconds period, const std::atomic<bool>& stop) {
+  std::uint64_t pages = 0;
+  auto next = std::chrono::steady_clock::now();
+  while (!stop) {
+    next += period;
+    std::this_thread::sleep_until(next);
+    const int c = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(c, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+      const char req[] = "GET /metrics HTTP/1.1\r\nAccept: application/openmetrics-text\r\n\r\n";
+      (void)::write(c, req, sizeof(req) - 1);
+      char buf[65536];
+      std::size_t got = 0;
+      for (ssize_t n = 0; (n = ::read(c, buf, sizeof(buf))) > 0;) got += static_cast<std::size_t>(n);
+      pages += got > 0 ? 1 : 0;
+    }
+    ::close(c);
+  }
+  return pages;
+}
+
 std::int64_t realtime_ns() {
   timespec ts{};
   ::clock_gettime(CLOCK_REALTIME, &ts);
@@ -157,6 +200,7 @@ void feed_nodes(int fd, double seconds, std::atomic<bool>& stop) {
 void BM_LiveVirtualSocketpair(benchmark::State& state) {
   const double seconds = static_cast<double>(state.range(0));
   const bool with_watcher = state.range(1) != 0;
+  const std::int64_t scrape_hz = state.range(2);
   DaemonConfig config = rimu::daemon::load_config_text("[imu]\nsample_rate_hz = 1000\n", "bench");
   for (auto _ : state) {
     boost::asio::io_context io;
@@ -173,6 +217,12 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
     rimu::daemon::HealthServer server(io, settings, service);
     server.start();
     outputs.publish_to(&server);
+    rimu::daemon::metrics::MetricsServer metrics(
+        io, {},
+        [&](rimu::daemon::metrics::TextFormat f, const rimu::daemon::metrics::EndpointCounters& c, std::string& page) {
+          rimu::daemon::metrics::render(pipeline, {"bench"}, c, f, page);
+        });
+    metrics.start();
     std::int64_t trigger_ns = 0;
     pipeline.set_epoch_listener([&](const EpochReport& r) {
       outputs.on_epoch(r);
@@ -190,6 +240,7 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
     source.on_status([&](const std::string&, const rimu::drivers::SourceStatus& s) {
       if (s.state == rimu::drivers::SourceState::down) {
         server.stop();
+        metrics.stop();
         io.stop();
       }
     });
@@ -209,6 +260,10 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
       }
       ::close(c);
     });
+    std::uint64_t scrapes = 0;
+    std::thread scraper([&] {
+      if (scrape_hz > 0) scrapes = scrape_until(metrics.port(), std::chrono::milliseconds(1000 / scrape_hz), stop);
+    });
     std::thread feeder([&] {
       feed_nodes(fds[1], seconds, stop);
       ::close(fds[1]);
@@ -221,11 +276,13 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
     stop = true;
     feeder.join();
     watcher.join();
+    scraper.join();
     ::unlink(settings.unix_path.c_str());
     ::rmdir(dir);
     state.SetIterationTime(wall);
     state.counters["cpu_percent"] = 100.0 * cpu / wall;
     state.counters["epochs"] = static_cast<double>(pipeline.epochs());
+    state.counters["scrapes"] = static_cast<double>(scrapes);
     state.counters["push_p50_us"] = static_cast<double>(pipeline.push_latency().quantile_ns(0.5)) / 1000.0;
     state.counters["push_p99_us"] = static_cast<double>(pipeline.push_latency().quantile_ns(0.99)) / 1000.0;
     state.counters["push_max_us"] = static_cast<double>(pipeline.push_latency().max_ns()) / 1000.0;
@@ -234,9 +291,10 @@ void BM_LiveVirtualSocketpair(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LiveVirtualSocketpair)
-    ->Args({10, 0})
-    ->Args({10, 1})
-    ->ArgNames({"seconds", "watcher"})
+    ->Args({10, 0, 0})
+    ->Args({10, 1, 0})
+    ->Args({10, 0, 10})
+    ->ArgNames({"seconds", "watcher", "scrape_hz"})
     ->Iterations(1)
     ->UseManualTime()
     ->Unit(benchmark::kSecond);

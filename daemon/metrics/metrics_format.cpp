@@ -4,7 +4,7 @@ namespace rimu::daemon::metrics {
 
 TextFormat negotiate_format(std::string_view accept_header) {
   return accept_header.find("application/openmetrics-text") != std::string_view::npos ? TextFormat::openmetrics
-                                                                                       : TextFormat::prometheus_0_0_4;
+                                                                                      : TextFormat::prometheus_0_0_4;
 }
 
 std::string_view content_type(TextFormat format) {
