@@ -91,7 +91,12 @@ void read_metrics(const StrictTable& root, DaemonConfig& c) {
     return;
   }
   std::string host = listen.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  } else if (host.find(':') != std::string::npos) {
+    refuse("is ambiguous: an IPv6 address takes brackets, \"[::1]:9464\"");
+    return;
+  }
   const std::string port_text = listen.substr(colon + 1);
   char* end = nullptr;
   const long port = std::strtol(port_text.c_str(), &end, 10);
