@@ -167,7 +167,15 @@ void MetricsServer::answer(Session& session) {
   }
   ++counters_.scrapes;
   std::string page;
-  renderer_(request.format, counters_, page);
+  try {
+    renderer_(request.format, counters_, page);
+  } catch (const std::exception&) {
+    // Out of memory, most likely: this scrape fails (the connection closes unanswered and
+    // Prometheus marks it down), the daemon goes on.
+    ++counters_.rejected_requests;
+    session.close();
+    return;
+  }
   std::string head = response_head(Route::metrics, content_type(request.format), page.size());
   session.respond(std::move(head), std::move(page));
 }
