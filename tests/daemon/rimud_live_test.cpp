@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <poll.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <signal.h>
@@ -291,5 +293,62 @@ void run_outage(std::int64_t slower_after_ns) {
 
 TEST(RimudLive, NodesAreFreshAgainAfterABusOutage) { run_outage(0); }
 TEST(RimudLive, NodesAreFreshAgainAfterAnOutageThatLeavesTheirPathSlower) { run_outage(300'000'000); }
+
+// One GET /metrics over loopback TCP: the whole reply, or "" if it did not come in 10 s.
+std::string get_metrics(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string reply;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+    const std::string req = "GET /metrics HTTP/1.1\r\nHost: x\r\n\r\n";
+    (void)::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
+    char buf[8192];
+    for (;;) {
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 10'000) != 1) break;
+      const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+      if (n <= 0) break;
+      reply.append(buf, static_cast<std::size_t>(n));
+    }
+  }
+  ::close(fd);
+  return reply;
+}
+
+// The live daemon serves /metrics ([metrics] listen, port 0: the one it logs) while the
+// sample plays on its bus: the node-3 fault, the source's frames and the live-only latency
+// histogram are on the page, and the endpoint goes with the daemon at SIGTERM.
+TEST(RimudLive, ServesMetricsWhileFramesArrive) {
+  Played played;
+  rimu::test::LiveRimud rig("rimud-live-metrics", "\n[metrics]\nlisten = \"127.0.0.1:0\"\n");
+  rimu::test::RunningProcess& daemon = rig.daemon();
+  const std::string serving = "rimud: metrics: serving http://127.0.0.1:";
+  ASSERT_TRUE(daemon.stderr_shows(serving)) << daemon.err();
+  const std::string err = daemon.err();
+  const int port = std::stoi(err.substr(err.find(serving) + serving.size()));
+  rig.start_feeding([&](int writer, const std::atomic<bool>& stop) {
+    play_sample(
+        writer, static_cast<std::int64_t>(kFeedSeconds * 1e9), [](std::int64_t at_ns) { return at_ns; }, played, &stop);
+  });
+  std::string page;
+  const bool isolated = rimu::test::wait_until(
+      [&] {
+        page = get_metrics(port);
+        return page.find("rimud_sensor_state{sensor=\"3\",node=\"0x103\",state=\"faulty\"} 1\n") != std::string::npos;
+      },
+      std::chrono::seconds(30));
+  EXPECT_TRUE(isolated) << "node 3's bias (from 4 s) never showed on /metrics\n" << page << daemon.err();
+  EXPECT_TRUE(page.starts_with("HTTP/1.1 200 OK\r\n")) << page;
+  EXPECT_NE(page.find("rimud_source_up{source=\"vbus0\"} 1\n"), std::string::npos) << page;
+  EXPECT_EQ(page.find("rimud_frames_total{source=\"vbus0\"} 0\n"), std::string::npos) << page;
+  EXPECT_EQ(page.find("rimud_epoch_latency_seconds_count 0\n"), std::string::npos) << "no live latency\n" << page;
+  rig.finish_feeding();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(10'000), 0) << daemon.err();
+  EXPECT_EQ(get_metrics(port), "");
+}
 
 }  // namespace
