@@ -18,8 +18,9 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
 
+#include "daemon/metrics/endpoint_counters.hpp"
+#include "daemon/metrics/metrics_format.hpp"
 #include "daemon/metrics/metrics_request.hpp"
-#include "daemon/metrics/metrics_text.hpp"
 
 namespace rimu::daemon::metrics {
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "daemon/metrics/endpoint_counters.hpp"
 #include "daemon/metrics/metrics_format.hpp"
 #include "daemon/pipeline/pipeline.hpp"
 
@@ -30,13 +31,6 @@ struct MetricFamily {
 };
 
 std::span<const MetricFamily> metric_families();
-
-// What the endpoint counts of itself; the HTTP server fills it in.
-struct EndpointCounters {
-  std::uint64_t scrapes = 0;
-  std::uint64_t refused_over_limit = 0;  // connections closed at once: too many open
-  std::uint64_t rejected_requests = 0;   // answered 4xx, or closed for size or time
-};
 
 struct BuildInfo {
   std::string_view version;

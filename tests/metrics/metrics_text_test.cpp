@@ -105,7 +105,9 @@ TEST(MetricsText, OpenMetricsHasUnitsAndEofAndThe004TextHasNeither) {
     EXPECT_EQ(om.find("# HELP " + std::string(f.name) + " ", help + 1), std::string::npos) << f.name;
     EXPECT_NE(om.find("# TYPE " + std::string(f.name) + " " + std::string(to_string(f.type)) + "\n", help),
               std::string::npos);
-    if (!f.unit.empty()) EXPECT_TRUE(f.name.ends_with("_" + std::string(f.unit))) << f.name;
+    if (!f.unit.empty()) {
+      EXPECT_TRUE(f.name.ends_with("_" + std::string(f.unit))) << f.name;
+    }
     at = help;
   }
 }
