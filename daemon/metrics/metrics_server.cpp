@@ -103,7 +103,7 @@ class MetricsServer::Session : public std::enable_shared_from_this<MetricsServer
 };
 
 MetricsServer::MetricsServer(asio::io_context& io, ServerSettings settings, Renderer renderer)
-    : io_(io), settings_(std::move(settings)), renderer_(std::move(renderer)), acceptor_(io), accept_retry_(io) {
+    : settings_(std::move(settings)), renderer_(std::move(renderer)), acceptor_(io), accept_retry_(io) {
   const std::string where = settings_.address + " port " + std::to_string(settings_.port);
   boost::system::error_code ec;
   const asio::ip::address address = asio::ip::make_address(settings_.address, ec);

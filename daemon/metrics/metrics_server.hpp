@@ -57,7 +57,6 @@ class MetricsServer {
   void answer(Session& session);
   void finished(Session* session);
 
-  boost::asio::io_context& io_;
   ServerSettings settings_;
   Renderer renderer_;
   boost::asio::ip::tcp::acceptor acceptor_;
