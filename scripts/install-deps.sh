@@ -20,6 +20,7 @@ packages=(
   mmdebstrap
   time
   python3-jsonschema python3-setuptools python3-wheel
+  prometheus
 )
 
 case "${1:-}" in

@@ -20,6 +20,7 @@
 #include "daemon/app/health_outputs.hpp"
 #include "daemon/app/health_service.hpp"
 #include "daemon/app/journal_nodes.hpp"
+#include "daemon/app/metrics_endpoint.hpp"
 #include "daemon/app/server_settings.hpp"
 #include "daemon/app/stderr_writer.hpp"
 #include "daemon/app/termination_signals.hpp"
@@ -107,6 +108,7 @@ class LiveDaemon {
   PipelineHealthService service_;
   std::unique_ptr<HealthServer> server_;
   std::unique_ptr<HealthJournal> journal_;  // under systemd only: transitions to journald
+  std::unique_ptr<metrics::MetricsServer> metrics_;
   std::vector<std::unique_ptr<drivers::FrameSource>> sources_;
   ServiceNotifier notifier_;
   boost::asio::steady_timer deadline_timer_;
@@ -264,6 +266,7 @@ void LiveDaemon::shutdown(const char* why) {
   watchdog_timer_.cancel();
   if (recorder_) recorder_->drain();
   if (server_) server_->stop();
+  if (metrics_) metrics_->stop();
   boost::system::error_code ignored;
   signals_.cancel(ignored);
   // From here to exit no handler waits: a further SIGTERM stays pending, not fatal.
@@ -319,6 +322,12 @@ int LiveDaemon::run() {
       return kExitUnavailable;
     }
     outputs_.publish_to(server_.get());
+  }
+  try {
+    metrics_ = start_metrics_endpoint(io_, config_, pipeline_, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "rimud: " << e.what() << std::endl;
+    return kExitUnavailable;
   }
 
   if (stderr_is_journal()) {

@@ -13,6 +13,7 @@
 #include "daemon/app/epoch_csv.hpp"
 #include "daemon/app/health_service.hpp"
 #include "daemon/app/replay_summary.hpp"
+#include "daemon/app/metrics_endpoint.hpp"
 #include "daemon/app/server_settings.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/json/health_json.hpp"
@@ -214,6 +215,13 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     }
     outputs.publish_to(server.get());
   }
+  std::unique_ptr<metrics::MetricsServer> metrics_server;
+  try {
+    metrics_server = start_metrics_endpoint(io, config, *pipeline, err);
+  } catch (const std::exception& e) {
+    err << "rimud: " << e.what() << "\n";
+    return kExitUnavailable;
+  }
   std::optional<EpochCsv> epoch_csv;
   if (cl.epoch_csv_path) {
     try {
@@ -255,6 +263,7 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
   ReplayLifetime lifetime(io, [&] {
     finish();
     if (server) server->stop();
+    if (metrics_server) metrics_server->stop();
     io.stop();
   });
   replay->start([&] {
