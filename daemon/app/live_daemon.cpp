@@ -22,6 +22,7 @@
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
 #include "daemon/pipeline/pipeline.hpp"
+#include "daemon/pipeline/schedule_clock.hpp"
 #include "daemon/recorder/recorder.hpp"
 #include "daemon/service/privilege_drop.hpp"
 #include "daemon/service/service_notifier.hpp"
@@ -33,7 +34,8 @@
 namespace rimu::daemon {
 namespace {
 
-using drivers::realtime_now_ns;
+// Both clocks, read back to back (two vDSO calls, tens of nanoseconds).
+HostClockReading read_host_clocks() { return {drivers::realtime_now_ns(), drivers::monotonic_now_ns()}; }
 
 std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, const SourceConfig& s,
                                                   std::uint16_t index) {
@@ -67,6 +69,7 @@ class LiveDaemon {
   LiveDaemon(const DaemonConfig& config, const CommandLine& cl)
       : config_(config),
         cl_(cl),
+        clock_(read_host_clocks()),
         pipeline_(config_),
         outputs_(pipeline_),
         service_(pipeline_, nullptr),
@@ -87,10 +90,12 @@ class LiveDaemon {
   void on_hangup();
   void shutdown(const char* why);
   std::string summary() const;
+  std::int64_t schedule_now_ns();
 
   DaemonConfig config_;
   const CommandLine& cl_;
   boost::asio::io_context io_;
+  ScheduleClock clock_;
   Pipeline pipeline_;
   HealthOutputs outputs_;
   std::unique_ptr<Recorder> recorder_;
@@ -110,18 +115,29 @@ class LiveDaemon {
   std::string config_text_;  // the effective configuration, to tell a SIGHUP what changed
 };
 
+// The recorder logs the frame's wall-clock stamp; the pipeline gets it on the schedule clock.
 void LiveDaemon::on_frame(const drivers::ReceivedFrame& frame) {
   if (recorder_) recorder_->record_frame(frame);
   ++frames_since_ping_;
-  trigger_ns_ = frame.host_time_ns;
-  pipeline_.receive(frame);
+  const HostClockReading now = read_host_clocks();
+  pipeline_.set_wall_offset_ns(clock_.wall_offset_ns(now));
+  drivers::ReceivedFrame scheduled = frame;
+  scheduled.host_time_ns = clock_.frame_time_ns(frame.host_time_ns, now);
+  trigger_ns_ = scheduled.host_time_ns;
+  pipeline_.receive(scheduled);
   arm_deadline();
+}
+
+std::int64_t LiveDaemon::schedule_now_ns() {
+  const HostClockReading now = read_host_clocks();
+  pipeline_.set_wall_offset_ns(clock_.wall_offset_ns(now));
+  return clock_.now_ns(now);
 }
 
 void LiveDaemon::on_epoch(const EpochReport& report) {
   outputs_.on_epoch(report);
   ++epochs_since_ping_;
-  pipeline_.record_push_latency(realtime_now_ns() - trigger_ns_);
+  pipeline_.record_push_latency(clock_.now_ns(read_host_clocks()) - trigger_ns_);
 }
 
 // The latency budget of the next epoch runs out even when no frame comes (every node
@@ -130,13 +146,13 @@ void LiveDaemon::arm_deadline() {
   const std::optional<std::int64_t> deadline = pipeline_.next_deadline_ns();
   if (!deadline || deadline == armed_deadline_ns_) return;
   armed_deadline_ns_ = deadline;
-  const std::int64_t delay_ns = std::max<std::int64_t>(0, *deadline - realtime_now_ns());
+  const std::int64_t delay_ns = std::max<std::int64_t>(0, *deadline - clock_.now_ns(read_host_clocks()));
   deadline_timer_.expires_after(std::chrono::nanoseconds(delay_ns));
   deadline_timer_.async_wait([this, d = *deadline](const boost::system::error_code& ec) {
     if (ec || stopping_ || armed_deadline_ns_ != d) return;
     armed_deadline_ns_.reset();
     trigger_ns_ = d;
-    pipeline_.advance(std::max(realtime_now_ns(), d));
+    pipeline_.advance(std::max(schedule_now_ns(), d));
     arm_deadline();
   });
 }

@@ -10,7 +10,10 @@ namespace {
 
 using nlohmann::json;
 
-json time_or_null(std::int64_t ns) { return ns == 0 ? json(nullptr) : json(replay::iso_time_string(ns)); }
+// Pipeline times in the wall clock's terms (Pipeline::wall_time_ns); 0 is "never".
+json time_or_null(const Pipeline& p, std::int64_t ns) {
+  return ns == 0 ? json(nullptr) : json(replay::iso_time_string(p.wall_time_ns(ns)));
+}
 
 json frame_counts(const drivers::FrameCounts& f) {
   return json{{"samples", f.samples},
@@ -36,7 +39,7 @@ void add(drivers::FrameCounts& sum, const drivers::FrameCounts& f) {
   sum.no_value += f.no_value;
 }
 
-json bus_state(const drivers::BusState& b) {
+json bus_state(const Pipeline& p, const drivers::BusState& b) {
   return json{{"error_warning", b.error_warning},
               {"error_passive", b.error_passive},
               {"bus_off", b.bus_off},
@@ -55,8 +58,8 @@ json bus_state(const drivers::BusState& b) {
               {"bus_errors", b.bus_errors},
               {"tx_error_count", b.tx_error_count},
               {"rx_error_count", b.rx_error_count},
-              {"last_error_frame", time_or_null(b.last_error_frame_ns)},
-              {"last_change", time_or_null(b.last_change_ns)}};
+              {"last_error_frame", time_or_null(p, b.last_error_frame_ns)},
+              {"last_change", time_or_null(p, b.last_change_ns)}};
 }
 
 json latency(const LatencyHistogram& h) {
@@ -104,7 +107,7 @@ json health_object(const Pipeline& p) {
     sensors.push_back(json{{"id", k + 1},
                            {"state", fdi::to_string(s.state)},
                            {"reason", fdi::to_string(s.reason)},
-                           {"since", time_or_null(s.since_ns)},
+                           {"since", time_or_null(p, s.since_ns)},
                            {"fault_estimate", s.fault_estimate_mps2},
                            {"bias_estimate", s.bias_estimate_mps2},
                            {"confidence", s.confidence},
@@ -122,7 +125,7 @@ json health_object(const Pipeline& p) {
   }
   return json{
       {protocol::kClassKey, protocol::kClassHealth},
-      {"time", known ? json(replay::iso_time_string(h.time_ns)) : json(nullptr)},
+      {"time", known ? json(replay::iso_time_string(p.wall_time_ns(h.time_ns))) : json(nullptr)},
       {"epoch", known ? h.epoch : 0},
       {"method", fdi::to_string(p.config().fdi.detector)},
       {"sensors", std::move(sensors)},
@@ -152,7 +155,7 @@ json stats_object(const Pipeline& p) {
     json s{{"name", v.name},
            {"frames", frame_counts(t.frames)},
            {"foreign_samples", t.foreign_samples},
-           {"bus", bus_state(t.bus)},
+           {"bus", bus_state(p, t.bus)},
            {"level", to_string(p.bus_level(i))}};
     if (v.source != nullptr) {
       const drivers::SourceCounters& c = v.source->counters();
@@ -206,7 +209,7 @@ json stats_object(const Pipeline& p) {
   const drivers::alignment::AlignerStats& as = a.stats();
   return json{
       {protocol::kClassKey, protocol::kClassStats},
-      {"time", p.has_health() ? json(replay::iso_time_string(p.health().time_ns)) : json(nullptr)},
+      {"time", p.has_health() ? json(replay::iso_time_string(p.wall_time_ns(p.health().time_ns))) : json(nullptr)},
       {"epochs", p.epochs()},
       {"health_changes", p.health_changes()},
       {"epochs_skipped", as.epochs_skipped},

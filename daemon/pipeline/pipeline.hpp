@@ -17,6 +17,7 @@
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/pipeline/latency_histogram.hpp"
 #include "drivers/alignment/epoch_aligner.hpp"
+#include "drivers/alignment/saturating_time.hpp"
 #include "drivers/can_frame.hpp"
 #include "drivers/transport/frame_source.hpp"
 #include "drivers/transport/sample_router.hpp"
@@ -64,8 +65,9 @@ class Pipeline {
   // the state from before it, then the frame is decoded, routed and handed to the aligner,
   // then the epochs it completes. Returns the number of epochs emitted.
   std::size_t receive(const drivers::ReceivedFrame& frame);
-  // Emits every epoch that is due at now_host_ns (CLOCK_REALTIME ns: the receive time of the
-  // frame just handled, or the current time when a deadline timer fires), runs the health
+  // Emits every epoch that is due at now_host_ns (host ns: the receive time of the frame just
+  // handled, or the current time when a deadline timer fires; the log's CLOCK_REALTIME in a
+  // replay, the schedule clock live), runs the health
   // engine on each and calls the listener. Returns the number of epochs.
   std::size_t advance(std::int64_t now_host_ns);
   // The host time at which the next epoch falls due even if no frame arrives (its latency
@@ -74,6 +76,15 @@ class Pipeline {
 
   // Clears the latched fault of a sensor (1-based). The message says what changed, or why not.
   bool reset_sensor(int sensor_1based, std::string& message);
+
+  // The live daemon runs the pipeline on its schedule clock (schedule_clock.hpp) and tells it
+  // how far the wall clock is from it; HEALTH and STATS print times through wall_time_ns, so
+  // they follow the wall clock through a step. Zero (the default, and always in a replay):
+  // times print as they came in.
+  void set_wall_offset_ns(std::int64_t offset_ns) { wall_offset_ns_ = offset_ns; }
+  std::int64_t wall_time_ns(std::int64_t pipeline_ns) const {
+    return drivers::alignment::saturating_add(pipeline_ns, wall_offset_ns_);
+  }
 
   // For the live daemon to record frame-receipt-to-push latency (it has the clock).
   void record_push_latency(std::int64_t latency_ns) { push_latency_.record(latency_ns); }
@@ -110,6 +121,7 @@ class Pipeline {
   std::uint64_t changes_ = 0;
   std::vector<BusLevel> last_bus_levels_;  // per source, at the previous epoch
   std::int64_t last_frame_ns_ = 0;
+  std::int64_t wall_offset_ns_ = 0;
   LatencyHistogram alignment_wait_;
   LatencyHistogram push_latency_;
 };

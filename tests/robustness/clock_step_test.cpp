@@ -1,0 +1,229 @@
+// The wall clock stepped under the live daemon (docs/robustness.md, "wall clock stepped"):
+// boards without an RTC, NTP or GPS setting the clock, `date -s`. The pipeline runs on the
+// schedule clock (daemon/pipeline/schedule_clock.hpp); here a simulated host steps
+// CLOCK_REALTIME either way under a loop that does what LiveDaemon::on_frame and
+// arm_deadline do, on a silent bus and on a busy one. The real daemon with `date -s` is
+// tests/system/daemon/steps/70-clock-step.sh.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/config/config_loader.hpp"
+#include "daemon/json/health_json.hpp"
+#include "daemon/pipeline/pipeline.hpp"
+#include "daemon/pipeline/schedule_clock.hpp"
+#include "replay/iso_time.hpp"
+#include "tests/robustness/node_traffic.hpp"
+
+namespace rimu::robustness {
+namespace {
+
+using daemon::HostClockReading;
+using daemon::ScheduleClock;
+using fdi::SensorState;
+
+constexpr int kNodes = 7;
+constexpr double kRate_hz = 100.0;
+constexpr std::int64_t kBoot_ns = 5'000'000'000;  // CLOCK_MONOTONIC when the run starts
+
+// CLOCK_MONOTONIC, and CLOCK_REALTIME as monotonic plus an offset the test steps. At the
+// start the wall clock reads NodeTraffic's kStart_ns.
+struct SimulatedHost {
+  std::int64_t monotonic_ns = kBoot_ns;
+  std::int64_t wall_minus_monotonic_ns = kStart_ns - kBoot_ns;
+  HostClockReading read() const { return {monotonic_ns + wall_minus_monotonic_ns, monotonic_ns}; }
+};
+
+struct Emitted {
+  std::int64_t monotonic_ns;  // when the loop emitted it
+  std::int64_t epoch_ns;      // its time on the schedule clock
+  bool all_stale;
+  bool all_ok;
+};
+
+// The live loop on a simulated host: frames stamped by the "kernel" with the wall clock at
+// the instant they arrive, the deadline timer a steady timer armed for (deadline - now).
+struct SimulatedLoop {
+  SimulatedHost host;
+  ScheduleClock clock{host.read()};
+  daemon::Pipeline pipeline{daemon::embedded_default_config()};
+  NodeTraffic traffic{kNodes, kRate_hz};
+  std::vector<Emitted> emitted;
+  std::int64_t last_frame_monotonic_ns = 0;
+
+  SimulatedLoop() {
+    pipeline.set_epoch_listener([this](const daemon::EpochReport& r) {
+      bool stale = true;
+      bool ok = true;
+      for (int k = 0; k < kNodes; ++k) {
+        const SensorState s = r.health.sensors[static_cast<std::size_t>(k)].state;
+        stale = stale && s == SensorState::stale;
+        ok = ok && s == SensorState::ok;
+      }
+      emitted.push_back({host.monotonic_ns, r.epoch.host_time_ns, stale, ok});
+    });
+  }
+
+  // NodeTraffic's host times are the true instants, on the clock that read kStart_ns at boot.
+  static std::int64_t monotonic_of(std::int64_t true_ns) { return true_ns - (kStart_ns - kBoot_ns); }
+
+  void run_timers_until(std::int64_t monotonic_limit_ns) {
+    while (const std::optional<std::int64_t> d = pipeline.next_deadline_ns()) {
+      const std::int64_t delay_ns = std::max<std::int64_t>(0, *d - clock.now_ns(host.read()));
+      if (host.monotonic_ns + delay_ns > monotonic_limit_ns) break;
+      host.monotonic_ns += delay_ns;
+      const HostClockReading now = host.read();
+      pipeline.set_wall_offset_ns(clock.wall_offset_ns(now));
+      pipeline.advance(std::max(clock.now_ns(now), *d));
+    }
+    host.monotonic_ns = std::max(host.monotonic_ns, monotonic_limit_ns);
+  }
+
+  void rounds(std::int64_t from, std::int64_t to) {
+    for (std::int64_t r = from; r < to; ++r) {
+      for (drivers::ReceivedFrame f : traffic.round(r)) {
+        run_timers_until(monotonic_of(f.host_time_ns));
+        const HostClockReading now = host.read();
+        f.host_time_ns = now.realtime_ns;  // SO_TIMESTAMPNS
+        pipeline.set_wall_offset_ns(clock.wall_offset_ns(now));
+        f.host_time_ns = clock.frame_time_ns(f.host_time_ns, now);
+        pipeline.receive(f);
+        last_frame_monotonic_ns = host.monotonic_ns;
+      }
+    }
+  }
+  std::int64_t monotonic_at(double seconds) const { return kBoot_ns + std::llround(seconds * 1e9); }
+};
+
+// From the last frame to the first epoch with every sensor stale, by the monotonic clock.
+std::optional<std::int64_t> time_to_all_stale(const SimulatedLoop& loop, std::int64_t silent_from_ns) {
+  for (const Emitted& e : loop.emitted) {
+    if (e.monotonic_ns >= silent_from_ns && e.all_stale) return e.monotonic_ns - silent_from_ns;
+  }
+  return std::nullopt;
+}
+
+// Every sensor goes silent after 3 s of traffic; the wall clock steps by step_ns 5 ms after
+// the last frame. Returns the loop after 3 s of silence.
+std::unique_ptr<SimulatedLoop> silent_bus_with_step(std::int64_t step_ns) {
+  auto run = std::make_unique<SimulatedLoop>();
+  SimulatedLoop& loop = *run;
+  loop.rounds(0, 300);
+  for (int k = 1; k <= kNodes; ++k) loop.traffic.node(k).silent = true;
+  loop.run_timers_until(loop.monotonic_at(3.005));
+  loop.host.wall_minus_monotonic_ns += step_ns;
+  loop.run_timers_until(loop.monotonic_at(6.0));
+  return run;
+}
+
+class SilentBusStep : public ::testing::TestWithParam<std::int64_t> {};
+
+TEST_P(SilentBusStep, NodesGoStaleAsSoonAsWithoutAStepAndHealthTimesFollowTheWallClock) {
+  const std::int64_t step_ns = GetParam();
+  const std::unique_ptr<SimulatedLoop> reference_run = silent_bus_with_step(0);
+  const std::unique_ptr<SimulatedLoop> stepped_run = silent_bus_with_step(step_ns);
+  const SimulatedLoop& reference = *reference_run;
+  const SimulatedLoop& stepped = *stepped_run;
+  const std::int64_t last_frame_ns = reference.last_frame_monotonic_ns;
+  ASSERT_EQ(stepped.last_frame_monotonic_ns, last_frame_ns);
+
+  const std::optional<std::int64_t> unstepped = time_to_all_stale(reference, last_frame_ns);
+  const std::optional<std::int64_t> after_step = time_to_all_stale(stepped, last_frame_ns);
+  ASSERT_TRUE(unstepped.has_value());
+  ASSERT_TRUE(after_step.has_value()) << "no all-stale epoch in 3 s of silence after a step of " << step_ns << " ns";
+  EXPECT_LT(*unstepped, 1'000'000'000);
+  EXPECT_EQ(*after_step, *unstepped);
+
+  // Epochs keep coming, one per period, each within the latency budget of its deadline:
+  // neither held back (a backward step) nor bunched up (a forward one).
+  std::size_t silent_epochs = 0;
+  for (std::size_t i = 1; i < stepped.emitted.size(); ++i) {
+    const Emitted& e = stepped.emitted[i];
+    ASSERT_EQ(e.epoch_ns - stepped.emitted[i - 1].epoch_ns, stepped.traffic.period_ns()) << "epoch " << i;
+    const std::int64_t lag_ns = stepped.clock.now_ns({0, e.monotonic_ns}) - e.epoch_ns;
+    ASSERT_LE(lag_ns, 50'000'000) << "epoch " << i << " emitted " << lag_ns << " ns after its time";
+    if (e.monotonic_ns > last_frame_ns) ++silent_epochs;
+  }
+  EXPECT_GE(silent_epochs, 295U);
+  EXPECT_LE(silent_epochs, 300U);
+
+  // HEALTH's time is the epoch's on the wall clock, which has moved by the step.
+  const nlohmann::json health = daemon::health_object(stepped.pipeline);
+  EXPECT_EQ(health["time"], replay::iso_time_string(stepped.emitted.back().epoch_ns + step_ns));
+  for (const auto& s : health["sensors"]) EXPECT_EQ(s["state"], "stale") << s.dump();
+}
+
+INSTANTIATE_TEST_SUITE_P(WallClock, SilentBusStep,
+                         ::testing::Values(std::int64_t{-3600'000'000'000}, std::int64_t{-30'000'000'000},
+                                           std::int64_t{-1'000'000'000}, std::int64_t{1'000'000'000},
+                                           std::int64_t{30'000'000'000}, std::int64_t{3600'000'000'000}));
+
+class BusyBusStep : public ::testing::TestWithParam<std::int64_t> {};
+
+TEST_P(BusyBusStep, EverySensorStaysOkAndNoNodeClockSteps) {
+  const std::int64_t step_ns = GetParam();
+  SimulatedLoop loop;
+  loop.rounds(0, 300);
+  loop.host.wall_minus_monotonic_ns += step_ns;  // between two rounds, frames in flight
+  const std::size_t before = loop.emitted.size();
+  loop.rounds(300, 600);
+
+  ASSERT_GT(loop.emitted.size(), before + 290);
+  for (std::size_t i = before; i < loop.emitted.size(); ++i) {
+    ASSERT_TRUE(loop.emitted[i].all_ok) << "epoch " << i << " after a step of " << step_ns << " ns";
+    ASSERT_EQ(loop.emitted[i].epoch_ns - loop.emitted[i - 1].epoch_ns, loop.traffic.period_ns()) << "epoch " << i;
+  }
+  for (int k = 1; k <= kNodes; ++k) {
+    const drivers::alignment::NodeAlignmentStats s = loop.pipeline.aligner().node_stats(k);
+    EXPECT_EQ(s.clock_steps, 0U) << "node " << k;
+    EXPECT_EQ(s.late, 0U) << "node " << k;
+  }
+  EXPECT_EQ(loop.pipeline.aligner().stats().epochs_skipped, 0U);
+  EXPECT_EQ(loop.pipeline.aligner().stats().grid_resyncs, 0U);
+  const nlohmann::json health = daemon::health_object(loop.pipeline);
+  EXPECT_EQ(health["time"], replay::iso_time_string(loop.emitted.back().epoch_ns + step_ns));
+}
+
+INSTANTIATE_TEST_SUITE_P(WallClock, BusyBusStep,
+                         ::testing::Values(std::int64_t{-30'000'000'000}, std::int64_t{-1'000'000'000},
+                                           std::int64_t{1'000'000'000}, std::int64_t{30'000'000'000}));
+
+TEST(ScheduleClock, ReadsTheWallClockAtTheStartAndNeverStepsAfter) {
+  ScheduleClock clock({kStart_ns, kBoot_ns});
+  EXPECT_EQ(clock.now_ns({kStart_ns + 10, kBoot_ns + 10}), kStart_ns + 10);
+  EXPECT_EQ(clock.wall_offset_ns({kStart_ns + 10, kBoot_ns + 10}), 0);
+  // Stepped back an hour: the schedule goes on, the offset says by how much.
+  const HostClockReading back{kStart_ns - 3'600'000'000'000 + 20, kBoot_ns + 20};
+  EXPECT_EQ(clock.now_ns(back), kStart_ns + 20);
+  EXPECT_EQ(clock.wall_offset_ns(back), -3'600'000'000'000);
+}
+
+TEST(ScheduleClock, AFrameIsPlacedByItsAgeAndAStepBetweenStampAndReadIsBounded) {
+  ScheduleClock clock({kStart_ns, kBoot_ns});
+  const HostClockReading now{kStart_ns + 1'000'000'000, kBoot_ns + 1'000'000'000};
+  // Queued 2 ms in the socket.
+  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 2'000'000, now), kStart_ns + 998'000'000);
+  // Stamped before a backward step, read after: it looks as if from the future; it is placed at the read.
+  const HostClockReading after_back{now.realtime_ns - 30'000'000'000, now.monotonic_ns};
+  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 1'000, after_back), clock.now_ns(after_back));
+  // Stamped before a forward step, read after: it looks 30 s old; no older than the bound.
+  const HostClockReading after_forward{now.realtime_ns + 30'000'000'000, now.monotonic_ns};
+  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 1'000, after_forward),
+            clock.now_ns(after_forward) - ScheduleClock::kMaxFrameAge_ns);
+  // A stamp at either end of time (a virtual source's record) neither overflows nor leaves the bounds.
+  EXPECT_EQ(clock.frame_time_ns(std::numeric_limits<std::int64_t>::min(), now),
+            clock.now_ns(now) - ScheduleClock::kMaxFrameAge_ns);
+  EXPECT_EQ(clock.frame_time_ns(std::numeric_limits<std::int64_t>::max(), now), clock.now_ns(now));
+}
+
+}  // namespace
+}  // namespace rimu::robustness
