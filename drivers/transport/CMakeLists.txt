@@ -15,7 +15,8 @@ add_library(rimu_transport STATIC
   reopening_source.cpp
   socketcan_receive.cpp
   socketcan_source.cpp
-  serial_slcan_source.cpp)
+  serial_slcan_source.cpp
+  device_access.cpp)
 target_link_libraries(rimu_transport
   PUBLIC rimu_transport_codec Boost::headers Threads::Threads
   PRIVATE PkgConfig::LIBSERIALPORT rimud_warnings)

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <utility>
 
+#include "drivers/transport/host_clock.hpp"
+
 namespace rimu::drivers {
 
 ReopeningSource::ReopeningSource(std::string name, std::uint16_t index, std::shared_ptr<Device> device)
@@ -43,7 +45,7 @@ void ReopeningSource::Device::open() {
     fail(error);
     return;
   }
-  backoff_.reset();
+  backoff_.opened();
   ++owner_->mutable_counters().opens;
   owner_->set_status(SourceStatus{SourceState::up, {}, 0, 0});
   start_reading();
@@ -59,6 +61,11 @@ void ReopeningSource::Device::fail(const std::string& error) {
     if (ec || self->owner_ == nullptr) return;
     self->open();
   });
+}
+
+void ReopeningSource::Device::deliver(const ReceivedFrame& frame) {
+  if (backoff_.failures() > 0) backoff_.valid_frame(monotonic_now_ns() / 1'000'000);
+  owner_->deliver(frame);
 }
 
 }  // namespace rimu::drivers

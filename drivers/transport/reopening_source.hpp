@@ -2,7 +2,8 @@
 // The lifecycle every device-backed frame source shares (a SocketCAN interface, a serial slcan
 // adapter): start() opens the device or, when it cannot, reports why, counts the failure and
 // schedules a reopen after RetryBackoff's delay; a device lost while reading goes the same
-// way; an open resets the backoff and reports up; stop() cancels the retry and closes. A
+// way; an open reports up, and valid frames from it for a while reset the backoff
+// (retry_backoff.hpp); stop() cancels the retry and closes. A
 // source supplies only its Device: how to open, read and close that kind of device.
 
 #include "drivers/transport/asio.hpp"
@@ -53,8 +54,9 @@ class ReopeningSource : public FrameSource {
     bool attached() const { return owner_ != nullptr; }
     // Between start() and stop().
     bool running() const { return running_; }
-    // The source's hooks; only while attached().
-    void deliver(const ReceivedFrame& frame) { owner_->deliver(frame); }
+    // The source's hooks; only while attached(). A delivered frame is a valid one: it counts
+    // towards forgiving the device its failures (RetryBackoff::valid_frame).
+    void deliver(const ReceivedFrame& frame);
     SourceCounters& counters() { return owner_->mutable_counters(); }
     std::uint16_t source_index() const { return owner_->index(); }
 

@@ -1,15 +1,19 @@
 #include "drivers/transport/serial_slcan_source.hpp"
 
 #include <libserialport.h>
+#include <boost/asio/write.hpp>
 #include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cerrno>
 #include <cstring>
+#include <optional>
 #include <system_error>
 
+#include "drivers/transport/device_access.hpp"
 #include "drivers/transport/host_clock.hpp"
 
 namespace rimu::drivers {
@@ -35,19 +39,23 @@ std::string serialport_error(sp_return result) {
 
 struct SerialSlcanSource::Impl final : ReopeningSource::Device {
   Impl(boost::asio::io_context& io, SerialSlcanConfig cfg)
-      : Device(io, cfg.retry), config(std::move(cfg)), stream(io) {}
+      : Device(io, cfg.retry), config(std::move(cfg)), stream(io), setup_timer(io) {}
 
   ~Impl() override { close_port(); }
 
   SerialSlcanConfig config;
   sp_port* port = nullptr;
   boost::asio::posix::stream_descriptor stream;  // a dup of the port's descriptor
+  boost::asio::steady_timer setup_timer;
+  std::string pending_setup;  // set-up bytes the tty did not take at the open
   SlcanParser parser;
   std::array<std::byte, 512> buffer{};
 
   void close_port() {
     boost::system::error_code ignored;
-    stream.close(ignored);
+    setup_timer.cancel();
+    stream.close(ignored);  // before the buffer a cancelled write used goes
+    pending_setup.clear();
     if (port != nullptr) {
       sp_close(port);
       sp_free_port(port);
@@ -57,16 +65,47 @@ struct SerialSlcanSource::Impl final : ReopeningSource::Device {
 
   bool is_open() const override { return port != nullptr; }
   void close() override { close_port(); }
-  void start_reading() override { read_some(); }
+  void start_reading() override {
+    if (!pending_setup.empty()) write_pending_setup();
+    read_some();
+  }
   void before_stop() override {
     if (port != nullptr) {
-      // Close the CAN channel so the adapter stops sending into a port nobody reads.
-      (void)sp_blocking_write(port, kSlcanCloseCommand, std::strlen(kSlcanCloseCommand), 100);
+      // Close the CAN channel so the adapter stops sending into a port nobody reads; an
+      // adapter that takes no bytes is not waited for.
+      (void)sp_nonblocking_write(port, kSlcanCloseCommand, std::strlen(kSlcanCloseCommand));
     }
+  }
+
+  // The rest of the set-up, asynchronously, within setup_write_timeout_ms or the port fails.
+  void write_pending_setup() {
+    const std::uint64_t open_number = counters().opens;
+    boost::asio::async_write(
+        stream, boost::asio::buffer(pending_setup),
+        [self = shared_as<Impl>()](const boost::system::error_code& ec, std::size_t) {
+          if (!self->attached() || !self->running() || ec == boost::asio::error::operation_aborted) {
+            return;
+          }
+          self->setup_timer.cancel();
+          if (ec) {
+            self->fail(self->config.port + ": writing the C/S/O set-up failed: " + ec.message());
+            return;
+          }
+          self->pending_setup.clear();
+        });
+    setup_timer.expires_after(std::chrono::milliseconds(config.setup_write_timeout_ms));
+    setup_timer.async_wait([self = shared_as<Impl>(), open_number](const boost::system::error_code& ec) {
+      if (ec || !self->attached() || !self->running() || self->pending_setup.empty()) return;
+      if (self->counters().opens != open_number || !self->is_open()) return;
+      self->fail(self->config.port + ": writing the C/S/O set-up timed out after " +
+                 std::to_string(self->config.setup_write_timeout_ms) + " ms (the adapter takes no bytes)");
+    });
   }
 
   std::string try_open() override {
     const std::string& path = config.port;
+    // After the privilege drop: say who was refused and what lets it in.
+    if (std::optional<std::string> denied = access_denied_reason(path)) return *denied;
     sp_return r = sp_get_port_by_name(path.c_str(), &port);
     if (r != SP_OK) {
       port = nullptr;
@@ -100,14 +139,13 @@ struct SerialSlcanSource::Impl final : ReopeningSource::Device {
           std::pair{sp_flush(port, SP_BUF_BOTH), "flushing the buffers"}}) {
       if (std::string e = step(result, what); !e.empty()) return e;
     }
+    // Never a blocking write on the loop (it waited up to setup_write_timeout_ms for an
+    // adapter that takes no bytes, once per reopen): what the tty's output buffer does not take
+    // now is written by the loop once the descriptor is in it (start_reading).
     const std::string setup = slcan_setup_sequence(config.bitrate);
-    const int written =
-        sp_blocking_write(port, setup.data(), setup.size(), static_cast<unsigned>(config.setup_write_timeout_ms));
+    const int written = sp_nonblocking_write(port, setup.data(), setup.size());
     if (written < 0) return step(static_cast<sp_return>(written), "writing the C/S/O set-up");
-    if (static_cast<std::size_t>(written) != setup.size()) {
-      close_port();
-      return path + ": writing the C/S/O set-up timed out";
-    }
+    pending_setup = setup.substr(static_cast<std::size_t>(written));
     int handle = -1;
     if (std::string e = step(sp_get_port_handle(port, &handle), "getting the descriptor"); !e.empty()) {
       return e;

@@ -20,7 +20,9 @@ struct SerialSlcanConfig {
   int baud = 115200;  // 8N1, no flow control
   SlcanBitrate bitrate = kDefaultSlcanBitrate;
   RetryPolicy retry;
-  int setup_write_timeout_ms = 500;  // for the C/Sn/O sequence
+  // The C/Sn/O sequence is written without blocking; what the tty does not take at once must
+  // be written within this, or the port counts as failed.
+  int setup_write_timeout_ms = 500;
 };
 
 class SerialSlcanSource final : public ReopeningSource {

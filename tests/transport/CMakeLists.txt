@@ -4,6 +4,7 @@
 rimud_add_gtest(transport_test
   SOURCES node_id_map_test.cpp sample_codec_test.cpp bus_state_test.cpp slcan_test.cpp
           sample_router_test.cpp retry_backoff_test.cpp virtual_source_test.cpp device_source_test.cpp
+          device_access_test.cpp reopening_source_test.cpp
   LIBS rimu_transport_codec rimu_transport rimu_replay)
 
 # White-box: the recvmsg / control-message / kernel-struct layer of the SocketCAN source.
