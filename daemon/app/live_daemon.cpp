@@ -120,9 +120,9 @@ void LiveDaemon::on_frame(const drivers::ReceivedFrame& frame) {
   if (recorder_) recorder_->record_frame(frame);
   ++frames_since_ping_;
   const HostClockReading now = read_host_clocks();
-  pipeline_.set_wall_offset_ns(clock_.wall_offset_ns(now));
   drivers::ReceivedFrame scheduled = frame;
   scheduled.host_time_ns = clock_.frame_time_ns(frame.host_time_ns, now);
+  pipeline_.set_wall_offset_ns(clock_.wall_offset_ns(now));
   trigger_ns_ = scheduled.host_time_ns;
   pipeline_.receive(scheduled);
   arm_deadline();
@@ -130,6 +130,7 @@ void LiveDaemon::on_frame(const drivers::ReceivedFrame& frame) {
 
 std::int64_t LiveDaemon::schedule_now_ns() {
   const HostClockReading now = read_host_clocks();
+  clock_.observe(now);
   pipeline_.set_wall_offset_ns(clock_.wall_offset_ns(now));
   return clock_.now_ns(now);
 }

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 
 #include "drivers/alignment/saturating_time.hpp"
 
@@ -25,14 +26,13 @@ struct HostClockReading {
 
 class ScheduleClock {
  public:
-  // The oldest a frame can plausibly be when it is read: the socket's receive queue at the
-  // bus's full rate holds well under this. A wall-clock stamp that looks older (the clock
-  // stepped forward between the kernel's stamp and the read) or newer than the read (it
-  // stepped back) was taken across a step; such a frame is placed at the bound or at the read.
-  static constexpr std::int64_t kMaxFrameAge_ns = 250'000'000;
+  // A change of the wall clock's offset from the schedule by more than this between two
+  // readings is a step. NTP's slew moves it by at most 0.5 ms a second, and the loop reads the
+  // clocks at every frame and every epoch deadline.
+  static constexpr std::int64_t kStepThreshold_ns = 1'000'000;
 
   explicit ScheduleClock(HostClockReading at_start)
-      : monotonic_to_schedule_ns_(at_start.realtime_ns - at_start.monotonic_ns) {}
+      : monotonic_to_schedule_ns_(at_start.realtime_ns - at_start.monotonic_ns), last_read_ns_(at_start.realtime_ns) {}
 
   std::int64_t now_ns(HostClockReading r) const { return r.monotonic_ns + monotonic_to_schedule_ns_; }
 
@@ -40,16 +40,39 @@ class ScheduleClock {
   // and slews. Zero until the wall clock is stepped (and microseconds a day under NTP's slew).
   std::int64_t wall_offset_ns(HostClockReading r) const { return r.realtime_ns - now_ns(r); }
 
-  // The schedule time of a frame the kernel (or a source) stamped with the wall clock at
-  // stamp_realtime_ns and that was read at r: its age by the wall clock, taken back from now.
-  std::int64_t frame_time_ns(std::int64_t stamp_realtime_ns, HostClockReading r) const {
-    const std::int64_t age_ns = std::clamp<std::int64_t>(
-        drivers::alignment::saturating_sub(r.realtime_ns, stamp_realtime_ns), 0, kMaxFrameAge_ns);
-    return now_ns(r) - age_ns;
+  // Notes a reading, to tell frames stamped before the latest step from those after it. The
+  // step happened after the previous reading: the earliest instant a new offset can apply.
+  void observe(HostClockReading r) {
+    const std::int64_t offset = wall_offset_ns(r);
+    if (offset - offset_ns_ > kStepThreshold_ns || offset_ns_ - offset > kStepThreshold_ns) {
+      step_at_ns_ = last_read_ns_;
+      offset_before_step_ns_ = offset_ns_;
+    }
+    offset_ns_ = offset;
+    last_read_ns_ = now_ns(r);
+  }
+
+  // The schedule time of a frame the kernel (SO_TIMESTAMPNS) or a source stamped with the
+  // wall clock at stamp_realtime_ns and that was read at r: the stamp less the wall clock's
+  // offset when it was taken. Its true age is kept however old it is (a loop that fell
+  // behind, a guest that stalled: seconds of backlog in the socket). A stamp that maps to
+  // before the latest step was taken before it, with the offset of then. One that maps to
+  // after the read (taken before a step back and read after it, or a source's stamp from the
+  // future) is placed at the read.
+  std::int64_t frame_time_ns(std::int64_t stamp_realtime_ns, HostClockReading r) {
+    observe(r);
+    using drivers::alignment::saturating_sub;
+    std::int64_t t = saturating_sub(stamp_realtime_ns, offset_ns_);
+    if (step_at_ns_ && t < *step_at_ns_) t = saturating_sub(stamp_realtime_ns, offset_before_step_ns_);
+    return std::min(t, now_ns(r));
   }
 
  private:
   std::int64_t monotonic_to_schedule_ns_;
+  std::int64_t offset_ns_ = 0;              // at the latest reading
+  std::int64_t last_read_ns_ = 0;           // the latest reading's schedule time
+  std::optional<std::int64_t> step_at_ns_;  // the latest step came after this schedule time
+  std::int64_t offset_before_step_ns_ = 0;
 };
 
 }  // namespace rimu::daemon

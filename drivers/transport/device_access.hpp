@@ -13,7 +13,7 @@ namespace rimu::drivers {
 // What the refusal is made of: the device's owner, group and mode, and who asked.
 struct DeviceAccessFacts {
   std::string path;
-  std::string user;   // the effective user (its name, or "uid N" without one)
+  std::string user;  // the effective user (its name, or "uid N" without one)
   uid_t uid = 0;
   std::string owner;  // the device's owner and group, named (or numbered)
   std::string group;

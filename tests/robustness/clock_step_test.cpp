@@ -207,22 +207,52 @@ TEST(ScheduleClock, ReadsTheWallClockAtTheStartAndNeverStepsAfter) {
   EXPECT_EQ(clock.wall_offset_ns(back), -3'600'000'000'000);
 }
 
-TEST(ScheduleClock, AFrameIsPlacedByItsAgeAndAStepBetweenStampAndReadIsBounded) {
+TEST(ScheduleClock, AFrameKeepsItsAgeHoweverOld) {
   ScheduleClock clock({kStart_ns, kBoot_ns});
-  const HostClockReading now{kStart_ns + 1'000'000'000, kBoot_ns + 1'000'000'000};
-  // Queued 2 ms in the socket.
-  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 2'000'000, now), kStart_ns + 998'000'000);
-  // Stamped before a backward step, read after: it looks as if from the future; it is placed at the read.
-  const HostClockReading after_back{now.realtime_ns - 30'000'000'000, now.monotonic_ns};
-  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 1'000, after_back), clock.now_ns(after_back));
-  // Stamped before a forward step, read after: it looks 30 s old; no older than the bound.
-  const HostClockReading after_forward{now.realtime_ns + 30'000'000'000, now.monotonic_ns};
-  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 1'000, after_forward),
-            clock.now_ns(after_forward) - ScheduleClock::kMaxFrameAge_ns);
-  // A stamp at either end of time (a virtual source's record) neither overflows nor leaves the bounds.
-  EXPECT_EQ(clock.frame_time_ns(std::numeric_limits<std::int64_t>::min(), now),
-            clock.now_ns(now) - ScheduleClock::kMaxFrameAge_ns);
-  EXPECT_EQ(clock.frame_time_ns(std::numeric_limits<std::int64_t>::max(), now), clock.now_ns(now));
+  const HostClockReading now{kStart_ns + 10'000'000'000, kBoot_ns + 10'000'000'000};
+  // Queued 2 ms in the socket; 3 s behind a stalled loop (a loaded guest): both as they were.
+  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 2'000'000, now), kStart_ns + 9'998'000'000);
+  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns - 3'000'000'000, now), kStart_ns + 7'000'000'000);
+  // A source's stamp from the future is placed at the read.
+  EXPECT_EQ(clock.frame_time_ns(now.realtime_ns + 5'000'000, now), clock.now_ns(now));
+}
+
+TEST(ScheduleClock, AFrameStampedBeforeAForwardStepAndReadAfterKeepsItsTime) {
+  ScheduleClock clock({kStart_ns, kBoot_ns});
+  const HostClockReading before{kStart_ns + 1'000'000'000, kBoot_ns + 1'000'000'000};
+  clock.observe(before);
+  const std::int64_t stamp = before.realtime_ns + 500'000;  // 0.5 ms after the last reading
+  const HostClockReading after{before.realtime_ns + 30'000'000'000 + 1'000'000, before.monotonic_ns + 1'000'000};
+  EXPECT_EQ(clock.frame_time_ns(stamp, after), kStart_ns + 1'000'500'000);
+  // One stamped after the step: its own time.
+  EXPECT_EQ(clock.frame_time_ns(after.realtime_ns - 100'000, after), clock.now_ns(after) - 100'000);
+}
+
+TEST(ScheduleClock, AFrameStampedBeforeABackwardStepAndReadAfterIsPlacedNoLaterThanTheRead) {
+  ScheduleClock clock({kStart_ns, kBoot_ns});
+  const HostClockReading before{kStart_ns + 1'000'000'000, kBoot_ns + 1'000'000'000};
+  clock.observe(before);
+  const HostClockReading after{before.realtime_ns - 30'000'000'000 + 1'000'000, before.monotonic_ns + 1'000'000};
+  // Just before the step: it maps to 30 s ahead, so it is placed at the read, 0.5 ms late.
+  EXPECT_EQ(clock.frame_time_ns(before.realtime_ns + 500'000, after), clock.now_ns(after));
+  // Queued for longer than the step is large (2 s before a 1 s step back) keeps its time.
+  ScheduleClock small({kStart_ns, kBoot_ns});
+  small.observe(before);
+  const HostClockReading after_1s{before.realtime_ns - 1'000'000'000 + 1'000'000, before.monotonic_ns + 1'000'000};
+  EXPECT_EQ(small.frame_time_ns(before.realtime_ns - 2'000'000'000, after_1s), kStart_ns - 1'000'000'000);
+  // Stamps at either end of time (a virtual source's record) do not overflow.
+  EXPECT_EQ(clock.frame_time_ns(std::numeric_limits<std::int64_t>::max(), after), clock.now_ns(after));
+  EXPECT_LE(clock.frame_time_ns(std::numeric_limits<std::int64_t>::min(), after), clock.now_ns(after));
+}
+
+TEST(ScheduleClock, NtpSlewIsNoStep) {
+  ScheduleClock clock({kStart_ns, kBoot_ns});
+  // 500 ppm for 1 s between readings: 0.5 ms, under the threshold.
+  const HostClockReading r{kStart_ns + 1'000'000'000 + 500'000, kBoot_ns + 1'000'000'000};
+  clock.observe(r);
+  EXPECT_EQ(clock.wall_offset_ns(r), 500'000);
+  // A frame from before the reading maps with the current offset (no step to look behind).
+  EXPECT_EQ(clock.frame_time_ns(r.realtime_ns - 10'000'000, r), clock.now_ns(r) - 10'000'000);
 }
 
 }  // namespace

@@ -82,7 +82,8 @@ TEST(SerialSlcanSource, APortTheUserMayNotOpenSaysWhoWasRefusedAndTheFix) {
     ::close(fds[1]);
     std::array<char, 1024> buffer{};
     ssize_t n = 0;
-    while ((n = ::read(fds[0], buffer.data(), buffer.size())) > 0) error.append(buffer.data(), static_cast<std::size_t>(n));
+    while ((n = ::read(fds[0], buffer.data(), buffer.size())) > 0)
+      error.append(buffer.data(), static_cast<std::size_t>(n));
     ::close(fds[0]);
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);

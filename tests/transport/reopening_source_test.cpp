@@ -56,8 +56,7 @@ class ScriptedSource final : public ReopeningSource {
       : ScriptedSource(std::make_shared<Adapter>(io, policy), frames_per_open) {}
 
  private:
-  ScriptedSource(std::shared_ptr<Adapter> adapter, int frames_per_open)
-      : ReopeningSource("scripted", 0, adapter) {
+  ScriptedSource(std::shared_ptr<Adapter> adapter, int frames_per_open) : ReopeningSource("scripted", 0, adapter) {
     adapter->frames_per_open = frames_per_open;
   }
 };
