@@ -7,6 +7,11 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(rimu-notify-listen notify_listener.cpp)
 target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
 
+# canplayer paced by CLOCK_MONOTONIC (LD_PRELOAD), so step 70-clock-step can step the wall
+# clock under a playing canplayer.
+add_library(rimu-monotonic-pacing SHARED monotonic_pacing.cpp)
+set_target_properties(rimu-monotonic-pacing PROPERTIES PREFIX "" OUTPUT_NAME monotonic_pacing)
+
 add_executable(rimu-health-verdict health_verdict.cpp)
 target_link_libraries(rimu-health-verdict PRIVATE nlohmann_json::nlohmann_json rimud_warnings)
 target_include_directories(rimu-health-verdict PRIVATE ${PROJECT_SOURCE_DIR})
@@ -70,7 +75,7 @@ add_test(NAME system_daemon
           --artifacts ${artifacts} --timeout 420
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimuctl>
           --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
-          ${system_daemon_files})
+          --file $<TARGET_FILE:rimu-monotonic-pacing> ${system_daemon_files})
 # RUN_SERIAL: the guest plays logs at real time on one emulated CPU; next to other tests
 # (CI runs ctest -j) rimud fell behind and the kernel dropped frames for it.
 set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE

@@ -1,15 +1,15 @@
 #!/bin/sh
 # Issue 17 item 5: the wall clock stepped under a running rimud with `date -s` (a board
 # without an RTC setting its clock, NTP or GPS stepping it), 2 h back and 2 h forward, on a
-# busy bus (canplayer playing) and on a silent one, with healthy_static_40s. rimud schedules its epochs on
-# CLOCK_MONOTONIC (daemon/pipeline/schedule_clock.hpp), so:
+# busy bus (canplayer playing) and on a silent one, with healthy_static_40s. rimud
+# schedules its epochs on CLOCK_MONOTONIC (daemon/pipeline/schedule_clock.hpp), so:
 #   busy     every sensor stays ok through both steps; no node clock step, no grid resync
 #   silent   epochs keep coming after a step back (before: none for the size of the step);
 #            nodes that go silent as the clock steps forward are stale in time, no epoch
 #            skipped
 #   times    HEALTH's time follows the wall clock (it jumps with it)
-# canplayer paces itself by gettimeofday, so each step falls between two canplayer runs, the
-# second from where real time (/proc/uptime) has got to in the log, as 30-vcan-down-up does.
+# canplayer paces itself by gettimeofday(2): here it runs with monotonic_pacing.so preloaded
+# (tests/system/daemon/monotonic_pacing.cpp), so it plays on at real time through the steps.
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
 log="$SYSTEM_FILES/healthy_static_40s.log"
@@ -20,7 +20,7 @@ since() { awk -v a="$1" -v b="$(uptime_s)" 'BEGIN { printf "%.2f", b - a }'; }
 segment() {
   _from=$(since "$played_from")
   awk -v f="$_from" -v t="$(awk -v a="$_from" -v b="$1" 'BEGIN { print a + b }')" 'NR == 1 { t0 = substr($1, 2) + 0 }
-    { x = substr($1, 2) + 0 - t0 } x >= f && x < t' "$log" >"$2"
+    { x = substr($1, 2) + 0 - t0 } x >= t { exit } x >= f' "$log" >"$2"
   [ -s "$2" ] || fail "log_left:$2" "nothing left of $(basename "$log") from ${_from} s on"
 }
 step_wall_clock() {
@@ -48,42 +48,41 @@ if ! start_rimud rimud.toml clock; then
 fi
 start_watch watch.jsonl || fail watch "no HEALTH from rimuctl watch: $(cat watch.jsonl.err)"
 
-# Busy: 5 s of log (the nodes settle and are ok), 2 h back, 3 s more, 2 h forward, 3 s more.
-# Each check waits while its canplayer plays: 50 ms after the last frame the nodes are stale.
-# `play FILE`: canplayer in the background (PLAYER_PID), and RECEIVED: rimud's count before.
+# Busy: one canplayer run of 14 s: the nodes settle and are ok, 2 h back, 200 frames, 2 h
+# forward, 200 frames, and no HEALTH with a sensor not ok meanwhile.
+# `play FILE`: canplayer in the background (PLAYER_PID).
 play() {
-  RECEIVED=$(rimuctl --socket "$RIMUD_SOCKET" --timeout 2 stats --json >.stats-now.json 2>/dev/null &&
-    json_value .stats-now.json /sources/0/received)
-  canplayer -I "$1" "$VCAN=can0" &
+  LD_PRELOAD="$SYSTEM_FILES/monotonic_pacing.so" canplayer -I "$1" "$VCAN=can0" &
   PLAYER_PID=$!; track "$PLAYER_PID"
 }
-frames_flowing() { wait_for 10 stats_at_least /sources/0/received "$((${RECEIVED:-0} + 200))"; }
+received_now() { rimuctl --socket "$RIMUD_SOCKET" --timeout 2 stats --json >.stats-now.json 2>/dev/null && json_value .stats-now.json /sources/0/received; }
+frames_flowing() { _r=$(received_now); wait_for 10 stats_at_least /sources/0/received "$((${_r:-0} + 200))"; }
 played_from=$(uptime_s)
-segment 5 a.log
-play a.log
+segment 14 busy.log
+play busy.log
 wait_for 10 all_ok; ok_rc=$?
 check ok_before "every sensor ok before the steps: $(rimu-health-verdict summary .health-now.json 2>&1)" -- [ "$ok_rc" = 0 ]
-background_wait "$PLAYER_PID" 10
+first_ok_line=$(count_lines watch.jsonl)
 step_wall_clock -7200 _busy_back
-segment 3 b.log
-play b.log
 frames_flowing
 check health_time_back "HEALTH time follows the wall clock back" -- health_time_follows_wall_clock
 pass health_time_back_value "HEALTH time $(json_value .health-now.json /time), wall clock $(date -u +%H:%M:%S)"
-background_wait "$PLAYER_PID" 10
 step_wall_clock 7200 _busy_forward
-segment 3 c.log
-play c.log
 frames_flowing
 check health_time_forward "HEALTH time follows the wall clock forward" -- health_time_follows_wall_clock
 pass health_time_forward_value "HEALTH time $(json_value .health-now.json /time), wall clock $(date -u +%H:%M:%S)"
-# The watcher's objects up to here, 200 frames after the second step, canplayer still playing.
+# The watcher's objects from the all-ok one to here, canplayer still playing.
 busy_lines=$(count_lines watch.jsonl)
-background_wait "$PLAYER_PID" 10
-head -n "$busy_lines" watch.jsonl | awk '/"class":"HEALTH"/ && !/"state":"(stale|suspect|faulty|invalid)"/ { ok = 1 } ok' >busy.jsonl
+player_running=0
+kill -0 "$PLAYER_PID" 2>/dev/null && player_running=1
+background_wait "$PLAYER_PID" 20
+# From the first all-ok HEALTH the watcher wrote after the check saw every sensor ok.
+sed -n "${first_ok_line},${busy_lines}p" watch.jsonl |
+  awk '/"class":"HEALTH"/ && !/"state":"(stale|suspect|faulty|invalid)"/ { ok = 1 } ok' >busy.jsonl
 not_ok=$(grep -c -E '"state":"(stale|suspect|faulty|invalid)"' busy.jsonl)
-check busy_stays_ok "from the first all-ok HEALTH through both steps (${busy_lines} watch lines): $not_ok with a sensor not ok" -- \
-  [ -s busy.jsonl ] && [ "$not_ok" = 0 ]
+busy_ok() { [ "$player_running" = 1 ] && [ -s busy.jsonl ] && [ "$not_ok" = 0 ]; }
+check busy_stays_ok "watch lines ${first_ok_line}-${busy_lines} through both steps: $not_ok with a sensor not ok (canplayer still playing: $player_running)" -- busy_ok
+grep -E '"state":"(stale|suspect|faulty|invalid)"' busy.jsonl | head -n 2 | cut -c1-400
 
 # Silent: the log paused; stale; 2 h back; epochs keep coming (changes only are pushed, so
 # the STATS epoch count shows them).
@@ -103,8 +102,8 @@ ended=$(uptime_s)
 step_wall_clock 7200 _silent_forward
 wait_for 5 all_silent; silent_rc=$?
 stale_s=$(since "$ended")
-check stale_in_time "every sensor stale ${stale_s} s after the log ended (budget 0.05 s, polled every 0.1 s)" -- \
-  [ "$silent_rc" = 0 ] && awk -v s="$stale_s" 'BEGIN { exit !(s < 2.0) }'
+stale_in_time() { [ "$silent_rc" = 0 ] && awk -v s="$stale_s" 'BEGIN { exit !(s < 2.0) }'; }
+check stale_in_time "every sensor stale ${stale_s} s after the log ended (budget 0.05 s, polled every 0.1 s)" -- stale_in_time
 epochs=$(epochs_now)
 check silent_epochs_forward "epochs go on after the step forward (from ${epochs:-?})" -- \
   wait_for 5 stats_at_least /epochs "$((${epochs:-0} + 100))"
@@ -113,8 +112,8 @@ rimuctl --socket "$RIMUD_SOCKET" stats --json >stats.json
 steps=0
 for k in 1 2 3 4 5 6 7; do steps=$((steps + $(json_value stats.json "/nodes/$((k - 1))/clock_steps"))); done
 check no_clock_steps "no node clock step counted ($steps)" -- [ "$steps" = 0 ]
-check no_skips "no epoch skipped ($(json_value stats.json /epochs_skipped)), no grid resync ($(json_value stats.json /grid_resyncs))" -- \
-  [ "$(json_value stats.json /epochs_skipped)" = 0 ] && [ "$(json_value stats.json /grid_resyncs)" = 0 ]
+no_skips() { [ "$(json_value stats.json /epochs_skipped)" = 0 ] && [ "$(json_value stats.json /grid_resyncs)" = 0 ]; }
+check no_skips "no epoch skipped ($(json_value stats.json /epochs_skipped)), no grid resync ($(json_value stats.json /grid_resyncs))" -- no_skips
 stop_watch
 stop_rimud; rc=$?
 check exit "rimud exited $rc on SIGTERM" -- [ "$rc" = 0 ]
