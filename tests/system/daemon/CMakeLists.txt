@@ -24,7 +24,7 @@ foreach(name IN LISTS system_daemon_scenarios ITEMS healthy_static_10s)
 endforeach()
 list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt
      ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/healthy_static_15s.log
-     ${data}/healthy_static_15s.truth.json ${data}/healthy_static_40s.log)
+     ${data}/healthy_static_15s.truth.json ${data}/healthy_static_60s.log)
 set(scenario_sources)
 foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_temporary)
   list(APPEND scenario_sources ${PROJECT_SOURCE_DIR}/tests/scenarios/${name}.toml)

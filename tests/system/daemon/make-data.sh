@@ -24,7 +24,7 @@ mkdir -p "$out"
 #   dropout_temporary    9   node 1 silent 5..7 s; 2 s to come back ok
 #   healthy_static_10s  10   the down/up and SIGKILL steps cut it in parts
 #   healthy_static_15s  15   the USB serial replug step (below)
-#   healthy_static_40s  40   the clock step step: four runs with checks between them
+#   healthy_static_60s  60   the clock step step: 30 s busy, the silent checks, 4 s more
 make() {
   "$sim" "$scenarios/$1.toml" --duration-s "$3" -o "$out/$2.log" --truth "$out/$2.truth.json" \
     --slcan "$out/$2.slcan" --slcan-timestamps
@@ -35,7 +35,7 @@ make double_78_same_sign double_78_same_sign 8
 make dropout_temporary dropout_temporary 9
 make healthy_static healthy_static_10s 10
 make healthy_static healthy_static_15s 15
-make healthy_static healthy_static_40s 40
+make healthy_static healthy_static_60s 60
 
 # Serial carries node 7 only: 100 lines/s of 26 characters is 23 % of 115200 baud. Under
 # TCG each received byte costs the guest two emulated port reads; two nodes (45 %) fell

@@ -1,9 +1,10 @@
 #!/bin/sh
 # Issue 17 item 5: the wall clock stepped under a running rimud with `date -s` (a board
 # without an RTC setting its clock, NTP or GPS stepping it), 2 h back and 2 h forward, on a
-# busy bus (canplayer playing) and on a silent one, with healthy_static_40s. rimud
+# busy bus (canplayer playing) and on a silent one, with healthy_static_60s. rimud
 # schedules its epochs on CLOCK_MONOTONIC (daemon/pipeline/schedule_clock.hpp), so:
-#   busy     every sensor stays ok through both steps; no node clock step, no grid resync
+#   busy     every sensor stays ok through both steps; no node clock step, no grid resync,
+#            no epoch skipped (at the end)
 #   silent   epochs keep coming after a step back (before: none for the size of the step);
 #            nodes that go silent as the clock steps forward are stale in time, no epoch
 #            skipped
@@ -12,7 +13,7 @@
 # (tests/system/daemon/monotonic_pacing.cpp), so it plays on at real time through the steps.
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
-log="$SYSTEM_FILES/healthy_static_40s.log"
+log="$SYSTEM_FILES/healthy_static_60s.log"
 uptime_s() { cut -d' ' -f1 /proc/uptime; }
 since() { awk -v a="$1" -v b="$(uptime_s)" 'BEGIN { printf "%.2f", b - a }'; }
 # `segment SECONDS OUT`: the log's next SECONDS from where real time has got to since the
@@ -48,17 +49,23 @@ if ! start_rimud rimud.toml clock; then
 fi
 start_watch watch.jsonl || fail watch "no HEALTH from rimuctl watch: $(cat watch.jsonl.err)"
 
-# Busy: one canplayer run of 14 s: the nodes settle and are ok, 2 h back, 200 frames, 2 h
+# Busy: one canplayer run of 30 s (it must outlast the checks, slow under TCG): the nodes settle and are ok, 2 h back, 200 frames, 2 h
 # forward, 200 frames, and no HEALTH with a sensor not ok meanwhile.
 # `play FILE`: canplayer in the background (PLAYER_PID).
 play() {
-  LD_PRELOAD="$SYSTEM_FILES/monotonic_pacing.so" canplayer -I "$1" "$VCAN=can0" &
+  LD_PRELOAD="$SYSTEM_FILES/monotonic_pacing.so" canplayer -I "$1" "$VCAN=can0" 2>"$1.err" &
   PLAYER_PID=$!; track "$PLAYER_PID"
 }
 received_now() { rimuctl --socket "$RIMUD_SOCKET" --timeout 2 stats --json >.stats-now.json 2>/dev/null && json_value .stats-now.json /sources/0/received; }
 frames_flowing() { _r=$(received_now); wait_for 10 stats_at_least /sources/0/received "$((${_r:-0} + 200))"; }
+# The preload takes: canplayer's gettimeofday binds to monotonic_pacing.so.
+preload_binds() {
+  LD_PRELOAD="$SYSTEM_FILES/monotonic_pacing.so" LD_BIND_NOW=1 LD_DEBUG=bindings canplayer -h 2>&1 |
+    grep -q 'monotonic_pacing.so.*gettimeofday'
+}
+check preload "canplayer's gettimeofday comes from monotonic_pacing.so" -- preload_binds
 played_from=$(uptime_s)
-segment 14 busy.log
+segment 30 busy.log
 play busy.log
 wait_for 10 all_ok; ok_rc=$?
 check ok_before "every sensor ok before the steps: $(rimu-health-verdict summary .health-now.json 2>&1)" -- [ "$ok_rc" = 0 ]
@@ -83,6 +90,12 @@ not_ok=$(grep -c -E '"state":"(stale|suspect|faulty|invalid)"' busy.jsonl)
 busy_ok() { [ "$player_running" = 1 ] && [ -s busy.jsonl ] && [ "$not_ok" = 0 ]; }
 check busy_stays_ok "watch lines ${first_ok_line}-${busy_lines} through both steps: $not_ok with a sensor not ok (canplayer still playing: $player_running)" -- busy_ok
 grep -E '"state":"(stale|suspect|faulty|invalid)"' busy.jsonl | head -n 2 | cut -c1-400
+# The steps themselves moved no node's clock model (the splice of d.log below may: its start
+# in the log is where real time had got to before awk cut it, seconds behind under TCG).
+rimuctl --socket "$RIMUD_SOCKET" stats --json >stats-busy.json
+steps=0
+for k in 1 2 3 4 5 6 7; do steps=$((steps + $(json_value stats-busy.json "/nodes/$((k - 1))/clock_steps"))); done
+check no_clock_steps "no node clock step counted through both steps ($steps)" -- [ "$steps" = 0 ]
 
 # Silent: the log paused; stale; 2 h back; epochs keep coming (changes only are pushed, so
 # the STATS epoch count shows them).
@@ -109,9 +122,6 @@ check silent_epochs_forward "epochs go on after the step forward (from ${epochs:
   wait_for 5 stats_at_least /epochs "$((${epochs:-0} + 100))"
 
 rimuctl --socket "$RIMUD_SOCKET" stats --json >stats.json
-steps=0
-for k in 1 2 3 4 5 6 7; do steps=$((steps + $(json_value stats.json "/nodes/$((k - 1))/clock_steps"))); done
-check no_clock_steps "no node clock step counted ($steps)" -- [ "$steps" = 0 ]
 no_skips() { [ "$(json_value stats.json /epochs_skipped)" = 0 ] && [ "$(json_value stats.json /grid_resyncs)" = 0 ]; }
 check no_skips "no epoch skipped ($(json_value stats.json /epochs_skipped)), no grid resync ($(json_value stats.json /grid_resyncs))" -- no_skips
 stop_watch
