@@ -56,15 +56,17 @@ class ScheduleClock {
   // wall clock at stamp_realtime_ns and that was read at r: the stamp less the wall clock's
   // offset when it was taken. Its true age is kept however old it is (a loop that fell
   // behind, a guest that stalled: seconds of backlog in the socket). A stamp that maps to
-  // before the latest step was taken before it, with the offset of then. One that maps to
-  // after the read (taken before a step back and read after it, or a source's stamp from the
-  // future) is placed at the read.
+  // before the latest step (a step forward) or after the read (a step back) was taken before
+  // the step, with the offset of then: the socket's backlog at a step keeps its times (placed
+  // at the read, a second of it bunched up and the node clock models saw a step). What still
+  // maps to after the read (a source's stamp from the future) is placed at the read.
   std::int64_t frame_time_ns(std::int64_t stamp_realtime_ns, HostClockReading r) {
     observe(r);
     using drivers::alignment::saturating_sub;
     std::int64_t t = saturating_sub(stamp_realtime_ns, offset_ns_);
-    if (step_at_ns_ && t < *step_at_ns_) t = saturating_sub(stamp_realtime_ns, offset_before_step_ns_);
-    return std::min(t, now_ns(r));
+    const std::int64_t now = now_ns(r);
+    if (step_at_ns_ && (t < *step_at_ns_ || t > now)) t = saturating_sub(stamp_realtime_ns, offset_before_step_ns_);
+    return std::min(t, now);
   }
 
  private:

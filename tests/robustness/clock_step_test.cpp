@@ -228,13 +228,15 @@ TEST(ScheduleClock, AFrameStampedBeforeAForwardStepAndReadAfterKeepsItsTime) {
   EXPECT_EQ(clock.frame_time_ns(after.realtime_ns - 100'000, after), clock.now_ns(after) - 100'000);
 }
 
-TEST(ScheduleClock, AFrameStampedBeforeABackwardStepAndReadAfterIsPlacedNoLaterThanTheRead) {
+TEST(ScheduleClock, AFrameStampedBeforeABackwardStepAndReadAfterKeepsItsTime) {
   ScheduleClock clock({kStart_ns, kBoot_ns});
   const HostClockReading before{kStart_ns + 1'000'000'000, kBoot_ns + 1'000'000'000};
   clock.observe(before);
   const HostClockReading after{before.realtime_ns - 30'000'000'000 + 1'000'000, before.monotonic_ns + 1'000'000};
-  // Just before the step: it maps to 30 s ahead, so it is placed at the read, 0.5 ms late.
-  EXPECT_EQ(clock.frame_time_ns(before.realtime_ns + 500'000, after), clock.now_ns(after));
+  // Just before the step: it maps to 30 s ahead, so it was stamped before it: its own time.
+  EXPECT_EQ(clock.frame_time_ns(before.realtime_ns + 500'000, after), kStart_ns + 1'000'500'000);
+  // A second of backlog in the socket at the step keeps its times, not bunched up at the read.
+  EXPECT_EQ(clock.frame_time_ns(before.realtime_ns - 900'000'000, after), kStart_ns + 100'000'000);
   // Queued for longer than the step is large (2 s before a 1 s step back) keeps its time.
   ScheduleClock small({kStart_ns, kBoot_ns});
   small.observe(before);
