@@ -16,7 +16,8 @@ add_library(rimu_transport STATIC
   socketcan_receive.cpp
   socketcan_source.cpp
   af_can_refusal.cpp
-  serial_slcan_source.cpp)
+  serial_slcan_source.cpp
+  device_access.cpp)
 target_link_libraries(rimu_transport
   PUBLIC rimu_transport_codec Boost::headers Threads::Threads
   PRIVATE PkgConfig::LIBSERIALPORT rimud_warnings)
