@@ -13,8 +13,8 @@ namespace {
 constexpr std::size_t kBufferSize = std::size_t{64} * 1024;
 constexpr const char* kOverlong = "line longer than 4096 characters";
 constexpr const char* kCut =
-    "the last line has no newline: cut short (the recorder stopped by a crash or a power cut "
-    "while writing it); not replayed";
+    "the last line has no newline and is not a candump line: cut short (the recorder stopped by a "
+    "crash or a power cut while writing it); not replayed";
 
 }  // namespace
 
@@ -51,8 +51,9 @@ CandumpReader::LineResult CandumpReader::read_line(std::string_view& line) {
     }
     if (eof_) {
       if (begin_ == end_) return overlong ? LineResult::overlong : LineResult::end;
-      // A last line without '\n' is the line a crash or a power cut interrupted: what
-      // parses of it may be a shorter frame than was written (data cut after two digits).
+      // A last line without '\n': other writers end a log so (can-utils reads it as a
+      // line), and so does a log a crash or a power cut interrupted. It is replayed when it
+      // parses; a cut in the data reads as a shorter frame, which no node's frame is.
       line = std::string_view(start, end_ - begin_);
       begin_ = end_;
       return overlong ? LineResult::overlong : LineResult::cut;
@@ -87,11 +88,11 @@ bool CandumpReader::next(CandumpRecord& out) {
       }
       continue;
     }
-    if (result == LineResult::cut) {
+    const CandumpLine line = parse_candump_line(text);
+    if (result == LineResult::cut && line.kind == CandumpLineKind::invalid) {
       note_problem(text, kCut);
       continue;
     }
-    const CandumpLine line = parse_candump_line(text);
     switch (line.kind) {
       case CandumpLineKind::frame:
         ++counts_.frames;

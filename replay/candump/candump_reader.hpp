@@ -2,9 +2,10 @@
 // Reads a candump log one line at a time, in constant memory: frames come out with their
 // timestamps and interface names; comments, DROPCOUNT and blank lines are skipped and
 // counted; lines that are none of these are counted and reported with their line number
-// and the reason, and reading goes on. A last line without its newline (a log cut by a
-// crash or a power cut) is reported the same way and not replayed: every whole line
-// before it is.
+// and the reason, and reading goes on. A last line without its newline is read like
+// any other when it parses (can-utils' own reading; other writers end logs so); when it
+// does not (a log cut by a crash or a power cut) it is reported as cut short and every
+// whole line before it is replayed.
 
 #include <cstdint>
 #include <fstream>

@@ -83,15 +83,15 @@ TEST(CandumpReader, ReadsEveryKindAndReportsGarbageByLine) {
             "bench.log:11: data is not hexadecimal: (1700000000.000800)  can0 101#0A1B2C3D4E5F60Z1\n");
 }
 
-// A log the recorder was writing when the power went: the last line stops mid-frame. What
-// parses of it would be a different, shorter frame, so it is reported and not replayed;
-// every whole line before it is.
+// A log the recorder was writing when the power went: the last line stops mid-frame. A cut
+// that leaves no candump line is reported as cut short and not replayed; every whole line
+// before it is.
 TEST(CandumpReader, ALastLineCutShortIsReportedNotReplayed) {
   const std::string whole =
       "(1700000000.000100) can0 101#0A1B2C3D4E5F6001\n"
       "(1700000000.000200) can0 102#40420F0000000002\n";
   // The last: ext4 can leave a cut file's tail as zeros (its size committed, its data not).
-  for (const std::string& cut : {std::string("(1700000000.000300) can0 103#40420F"), std::string("(1700000000.0003"),
+  for (const std::string& cut : {std::string("(1700000000.000300) can0 103#40420"), std::string("(1700000000.0003"),
                                  std::string("("), std::string("\0\0\0", 3)}) {
     SCOPED_TRACE(cut);
     std::istringstream in(whole + cut);
@@ -103,8 +103,27 @@ TEST(CandumpReader, ALastLineCutShortIsReportedNotReplayed) {
     EXPECT_EQ(reader.counts().invalid, 1U);
     ASSERT_EQ(reader.problems().size(), 1U);
     EXPECT_EQ(reader.problems()[0].line_number, 3U);
-    EXPECT_NE(reader.problems()[0].reason.find("no newline: cut short"), std::string::npos);
+    EXPECT_NE(reader.problems()[0].reason.find("no newline and is not a candump line: cut short"), std::string::npos);
     EXPECT_NE(reader.problem_report().find("cut.log:3: the last line has no newline"), std::string::npos);
+  }
+}
+
+// Other writers end a log without a newline (two of the real logs in shared/real-data do):
+// a last line that parses is a frame like any other, as can-utils reads it. A cut between
+// two data bytes parses too, as a shorter frame: no node's frame has fewer than 8 bytes, so
+// the pipeline ignores it (wrong DLC) rather than taking a wrong sample.
+TEST(CandumpReader, ALastLineWithoutNewlineThatParsesIsAFrame) {
+  for (const auto& [last, dlc] :
+       {std::pair<std::string, std::size_t>{"(1700000000.000300) can0 103#40420F0000000003", 8},
+        std::pair<std::string, std::size_t>{"(1700000000.000300) can0 103#40420F", 3}}) {
+    SCOPED_TRACE(last);
+    std::istringstream in("(1700000000.000200) can0 102#40420F0000000002\n" + last);
+    CandumpReader reader(in, "end.log");
+    const std::vector<Read> frames = read_all(reader);
+    ASSERT_EQ(frames.size(), 2U);
+    EXPECT_EQ(frames[1].frame.id, 0x103U);
+    EXPECT_EQ(frames[1].frame.length, dlc);
+    EXPECT_EQ(reader.counts().invalid, 0U);
   }
 }
 

@@ -58,7 +58,7 @@ TEST_F(ConfigReload, EngineAndRecorderSettingsApply) {
 
 TEST_F(ConfigReload, StructuralChangeNeedsARestartAndAppliesNothing) {
   write(
-      "[fdi]\npersistence_k = 4\n[socket]\nmax_clients = 8\n[[source]]\nkind = \"socketcan\"\n"
+      "[fdi]\npersistence_k = 4\n[socket]\nmax_clients = 64\n[[source]]\nkind = \"socketcan\"\n"
       "interface = \"vcan1\"\nnodes = [1, 2, 3, 4, 5, 6, 7]\n");
   const ReloadPlan p = plan_reload(running_, path_);
   ASSERT_EQ(p.outcome, ReloadPlan::Outcome::needs_restart) << p.message;

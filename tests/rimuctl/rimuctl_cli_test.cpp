@@ -11,6 +11,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <regex>
 #include <sstream>
 #include <system_error>
 
@@ -114,8 +115,9 @@ TEST_F(Rimuctl, StatsAndConfig) {
   provider_.epoch = 9;
   CommandResult r = rimuctl({"stats"});
   EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("epochs                     9\n"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("server.clients             1\n"), std::string::npos) << r.out;
+  // Keys are padded to the longest one, which grows with STATS: match the spacing loosely.
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("(^|\n)epochs +9\n"))) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\nserver\.clients +1\n"))) << r.out;
   r = rimuctl({"stats", "--json"});
   EXPECT_EQ(nlohmann::json::parse(r.out)["frames"]["sample"], 1234);
   r = rimuctl({"config"});

@@ -44,6 +44,13 @@ cut_ok() {
   [ "$malformed" = 0 ] && return 0
   [ "$malformed" = 1 ] && grep -q 'the last line has no newline' replay.err
 }
+# A last line the cut left without its newline is no whole line: it may parse as a shorter
+# frame, so it is left out of the comparison (the replay above reads it as rimud would).
+if [ -n "$(tail -c 1 recorded.log)" ]; then
+  cut_line=$(tail -n 1 recorded.log)
+  sed -i '$d' recorded.log
+  pass cut_tail "the last line has no newline, left out of the comparison: $cut_line"
+fi
 check replays "rimud --replay (rc=$replay_rc): $summary $(grep -o 'recorded.log:[0-9]*: the last line has no newline' replay.err)" -- cut_ok
 
 # The recording is the played log's beginning, frame for frame (the marker left out).
