@@ -41,6 +41,8 @@ add_subdirectory(replay)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(man)
+add_subdirectory(completion)
 
 if(RIMUD_BUILD_TESTS)
   enable_testing()

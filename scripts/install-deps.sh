@@ -19,6 +19,8 @@ packages=(
   systemd iproute2
   mmdebstrap
   time
+  scdoc man-db bash-completion
+  debhelper dh-python python3-all python3-setuptools pybuild-plugin-pyproject lintian
 )
 
 case "${1:-}" in

@@ -6,3 +6,4 @@ target_link_libraries(rimu_align PUBLIC rimu_alignment rimu_transport_codec rimu
 
 add_executable(rimu-align main.cpp)
 target_link_libraries(rimu-align PRIVATE rimu_align rimud_warnings)
+install(TARGETS rimu-align RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

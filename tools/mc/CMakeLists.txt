@@ -14,3 +14,4 @@ target_link_libraries(rimu_mc PUBLIC rimu_fdi rimu_health rimu_random Threads::T
 
 add_executable(rimu-mc main.cpp)
 target_link_libraries(rimu-mc PRIVATE rimu_mc rimud_warnings)
+install(TARGETS rimu-mc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

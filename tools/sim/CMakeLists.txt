@@ -30,3 +30,4 @@ target_link_libraries(rimu_sim
 
 add_executable(rimu-sim main.cpp)
 target_link_libraries(rimu-sim PRIVATE rimu_sim rimud_warnings)
+install(TARGETS rimu-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,78 @@
+rimuctl(1)
+
+# NAME
+
+rimuctl - query and control a running rimud over its health socket
+
+# SYNOPSIS
+
+*rimuctl* [*--socket* _PATH_] [*--timeout* _SECONDS_] _COMMAND_ [_OPTIONS_]
+
+# DESCRIPTION
+
+*rimuctl* connects to the health socket of *rimud*(8), sends one request and prints the
+reply: as a table or flat *key = value* lines for a person, or with *--json* as the JSON
+object *rimud* sent, one per line, for a script. The global options may also follow the
+command.
+
+# OPTIONS
+
+*-h*, *--help*
+	Print a summary of the options (after a command: of that command's options) and exit.
+
+*--socket* _PATH_
+	The health socket of *rimud* (default _/run/rimud/rimud.sock_).
+
+*--timeout* _SECONDS_
+	How long to wait for each reply, a number above 0 (default 5).
+
+# COMMANDS
+
+*health* [*--json*]
+	Per-sensor health now: each sensor's state (ok, suspect, faulty, stale, invalid), its
+	reason, confidence and fault estimate, the fault capability and the bus state. With
+	*--json*, the HEALTH object.
+
+*watch* [*--json*] [*--epochs* _N_] [*--count* _N_]
+	Follow health: a line per change of any sensor's state or reason, of the fault
+	capability, or of a source's bus state. *--epochs* _N_ also prints one epoch in _N_ (0,
+	the default: changes only); *--count* _N_ stops after _N_ objects (0, the default: never).
+	With *--json*, each HEALTH object.
+
+*stats* [*--json*]
+	Counters: frames, drops, bus state and error counters, the nodes' clocks, the latency of
+	epochs. With *--json*, the STATS object.
+
+*config* [*--json*]
+	The configuration *rimud* is running with. With *--json*, the CONFIG object.
+
+*reset* _N_
+	Clear the latched fault of sensor _N_ (from 1). Only root and the members of
+	*socket.admin_groups* (*rimud.toml*(5)) may.
+
+# EXIT STATUS
+
+*0*
+	Done.
+
+*1*
+	*rimud* refused the request or reported an error (its ERROR message is printed).
+
+*2*
+	*rimud* could not be reached, or sent something *rimuctl* cannot read; also for a usage
+	error.
+
+# EXAMPLES
+
+	rimuctl health
+
+	rimuctl watch --json --count 10 | jq .sensors
+
+	rimuctl --socket /tmp/rimud.sock stats
+
+	sudo rimuctl reset 3
+
+# SEE ALSO
+
+*rimud*(8), *rimud.toml*(5); the protocol of the health socket in
+_/usr/share/doc/rimud/protocol.md_
