@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Builds the systemd guest: the harness's Debian kernel and CAN modules (tests/system/
 # build-guest.sh, its cache), a Debian 12 minbase root filesystem with systemd as PID 1
-# (build-rootfs.sh, cached), and on top of it what `cmake --install` of the build tree puts
-# in /usr and /etc, the test's own units, steps and files. The result is one initramfs: the
+# (build-rootfs.sh, cached), and on top of it the Debian package of the build tree
+# (scripts/package-deb.sh) installed with dpkg -i, the test's own units, steps and files. The result is one initramfs: the
 # cached base as a cpio archive followed by a small cpio archive of this run's files (the
 # kernel unpacks concatenated archives in order), booted with /init -> /sbin/init (systemd).
 #
@@ -44,7 +44,7 @@ missing=()
 [[ -f $build_dir/cmake_install.cmake ]] || die "$build_dir is not a configured build tree (no cmake_install.cmake)"
 [[ -d $steps_dir ]] || die "no such steps directory: $steps_dir"
 for f in "${files[@]}" ${dropin:+"$dropin"}; do [[ -f $f ]] || die "no such file: $f"; done
-for tool in cmake cpio depmod systemctl gzip; do
+for tool in cmake cpio depmod systemctl gzip dpkg-deb chroot; do
   command -v "$tool" >/dev/null || die "'$tool' is not installed (run scripts/install-deps.sh)"
 done
 mkdir -p "$out_dir"
@@ -72,39 +72,78 @@ kernel_release="$(sed -n 's/^kernel_release=//p' "$kernel_guest/manifest.txt")"
 [[ -n $kernel_release ]] || die "no kernel_release in $kernel_guest/manifest.txt"
 stage_done kernel
 
-# 2. This run's files, in a staging tree laid over the base. Only below usr/, etc/ and var/:
-# the base's /bin, /lib and /sbin are merged-/usr symbolic links, and an archive entry that
-# made them directories would replace the links.
-stage="$out_dir/stage"
-rm -rf "$stage"
-mkdir -p "$stage"
-
-# What a package of rimud would install, by the project's own install rules.
-DESTDIR="$stage" cmake --install "$build_dir" --prefix /usr >"$out_dir/cmake-install.log" 2>&1 ||
-  { tail -n 20 "$out_dir/cmake-install.log" >&2; die "cmake --install $build_dir failed (log: $out_dir/cmake-install.log)"; }
-for path in usr/bin/rimud usr/bin/rimuctl usr/lib/systemd/system/rimud.service usr/lib/systemd/system/rimud.socket \
-            usr/lib/systemd/system/rimud-can@.service usr/lib/sysusers.d/rimud.conf etc/rimud/rimud.toml; do
-  [[ -e $stage/$path ]] || die "cmake --install did not install /$path"
-done
-# The installed unit must start the installed binary with the installed configuration.
-exec_start="$(sed -n 's/^ExecStart=//p' "$stage/usr/lib/systemd/system/rimud.service")"
-read -r exec_binary _ exec_config _ <<<"$exec_start"
-[[ -x $stage$exec_binary ]] || die "rimud.service ExecStart=$exec_start: $exec_binary is not installed"
-[[ -f $stage$exec_config ]] || die "rimud.service ExecStart=$exec_start: $exec_config is not installed"
-stage_done install
+# 2. The Debian package of this build tree, as scripts/package-deb.sh makes it from a built
+# tree (nothing is compiled again).
+deb_dir="$out_dir/deb"
+bash "$here/../../../scripts/package-deb.sh" "$build_dir" "$deb_dir" >"$out_dir/package-deb.log" 2>&1 ||
+  { tail -n 20 "$out_dir/package-deb.log" >&2; die "scripts/package-deb.sh $build_dir failed (log: $out_dir/package-deb.log)"; }
+debs=("$deb_dir"/rimud_*.deb)
+((${#debs[@]} == 1)) && [[ -f ${debs[0]} ]] || die "scripts/package-deb.sh wrote no single rimud_*.deb in $deb_dir"
+deb="${debs[0]}"
+unpacked="$out_dir/deb-contents"
+rm -rf "$unpacked"
+dpkg-deb -x "$deb" "$unpacked"
+stage_done package
 
 # 3. The base root filesystem, with the packages holding the libraries of the binaries just
-# installed.
-rimud_bin="$stage/usr/bin/rimud"
-rimuctl_bin="$stage/usr/bin/rimuctl"
-rootfs="$(bash "$here/build-rootfs.sh" --cache-dir "$rootfs_cache" --for-binary "$rimud_bin" --for-binary "$rimuctl_bin")" ||
-  die "build-rootfs.sh failed"
+# packaged.
+rootfs="$(bash "$here/build-rootfs.sh" --cache-dir "$rootfs_cache" --for-binary "$unpacked/usr/bin/rimud" \
+  --for-binary "$unpacked/usr/bin/rimuctl")" || die "build-rootfs.sh failed"
 # The base as an archive, made once per cache entry.
 if [[ ! -f $rootfs/base.cpio ]]; then
   (cd "$rootfs/root" && find . -mindepth 1 | LC_ALL=C sort | cpio -o -H newc --quiet) >"$rootfs/base.cpio.$$"
   mv "$rootfs/base.cpio.$$" "$rootfs/base.cpio"
 fi
 stage_done rootfs
+
+# The package installed as on any Debian machine: dpkg -i in a copy of the base, its
+# maintainer scripts making the user rimud (systemd-sysusers) and enabling rimud.service
+# (deb-systemd-helper; nothing is started in a chroot). The copy is hard links to the cached
+# base, which dpkg never writes through: it replaces files by rename. Its logs, which it
+# appends to, are real copies.
+installed_root="$out_dir/installed-root"
+rm -rf "$installed_root"
+cp -al "$rootfs/root" "$installed_root"
+rm -rf "$installed_root/var/log"
+cp -a "$rootfs/root/var/log" "$installed_root/var/log"
+base_status="$(sha256sum <"$rootfs/root/var/lib/dpkg/status")"
+cp "$deb" "$installed_root/tmp/"
+chroot "$installed_root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin dpkg -i "/tmp/${deb##*/}" \
+  >"$out_dir/dpkg-install.log" 2>&1 ||
+  { tail -n 20 "$out_dir/dpkg-install.log" >&2; die "dpkg -i ${deb##*/} in the guest's root failed (log: $out_dir/dpkg-install.log)"; }
+rm "$installed_root/tmp/${deb##*/}"
+[[ $(sha256sum <"$rootfs/root/var/lib/dpkg/status") == "$base_status" ]] ||
+  die "dpkg wrote through to the cached base $rootfs (delete it)"
+# This run's files, in a staging tree laid over the base: what dpkg and the maintainer scripts
+# made or replaced (an entry that is no hard link of the base's has one link), the
+# directories the base lacks, and the directories above them with their own modes. Only
+# below usr/, etc/ and var/ (the base's /bin, /lib and /sbin are merged-/usr symbolic links,
+# and an archive entry that made them directories would replace the links; dpkg wrote
+# through them).
+stage="$out_dir/stage"
+rm -rf "$stage"
+mkdir -p "$stage"
+(
+  cd "$installed_root"
+  {
+    find . -mindepth 1 ! -type d -links 1 -printf '%P\n'
+    find . -mindepth 1 -type d -printf '%P\n' | while IFS= read -r d; do [[ -d $rootfs/root/$d ]] || echo "$d"; done
+  } | awk -F/ '{ p = $1; print p; for (i = 2; i <= NF; i++) { p = p "/" $i; print p } }' | LC_ALL=C sort -u |
+    cpio -pdm --quiet "$stage"
+)
+rm -rf "$installed_root"
+for path in usr/bin/rimud usr/bin/rimuctl usr/lib/systemd/system/rimud.service usr/lib/systemd/system/rimud.socket \
+            usr/lib/systemd/system/rimud-can@.service usr/lib/sysusers.d/rimud.conf etc/rimud/rimud.toml \
+            etc/systemd/system/multi-user.target.wants/rimud.service; do
+  [[ -e $stage/$path || -L $stage/$path ]] || die "installing ${deb##*/} did not give /$path"
+done
+grep -q '^rimud:' "$stage/etc/passwd" || die "installing ${deb##*/} did not make the user rimud"
+# The installed unit must start the installed binary with the installed configuration.
+exec_start="$(sed -n 's/^ExecStart=//p' "$stage/usr/lib/systemd/system/rimud.service")"
+read -r exec_binary _ exec_config _ <<<"$exec_start"
+[[ -x $stage$exec_binary ]] || die "rimud.service ExecStart=$exec_start: $exec_binary is not installed"
+[[ -f $stage$exec_config ]] || die "rimud.service ExecStart=$exec_start: $exec_config is not installed"
+stage_done install
 
 # 4. The rest of this run's files.
 
