@@ -73,9 +73,9 @@ kernel_release="$(sed -n 's/^kernel_release=//p' "$kernel_guest/manifest.txt")"
 stage_done kernel
 
 # 2. The Debian package of this build tree, as scripts/package-deb.sh makes it from a built
-# tree (nothing is compiled again).
+# tree (nothing is compiled again): rimud's alone, the guest has no Python.
 deb_dir="$out_dir/deb"
-bash "$here/../../../scripts/package-deb.sh" "$build_dir" "$deb_dir" >"$out_dir/package-deb.log" 2>&1 ||
+bash "$here/../../../scripts/package-deb.sh" --arch-only "$build_dir" "$deb_dir" >"$out_dir/package-deb.log" 2>&1 ||
   { tail -n 20 "$out_dir/package-deb.log" >&2; die "scripts/package-deb.sh $build_dir failed (log: $out_dir/package-deb.log)"; }
 debs=("$deb_dir"/rimud_*.deb)
 ((${#debs[@]} == 1)) && [[ -f ${debs[0]} ]] || die "scripts/package-deb.sh wrote no single rimud_*.deb in $deb_dir"
