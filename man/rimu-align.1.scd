@@ -60,6 +60,10 @@ _LOG_
 *1*
 	The log cannot be read, or a setting is bad (the reason is printed).
 
+*105* to *114*
+	A usage error, with the status of the command-line parser (CLI11): 106 when _LOG_ is
+	missing, 109 for an unknown argument.
+
 # EXAMPLES
 
 	rimu-align --sample-rate 1000 --latency-budget-ms 5 flight.log > epochs.txt

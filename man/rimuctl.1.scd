@@ -59,8 +59,12 @@ command.
 	*rimud* refused the request or reported an error (its ERROR message is printed).
 
 *2*
-	*rimud* could not be reached, or sent something *rimuctl* cannot read; also for a usage
-	error.
+	*rimud* could not be reached, or sent something *rimuctl* cannot read.
+
+*105* to *114*
+	A usage error, with the status of the command-line parser (CLI11): 106 when no command
+	or a required argument is missing, 109 for an unknown argument, 105 for a value out of
+	range.
 
 # EXAMPLES
 
