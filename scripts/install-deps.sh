@@ -21,6 +21,8 @@ packages=(
   time
   python3-jsonschema python3-setuptools python3-wheel
   prometheus
+  scdoc man-db bash-completion
+  debhelper dh-python python3-all pybuild-plugin-pyproject lintian
 )
 
 case "${1:-}" in
