@@ -1,5 +1,7 @@
 #include "replay/journal_replay.hpp"
 
+#include <sys/stat.h>
+
 #include <stdexcept>
 
 #include "daemon/protocol/health_protocol.hpp"
@@ -8,6 +10,10 @@
 namespace rimu::replay {
 
 bool looks_like_journal(const std::string& path) {
+  // Looking into a pipe would consume what it looks at: a FIFO or a character device
+  // (/dev/stdin on a pipe) is read as a candump log, the stream rimu-sim -o - writes.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) return false;
   std::ifstream in(path);
   std::string line;
   while (std::getline(in, line)) {

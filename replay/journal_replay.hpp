@@ -31,7 +31,8 @@ struct JournalCounts {
 };
 
 // True when the file looks like a journal rather than a candump log: its first line that is
-// neither blank nor a '#' comment starts with '{'.
+// neither blank nor a '#' comment starts with '{'. Anything but a regular file (a FIFO, a
+// pipe as /dev/stdin) is not opened and counts as a candump log.
 bool looks_like_journal(const std::string& path);
 
 class JournalReplay {
