@@ -1,81 +1,101 @@
 #!/usr/bin/env bash
-# The soak run (issue 8): a long flight with random faults injected, replayed at --speed max
-# through the real rimud built with ASan + UBSan. Passes when rimud exits 0, the sanitizers
-# report nothing, and memory stays flat (the largest RSS of the second half of the run is
-# within 10 % + 4 MiB of the largest of the first half). Prints the figures docs/robustness.md
-# quotes ("Soak run").
+# The soak run (issues 8 and 17): a long flight with random faults injected, streamed from
+# rimu-sim through a FIFO into the real rimud replaying at --speed max (a week of frames is
+# ~20 GB as a file; nothing is written to disk), with idle clients coming and going on the
+# health socket throughout. Passes when rimud exits 0, the sanitizers (if rimud has them)
+# report nothing, memory stays flat (the largest RSS of the second half of the run is within
+# 10 % + 4 MiB of the largest of the first half), rimud read every line rimu-sim wrote, the
+# end state is the expected one, and every health query during the run was answered. Prints
+# the figures docs/robustness.md quotes ("Soak run").
 #
-#   bash scripts/soak.sh SIM_BUILD SANITIZED_BUILD [DURATION_S] [RATE_HZ] [SEED]
+#   bash scripts/soak.sh SIM_BUILD RIMUD_BUILD [DURATION_S] [RATE_HZ] [SEED]
 #
-# SIM_BUILD holds tools/sim/rimu-sim (any build; release is quicker), SANITIZED_BUILD
-# daemon/rimud built with -DRIMUD_SANITIZE=ON (scripts/build.sh sanitize: build-sanitize).
-# Defaults: 3600 s at 100 Hz, seed 1. The log (about 115 MB at 100 Hz) goes to a temporary
-# directory, removed afterwards; SOAK_KEEP=DIR keeps the scenario, the truth, rimud's health
-# lines and stderr and the RSS samples there.
+# SIM_BUILD holds tools/sim/rimu-sim and tools/rimuctl/rimuctl (any build; release is
+# quicker), RIMUD_BUILD daemon/rimud: a release build, or one with -DRIMUD_SANITIZE=ON (then
+# ASan/UBSan/LeakSanitizer reports are checked). Defaults: 3600 s at 100 Hz, seed 1. The log
+# time is cut into segments of at most a day (SOAK_SEGMENT_S), each a rimu-sim run continuing
+# the last one's timestamps: at every boundary every node's clock steps to a new offset and
+# phase and its counter jumps (a node clock step), besides each segment's reboots. Set
+# SOAK_REQUIRE_ASAN=1 to refuse a rimud without ASan. SOAK_KEEP=DIR keeps the scenarios,
+# truths, rimud's health lines and stderr, the RSS samples and the client log there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sim=${1:?SIM_BUILD}/tools/sim/rimu-sim
-rimud=${2:?SANITIZED_BUILD}/daemon/rimud
+rimuctl=$1/tools/rimuctl/rimuctl
+rimud=${2:?RIMUD_BUILD}/daemon/rimud
 duration=${3:-3600}
 rate=${4:-100}
 seed=${5:-1}
-for b in "$sim" "$rimud"; do [[ -x $b ]] || { echo "soak.sh: $b not built" >&2; exit 2; }; done
-[[ $(nm "$rimud" 2>/dev/null | grep -c __asan_init) != 0 ]] || { echo "soak.sh: $rimud is not built with ASan" >&2; exit 2; }
+segment=${SOAK_SEGMENT_S:-86400}
+for b in "$sim" "$rimuctl" "$rimud"; do [[ -x $b ]] || { echo "soak.sh: $b not built" >&2; exit 2; }; done
+sanitized=0
+[[ $(nm "$rimud" 2>/dev/null | grep -c __asan_init) != 0 ]] && sanitized=1
+if [[ ${SOAK_REQUIRE_ASAN:-0} == 1 && $sanitized == 0 ]]; then echo "soak.sh: $rimud is not built with ASan" >&2; exit 2; fi
 work=$(mktemp -d /tmp/rimud-soak.XXXXXX)
-keep() {
+feeder='' clients='' pid=''
+cleanup() {
+  for p in $feeder $clients $pid; do kill "$p" 2>/dev/null || true; done
   if [[ -n ${SOAK_KEEP:-} ]]; then
     mkdir -p "$SOAK_KEEP"
-    cp "$work"/soak.toml "$work"/truth.json "$work"/health.jsonl "$work"/stderr "$work"/rss "$SOAK_KEEP"/ 2>/dev/null || true
+    cp "$work"/seg*.toml "$work"/seg*.truth.json "$work"/health.jsonl "$work"/stderr "$work"/rss "$work"/clients.log "$SOAK_KEEP"/ 2>/dev/null || true
   fi
   rm -rf "$work"
 }
-trap keep EXIT
+trap cleanup EXIT
 
-# The faults, drawn from the seed: every node reboots once; one temporary fault a minute of
-# the kinds FDI must not blame (dropouts, INT32_MIN, self-test and over-temperature flags) on
-# random nodes; two that it must isolate (a bias at 2/3 of the flight, a ramp at 5/6, on two
-# other nodes); bus events (warning, passive, bus-off for up to 1 s, overflows) and a busy,
-# lossy bus throughout. Passing also needs the end state to be the expected one: exactly the
-# biased and the ramped node faulty.
-python3 - "$duration" "$rate" "$seed" > "$work/soak.toml" <<'PY'
+# The faults, drawn from the seed, per segment: every node reboots once (half of them
+# restarting their counter); one temporary fault a minute of the kinds FDI must not blame
+# (dropouts, INT32_MIN, self-test and over-temperature flags) on random nodes; bus events
+# (warning, passive, bus-off for up to 1 s, overflows) and a busy, lossy bus throughout. In
+# the last segment only, two that FDI must isolate (a bias at 2/3 of it, a ramp at 5/6, on two
+# nodes): passing needs exactly those two faulty at the end, so nothing before them may have
+# latched.
+python3 - "$duration" "$rate" "$seed" "$segment" "$work" <<'PY'
 import random, sys
-duration, rate, seed = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+duration, rate, seed, segment, work = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
 rng = random.Random(seed)
-out = [f"[scenario]\nduration_s = {duration}\nrate_hz = {rate}\nseed = {seed}\nname = \"soak\"",
-       "[bus]\nlatency_min_ms = 0.1\nlatency_max_ms = 4.0\ntail_probability = 0.002\ntail_max_ms = 30.0\n"
-       "drop_rate = 0.0005",
-       "[bus.background]\nstandard_hz = 20.0\nextended_hz = 5.0\nremote_hz = 1.0\nfd_hz = 2.0\nwrong_length_hz = 1.0"]
-for node in range(1, 8):
-    counter = '\nreboot_counter = "restarts"' if rng.random() < 0.5 else ""
-    out.append(f"[[clocks.node]]\nnode = {node}\nreboot_at_s = {rng.uniform(60, duration - 60):.3f}\n"
-               f"reboot_gap_s = {rng.uniform(0.01, 0.1):.3f}{counter}")
-kinds = ["dropout", "no_measurement", "self_test", "over_temperature"]
-faults = duration // 60
-for i in range(faults):
-    kind = rng.choice(kinds)
-    onset = 10 + i * (duration - 130) / faults + rng.uniform(0, 30)
-    out.append(f"[[fault]]\nnode = {rng.randint(1, 7)}\nkind = \"{kind}\"\nonset_s = {onset:.3f}\n"
-               f"end_s = {onset + rng.uniform(1, 20):.3f}")
-biased, ramped = rng.sample(range(1, 8), 2)
-out.append(f"[[fault]]\nnode = {biased}\nkind = \"bias\"\nonset_s = {duration * 2 / 3:.1f}\nmagnitude_mps2 = 0.3")
-out.append(f"[[fault]]\nnode = {ramped}\nkind = \"ramp\"\nonset_s = {duration * 5 / 6:.1f}\n"
-           "rate_mps2_per_s = 0.01")
-# For the check at the end: the nodes that must end faulty, and only they.
-out.append(f"[expected]\nstates = {[('faulty' if k in (biased, ramped) else 'ok') for k in range(1, 8)]}".replace("'", '"'))
-for i in range(duration // 120):
-    kind = rng.choice(["error_warning", "error_passive", "error_active", "rx_overflow", "bus_error"])
-    out.append(f"[[bus.event]]\nat_s = {rng.uniform(5, duration - 5):.3f}\nkind = \"{kind}\"")
-for i in range(duration // 900 + 1):
-    # rimu-sim sends the restart after off_for_s.
-    out.append(f"[[bus.event]]\nat_s = {rng.uniform(30, duration - 30):.3f}\nkind = \"bus_off\"\n"
-               f"off_for_s = {rng.uniform(0.1, 1.0):.2f}")
-print("\n\n".join(out))
+starts = list(range(0, duration, segment))
+for index, begin in enumerate(starts):
+    length = min(segment, duration - begin)
+    last = index == len(starts) - 1
+    edge = min(60.0, length / 4)
+    out = [f"[scenario]\nduration_s = {length}\nrate_hz = {rate}\nseed = {seed * 1000 + index}\n"
+           f"name = \"soak-{index}\"\nstart_time_s = {1700000000 + begin}",
+           "[bus]\nlatency_min_ms = 0.1\nlatency_max_ms = 4.0\ntail_probability = 0.002\ntail_max_ms = 30.0\n"
+           "drop_rate = 0.0005",
+           "[bus.background]\nstandard_hz = 20.0\nextended_hz = 5.0\nremote_hz = 1.0\nfd_hz = 2.0\nwrong_length_hz = 1.0"]
+    for node in range(1, 8):
+        counter = '\nreboot_counter = "restarts"' if rng.random() < 0.5 else ""
+        out.append(f"[[clocks.node]]\nnode = {node}\nreboot_at_s = {rng.uniform(edge, length - edge):.3f}\n"
+                   f"reboot_gap_s = {rng.uniform(0.01, 0.1):.3f}{counter}")
+    kinds = ["dropout", "no_measurement", "self_test", "over_temperature"]
+    faults = max(1, length // 60)
+    for i in range(faults):
+        onset = edge / 6 + i * (length * 0.9 - edge) / faults + rng.uniform(0, edge / 2)
+        out.append(f"[[fault]]\nnode = {rng.randint(1, 7)}\nkind = \"{rng.choice(kinds)}\"\nonset_s = {onset:.3f}\n"
+                   f"end_s = {onset + rng.uniform(1, 20):.3f}")
+    biased, ramped = rng.sample(range(1, 8), 2)
+    if last:
+        out.append(f"[[fault]]\nnode = {biased}\nkind = \"bias\"\nonset_s = {length * 2 / 3:.1f}\nmagnitude_mps2 = 0.3")
+        out.append(f"[[fault]]\nnode = {ramped}\nkind = \"ramp\"\nonset_s = {length * 5 / 6:.1f}\n"
+                   "rate_mps2_per_s = 0.01")
+        # For the check at the end: the nodes that must end faulty, and only they.
+        states = [("faulty" if k in (biased, ramped) else "ok") for k in range(1, 8)]
+        out.append(f"[expected]\nstates = {states}".replace("'", '"'))
+    for i in range(max(1, length // 120)):
+        kind = rng.choice(["error_warning", "error_passive", "error_active", "rx_overflow", "bus_error"])
+        out.append(f"[[bus.event]]\nat_s = {rng.uniform(5, length - 5):.3f}\nkind = \"{kind}\"")
+    for i in range(length // 900 + 1):
+        # rimu-sim sends the restart after off_for_s.
+        out.append(f"[[bus.event]]\nat_s = {rng.uniform(edge / 2, length - edge / 2):.3f}\nkind = \"bus_off\"\n"
+                   f"off_for_s = {rng.uniform(0.1, 1.0):.2f}")
+    with open(f"{work}/seg{index:03d}.toml", "w") as f:
+        f.write("\n\n".join(out) + "\n")
 PY
-
-"$sim" "$work/soak.toml" -o "$work/soak.log" --truth "$work/truth.json" >/dev/null
-frames=$(wc -l < "$work/soak.log")
-echo "soak: $duration s at $rate Hz, 7 nodes, seed $seed: $frames log lines" \
-     "($(grep -c '^\[\[fault\]\]' "$work/soak.toml") faults, $(grep -c '^\[\[bus.event\]\]' "$work/soak.toml") bus events, 7 reboots)"
+segments=("$work"/seg*.toml)
+echo "soak: $duration s at $rate Hz, 7 nodes, seed $seed, ${#segments[@]} segment(s) of <= $segment s:" \
+     "$(cat "${segments[@]}" | grep -c '^\[\[fault\]\]') faults, $(cat "${segments[@]}" | grep -c '^\[\[bus.event\]\]') bus events," \
+     "$((7 * ${#segments[@]})) reboots, $((7 * (${#segments[@]} - 1))) node clock steps between segments; rimud sanitized: $sanitized"
 
 # Reports go to files (none must appear); leaks are checked at exit. A small quarantine, so
 # that freed memory ASan holds back for use-after-free checks does not read as growth.
@@ -83,8 +103,58 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:quarantine_size_mb=16:log_pa
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$work/ubsan"
 start=$SECONDS
 printf '[imu]\nsample_rate_hz = %s\n' "$rate" > "$work/rimud.toml"  # the rest at its defaults
-"$rimud" --config "$work/rimud.toml" --replay "$work/soak.log" --speed max > "$work/health.jsonl" 2> "$work/stderr" &
+mkfifo "$work/log.fifo"
+(for s in "${segments[@]}"; do "$sim" "$s" -o - --truth "${s%.toml}.truth.json"; done) > "$work/log.fifo" &
+feeder=$!
+"$rimud" --config "$work/rimud.toml" --replay "$work/log.fifo" --speed max --socket "$work/rimud.sock" \
+  > "$work/health.jsonl" 2> "$work/stderr" &
 pid=$!
+
+# Clients on the health socket while the flight streams: every second 16 connections that
+# never send a byte, each held 1-8 s, and every 5 s an operator's `rimuctl health`, which must
+# be answered (a local lockout would refuse it).
+python3 - "$work/rimud.sock" "$rimuctl" "$pid" > "$work/clients.log" 2>&1 <<'PY' &
+import os, random, socket, subprocess, sys, time
+path, rimuctl, pid = sys.argv[1], sys.argv[2], int(sys.argv[3])
+rng = random.Random(1)
+held, opened, queries, answered, failures = [], 0, 0, 0, []
+def alive():
+    try:
+        os.kill(pid, 0)
+        return True
+    except OSError:
+        return False
+while not os.path.exists(path) and alive():
+    time.sleep(0.05)
+tick = 0
+while alive():
+    now = time.monotonic()
+    for s, until in [h for h in held if h[1] <= now]:
+        s.close()
+    held = [h for h in held if h[1] > now]
+    for _ in range(16):
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        try:
+            s.connect(path)
+            held.append((s, now + rng.uniform(1, 8)))
+            opened += 1
+        except OSError:
+            s.close()
+    if tick % 5 == 0:
+        queries += 1
+        r = subprocess.run([rimuctl, "--socket", path, "--timeout", "10", "health", "--json"], capture_output=True, text=True)
+        if r.returncode == 0 and '"HEALTH"' in r.stdout:
+            answered += 1
+        elif alive():  # a query cut by the end of the replay is not a refusal
+            failures.append(f"{time.strftime('%T')}: exit {r.returncode}: {r.stderr.strip()}")
+    tick += 1
+    time.sleep(1)
+print(f"idle connections opened {opened}, health queries {queries}, answered {answered}, refused {len(failures)}")
+for f in failures[:20]:
+    print("refused:", f)
+PY
+clients=$!
+
 : > "$work/rss"
 while kill -0 "$pid" 2>/dev/null; do
   awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null >> "$work/rss" || true
@@ -92,19 +162,42 @@ while kill -0 "$pid" 2>/dev/null; do
 done
 status=0
 wait "$pid" || status=$?
+pid=''
+feeder_status=0
+wait "$feeder" || feeder_status=$?
+feeder=''
+wait "$clients" || true
+clients=''
 wall=$((SECONDS - start))
 reports=$(cat "$work"/asan.* "$work"/ubsan.* 2>/dev/null | grep -c 'ERROR: \|runtime error' || true)
 
 n=$(grep -c . "$work/rss" || true)
 summary=$(sort -n "$work/rss" | awk -v first="$(head -1 "$work/rss")" -v last="$(tail -1 "$work/rss")" \
   '{a[NR]=$1} END {printf "RSS (kB, %d samples, 1 s apart): first %d, median %d, last %d, max %d", NR, first, a[int((NR+1)/2)], last, a[NR]}')
+series=$(awk '{a[NR]=$1} END {for (i = 1; i <= 10; i++) {k = int(NR * i / 10); if (k < 1) k = 1; printf "%s%d", (i > 1 ? " " : ""), a[k]}}' "$work/rss")
 flat=$(awk -v n="$n" 'NR <= n/2 {if ($1 > a) a = $1} NR > n/2 {if ($1 > b) b = $1}
   END {if (n < 4) {print "short"} else if (b <= a * 1.10 + 4096) {print "flat"} else {printf "grew (first half max %d kB, second half max %d kB)", a, b}}' "$work/rss")
-echo "soak: rimud exit $status in $wall s wall; $(tail -1 "$work/stderr")"
+# What was fed (every line of every segment, from the truths) against what rimud read.
+fed=$(python3 -c 'import json,sys; print(sum(json.load(open(p))["log"]["frames"] for p in sys.argv[1:]))' "$work"/seg*.truth.json 2>/dev/null || echo '?')
+read_lines=$(sed -n 's/^rimud: replayed [^:]*: \([0-9]*\) lines, \([0-9]*\) frames,.*/\1 \2/p' "$work/stderr" | tail -1)
+echo "soak: rimud exit $status in $wall s wall (rimu-sim exit $feeder_status); $(grep '^rimud: replayed' "$work/stderr" | tail -1)"
+echo "soak: frames fed $fed; lines and frames rimud read: ${read_lines:-?}"
 echo "soak: sanitizer reports: $reports; $summary; memory $flat"
+echo "soak: RSS kB at each tenth of the run: $series"
+echo "soak: clients: $(head -1 "$work/clients.log")"
 final=$(tail -1 "$work/health.jsonl" | python3 -c 'import json,sys; print(" ".join(s["state"] for s in json.load(sys.stdin)["sensors"]))' 2>/dev/null || echo '?')
-expected=$(python3 -c 'import sys,tomllib; print(" ".join(tomllib.load(open(sys.argv[1],"rb"))["expected"]["states"]))' "$work/soak.toml" 2>/dev/null ||
-           sed -n 's/^states = \[\(.*\)\]/\1/p' "$work/soak.toml" | tr -d '",')
+expected=$(python3 -c 'import sys,tomllib; print(" ".join(tomllib.load(open(sys.argv[1],"rb"))["expected"]["states"]))' "${segments[-1]}" 2>/dev/null ||
+           sed -n 's/^states = \[\(.*\)\]/\1/p' "${segments[-1]}" | tr -d '",')
 echo "soak: final states: $final (expected: $expected)"
 if [[ $reports != 0 ]]; then cat "$work"/asan.* "$work"/ubsan.* 2>/dev/null | head -60; fi
-[[ $status == 0 && $reports == 0 && ( $flat == flat || $flat == short ) && $final == "$expected" ]]
+if [[ $status != 0 ]]; then tail -20 "$work/stderr"; fi
+refused=$(sed -n 's/.*, refused \([0-9]*\)$/\1/p' "$work/clients.log" | head -1)
+ok=1
+[[ $status == 0 && $feeder_status == 0 ]] || { echo "soak: FAIL: rimud or rimu-sim exited non-zero"; ok=0; }
+[[ $reports == 0 ]] || { echo "soak: FAIL: sanitizer reports"; ok=0; }
+[[ $flat == flat || $flat == short ]] || { echo "soak: FAIL: memory $flat"; ok=0; }
+[[ "$fed $fed" == "${read_lines:-x}" ]] || { echo "soak: FAIL: frames fed $fed, lines and frames read ${read_lines:-none}"; ok=0; }
+[[ $final == "$expected" ]] || { echo "soak: FAIL: final states"; ok=0; }
+[[ ${refused:-x} == 0 ]] || { echo "soak: FAIL: health queries refused"; cat "$work/clients.log"; ok=0; }
+[[ $ok == 1 ]] && echo "soak: PASS"
+[[ $ok == 1 ]]
