@@ -3,7 +3,7 @@
 # kind = "virtual" FIFO source, fed by rimu-sim's frames at real time (stamped with the host
 # clock as a kernel would), recording every frame with the smallest rotation size (4 KiB:
 # several rotations a second, where 64 MiB at 100 Hz rotate every ~40 min), while the FIFO's
-# writer goes away for a second and comes back every 15 s (the frames of the gap are lost,
+# writer goes away for a second and comes back every 15 s (runs under 38 s: every 0.4 of it) (the frames of the gap are lost,
 # as an unplugged adapter's would be), idle clients come and go on the health socket and
 # rimuctl health must be answered. Passes when rimud exits 0 on SIGTERM, the sanitizers (if
 # rimud has them) report nothing, RSS stays flat, the frames recorded across every rotated
@@ -25,7 +25,7 @@ rimud=${2:?RIMUD_BUILD}/daemon/rimud
 duration=${3:-60}
 seed=${4:-1}
 for b in "$sim" "$rimuctl" "$rimud"; do [[ -x $b ]] || { echo "soak-live.sh: $b not built" >&2; exit 2; }; done
-(( duration >= 20 && duration <= 110 )) || { echo "soak-live.sh: DURATION_S must be 20 .. 110" >&2; exit 2; }
+(( duration >= 10 && duration <= 110 )) || { echo "soak-live.sh: DURATION_S must be 10 .. 110" >&2; exit 2; }
 sanitized=0
 [[ $(nm "$rimud" 2>/dev/null | grep -c __asan_init) != 0 ]] && sanitized=1
 work=$(mktemp -d /tmp/rimud-soak-live.XXXXXX)
@@ -55,7 +55,7 @@ for node in range(1, 8):
     counter = '\nreboot_counter = "restarts"' if rng.random() < 0.5 else ""
     out.append(f"[[clocks.node]]\nnode = {node}\nreboot_at_s = {rng.uniform(3, duration - 3):.3f}\n"
                f"reboot_gap_s = {rng.uniform(0.01, 0.1):.3f}{counter}")
-for i in range(duration // 10):
+for i in range(max(1, duration // 10)):
     onset = 2 + i * 10 + rng.uniform(0, 4)
     out.append(f"[[fault]]\nnode = {rng.randint(1, 7)}\nkind = \"{rng.choice(['dropout', 'no_measurement', 'self_test'])}\"\n"
                f"onset_s = {onset:.3f}\nend_s = {onset + rng.uniform(0.5, 3):.3f}")
@@ -98,11 +98,12 @@ start=$SECONDS
 pid=$!
 
 # The feeder: each frame at its log time from the start, stamped with the host clock it is
-# due at; the writer closes the FIFO for a second every 15 s and reopens it. What it wrote
+# due at; the writer closes the FIFO for a second every period and reopens it. What it wrote
 # goes to fed.used (the recorder's format), for the comparison.
-python3 - "$work/fed.log" "$work/frames.fifo" "$work/fed.used" "$work/rimud.sock" "$pid" > "$work/feeder.log" 2>&1 <<'PY' &
+python3 - "$work/fed.log" "$work/frames.fifo" "$work/fed.used" "$work/rimud.sock" "$(( duration < 38 ? duration * 400 : 15000 ))" > "$work/feeder.log" 2>&1 <<'PY' &
 import os, re, struct, sys, time
-log, fifo, used_path, sock, pid = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5])
+log, fifo, used_path, sock = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
+period = int(sys.argv[5]) * 1_000_000  # between the writer's departures
 line_re = re.compile(r"^\((\d+)\.(\d+)\) (\S+) ([0-9A-F]{3})#([0-9A-F]*)$")
 frames = []
 for line in open(log):
@@ -117,7 +118,7 @@ t0_log = frames[0][0]
 t0_mono, t0_wall = time.monotonic_ns(), time.time_ns() + 50_000_000
 def open_writer():
     return os.open(fifo, os.O_WRONLY)
-fd, fed, gaps, reopens, next_gap = open_writer(), 0, 0, 0, 15_000_000_000
+fd, fed, gaps, reopens, next_gap = open_writer(), 0, 0, 0, period
 batch, used = bytearray(), open(used_path, "w")
 gap_until = None
 for t, can_id, data in frames:
@@ -127,7 +128,7 @@ for t, can_id, data in frames:
         reopens += 1
     if gap_until is None and offset >= next_gap:
         os.close(fd)
-        gap_until, next_gap = offset + 1_000_000_000, next_gap + 15_000_000_000
+        gap_until, next_gap = offset + 1_000_000_000, next_gap + period
         gaps += 1
     if gap_until is not None:
         continue  # the writer is gone: this frame is lost
@@ -155,10 +156,10 @@ import os, random, socket, subprocess, sys, time
 path, rimuctl, feeder = sys.argv[1], sys.argv[2], int(sys.argv[3])
 rng = random.Random(2)
 held, opened, queries, answered, failures = [], 0, 0, 0, []
-def alive():
+def alive():  # and not a zombie, which kill(pid, 0) cannot tell from a live process
     try:
-        os.kill(feeder, 0)
-        return True
+        with open(f"/proc/{feeder}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
     except OSError:
         return False
 while not os.path.exists(path):

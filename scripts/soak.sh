@@ -103,8 +103,10 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:quarantine_size_mb=16:log_pa
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$work/ubsan"
 start=$SECONDS
 printf '[imu]\nsample_rate_hz = %s\n' "$rate" > "$work/rimud.toml"  # the rest at its defaults
-mkfifo "$work/log.fifo"
-(for s in "${segments[@]}"; do "$sim" "$s" -o - --truth "${s%.toml}.truth.json"; done) > "$work/log.fifo" &
+mkfifo "$work/log.fifo" "$work/clients.ready"
+# The flight starts once the clients are on the socket (rimud opens the socket after the
+# FIFO, so the FIFO is open first and written to only then): a short run is over in seconds.
+(read -r _ < "$work/clients.ready"; for s in "${segments[@]}"; do "$sim" "$s" -o - --truth "${s%.toml}.truth.json"; done) > "$work/log.fifo" &
 feeder=$!
 "$rimud" --config "$work/rimud.toml" --replay "$work/log.fifo" --speed max --socket "$work/rimud.sock" \
   > "$work/health.jsonl" 2> "$work/stderr" &
@@ -113,15 +115,15 @@ pid=$!
 # Clients on the health socket while the flight streams: every second 16 connections that
 # never send a byte, each held 1-8 s, and every 5 s an operator's `rimuctl health`, which must
 # be answered (a local lockout would refuse it).
-python3 - "$work/rimud.sock" "$rimuctl" "$pid" > "$work/clients.log" 2>&1 <<'PY' &
+python3 - "$work/rimud.sock" "$rimuctl" "$pid" "$work/clients.ready" > "$work/clients.log" 2>&1 <<'PY' &
 import os, random, socket, subprocess, sys, time
-path, rimuctl, pid = sys.argv[1], sys.argv[2], int(sys.argv[3])
+path, rimuctl, pid, ready = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
 rng = random.Random(1)
 held, opened, queries, answered, failures = [], 0, 0, 0, []
-def alive():
+def alive():  # and not a zombie, which kill(pid, 0) cannot tell from a live process
     try:
-        os.kill(pid, 0)
-        return True
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
     except OSError:
         return False
 while not os.path.exists(path) and alive():
@@ -140,15 +142,28 @@ while alive():
             opened += 1
         except OSError:
             s.close()
+    if ready:
+        # A replay reads its FIFO on the loop that serves the socket: nothing is answered
+        # while the FIFO is empty, so the flight starts before the first query.
+        with open(ready, "w") as f:
+            f.write("go\n")
+        ready = None
     if tick % 5 == 0:
         queries += 1
         r = subprocess.run([rimuctl, "--socket", path, "--timeout", "10", "health", "--json"], capture_output=True, text=True)
         if r.returncode == 0 and '"HEALTH"' in r.stdout:
             answered += 1
-        elif alive():  # a query cut by the end of the replay is not a refusal
-            failures.append(f"{time.strftime('%T')}: exit {r.returncode}: {r.stderr.strip()}")
+        else:
+            # A query cut by the end of the replay (the socket closed, then removed) is not a
+            # refusal; a rimud still serving a second later should have answered it.
+            time.sleep(1)
+            if alive() and os.path.exists(path):
+                failures.append(f"{time.strftime('%T')}: exit {r.returncode}: {r.stderr.strip()}")
     tick += 1
     time.sleep(1)
+if ready:  # rimud went before the first round: let the feeder go, the checks will say why
+    with open(ready, "w") as f:
+        f.write("go\n")
 print(f"idle connections opened {opened}, health queries {queries}, answered {answered}, refused {len(failures)}")
 for f in failures[:20]:
     print("refused:", f)
@@ -198,6 +213,7 @@ ok=1
 [[ $flat == flat || $flat == short ]] || { echo "soak: FAIL: memory $flat"; ok=0; }
 [[ "$fed $fed" == "${read_lines:-x}" ]] || { echo "soak: FAIL: frames fed $fed, lines and frames read ${read_lines:-none}"; ok=0; }
 [[ $final == "$expected" ]] || { echo "soak: FAIL: final states"; ok=0; }
-[[ ${refused:-x} == 0 ]] || { echo "soak: FAIL: health queries refused"; cat "$work/clients.log"; ok=0; }
+answered=$(sed -n 's/.*, answered \([0-9]*\),.*/\1/p' "$work/clients.log" | head -1)
+[[ ${refused:-x} == 0 && ${answered:-0} -ge 1 ]] || { echo "soak: FAIL: health queries refused or none answered"; cat "$work/clients.log"; ok=0; }
 [[ $ok == 1 ]] && echo "soak: PASS"
 [[ $ok == 1 ]]
