@@ -49,6 +49,7 @@ add_library(rimu_daemon_pipeline STATIC
   pipeline/pipeline.cpp
   json/health_json.cpp
   recorder/rotating_file.cpp
+  recorder/recorder_writer.cpp
   recorder/recorder.cpp)
 target_link_libraries(rimu_daemon_pipeline
   PUBLIC rimu_daemon_config rimu_replay rimu_transport rimu_alignment rimu_health rimu_candump nlohmann_json::nlohmann_json
@@ -59,6 +60,7 @@ add_library(rimu_daemon_app STATIC
   app/command_line.cpp
   app/health_service.cpp
   app/health_outputs.cpp
+  app/stderr_writer.cpp
   app/replay_run.cpp
   app/live_daemon.cpp)
 target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERSION}")
