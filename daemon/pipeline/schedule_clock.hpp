@@ -1,0 +1,78 @@
+#pragma once
+// The live daemon's time base: CLOCK_MONOTONIC shifted so that it read the wall clock
+// (CLOCK_REALTIME) when rimud started. The pipeline, the aligner's host times and the
+// epochs' deadlines all run on it, so a step of the wall clock (either way) neither holds
+// the next epoch back by the size of the step nor bunches epochs up: stale nodes are
+// reported within the latency budget whatever the wall clock does. The wall clock is used
+// for what a person reads: HEALTH's times are schedule times plus wall_offset_ns(), and the
+// recorder logs the kernel's own (wall clock) stamps.
+//
+// Pure: both clocks' readings come in as arguments (tests step the wall clock at will).
+// A replay never uses it: there the log's stamps are the time base, passed in as before.
+
+#include <algorithm>
+#include <cstdint>
+#include <optional>
+
+#include "drivers/alignment/saturating_time.hpp"
+
+namespace rimu::daemon {
+
+// Both host clocks read at (nearly) one instant.
+struct HostClockReading {
+  std::int64_t realtime_ns = 0;
+  std::int64_t monotonic_ns = 0;
+};
+
+class ScheduleClock {
+ public:
+  // A change of the wall clock's offset from the schedule by more than this between two
+  // readings is a step. NTP's slew moves it by at most 0.5 ms a second, and the loop reads the
+  // clocks at every frame and every epoch deadline.
+  static constexpr std::int64_t kStepThreshold_ns = 1'000'000;
+
+  explicit ScheduleClock(HostClockReading at_start)
+      : monotonic_to_schedule_ns_(at_start.realtime_ns - at_start.monotonic_ns), last_read_ns_(at_start.realtime_ns) {}
+
+  std::int64_t now_ns(HostClockReading r) const { return r.monotonic_ns + monotonic_to_schedule_ns_; }
+
+  // How far the wall clock has moved from the schedule since the start: the sum of its steps
+  // and slews. Zero until the wall clock is stepped (and microseconds a day under NTP's slew).
+  std::int64_t wall_offset_ns(HostClockReading r) const { return r.realtime_ns - now_ns(r); }
+
+  // Notes a reading, to tell frames stamped before the latest step from those after it. The
+  // step happened after the previous reading: the earliest instant a new offset can apply.
+  void observe(HostClockReading r) {
+    const std::int64_t offset = wall_offset_ns(r);
+    if (offset - offset_ns_ > kStepThreshold_ns || offset_ns_ - offset > kStepThreshold_ns) {
+      step_at_ns_ = last_read_ns_;
+      offset_before_step_ns_ = offset_ns_;
+    }
+    offset_ns_ = offset;
+    last_read_ns_ = now_ns(r);
+  }
+
+  // The schedule time of a frame the kernel (SO_TIMESTAMPNS) or a source stamped with the
+  // wall clock at stamp_realtime_ns and that was read at r: the stamp less the wall clock's
+  // offset when it was taken. Its true age is kept however old it is (a loop that fell
+  // behind, a guest that stalled: seconds of backlog in the socket). A stamp that maps to
+  // before the latest step was taken before it, with the offset of then. One that maps to
+  // after the read (taken before a step back and read after it, or a source's stamp from the
+  // future) is placed at the read.
+  std::int64_t frame_time_ns(std::int64_t stamp_realtime_ns, HostClockReading r) {
+    observe(r);
+    using drivers::alignment::saturating_sub;
+    std::int64_t t = saturating_sub(stamp_realtime_ns, offset_ns_);
+    if (step_at_ns_ && t < *step_at_ns_) t = saturating_sub(stamp_realtime_ns, offset_before_step_ns_);
+    return std::min(t, now_ns(r));
+  }
+
+ private:
+  std::int64_t monotonic_to_schedule_ns_;
+  std::int64_t offset_ns_ = 0;              // at the latest reading
+  std::int64_t last_read_ns_ = 0;           // the latest reading's schedule time
+  std::optional<std::int64_t> step_at_ns_;  // the latest step came after this schedule time
+  std::int64_t offset_before_step_ns_ = 0;
+};
+
+}  // namespace rimu::daemon
