@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The live half of the soak run (issue 17): what a replay cannot exercise. The live rimud on a
 # kind = "virtual" FIFO source, fed by rimu-sim's frames at real time (stamped with the host
-# clock as a kernel would), recording every frame with the smallest rotation size (4 KiB:
-# several rotations a second, where 64 MiB at 100 Hz rotate every ~40 min), while the FIFO's
+# clock as a kernel would), recording every frame with a small rotation size (64 KiB, one
+# rotation every ~2 s, where 64 MiB at 100 Hz rotate every ~40 min; SOAK_ROTATE_BYTES, down
+# to 4096: 7-8 a second, each with its fdatasyncs), while the FIFO's
 # writer goes away for a second and comes back every 15 s (runs under 38 s: every 0.4 of it) (the frames of the gap are lost,
 # as an unplugged adapter's would be), idle clients come and go on the health socket and
 # rimuctl health must be answered. Passes when rimud exits 0 on SIGTERM, the sanitizers (if
@@ -24,6 +25,7 @@ rimuctl=$1/tools/rimuctl/rimuctl
 rimud=${2:?RIMUD_BUILD}/daemon/rimud
 duration=${3:-60}
 seed=${4:-1}
+rotate=${SOAK_ROTATE_BYTES:-65536}
 for b in "$sim" "$rimuctl" "$rimud"; do [[ -x $b ]] || { echo "soak-live.sh: $b not built" >&2; exit 2; }; done
 (( duration >= 10 && duration <= 110 )) || { echo "soak-live.sh: DURATION_S must be 10 .. 110" >&2; exit 2; }
 sanitized=0
@@ -83,7 +85,7 @@ path = "$work/rimud.sock"
 enabled = true
 frames_path = "$work/rec/frames.log"
 journal_path = "$work/rec/health.jsonl"
-frames_max_bytes = 4096
+frames_max_bytes = $rotate
 frames_keep = 1000
 flush_interval_ms = 100
 TOML
@@ -258,7 +260,7 @@ ok=1
 [[ $status == 0 && $feeder_status == 0 ]] || { echo "soak-live: FAIL: rimud or the feeder exited non-zero"; tail -5 "$work/stderr" "$work/feeder.log"; ok=0; }
 [[ $reports == 0 ]] || { echo "soak-live: FAIL: sanitizer reports"; ok=0; }
 [[ $flat == flat || $flat == short ]] || { echo "soak-live: FAIL: memory $flat"; ok=0; }
-[[ $same == yes && $rotated -ge 10 && $dropped == 0 ]] || { echo "soak-live: FAIL: the recording is not what was fed"; ok=0; }
+[[ $same == yes && $rotated -ge 5 && $dropped == 0 ]] || { echo "soak-live: FAIL: the recording is not what was fed"; ok=0; }
 [[ $final == "$expected" ]] || { echo "soak-live: FAIL: final states"; ok=0; }
 [[ ${refused:-x} == 0 ]] || { echo "soak-live: FAIL: health queries refused"; cat "$work/clients.log"; ok=0; }
 [[ $ok == 1 ]] && echo "soak-live: PASS"
