@@ -16,11 +16,11 @@ add_dependencies(robustness_test rimud)
 
 # The soak run's short forms (scripts/soak.sh, scripts/soak-live.sh; docs/robustness.md "Soak
 # run"): 240 s of a faulty flight in two segments (a node clock step between them) streamed
-# into a replay with idle clients, and 12 s of the live daemon recording with rotations while
-# its FIFO's writer comes and goes. Each fails when any of the soak's checks fails.
+# into a replay with idle clients, and 12 s of the live daemon recording with rotations (16 KiB:
+# ~20) while its FIFO's writer comes and goes. Each fails when any of the soak's checks fails.
 add_test(NAME robustness.soak_replay_short
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR} 240 100 1)
 add_test(NAME robustness.soak_live_short
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak-live.sh ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR} 12 1)
 set_tests_properties(robustness.soak_replay_short PROPERTIES ENVIRONMENT SOAK_SEGMENT_S=120 LABELS robustness TIMEOUT 180)
-set_tests_properties(robustness.soak_live_short PROPERTIES LABELS robustness TIMEOUT 180)
+set_tests_properties(robustness.soak_live_short PROPERTIES ENVIRONMENT SOAK_ROTATE_BYTES=16384 LABELS robustness TIMEOUT 180)
