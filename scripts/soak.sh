@@ -114,7 +114,9 @@ pid=$!
 
 # Clients on the health socket while the flight streams: every second 16 connections that
 # never send a byte, each held 1-8 s, and every 5 s an operator's `rimuctl health`, which must
-# be answered (a local lockout would refuse it).
+# be answered within 30 s (a local lockout would refuse it; a replay serves its socket between
+# batches of frames and while the FIFO has data, so on a loaded machine a reply can take
+# seconds).
 python3 - "$work/rimud.sock" "$rimuctl" "$pid" "$work/clients.ready" > "$work/clients.log" 2>&1 <<'PY' &
 import os, random, socket, subprocess, sys, time
 path, rimuctl, pid, ready = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
@@ -150,7 +152,7 @@ while alive():
         ready = None
     if tick % 5 == 0:
         queries += 1
-        r = subprocess.run([rimuctl, "--socket", path, "--timeout", "10", "health", "--json"], capture_output=True, text=True)
+        r = subprocess.run([rimuctl, "--socket", path, "--timeout", "30", "health", "--json"], capture_output=True, text=True)
         if r.returncode == 0 and '"HEALTH"' in r.stdout:
             answered += 1
         else:
