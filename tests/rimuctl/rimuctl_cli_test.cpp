@@ -117,7 +117,7 @@ TEST_F(Rimuctl, StatsAndConfig) {
   EXPECT_EQ(r.status, 0) << r.err;
   // Keys are padded to the longest one, which grows with STATS: match the spacing loosely.
   EXPECT_TRUE(std::regex_search(r.out, std::regex("(^|\n)epochs +9\n"))) << r.out;
-  EXPECT_TRUE(std::regex_search(r.out, std::regex("\nserver\.clients +1\n"))) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\nserver[.]clients +1\n"))) << r.out;
   r = rimuctl({"stats", "--json"});
   EXPECT_EQ(nlohmann::json::parse(r.out)["frames"]["sample"], 1234);
   r = rimuctl({"config"});
