@@ -36,6 +36,8 @@ add_test(NAME system_systemd
           --guest-cache ${CMAKE_BINARY_DIR}/tests/system/guest-cache
           --rootfs-cache ${CMAKE_CURRENT_BINARY_DIR}/rootfs-cache
           --steps ${CMAKE_CURRENT_SOURCE_DIR}/steps
+          --timeout 540
           ${systemd_guest_files})
-# A cold run bootstraps Debian (about 2.5 min here) before it boots.
+# A cold run bootstraps Debian (about 2.5 min here) and packages the built tree before it
+# boots; the guest's seven steps then take 2-5 min under TCG (more on a loaded host).
 set_tests_properties(system_systemd PROPERTIES LABELS "system;systemd-guest" TIMEOUT 900 PROCESSORS 1)
