@@ -8,12 +8,14 @@ rimuctl - query and control a running rimud over its health socket
 
 *rimuctl* [*--socket* _PATH_] [*--timeout* _SECONDS_] _COMMAND_ [_OPTIONS_]
 
+*rimuctl report* _LOG_ *-o* _PNG_ [*-c* _CONFIG_] [*--rimud* _PATH_] [*--size* _WxH_] [*--keep*]
+
 # DESCRIPTION
 
 *rimuctl* connects to the health socket of *rimud*(8), sends one request and prints the
 reply: as a table or flat *key = value* lines for a person, or with *--json* as the JSON
 object *rimud* sent, one per line, for a script. The global options may also follow the
-command.
+command. *report* needs no running *rimud*: it replays a recorded log itself.
 
 # OPTIONS
 
@@ -50,16 +52,45 @@ command.
 	Clear the latched fault of sensor _N_ (from 1). Only root and the members of
 	*socket.admin_groups* (*rimud.toml*(5)) may.
 
+*report* _LOG_ *-o* _PNG_ [*-c* _CONFIG_] [*--rimud* _PATH_] [*--size* _WxH_] [*--keep*]
+	A post-flight report of the candump log _LOG_ as a PNG image: *rimuctl* runs
+	*rimud --replay* _LOG_ *--speed max --epoch-csv* (so the report is what *rimud* itself
+	computes) and draws the CSV with *gnuplot*(1) (its pngcairo terminal), one panel per
+	concern: each sensor's state over time, the fault estimates, the tracked bias
+	estimates, and the detection statistics over their thresholds against the line at 1.
+	*rimud*'s summary, and its refusal of a file that is no candump log, pass through on
+	standard error.
+
+	*-o*, *--output* _PNG_
+		The image to write. Required.
+
+	*-c*, *--config* _CONFIG_
+		The configuration *rimud* replays with (*rimud --config*); a log of an installation
+		other than the default needs its own.
+
+	*--rimud* _PATH_
+		The *rimud* binary to run (default: the one beside *rimuctl*, else the one on
+		*PATH*).
+
+	*--size* _WxH_
+		The image size in pixels (default 1200x1400).
+
+	*--keep*
+		Keep the epoch CSV and the gnuplot script beside the image (for _flight.png_:
+		_flight.csv_ and _flight.gp_), to plot again or edit.
+
 # EXIT STATUS
 
 *0*
 	Done.
 
 *1*
-	*rimud* refused the request or reported an error (its ERROR message is printed).
+	*rimud* refused the request or reported an error (its ERROR message is printed); for
+	*report*, the replay failed or gave no epochs.
 
 *2*
-	*rimud* could not be reached, or sent something *rimuctl* cannot read.
+	*rimud* could not be reached, or sent something *rimuctl* cannot read; for *report*,
+	*rimud* or *gnuplot* cannot be run.
 
 *105* to *114*
 	A usage error, with the status of the command-line parser (CLI11): 106 when no command
@@ -76,7 +107,9 @@ command.
 
 	sudo rimuctl reset 3
 
+	rimuctl report /var/lib/rimud/frames.log -o flight.png --keep
+
 # SEE ALSO
 
-*rimud*(8), *rimud.toml*(5); the protocol of the health socket in
+*rimud*(8), *rimud.toml*(5), *gnuplot*(1); the protocol of the health socket in
 _/usr/share/doc/rimud/protocol.md_

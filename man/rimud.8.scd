@@ -10,7 +10,7 @@ rimud - fault detection and isolation daemon for a redundant IMU
 
 *rimud* *--check-config* _FILE_
 
-*rimud* *--replay* _LOG_ [*--speed* _PACE_] [*--config* _FILE_] [*--socket* _PATH_ [*--hold*]]
+*rimud* *--replay* _LOG_ [*--speed* _PACE_] [*--config* _FILE_] [*--socket* _PATH_ [*--hold*]] [*--epoch-csv* _FILE_]
 
 # DESCRIPTION
 
@@ -30,6 +30,15 @@ frames; a health journal (the recorder's JSON Lines file, recognised by its firs
 starting with *{*) is played back as recorded. The health timeline goes to standard output
 as JSON Lines, one HEALTH object per change and the final one last; a summary of lines,
 frames, epochs, changes and malformed lines goes to standard error.
+
+A FIFO or a pipe (*--replay /dev/stdin*) is not looked into, since that would consume its
+beginning: it is read as a candump log, so a flight of any length replays without a file
+(*rimu-sim* _SCENARIO_ *-o - | rimud --replay /dev/stdin --speed max*). While the pipe is
+empty, the socket of *--socket* is not answered.
+
+A file with lines but not one candump log line among them is not a log: *rimud* exits 65,
+says what the file looks like (candump's screen format, Vector ASC, slcan ASCII, CSV, PCAN
+TRC, binary, ...) and what to do, and quotes its first three refused lines.
 
 # OPTIONS
 
@@ -51,7 +60,8 @@ frames, epochs, changes and malformed lines goes to standard error.
 
 *--replay* _LOG_
 	Run the pipeline on the candump log _LOG_, or play back the health journal _LOG_, instead
-	of reading the configured sources.
+	of reading the configured sources. _LOG_ may be a FIFO or a pipe (_/dev/stdin_), read as
+	a candump log.
 
 *--speed* _PACE_
 	Replay pace: *1* (the default) as recorded, _N_ for _N_ times faster, *max* as fast as
@@ -65,6 +75,14 @@ frames, epochs, changes and malformed lines goes to standard error.
 *--hold*
 	With *--replay* and *--socket*: keep serving the socket after the log ends, until SIGTERM
 	or SIGINT.
+
+*--epoch-csv* _FILE_
+	With *--replay* of a candump log: also write every epoch as a CSV row to _FILE_ (created
+	or truncated): the time since the first epoch, the sensors in use, the parity statistic
+	of all sensors in use and its threshold, the sequential detector's evidence over its
+	threshold, and per sensor its state (0 ok, 1 suspect, 2 faulty, 3 stale, 4 invalid),
+	fault estimate, bias estimate and evidence. A health journal has no epochs: refused with
+	64. *rimuctl report* draws its post-flight report from this file.
 
 # SIGNALS
 
@@ -96,6 +114,9 @@ that user once its sources and socket are open.
 *64*
 	Usage error (EX_USAGE).
 
+*65*
+	The replay file holds no candump log line (EX_DATAERR); what it looks like is printed.
+
 *66*
 	The replay input cannot be opened (EX_NOINPUT).
 
@@ -104,6 +125,12 @@ that user once its sources and socket are open.
 
 *70*
 	An internal error (EX_SOFTWARE).
+
+*73*
+	The *--epoch-csv* file cannot be created (EX_CANTCREAT).
+
+*74*
+	Writing the *--epoch-csv* file failed (EX_IOERR).
 
 *78*
 	Configuration error (EX_CONFIG); every problem is printed as _file:line: key: message_.
@@ -137,6 +164,10 @@ Replay a recorded log as fast as possible and print the health changes:
 Replay a log at its own pace and serve the socket to *rimuctl watch*:
 
 	rimud --replay flight.log --socket /tmp/rimud.sock --hold
+
+Replay a simulated flight through a pipe, and write its epochs as CSV:
+
+	rimu-sim SCENARIO -o - | rimud --replay /dev/stdin --speed max --epoch-csv flight.csv
 
 # SEE ALSO
 

@@ -216,6 +216,23 @@ Only for nodes that differ from the defaults.
 *max_clients* = _integer_
 	Concurrent clients, 1 to 65536 (default 256).
 
+*max_clients_per_user* = _integer_
+	Concurrent clients of one unprivileged uid, 1 to 65536 (default 32, or *max_clients*
+	when that is smaller). Every TCP client counts as the one user "tcp"; root and the
+	members of *admin_groups* are exempt.
+
+*admin_reserve* = _integer_
+	Of *max_clients*, the last slots only root and the members of *admin_groups* may take,
+	0 to 65535 and below *max_clients* (default 8, or an eighth of *max_clients* when that is
+	smaller). TCP clients cannot take them.
+
+*idle_timeout_s* = _integer_
+	A client that is not watching and sends nothing for this many seconds gets an ERROR
+	(reason *idle*) and is closed, 1 to 86400 (default 60). A watcher is never idle.
+
+A client refused at the door (*max_clients*, *max_clients_per_user*, the reserve) gets an
+ERROR in place of the VERSION greeting, and is closed.
+
 # [recorder]
 
 *enabled* = _boolean_
@@ -242,6 +259,14 @@ Only for nodes that differ from the defaults.
 	at most this much.
 
 Both files replay with *rimud --replay*. They are reopened on SIGHUP.
+
+# [metrics]
+
+*listen* = _string_
+	Serve Prometheus metrics at http://_ADDRESS_:_PORT_/metrics, *"127.0.0.1:9464"* or
+	*"[::1]:9464"* (default "": off). Only a loopback address (127.0.0.0/8, ::1): the
+	endpoint has no authentication. Port 0 to 65535; with 0 the kernel picks one and
+	*rimud* logs it. A replay serves metrics too when its *--config* sets this.
 
 # [daemon]
 
