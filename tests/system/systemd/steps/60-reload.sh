@@ -45,8 +45,9 @@ check invalid_names_key "the message names fdi.persistence_k" -- sh -c "journalc
 expect invalid_kept "active 4" "$(systemctl is-active rimud.service) $(persistence_k)" "service state, running fdi.persistence_k"
 check status_refused "StatusText: $(prop rimud.service StatusText)" -- sh -c "systemctl show -p StatusText --value rimud.service | grep -q 'reload refused: $conf is not valid'"
 
-# 3. A change only a restart applies (the socket's client limit).
-sed -i -e 's/^persistence_k = 9/persistence_k = 4/' -e 's/^# max_clients = 256/max_clients = 8/' "$conf"
+# 3. A change only a restart applies (the socket's client limit; 64 leaves the per-user limit and
+# the admin reserve it derives at their defaults, so it is the only key that changes).
+sed -i -e 's/^persistence_k = 9/persistence_k = 4/' -e 's/^# max_clients = 256/max_clients = 64/' "$conf"
 systemctl reload rimud.service; rc=$?
 expect restart_only_rc 0 "$rc" "systemctl reload with a restart-only change"
 check restart_only_logged "journal names socket.max_clients" -- \
