@@ -33,8 +33,8 @@ std::size_t ClientAdmission::sessions_of(const ClientUser& user) const {
 
 AdmissionDecision ClientAdmission::admit(const ClientUser& user, const std::function<bool()>& is_privileged) {
   if (sessions_ >= limits_.max_clients) {
-    return {AdmissionRefusal::server_full, "too many clients (" + std::to_string(sessions_) + " connected, max_clients " +
-                       std::to_string(limits_.max_clients) + ")"};
+    return {AdmissionRefusal::server_full, "too many clients (" + std::to_string(sessions_) +
+                                               " connected, max_clients " + std::to_string(limits_.max_clients) + ")"};
   }
   const std::size_t mine = sessions_of(user);
   const bool open_slot = sessions_ < limits_.max_clients - limits_.admin_reserve;
@@ -44,13 +44,14 @@ AdmissionDecision ClientAdmission::admit(const ClientUser& user, const std::func
     const bool privileged = user.has_value() && is_privileged();
     if (!privileged) {
       if (!within_own_limit) {
-        return {AdmissionRefusal::per_user_limit, "too many clients (" + user_label(user) + " has " + std::to_string(mine) +
-                           " connections, max_clients_per_user " + std::to_string(limits_.max_clients_per_user) +
-                           ")"};
+        return {AdmissionRefusal::per_user_limit, "too many clients (" + user_label(user) + " has " +
+                                                      std::to_string(mine) + " connections, max_clients_per_user " +
+                                                      std::to_string(limits_.max_clients_per_user) + ")"};
       }
-      return {AdmissionRefusal::admin_reserve, "too many clients (" + std::to_string(sessions_) + " connected; the last " +
-                         std::to_string(limits_.admin_reserve) + " of max_clients " +
-                         std::to_string(limits_.max_clients) + " are kept for root and the admin groups)"};
+      return {AdmissionRefusal::admin_reserve, "too many clients (" + std::to_string(sessions_) +
+                                                   " connected; the last " + std::to_string(limits_.admin_reserve) +
+                                                   " of max_clients " + std::to_string(limits_.max_clients) +
+                                                   " are kept for root and the admin groups)"};
     }
   }
   ++sessions_;

@@ -45,9 +45,9 @@ constexpr int kIdleTimeout_s = 3;
 constexpr uid_t kNobody = 65534;
 
 struct Tally {
-  int greeted = 0;   // VERSION: a session
-  int refused = 0;   // ERROR too_many_clients, then closed
-  int other = 0;     // anything else (no answer, a wrong object)
+  int greeted = 0;      // VERSION: a session
+  int refused = 0;      // ERROR too_many_clients, then closed
+  int other = 0;        // anything else (no answer, a wrong object)
   int closed_idle = 0;  // of the greeted: ERROR idle, then closed
   std::string first_refusal;
 };
@@ -80,8 +80,10 @@ int idle_attacker(const std::function<std::unique_ptr<Client>()>& connect, int r
       ++t.other;
     }
   }
-  const std::string opened = json{{"greeted", t.greeted}, {"refused", t.refused}, {"other", t.other},
-                                  {"first_refusal", t.first_refusal}}.dump() + "\n";
+  const std::string opened =
+      json{{"greeted", t.greeted}, {"refused", t.refused}, {"other", t.other}, {"first_refusal", t.first_refusal}}
+          .dump() +
+      "\n";
   if (::write(report, opened.data(), opened.size()) != static_cast<ssize_t>(opened.size())) return 3;
   char byte = 0;
   if (::read(go, &byte, 1) != 1) return 4;

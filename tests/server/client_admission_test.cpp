@@ -41,8 +41,9 @@ TEST(ClientAdmission, EveryTcpPeerCountsAsOneUser) {
   // A TCP peer has no uid to be root or an admin by, whatever the lookup would say.
   EXPECT_EQ(asked, 0);
   EXPECT_EQ(refused.refusal, AdmissionRefusal::per_user_limit);
-  EXPECT_EQ(refused.message, "too many clients (the tcp user (every TCP client) has 2 connections, "
-                             "max_clients_per_user 2)");
+  EXPECT_EQ(refused.message,
+            "too many clients (the tcp user (every TCP client) has 2 connections, "
+            "max_clients_per_user 2)");
 }
 
 TEST(ClientAdmission, TheReserveIsOnlyForPrivilegedPeers) {

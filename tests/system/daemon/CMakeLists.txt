@@ -12,6 +12,10 @@ target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
 add_library(rimu-monotonic-pacing SHARED monotonic_pacing.cpp)
 set_target_properties(rimu-monotonic-pacing PROPERTIES PREFIX "" OUTPUT_NAME monotonic_pacing)
 
+# Plays a log at 4,000 frames/s in the guest, in 1 ms bursts (step 30-slow-disk of system_power_cut).
+add_executable(rimu-paced-can-send paced_can_sender.cpp)
+target_link_libraries(rimu-paced-can-send PRIVATE rimud_warnings)
+
 add_executable(rimu-health-verdict health_verdict.cpp)
 target_link_libraries(rimu-health-verdict PRIVATE nlohmann_json::nlohmann_json rimud_warnings)
 target_include_directories(rimu-health-verdict PRIVATE ${PROJECT_SOURCE_DIR})
@@ -24,7 +28,7 @@ foreach(name IN LISTS system_daemon_scenarios ITEMS healthy_static_10s)
 endforeach()
 list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt
      ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/healthy_static_15s.log
-     ${data}/healthy_static_15s.truth.json ${data}/healthy_static_60s.log)
+     ${data}/healthy_static_15s.truth.json ${data}/healthy_static_60s.log ${data}/healthy_static_572hz.log)
 set(scenario_sources)
 foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_temporary)
   list(APPEND scenario_sources ${PROJECT_SOURCE_DIR}/tests/scenarios/${name}.toml)
@@ -100,7 +104,8 @@ add_test(NAME system_power_cut
           --persistent-disk 64 --slow-disk 64 --timeout 300
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimu-notify-listen>
           --bin $<TARGET_FILE:rimuctl> --bin $<TARGET_FILE:rimu-health-verdict>
-          --file ${data}/healthy_static_15s.log --file ${data}/healthy_static_10s.log
+          --bin $<TARGET_FILE:rimu-paced-can-send>
+          --file ${data}/healthy_static_15s.log --file ${data}/healthy_static_572hz.log
           --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
           --file ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml)
 # RUN_SERIAL: it plays a log at real time on the guest's one emulated CPU (as system_daemon).

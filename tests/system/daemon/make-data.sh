@@ -25,6 +25,7 @@ mkdir -p "$out"
 #   healthy_static_10s  10   the down/up and SIGKILL steps cut it in parts
 #   healthy_static_15s  15   the USB serial replug step (below)
 #   healthy_static_60s  60   the clock step step: 30 s busy, the silent checks, 4 s more
+#   healthy_static_572hz 10  system_power_cut's slow disk: 7 nodes x 572 Hz = 4,004 frames/s
 make() {
   "$sim" "$scenarios/$1.toml" --duration-s "$3" -o "$out/$2.log" --truth "$out/$2.truth.json" \
     --slcan "$out/$2.slcan" --slcan-timestamps
@@ -36,6 +37,7 @@ make dropout_temporary dropout_temporary 9
 make healthy_static healthy_static_10s 10
 make healthy_static healthy_static_15s 15
 make healthy_static healthy_static_60s 60
+"$sim" "$scenarios/healthy_static.toml" --duration-s 10 --rate-hz 572 -o "$out/healthy_static_572hz.log"
 
 # Serial carries node 7 only: 100 lines/s of 26 characters is 23 % of 115200 baud. Under
 # TCG each received byte costs the guest two emulated port reads; two nodes (45 %) fell

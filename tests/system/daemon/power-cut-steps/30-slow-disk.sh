@@ -1,14 +1,17 @@
 #!/bin/sh
-# Issue 17: the loop never waits on the disk. rimud records about 4,000 frames a second
-# (a healthy 10 s log at 700 frames/s, with cangen filling the bus with 3,300/s more) twice:
-# onto a fast disk (tmpfs), then onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25
-# requests/s and 2 MB/s (run-guest.py --slow-disk: every fdatasync a few hundred ms). On the
-# slow disk the kernel drops nothing for rimud (STATS drops.kernel), the recorder drops
-# nothing, and the epochs' latency p99 (receipt_to_push) is that of the fast run.
+# Issue 17: the loop never waits on the disk. rimud records 4,004 frames a second (a healthy
+# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572) twice: onto a
+# fast disk (tmpfs), then onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25 requests/s
+# and 2 MB/s (run-guest.py --slow-disk: every fdatasync a few hundred ms). rimu-paced-can-send
+# puts the log on vcan0 at its rate, a 1 ms slot's frames per wake-up (canplayer and cangen
+# wake once per frame, and under TCG manage ~150 frames/s). On both disks rimud receives every
+# frame sent, the kernel drops nothing for it (STATS drops.kernel), the recorder drops
+# nothing; on the slow disk the epochs' latency p99 (receipt_to_push, the same log's epochs)
+# stays within twice the fast run's + 5 ms.
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
-log="$SYSTEM_FILES/healthy_static_10s.log"
-filler_gap_ms=0.3
+log="$SYSTEM_FILES/healthy_static_572hz.log"
+log_frames=$(count_lines "$log")
 
 mkdir -p /mnt/fast /mnt/slow
 mount -t tmpfs tmpfs /mnt/fast
@@ -17,9 +20,12 @@ if ! out="$(mount -t ext4 "$SYSTEM_SLOW_DISK" /mnt/slow 2>&1)"; then
   exit 1
 fi
 
-# `record_at_4khz TAG DIR`: one run; leaves TAG.stats.json (STATS at the end of the log).
+# `record_at_4khz TAG DIR`: one run; leaves TAG.stats.json (STATS once rimud has received
+# what was sent) and TAG.sent (the sender's summary line).
 record_at_4khz() {
   write_rimud_config rimud-vcan.toml "rimud-$1.toml"
+  sed -i 's/^sample_rate_hz = 100.0$/sample_rate_hz = 572.0/' "rimud-$1.toml"
+  grep -q '^sample_rate_hz = 572.0$' "rimud-$1.toml" || { fail "$1:config" "no sample_rate_hz = 100.0 in rimud-vcan.toml to raise"; return 1; }
   printf '\n[recorder]\nenabled = true\nframes_path = "%s"\njournal_path = "%s"\nflush_interval_ms = 1000\n' \
     "$2/frames.log" "$2/health.jsonl" >>"rimud-$1.toml"
   if ! start_rimud "rimud-$1.toml" "$1"; then
@@ -27,46 +33,53 @@ record_at_4khz() {
     return 1
   fi
   wait_for 10 receivers_at_least "$VCAN" 1 || fail "$1:listener" "rimud not on $VCAN"
-  canplayer -I "$log" "$VCAN=can0" &
-  _player=$!; track "$_player"
-  # 0.3 ms apart, ~3,300 frames/s asked for, on an ID no node uses (the router counts and
-  # ignores them); what the emulated CPU achieves is in the figures (received / 10 s): under
-  # TCG cangen manages ~150/s, the same with 1 ms gaps.
-  cangen "$VCAN" -g "$filler_gap_ms" -I 7A0 -L 8 -D i &
-  _filler=$!; track "$_filler"
-  background_wait "$_player" 30
-  kill "$_filler" 2>/dev/null; wait "$_filler" 2>/dev/null
-  sleep 1
+  rimu-paced-can-send "$VCAN" "$log" >"$1.sent" 2>"$1.sent.err" &
+  _sender=$!; track "$_sender"
+  if ! background_wait "$_sender" 30; then
+    fail "$1:sender" "rimu-paced-can-send: $(cat "$1.sent" "$1.sent.err" | tr '\n' ' ')"
+    return 1
+  fi
+  _sent=$(awk '$1 == "sent" { print $2 }' "$1.sent")
+  # rimud may still be reading what the kernel queued for it; 20 s is far beyond that.
+  wait_for 20 stats_at_least /sources/0/received "$_sent" || true
   rimuctl --socket "$RIMUD_SOCKET" --timeout 5 stats --json >"$1.stats.json" 2>"$1.stats.err"
   stop_rimud
   keep_artifact "$1.stats.json"
+  keep_artifact "$1.sent"
 }
 
 record_at_4khz fast /mnt/fast || exit 1
 record_at_4khz slow /mnt/slow || exit 1
 
 for tag in fast slow; do
+  eval "${tag}_sent=\$(awk '\$1 == \"sent\" { print \$2 }' $tag.sent)"
+  eval "${tag}_rate=\$(awk '\$1 == \"sent\" { print \$12 }' $tag.sent)"
   eval "${tag}_drops=\$(json_value $tag.stats.json /drops/kernel)"
   eval "${tag}_p99=\$(json_value $tag.stats.json /latency/receipt_to_push/p99_us)"
+  eval "${tag}_p50=\$(json_value $tag.stats.json /latency/receipt_to_push/p50_us)"
+  eval "${tag}_epochs=\$(json_value $tag.stats.json /epochs)"
+  eval "${tag}_changes=\$(json_value $tag.stats.json /health_changes)"
   eval "${tag}_received=\$(json_value $tag.stats.json /sources/0/received)"
   eval "${tag}_recorded=\$(json_value $tag.stats.json /recorder/frames)"
   eval "${tag}_lost=\$(json_value $tag.stats.json /recorder/frames_dropped)"
   eval "${tag}_sync_max=\$(json_value $tag.stats.json /recorder/queue/sync_max_ms)"
   eval "${tag}_high=\$(json_value $tag.stats.json /recorder/queue/queued_high_water)"
 done
-rate=$(awk -v n="$slow_received" 'BEGIN { printf "%.0f", n / 10 }')
-pass figures "fast disk: $fast_received frames, p99 ${fast_p99} us, drops.kernel $fast_drops, slowest sync ${fast_sync_max} ms; slow disk: $slow_received frames (~$rate/s), p99 ${slow_p99} us, drops.kernel $slow_drops, slowest sync ${slow_sync_max} ms, queue high water $slow_high batches"
+pass figures "fast disk: sent $fast_sent at ${fast_rate}/s, received $fast_received, drops.kernel $fast_drops, $fast_epochs epochs, receipt_to_push p50 ${fast_p50} us p99 ${fast_p99} us, $fast_changes health changes, slowest sync ${fast_sync_max} ms; slow disk: sent $slow_sent at ${slow_rate}/s, received $slow_received, drops.kernel $slow_drops, $slow_epochs epochs, p50 ${slow_p50} us p99 ${slow_p99} us, $slow_changes health changes, slowest sync ${slow_sync_max} ms, queue high water $slow_high batches; sender: $(cat slow.sent)"
 check slow_disk_is_slow "the slow disk's slowest sync ${slow_sync_max} ms (fast: ${fast_sync_max} ms)" -- \
   awk -v s="$slow_sync_max" 'BEGIN { exit !(s >= 50) }'
-check no_kernel_drops "STATS drops.kernel on the slow disk: $slow_drops" -- [ "$slow_drops" = 0 ]
-check nothing_dropped_by_the_recorder "recorder: $slow_recorded frames written, $slow_lost dropped" -- [ "$slow_lost" = 0 ]
-# Unchanged: at most twice the fast run's + 5 ms; a loop that waited for the disk would add
-# the syncs' hundreds of ms. Judged only when the fast run kept up (p99 under 100 ms): on a
-# loaded host the emulated CPU falls seconds behind on tmpfs as well, and the latency then
-# measures the emulator. Not judged is said on the console, and is no pass.
-same_p99() { awk -v f="$fast_p99" -v s="$slow_p99" 'BEGIN { exit !(s <= 2 * f + 5000) }'; }
-if awk -v f="$fast_p99" 'BEGIN { exit !(f < 100000) }'; then
-  check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us on the fast one" -- same_p99
-else
-  echo "NOTE 30-slow-disk: p99 not judged: the fast run's p99 was ${fast_p99} us (the emulated CPU did not keep up); slow ${slow_p99} us"
-fi
+recorded_all() { [ "$1" = "$2" ] && [ "$3" = 0 ]; }
+for tag in fast slow; do
+  eval "sent=\$${tag}_sent rate=\$${tag}_rate received=\$${tag}_received drops=\$${tag}_drops recorded=\$${tag}_recorded lost=\$${tag}_lost"
+  check "$tag:sent_at_4khz" "sent $sent of the log's $log_frames frames at $rate frames/s (at least 3,900: the log's 4,004 less 2.5 %)" -- \
+    awk -v n="$sent" -v all="$log_frames" -v r="$rate" 'BEGIN { exit !(n == all && r >= 3900) }'
+  check "$tag:received_all" "rimud received $received of $sent frames sent" -- [ "$received" = "$sent" ]
+  check "$tag:no_kernel_drops" "STATS drops.kernel: $drops" -- [ "$drops" = 0 ]
+  check "$tag:nothing_dropped_by_the_recorder" "recorder: $recorded of $sent frames written, $lost dropped" -- \
+    recorded_all "$recorded" "$sent" "$lost"
+done
+# Unchanged: on the same log's epochs, at most twice the fast run's p99 + 5 ms (the latency
+# histogram's buckets are powers of two apart, so one bucket up is within it); a loop that
+# waited for the disk would add the syncs' hundreds of ms. Always judged.
+check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us on the fast one (at most 2 x fast + 5 ms)" -- \
+  awk -v f="$fast_p99" -v s="$slow_p99" 'BEGIN { exit !(s <= 2 * f + 5000) }'
