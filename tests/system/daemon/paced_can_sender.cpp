@@ -12,6 +12,7 @@
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <poll.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -33,6 +34,9 @@ namespace {
 constexpr std::int64_t kDefaultSlot_us = 1000;
 constexpr std::int64_t kNsPerUs = 1000;
 constexpr std::int64_t kNsPerSecond = 1'000'000'000;
+// Above rimud (SCHED_OTHER): on the guest's one emulated CPU the sender is the bus, which does
+// not slow down when the receiver is busy; rimud catches up from its socket's queue.
+constexpr int kSenderPriority = 10;
 
 struct TimedFrame {
   std::int64_t offset_ns = 0;  // from the log's first frame
@@ -178,6 +182,10 @@ int main(int argc, char** argv) {
   const int fd = open_can(argv[1]);
   if (fd < 0) return 1;
 
+  sched_param priority{};
+  priority.sched_priority = kSenderPriority;
+  const bool real_time = ::sched_setscheduler(0, SCHED_FIFO, &priority) == 0;
+
   const std::int64_t slot_ns = slot_us * kNsPerUs;
   const std::int64_t start_ns = monotonic_ns();
   std::int64_t latest_wake_ns = 0;  // how far behind its slot the sender woke, at worst
@@ -204,11 +212,13 @@ int main(int argc, char** argv) {
   }
   const double elapsed_s = static_cast<double>(monotonic_ns() - start_ns) / 1e9;
   const double log_s = static_cast<double>(frames.back().offset_ns) / 1e9;
-  std::printf("sent %zu frames in %.3f s (the log spans %.3f s): %.0f frames/s; %llu slots of %lld us woken late, "
-              "at worst %.1f ms; %llu waits for a full queue\n",
-              frames.size(), elapsed_s, log_s, static_cast<double>(frames.size()) / elapsed_s,
-              static_cast<unsigned long long>(late_slots), static_cast<long long>(slot_us),
-              static_cast<double>(latest_wake_ns) / 1e6, static_cast<unsigned long long>(full_queue_waits));
+  std::printf(
+      "sent %zu frames in %.3f s (the log spans %.3f s): %.0f frames/s; %llu slots of %lld us woken late, "
+      "at worst %.1f ms; %llu waits for a full queue; %s\n",
+      frames.size(), elapsed_s, log_s, static_cast<double>(frames.size()) / elapsed_s,
+      static_cast<unsigned long long>(late_slots), static_cast<long long>(slot_us),
+      static_cast<double>(latest_wake_ns) / 1e6, static_cast<unsigned long long>(full_queue_waits),
+      real_time ? "SCHED_FIFO" : "SCHED_OTHER (SCHED_FIFO refused)");
   ::close(fd);
   return 0;
 }

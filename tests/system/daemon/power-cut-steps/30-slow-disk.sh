@@ -33,12 +33,16 @@ record_at_4khz() {
     return 1
   fi
   wait_for 10 receivers_at_least "$VCAN" 1 || fail "$1:listener" "rimud not on $VCAN"
+  _cpu_before=$(head -n 1 /proc/stat)
   rimu-paced-can-send "$VCAN" "$log" >"$1.sent" 2>"$1.sent.err" &
   _sender=$!; track "$_sender"
   if ! background_wait "$_sender" 30; then
     fail "$1:sender" "rimu-paced-can-send: $(cat "$1.sent" "$1.sent.err" | tr '\n' ' ')"
     return 1
   fi
+  # The emulated CPU's idle share (idle + iowait) while sending: near 0 % means latency measures the emulator.
+  printf '%s\n%s\n' "$_cpu_before" "$(head -n 1 /proc/stat)" |
+    awk 'NR == 1 { for (i = 2; i <= NF; i++) a[i] = $i } NR == 2 { for (i = 2; i <= NF; i++) t += $i - a[i]; printf "%.0f\n", 100 * ($5 + $6 - a[5] - a[6]) / t }' >"$1.idle"
   _sent=$(awk '$1 == "sent" { print $2 }' "$1.sent")
   # rimud may still be reading what the kernel queued for it; 20 s is far beyond that.
   wait_for 20 stats_at_least /sources/0/received "$_sent" || true
@@ -54,6 +58,7 @@ record_at_4khz slow /mnt/slow || exit 1
 for tag in fast slow; do
   eval "${tag}_sent=\$(awk '\$1 == \"sent\" { print \$2 }' $tag.sent)"
   eval "${tag}_rate=\$(awk '\$1 == \"sent\" { print \$12 }' $tag.sent)"
+  eval "${tag}_idle=\$(cat $tag.idle)"
   eval "${tag}_drops=\$(json_value $tag.stats.json /drops/kernel)"
   eval "${tag}_p99=\$(json_value $tag.stats.json /latency/receipt_to_push/p99_us)"
   eval "${tag}_p50=\$(json_value $tag.stats.json /latency/receipt_to_push/p50_us)"
@@ -65,7 +70,7 @@ for tag in fast slow; do
   eval "${tag}_sync_max=\$(json_value $tag.stats.json /recorder/queue/sync_max_ms)"
   eval "${tag}_high=\$(json_value $tag.stats.json /recorder/queue/queued_high_water)"
 done
-pass figures "fast disk: sent $fast_sent at ${fast_rate}/s, received $fast_received, drops.kernel $fast_drops, $fast_epochs epochs, receipt_to_push p50 ${fast_p50} us p99 ${fast_p99} us, $fast_changes health changes, slowest sync ${fast_sync_max} ms; slow disk: sent $slow_sent at ${slow_rate}/s, received $slow_received, drops.kernel $slow_drops, $slow_epochs epochs, p50 ${slow_p50} us p99 ${slow_p99} us, $slow_changes health changes, slowest sync ${slow_sync_max} ms, queue high water $slow_high batches; sender: $(cat slow.sent)"
+pass figures "fast disk: sent $fast_sent at ${fast_rate}/s, received $fast_received, drops.kernel $fast_drops, $fast_epochs epochs, receipt_to_push p50 ${fast_p50} us p99 ${fast_p99} us, $fast_changes health changes, guest CPU idle ${fast_idle} %, slowest sync ${fast_sync_max} ms; slow disk: sent $slow_sent at ${slow_rate}/s, received $slow_received, drops.kernel $slow_drops, $slow_epochs epochs, p50 ${slow_p50} us p99 ${slow_p99} us, $slow_changes health changes, guest CPU idle ${slow_idle} %, slowest sync ${slow_sync_max} ms, queue high water $slow_high batches; sender: $(cat fast.sent) / $(cat slow.sent)"
 check slow_disk_is_slow "the slow disk's slowest sync ${slow_sync_max} ms (fast: ${fast_sync_max} ms)" -- \
   awk -v s="$slow_sync_max" 'BEGIN { exit !(s >= 50) }'
 recorded_all() { [ "$1" = "$2" ] && [ "$3" = 0 ]; }
