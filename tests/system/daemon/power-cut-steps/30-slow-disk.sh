@@ -1,13 +1,13 @@
 #!/bin/sh
 # Issue 17: the loop never waits on the disk. rimud records 4,004 frames a second (a healthy
-# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572) twice: onto a
-# fast disk (tmpfs), then onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25 requests/s
-# and 2 MB/s (run-guest.py --slow-disk: every fdatasync a few hundred ms). rimu-paced-can-send
-# puts the log on vcan0 at its rate, a 1 ms slot's frames per wake-up (canplayer and cangen
-# wake once per frame, and under TCG manage ~150 frames/s). On both disks rimud receives every
-# frame sent, the kernel drops nothing for it (STATS drops.kernel), the recorder drops
+# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572) three times:
+# onto a fast disk (tmpfs), onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25
+# requests/s and 2 MB/s (run-guest.py --slow-disk: every fdatasync 100-600 ms), and onto tmpfs
+# again. rimu-paced-can-send puts the log on vcan0 at its rate, a 1 ms slot's frames per
+# wake-up (canplayer and cangen wake once per frame, and under TCG manage ~150 frames/s). In
+# every run rimud receives every frame sent, the kernel drops nothing for it (STATS drops.kernel), the recorder drops
 # nothing; on the slow disk the epochs' latency p99 (receipt_to_push, the same log's epochs)
-# stays within twice the fast run's + 5 ms.
+# stays within twice the slower tmpfs run's + 5 ms.
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
 log="$SYSTEM_FILES/healthy_static_572hz.log"
@@ -52,10 +52,14 @@ record_at_4khz() {
   keep_artifact "$1.sent"
 }
 
-record_at_4khz fast /mnt/fast || exit 1
+# tmpfs before and after the slow disk: the later of two runs was the slower in either order
+# (p99 29 ms then 101 ms fast/slow; 11 ms then 18 ms slow/fast), whatever the disk.
+mkdir -p /mnt/fast/before /mnt/fast/after
+record_at_4khz fast /mnt/fast/before || exit 1
 record_at_4khz slow /mnt/slow || exit 1
+record_at_4khz after /mnt/fast/after || exit 1
 
-for tag in fast slow; do
+for tag in fast slow after; do
   eval "${tag}_sent=\$(awk '\$1 == \"sent\" { print \$2 }' $tag.sent)"
   eval "${tag}_rate=\$(awk '\$1 == \"sent\" { print \$12 }' $tag.sent)"
   eval "${tag}_idle=\$(cat $tag.idle)"
@@ -70,11 +74,11 @@ for tag in fast slow; do
   eval "${tag}_sync_max=\$(json_value $tag.stats.json /recorder/queue/sync_max_ms)"
   eval "${tag}_high=\$(json_value $tag.stats.json /recorder/queue/queued_high_water)"
 done
-pass figures "fast disk: sent $fast_sent at ${fast_rate}/s, received $fast_received, drops.kernel $fast_drops, $fast_epochs epochs, receipt_to_push p50 ${fast_p50} us p99 ${fast_p99} us, $fast_changes health changes, guest CPU idle ${fast_idle} %, slowest sync ${fast_sync_max} ms; slow disk: sent $slow_sent at ${slow_rate}/s, received $slow_received, drops.kernel $slow_drops, $slow_epochs epochs, p50 ${slow_p50} us p99 ${slow_p99} us, $slow_changes health changes, guest CPU idle ${slow_idle} %, slowest sync ${slow_sync_max} ms, queue high water $slow_high batches; sender: $(cat fast.sent) / $(cat slow.sent)"
+pass figures "fast disk: sent $fast_sent at ${fast_rate}/s, received $fast_received, drops.kernel $fast_drops, $fast_epochs epochs, receipt_to_push p50 ${fast_p50} us p99 ${fast_p99} us, $fast_changes health changes, guest CPU idle ${fast_idle} %, slowest sync ${fast_sync_max} ms; slow disk: sent $slow_sent at ${slow_rate}/s, received $slow_received, drops.kernel $slow_drops, $slow_epochs epochs, p50 ${slow_p50} us p99 ${slow_p99} us, $slow_changes health changes, guest CPU idle ${slow_idle} %, slowest sync ${slow_sync_max} ms, queue high water $slow_high batches; fast disk after: sent $after_sent at ${after_rate}/s, received $after_received, drops.kernel $after_drops, $after_epochs epochs, p50 ${after_p50} us p99 ${after_p99} us, $after_changes health changes, guest CPU idle ${after_idle} %; sender: $(cat fast.sent) / $(cat slow.sent) / $(cat after.sent)"
 check slow_disk_is_slow "the slow disk's slowest sync ${slow_sync_max} ms (fast: ${fast_sync_max} ms)" -- \
   awk -v s="$slow_sync_max" 'BEGIN { exit !(s >= 50) }'
 recorded_all() { [ "$1" = "$2" ] && [ "$3" = 0 ]; }
-for tag in fast slow; do
+for tag in fast slow after; do
   eval "sent=\$${tag}_sent rate=\$${tag}_rate received=\$${tag}_received drops=\$${tag}_drops recorded=\$${tag}_recorded lost=\$${tag}_lost"
   check "$tag:sent_at_4khz" "sent $sent of the log's $log_frames frames at $rate frames/s (at least 3,900: the log's 4,004 less 2.5 %)" -- \
     awk -v n="$sent" -v all="$log_frames" -v r="$rate" 'BEGIN { exit !(n == all && r >= 3900) }'
@@ -83,8 +87,13 @@ for tag in fast slow; do
   check "$tag:nothing_dropped_by_the_recorder" "recorder: $recorded of $sent frames written, $lost dropped" -- \
     recorded_all "$recorded" "$sent" "$lost"
 done
-# Unchanged: on the same log's epochs, at most twice the fast run's p99 + 5 ms (the latency
-# histogram's buckets are powers of two apart, so one bucket up is within it); a loop that
-# waited for the disk would add the syncs' hundreds of ms. Always judged.
-check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us on the fast one (at most 2 x fast + 5 ms)" -- \
-  awk -v f="$fast_p99" -v s="$slow_p99" 'BEGIN { exit !(s <= 2 * f + 5000) }'
+# Unchanged: on the same log's epochs, at most twice the p99 of the slower tmpfs run + 5 ms
+# (the latency histogram's buckets are 1/16 of a power of two apart); a loop that waited for
+# the disk would add the syncs' 100-600 ms to an epoch a second. Always judged.
+p99_within() {
+  awk -v a="$1" -v b="$2" -v s="$3" 'BEGIN {
+    if (a !~ /^[0-9.]+$/ || b !~ /^[0-9.]+$/ || s !~ /^[0-9.]+$/) exit 1
+    exit !(s + 0 <= 2 * (a + 0 > b + 0 ? a : b) + 5000) }'
+}
+check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us and ${after_p99} us on tmpfs before and after it (at most twice the larger + 5 ms)" -- \
+  p99_within "$fast_p99" "$after_p99" "$slow_p99"
