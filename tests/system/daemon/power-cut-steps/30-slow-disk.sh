@@ -1,6 +1,6 @@
 #!/bin/sh
 # Issue 17: the loop never waits on the disk. rimud records 4,004 frames a second (a healthy
-# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572) three times:
+# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572, epochs at 100 Hz) three times:
 # onto a fast disk (tmpfs), onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25
 # requests/s and 2 MB/s (run-guest.py --slow-disk: every fdatasync 100-600 ms), and onto tmpfs
 # again. rimu-paced-can-send puts the log on vcan0 at its rate, a 1 ms slot's frames per
@@ -26,6 +26,9 @@ record_at_4khz() {
   write_rimud_config rimud-vcan.toml "rimud-$1.toml"
   sed -i 's/^sample_rate_hz = 100.0$/sample_rate_hz = 572.0/' "rimud-$1.toml"
   grep -q '^sample_rate_hz = 572.0$' "rimud-$1.toml" || { fail "$1:config" "no sample_rate_hz = 100.0 in rimud-vcan.toml to raise"; return 1; }
+  # Epochs at 100 Hz, the frames at 4 kHz: at 572 Hz epochs the emulated CPU ran near
+  # saturation and late epochs fed more work (docs/performance.md), which swamped the disk's.
+  printf '\n[alignment]\nepoch_rate_hz = 100.0\n' >>"rimud-$1.toml"
   printf '\n[recorder]\nenabled = true\nframes_path = "%s"\njournal_path = "%s"\nflush_interval_ms = 1000\n' \
     "$2/frames.log" "$2/health.jsonl" >>"rimud-$1.toml"
   if ! start_rimud "rimud-$1.toml" "$1"; then
