@@ -1,7 +1,7 @@
 #!/bin/sh
 # Issue 17: the loop never waits on the disk. rimud records 4,004 frames a second (a healthy
-# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572, epochs at 100 Hz) three times:
-# onto a fast disk (tmpfs), onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25
+# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572, epochs at
+# 100 Hz) three times: onto a fast disk (tmpfs), onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25
 # requests/s and 2 MB/s (run-guest.py --slow-disk: every fdatasync 100-600 ms), and onto tmpfs
 # again. rimu-paced-can-send puts the log on vcan0 at its rate, a 1 ms slot's frames per
 # wake-up (canplayer and cangen wake once per frame, and under TCG manage ~150 frames/s). In
