@@ -1,13 +1,14 @@
 #!/bin/sh
-# Issue 17: the loop never waits on the disk. rimud records 4,004 frames a second (a healthy
-# scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572, epochs at
-# 100 Hz) three times: onto a fast disk (tmpfs), onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 25
-# requests/s and 2 MB/s (run-guest.py --slow-disk: every fdatasync 100-600 ms), and onto tmpfs
-# again. rimu-paced-can-send puts the log on vcan0 at its rate, a 1 ms slot's frames per
-# wake-up (canplayer and cangen wake once per frame, and under TCG manage ~150 frames/s). In
-# every run rimud receives every frame sent, the kernel drops nothing for it (STATS drops.kernel), the recorder drops
-# nothing; on the slow disk the epochs' latency p99 (receipt_to_push, the same log's epochs)
-# stays within twice the slower tmpfs run's + 5 ms.
+# Issue 17: the loop never waits on the disk. rimud records 4,004 frames a second (a
+# healthy scenario of 7 nodes at 572 Hz, healthy_static_572hz.log, sample_rate_hz = 572,
+# epochs at 100 Hz) three times: onto a fast disk (tmpfs), onto $SYSTEM_SLOW_DISK, an ext4
+# disk QEMU throttles to 25 requests/s and 2 MB/s (run-guest.py --slow-disk: every fdatasync
+# 100-600 ms), and onto tmpfs again. rimu-paced-can-send puts the log on vcan0 at its rate, a
+# 1 ms slot's frames per wake-up (canplayer and cangen wake once per frame, and under TCG
+# manage ~150 frames/s). In every run rimud receives every frame sent, the kernel drops
+# nothing for it (STATS drops.kernel), the recorder drops nothing; on the slow disk the
+# epochs' latency p99 (receipt_to_push, the same log's epochs) stays within twice the slower
+# tmpfs run's + 5 ms.
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
 log="$SYSTEM_FILES/healthy_static_572hz.log"
