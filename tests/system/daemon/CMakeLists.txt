@@ -87,9 +87,9 @@ set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERI
 
 # system_power_cut (issue 17): rimud records onto an ext4 disk in the guest, the host cuts
 # the power (QEMU killed) and boots the guest again on the same disk: the recording replays
-# and misses at most the flush interval + 1 s. Both boots in one entry; in the second, 4,000
-# frames/s recorded onto a fast and a throttled disk (--slow-disk): no kernel drops, the
-# same epoch latency.
+# and misses at most the flush interval + 1 s. Both boots in one entry; in the second, 4,004
+# frames/s (rimu-paced-can-send) recorded onto tmpfs, a throttled disk (--slow-disk) and tmpfs
+# again: every frame received, no kernel drops, the same epoch latency.
 # Not in the sanitizer build: it plays at real time, and under ASan rimud needs 2 to 4 times
 # the guest's emulated CPU (the reason system_daemon keeps only three steps there).
 if(NOT RIMUD_SANITIZE)
