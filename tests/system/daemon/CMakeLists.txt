@@ -28,18 +28,18 @@ foreach(name IN LISTS system_daemon_scenarios ITEMS healthy_static_10s)
 endforeach()
 list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt
      ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/healthy_static_15s.log
-     ${data}/healthy_static_15s.truth.json ${data}/healthy_static_60s.log ${data}/healthy_static_572hz.log)
+     ${data}/healthy_static_15s.truth.json ${data}/healthy_static_60s.log)
 set(scenario_sources)
 foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_temporary)
   list(APPEND scenario_sources ${PROJECT_SOURCE_DIR}/tests/scenarios/${name}.toml)
 endforeach()
 add_custom_command(
-  OUTPUT ${system_daemon_data}
+  OUTPUT ${system_daemon_data} ${data}/healthy_static_572hz.log
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/make-data.sh $<TARGET_FILE:rimu-sim>
           ${PROJECT_SOURCE_DIR}/tests/scenarios ${data}
   DEPENDS rimu-sim ${CMAKE_CURRENT_SOURCE_DIR}/make-data.sh ${scenario_sources}
   COMMENT "system test: rimu-sim scenarios for system_daemon")
-add_custom_target(system_daemon_data ALL DEPENDS ${system_daemon_data})
+add_custom_target(system_daemon_data ALL DEPENDS ${system_daemon_data} ${data}/healthy_static_572hz.log)
 add_dependencies(rimu-health-verdict system_daemon_data)
 
 set(system_daemon_files)
