@@ -12,6 +12,10 @@ target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
 add_library(rimu-monotonic-pacing SHARED monotonic_pacing.cpp)
 set_target_properties(rimu-monotonic-pacing PROPERTIES PREFIX "" OUTPUT_NAME monotonic_pacing)
 
+# Plays a log at 4,000 frames/s in the guest, in 1 ms bursts (step 30-slow-disk of system_power_cut).
+add_executable(rimu-paced-can-send paced_can_sender.cpp)
+target_link_libraries(rimu-paced-can-send PRIVATE rimud_warnings)
+
 add_executable(rimu-health-verdict health_verdict.cpp)
 target_link_libraries(rimu-health-verdict PRIVATE nlohmann_json::nlohmann_json rimud_warnings)
 target_include_directories(rimu-health-verdict PRIVATE ${PROJECT_SOURCE_DIR})
@@ -30,12 +34,12 @@ foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_tem
   list(APPEND scenario_sources ${PROJECT_SOURCE_DIR}/tests/scenarios/${name}.toml)
 endforeach()
 add_custom_command(
-  OUTPUT ${system_daemon_data}
+  OUTPUT ${system_daemon_data} ${data}/healthy_static_572hz.log
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/make-data.sh $<TARGET_FILE:rimu-sim>
           ${PROJECT_SOURCE_DIR}/tests/scenarios ${data}
   DEPENDS rimu-sim ${CMAKE_CURRENT_SOURCE_DIR}/make-data.sh ${scenario_sources}
   COMMENT "system test: rimu-sim scenarios for system_daemon")
-add_custom_target(system_daemon_data ALL DEPENDS ${system_daemon_data})
+add_custom_target(system_daemon_data ALL DEPENDS ${system_daemon_data} ${data}/healthy_static_572hz.log)
 add_dependencies(rimu-health-verdict system_daemon_data)
 
 set(system_daemon_files)
@@ -83,9 +87,9 @@ set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERI
 
 # system_power_cut (issue 17): rimud records onto an ext4 disk in the guest, the host cuts
 # the power (QEMU killed) and boots the guest again on the same disk: the recording replays
-# and misses at most the flush interval + 1 s. Both boots in one entry; in the second, 4,000
-# frames/s recorded onto a fast and a throttled disk (--slow-disk): no kernel drops, the
-# same epoch latency.
+# and misses at most the flush interval + 1 s. Both boots in one entry; in the second, 4,004
+# frames/s (rimu-paced-can-send) recorded onto tmpfs, a throttled disk (--slow-disk) and tmpfs
+# again: every frame received, no kernel drops, the same epoch latency.
 # Not in the sanitizer build: it plays at real time, and under ASan rimud needs 2 to 4 times
 # the guest's emulated CPU (the reason system_daemon keeps only three steps there).
 if(NOT RIMUD_SANITIZE)
@@ -100,7 +104,8 @@ add_test(NAME system_power_cut
           --persistent-disk 64 --slow-disk 64 --timeout 300
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimu-notify-listen>
           --bin $<TARGET_FILE:rimuctl> --bin $<TARGET_FILE:rimu-health-verdict>
-          --file ${data}/healthy_static_15s.log --file ${data}/healthy_static_10s.log
+          --bin $<TARGET_FILE:rimu-paced-can-send>
+          --file ${data}/healthy_static_15s.log --file ${data}/healthy_static_572hz.log
           --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
           --file ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml)
 # RUN_SERIAL: it plays a log at real time on the guest's one emulated CPU (as system_daemon).
