@@ -91,13 +91,19 @@ for tag in fast slow after; do
   check "$tag:nothing_dropped_by_the_recorder" "recorder: $recorded of $sent frames written, $lost dropped" -- \
     recorded_all "$recorded" "$sent" "$lost"
 done
-# Unchanged: on the same log's epochs, at most twice the p99 of the slower tmpfs run + 5 ms
-# (the latency histogram's buckets are 1/16 of a power of two apart); a loop that waited for
-# the disk would add the syncs' 100-600 ms to an epoch a second. Always judged.
+# Unchanged: on the same log's epochs, the slow disk's p99 within twice the p99 of the slower
+# tmpfs run + 5 ms (the latency histogram's buckets are 1/16 of a power of two apart), or
+# within that p99 + half the slowest sync, whichever is larger. A loop that waited for the
+# disk would hold every epoch due during a sync (100-600 ms, one a second: 10-60 % of the
+# epochs at 100 Hz) for up to the sync's length, so its p99 would pass the second bound too;
+# the first alone fails on an emulated CPU the guest kernel's ext4 work starves (load 3 and
+# more on the host). Always judged.
 p99_within() {
-  awk -v a="$1" -v b="$2" -v s="$3" 'BEGIN {
-    if (a !~ /^[0-9.]+$/ || b !~ /^[0-9.]+$/ || s !~ /^[0-9.]+$/) exit 1
-    exit !(s + 0 <= 2 * (a + 0 > b + 0 ? a : b) + 5000) }'
+  awk -v a="$1" -v b="$2" -v s="$3" -v sync_ms="$4" 'BEGIN {
+    if (a !~ /^[0-9.]+$/ || b !~ /^[0-9.]+$/ || s !~ /^[0-9.]+$/ || sync_ms !~ /^[0-9.]+$/) exit 1
+    t = a + 0 > b + 0 ? a + 0 : b + 0
+    bound = 2 * t + 5000; if (t + 500 * sync_ms > bound) bound = t + 500 * sync_ms
+    exit !(s + 0 <= bound) }'
 }
-check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us and ${after_p99} us on tmpfs before and after it (at most twice the larger + 5 ms)" -- \
-  p99_within "$fast_p99" "$after_p99" "$slow_p99"
+check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us and ${after_p99} us on tmpfs before and after it (at most twice the larger + 5 ms, or the larger + half the slowest sync, ${slow_sync_max} ms)" -- \
+  p99_within "$fast_p99" "$after_p99" "$slow_p99" "$slow_sync_max"
