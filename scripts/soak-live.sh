@@ -153,46 +153,8 @@ print(f"fed {fed} frames, writer gone {gaps} times for 1 s (frames lost there no
 PY
 feeder=$!
 
-python3 - "$work/rimud.sock" "$rimuctl" "$feeder" > "$work/clients.log" 2>&1 <<'PY' &
-import os, random, socket, subprocess, sys, time
-path, rimuctl, feeder = sys.argv[1], sys.argv[2], int(sys.argv[3])
-rng = random.Random(2)
-held, opened, queries, answered, failures = [], 0, 0, 0, []
-def alive():  # and not a zombie, which kill(pid, 0) cannot tell from a live process
-    try:
-        with open(f"/proc/{feeder}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-while not os.path.exists(path):
-    time.sleep(0.05)
-tick = 0
-while alive():
-    now = time.monotonic()
-    for s, until in [h for h in held if h[1] <= now]:
-        s.close()
-    held = [h for h in held if h[1] > now]
-    for _ in range(16):
-        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        try:
-            s.connect(path)
-            held.append((s, now + rng.uniform(1, 8)))
-            opened += 1
-        except OSError:
-            s.close()
-    if tick % 5 == 0:
-        queries += 1
-        r = subprocess.run([rimuctl, "--socket", path, "--timeout", "10", "health", "--json"], capture_output=True, text=True)
-        if r.returncode == 0 and '"HEALTH"' in r.stdout:
-            answered += 1
-        else:
-            failures.append(f"{time.strftime('%T')}: exit {r.returncode}: {r.stderr.strip()}")
-    tick += 1
-    time.sleep(1)
-print(f"idle connections opened {opened}, health queries {queries}, answered {answered}, refused {len(failures)}")
-for f in failures[:20]:
-    print("refused:", f)
-PY
+# Idle clients and a `rimuctl health` every 5 s (scripts/soak_clients.py) while the feed runs.
+python3 scripts/soak_clients.py "$work/rimud.sock" "$rimuctl" "$feeder" --seed 2 --timeout 10 > "$work/clients.log" 2>&1 &
 clients=$!
 
 : > "$work/rss"

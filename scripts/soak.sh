@@ -112,64 +112,13 @@ feeder=$!
   > "$work/health.jsonl" 2> "$work/stderr" &
 pid=$!
 
-# Clients on the health socket while the flight streams: every second 16 connections that
-# never send a byte, each held 1-8 s, and every 5 s an operator's `rimuctl health`, which must
-# be answered within 30 s (a local lockout would refuse it; a replay serves its socket between
-# batches of frames and while the FIFO has data, so on a loaded machine a reply can take
-# seconds).
-python3 - "$work/rimud.sock" "$rimuctl" "$pid" "$work/clients.ready" > "$work/clients.log" 2>&1 <<'PY' &
-import os, random, socket, subprocess, sys, time
-path, rimuctl, pid, ready = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
-rng = random.Random(1)
-held, opened, queries, answered, failures = [], 0, 0, 0, []
-def alive():  # and not a zombie, which kill(pid, 0) cannot tell from a live process
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-while not os.path.exists(path) and alive():
-    time.sleep(0.05)
-tick = 0
-while alive():
-    now = time.monotonic()
-    for s, until in [h for h in held if h[1] <= now]:
-        s.close()
-    held = [h for h in held if h[1] > now]
-    for _ in range(16):
-        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        try:
-            s.connect(path)
-            held.append((s, now + rng.uniform(1, 8)))
-            opened += 1
-        except OSError:
-            s.close()
-    if ready:
-        # A replay reads its FIFO on the loop that serves the socket: nothing is answered
-        # while the FIFO is empty, so the flight starts before the first query.
-        with open(ready, "w") as f:
-            f.write("go\n")
-        ready = None
-    if tick % 5 == 0:
-        queries += 1
-        r = subprocess.run([rimuctl, "--socket", path, "--timeout", "30", "health", "--json"], capture_output=True, text=True)
-        if r.returncode == 0 and '"HEALTH"' in r.stdout:
-            answered += 1
-        else:
-            # A query cut by the end of the replay (the socket closed, then removed) is not a
-            # refusal; a rimud still serving a second later should have answered it.
-            time.sleep(1)
-            if alive() and os.path.exists(path):
-                failures.append(f"{time.strftime('%T')}: exit {r.returncode}: {r.stderr.strip()}")
-    tick += 1
-    time.sleep(1)
-if ready:  # rimud went before the first round: let the feeder go, the checks will say why
-    with open(ready, "w") as f:
-        f.write("go\n")
-print(f"idle connections opened {opened}, health queries {queries}, answered {answered}, refused {len(failures)}")
-for f in failures[:20]:
-    print("refused:", f)
-PY
+# Clients on the health socket while the flight streams (scripts/soak_clients.py): every
+# second 16 connections that never send a byte, each held 1-8 s, and every 5 s an operator's
+# `rimuctl health`, which must be answered within 30 s (a local lockout would refuse it; a
+# replay serves its socket between batches of frames and while the FIFO has data, so on a
+# loaded machine a reply can take seconds).
+python3 scripts/soak_clients.py "$work/rimud.sock" "$rimuctl" "$pid" --seed 1 --timeout 30 \
+  --ready "$work/clients.ready" --forgive-end > "$work/clients.log" 2>&1 &
 clients=$!
 
 : > "$work/rss"
