@@ -7,10 +7,10 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(rimu-notify-listen notify_listener.cpp)
 target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
 
-# canplayer paced by CLOCK_MONOTONIC (LD_PRELOAD), so step 70-clock-step can step the wall
-# clock under a playing canplayer.
-add_library(rimu-monotonic-pacing SHARED monotonic_pacing.cpp)
-set_target_properties(rimu-monotonic-pacing PROPERTIES PREFIX "" OUTPUT_NAME monotonic_pacing)
+# A log played onto vcan paced by CLOCK_MONOTONIC: step 70-clock-step steps the wall clock
+# under it, which canplayer (paced by gettimeofday) cannot play across.
+add_executable(rimu-paced-play paced_player.cpp)
+target_link_libraries(rimu-paced-play PRIVATE rimud_warnings)
 
 add_executable(rimu-health-verdict health_verdict.cpp)
 target_link_libraries(rimu-health-verdict PRIVATE nlohmann_json::nlohmann_json rimud_warnings)
@@ -75,7 +75,7 @@ add_test(NAME system_daemon
           --artifacts ${artifacts} --timeout 420
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimuctl>
           --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
-          --file $<TARGET_FILE:rimu-monotonic-pacing> ${system_daemon_files})
+          --bin $<TARGET_FILE:rimu-paced-play> ${system_daemon_files})
 # RUN_SERIAL: the guest plays logs at real time on one emulated CPU; next to other tests
 # (CI runs ctest -j) rimud fell behind and the kernel dropped frames for it.
 set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE
