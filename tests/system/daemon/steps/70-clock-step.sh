@@ -105,7 +105,7 @@ for k in 1 2 3 4 5 6 7; do
   _s=$(($(json_value stats-busy.json "/nodes/$((k - 1))/clock_steps") - $(json_value stats-before.json "/nodes/$((k - 1))/clock_steps")))
   steps=$((steps + _s)); per_node="$per_node $_s"
 done
-pass busy_player "$(tr '\n' ';' <busy.log.err)"
+pass busy_player "$stalls stalls of 20 ms or more; $(tail -n 1 busy.log.err)"
 pass busy_stats "clock steps per node through the steps:$per_node; epochs_skipped $(json_value stats-busy.json /epochs_skipped), grid_resyncs $(json_value stats-busy.json /grid_resyncs)"
 check no_clock_steps "no node clock step counted from just before the first step to after the second ($steps)" -- [ "$steps" = 0 ]
 
@@ -117,18 +117,27 @@ epochs=$(epochs_now)
 check silent_epochs_back "epochs go on after the step back (from ${epochs:-?})" -- \
   wait_for 5 stats_at_least /epochs "$((${epochs:-0} + 100))"
 # The nodes come back, then go silent again: stale within the latency budget.
-segment 4 d.log
+segment 6 d.log
 play d.log
 check back_ok "the nodes back after the step: every sensor ok" -- wait_for 10 all_ok
-# The nodes go silent again and the clock steps forward at once (before their last
-# epochs are out: 50 ms): stale in time, and no epoch skipped for the 2 h.
-background_wait "$PLAYER_PID" 10
-ended=$(uptime_s)
+# 2 h forward while the log still plays, then its end: every sensor stale, and how soon in
+# rimud's own times (the first all-stale HEALTH's time less the last frame's wall-clock time,
+# both after the step): the stale window (3 periods) within the latency budget.
+check forward_while_playing "the log still playing at the step forward" -- kill -0 "$PLAYER_PID"
 step_wall_clock 7200 _silent_forward
-wait_for 5 all_silent; silent_rc=$?
-stale_s=$(since "$ended")
-stale_in_time() { [ "$silent_rc" = 0 ] && awk -v s="$stale_s" 'BEGIN { exit !(s < 2.0) }'; }
-check stale_in_time "every sensor stale ${stale_s} s after the log ended (budget 0.05 s, polled every 0.1 s)" -- stale_in_time
+stepped_line=$(count_lines watch.jsonl)
+background_wait "$PLAYER_PID" 10
+check silent_stale_forward "the log over, every sensor stale" -- wait_for 5 all_silent
+last_frame=$(sed -n 's/^rimu-paced-play: last frame at \([0-9.]*\) (wall clock)$/\1/p' d.log.err)
+# The first HEALTH of the trailing all-stale run (a stall of the player before may have had
+# one of its own), the bus's own state left out.
+tail -n +"$stepped_line" watch.jsonl | grep '"class":"HEALTH"' |
+  awk '{ l = $0; sub(/"bus":\{[^}]*\}[^}]*\}/, "", l) }
+    l ~ /"state":"(ok|suspect|faulty|invalid)"/ { first = ""; next } first == "" { first = $0 } END { print first }' >.stale-first.json
+stale_time=$(json_value .stale-first.json /time | sed 's/Z$//')
+stale_s=$(awk -v a="${last_frame:-0}" -v b="$(date -u -d "${stale_time:-1970-01-01} UTC" +%s.%N 2>/dev/null || echo 0)" 'BEGIN { printf "%.3f", b - a }')
+stale_in_time() { [ -n "$last_frame" ] && [ -n "$stale_time" ] && awk -v s="$stale_s" 'BEGIN { exit !(s > 0 && s <= 0.08) }'; }
+check stale_in_time "every sensor stale ${stale_s} s after the last frame (at ${stale_time:-?}; stale window 0.03 s, latency budget 0.05 s)" -- stale_in_time
 epochs=$(epochs_now)
 check silent_epochs_forward "epochs go on after the step forward (from ${epochs:-?})" -- \
   wait_for 5 stats_at_least /epochs "$((${epochs:-0} + 100))"
