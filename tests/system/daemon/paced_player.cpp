@@ -158,8 +158,8 @@ int main(int argc, char** argv) {
   if (stall_from_ns != 0) report_stall(stall_from_ns, stall_worst_ns);
   timespec last_wall{};  // the last frame's wall-clock time, to measure how soon it is stale
   ::clock_gettime(CLOCK_REALTIME, &last_wall);
-  std::fprintf(stderr, "rimu-paced-play: last frame at %lld.%09ld (wall clock)\n", static_cast<long long>(last_wall.tv_sec),
-               last_wall.tv_nsec);
+  std::fprintf(stderr, "rimu-paced-play: last frame at %lld.%09ld (wall clock)\n",
+               static_cast<long long>(last_wall.tv_sec), last_wall.tv_nsec);
   std::cerr << "rimu-paced-play: " << frames.size() << " frames in " << (monotonic_ns() - start_ns) / 1'000'000
             << " ms, at most " << latest_ns / 1'000 << " us late\n";
   ::close(fd);
