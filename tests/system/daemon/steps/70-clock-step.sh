@@ -71,6 +71,7 @@ first_ok_line=$(count_lines watch.jsonl)
 rimuctl --socket "$RIMUD_SOCKET" stats --json >stats-before.json
 step_wall_clock -7200 _busy_back
 frames_flowing
+rimuctl --socket "$RIMUD_SOCKET" stats --json >stats-back.json
 check health_time_back "HEALTH time follows the wall clock back" -- health_time_follows_wall_clock
 pass health_time_back_value "HEALTH time $(json_value .health-now.json /time), wall clock $(date -u +%H:%M:%S)"
 step_wall_clock 7200 _busy_forward
@@ -84,7 +85,7 @@ busy_lines=$(count_lines watch.jsonl)
 rimuctl --socket "$RIMUD_SOCKET" stats --json >stats-busy.json
 player_running=0
 kill -0 "$PLAYER_PID" 2>/dev/null && player_running=1
-background_wait "$PLAYER_PID" 20
+background_wait "$PLAYER_PID" 40
 # From the first all-ok HEALTH the watcher wrote after the check saw every sensor ok.
 sed -n "${first_ok_line},${busy_lines}p" watch.jsonl |
   awk '/"class":"HEALTH"/ && !/"state":"(stale|suspect|faulty|invalid)"/ { ok = 1 } ok' >busy.jsonl
@@ -101,12 +102,15 @@ grep -E '"state":"(stale|suspect|faulty|invalid)"' busy.jsonl | head -n 2 | cut 
 # in the log is where real time had got to before awk cut it, seconds behind under TCG).
 steps=0
 per_node=""
+back_per_node=""
 for k in 1 2 3 4 5 6 7; do
   _s=$(($(json_value stats-busy.json "/nodes/$((k - 1))/clock_steps") - $(json_value stats-before.json "/nodes/$((k - 1))/clock_steps")))
   steps=$((steps + _s)); per_node="$per_node $_s"
+  _b=$(($(json_value stats-back.json "/nodes/$((k - 1))/clock_steps") - $(json_value stats-before.json "/nodes/$((k - 1))/clock_steps")))
+  back_per_node="$back_per_node $_b"
 done
 pass busy_player "$stalls stalls of 20 ms or more; $(tail -n 1 busy.log.err)"
-pass busy_stats "clock steps per node through the steps:$per_node; epochs_skipped $(json_value stats-busy.json /epochs_skipped), grid_resyncs $(json_value stats-busy.json /grid_resyncs)"
+pass busy_stats "clock steps per node through the steps:$per_node (of them by 200 frames after the step back:$back_per_node); epochs_skipped $(json_value stats-busy.json /epochs_skipped), grid_resyncs $(json_value stats-busy.json /grid_resyncs)"
 check no_clock_steps "no node clock step counted from just before the first step to after the second ($steps)" -- [ "$steps" = 0 ]
 
 # Silent: the log paused; stale; 2 h back; epochs keep coming (changes only are pushed, so
@@ -135,7 +139,10 @@ tail -n +"$stepped_line" watch.jsonl | grep '"class":"HEALTH"' |
   awk '{ l = $0; sub(/"bus":\{[^}]*\}[^}]*\}/, "", l) }
     l ~ /"state":"(ok|suspect|faulty|invalid)"/ { first = ""; next } first == "" { first = $0 } END { print first }' >.stale-first.json
 stale_time=$(json_value .stale-first.json /time | sed 's/Z$//')
-stale_s=$(awk -v a="${last_frame:-0}" -v b="$(date -u -d "${stale_time:-1970-01-01} UTC" +%s.%N 2>/dev/null || echo 0)" 'BEGIN { printf "%.3f", b - a }')
+# Both as seconds of the UTC day (the guest's date cannot read fractions), a midnight between.
+stale_s=$(awk -v a="${last_frame:-0}" -v t="${stale_time:-1970-01-01T00:00:00}" 'BEGIN {
+  split(substr(t, 12), hms, ":"); b = hms[1] * 3600 + hms[2] * 60 + hms[3]
+  d = b - (a - int(a / 86400) * 86400); if (d < -43200) d += 86400; printf "%.3f", d }')
 stale_in_time() { [ -n "$last_frame" ] && [ -n "$stale_time" ] && awk -v s="$stale_s" 'BEGIN { exit !(s > 0 && s <= 0.08) }'; }
 check stale_in_time "every sensor stale ${stale_s} s after the last frame (at ${stale_time:-?}; stale window 0.03 s, latency budget 0.05 s)" -- stale_in_time
 epochs=$(epochs_now)
