@@ -7,7 +7,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(rimu-notify-listen notify_listener.cpp)
 target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
 
-# A log played onto vcan paced by CLOCK_MONOTONIC: step 70-clock-step steps the wall clock
+# A log played onto vcan paced by CLOCK_MONOTONIC: step steps-pending/70-clock-step steps the wall clock
 # under it, which canplayer (paced by gettimeofday) cannot play across.
 add_executable(rimu-paced-play paced_player.cpp)
 target_link_libraries(rimu-paced-play PRIVATE rimud_warnings)
