@@ -56,7 +56,7 @@ CandumpReader::LineResult CandumpReader::read_line(std::string_view& line) {
       // parses; a cut in the data reads as a shorter frame, which no node's frame is.
       line = std::string_view(start, end_ - begin_);
       begin_ = end_;
-      return overlong ? LineResult::overlong : LineResult::cut;
+      return overlong ? LineResult::overlong : LineResult::unterminated;
     }
     // Move the partial line to the front and read more behind it.
     if (begin_ != 0) {
@@ -89,7 +89,7 @@ bool CandumpReader::next(CandumpRecord& out) {
       continue;
     }
     const CandumpLine line = parse_candump_line(text);
-    if (result == LineResult::cut && line.kind == CandumpLineKind::invalid) {
+    if (result == LineResult::unterminated && line.kind == CandumpLineKind::invalid) {
       note_problem(text, kCut);
       continue;
     }

@@ -68,7 +68,7 @@ class CandumpReader {
   const std::string& name() const { return name_; }
 
  private:
-  enum class LineResult : std::uint8_t { line, overlong, cut, end };
+  enum class LineResult : std::uint8_t { line, overlong, unterminated, end };
   LineResult read_line(std::string_view& line);
   void note_problem(std::string_view line, const char* reason);
 
