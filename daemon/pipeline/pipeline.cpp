@@ -58,6 +58,7 @@ fdi::SensorReading reading_of(const NodeEpoch& n) {
       } else {
         r.status = fdi::ReadingStatus::fresh;
         r.value_mps2 = n.specific_force_mps2;
+        r.alignment_sigma_mps2 = n.alignment_sigma_mps2;
       }
       break;
     case NodeEpochState::kMissing: r.status = fdi::ReadingStatus::missing; break;

@@ -35,6 +35,11 @@ struct NodeEpoch {
   std::uint8_t flags = 0;  // NodeEpochFlag bits
   bool has_value = false;
   double specific_force_mps2 = 0.0;  // meaningful only when has_value
+  // Standard uncertainty (1 sigma) that the alignment itself adds to specific_force_mps2: the
+  // clock model's timing uncertainty times the signal's local slope, and the interpolation
+  // error from its local curvature and the sample spacing. The node's own noise is not in it
+  // (the aligner does not know it); 0 where it is not estimated. Meaningful only when has_value.
+  double alignment_sigma_mps2 = 0.0;
 };
 
 struct AlignedEpoch {

@@ -35,6 +35,9 @@ enum ReadingFlag : std::uint8_t {
 
 struct SensorReading {
   double value_mps2 = 0.0;
+  // Uncertainty the timestamp alignment adds to value_mps2 this epoch (1 sigma, m/s^2), on top
+  // of the sensor's own noise (NoiseModel); 0: none known.
+  double alignment_sigma_mps2 = 0.0;
   ReadingStatus status = ReadingStatus::fresh;
   std::uint8_t flags = 0;  // ReadingFlag bits
 };
