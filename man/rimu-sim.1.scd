@@ -58,6 +58,29 @@ _SCENARIO.toml_
 *--check*
 	Only read and check the scenario, print a one-line summary, write nothing.
 
+# ENVIRONMENT
+
+*RIMU_REAL_DATA_DIR*
+	The real-data folder (shared/real-data beside the repository) that a scenario's
+	*[motion]* *real_data_csv* path is relative to. A scenario with *real_data_csv* and no
+	such variable is refused (65), naming it.
+
+# SCENARIO KEYS FOR REAL FLIGHTS
+
+*[motion]* *real_data_csv* = _PATH_
+	Instead of *trajectory_csv*: a trajectory CSV under *RIMU_REAL_DATA_DIR*.
+
+*[motion]* *trajectory_axes* = ["y", "z", "x"]
+	The CSV column each body axis takes, *-* in front to flip; a rotation only.
+
+*[motion]* *loop* = "seamless" | "gap", *loop_gap_s* = _S_
+	Repeat the trajectory for as long as the scenario lasts; with "gap", _S_ seconds from its
+	last row back to its first.
+
+*[sensors]* *bandwidth_hz* = _HZ_
+	The nodes' output filter (2nd-order Butterworth, (0, 500] Hz) applied to a trajectory's
+	continuous specific force before the nodes sample it.
+
 # EXIT STATUS
 
 *0*

@@ -58,7 +58,9 @@ for flavour in release sanitize fuzz; do
     # build-fuzz/tests/fuzz/artifacts/.
     timed "fuzz ctest" run_ctest "$dir" -L '^fuzz(-replay)?$' || status=1
   else
-    timed "$flavour ctest" run_ctest "$dir" || status=1
+    # pending-detector: real-flight scenarios with their true expectation that rimud does not
+    # meet yet (issue 14; tests/scenarios/scenarios.cmake lists them): off until the detector lands.
+    timed "$flavour ctest" run_ctest "$dir" -LE '^pending-detector$' || status=1
   fi
 done
 

@@ -43,6 +43,72 @@ set(RIMU_SCENARIOS
   bus_off_recovers
   clock_extremes_1khz)
 
+# Real flights (tests/scenarios/flights/, docs/sim.md "Real flights"): rimu-sim driven by the
+# EuRoC accelerometer logs in ${RIMU_REAL_DATA_DIR}/imu (shared/, outside the repository: the
+# generation fails, naming the folder, when it is missing). Their own folder and list: each is
+# 45-135 s of flight, so the in-process library comparison (sim_test) leaves them out.
+set(RIMU_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/real-data" CACHE PATH
+    "the real-data folder of shared/ (candump/ logs the replay tests read, imu/ flights the scenarios fly)")
+set(RIMU_FLIGHT_SCENARIO_DIR ${CMAKE_CURRENT_LIST_DIR}/flights)
+set(RIMU_FLIGHT_SCENARIOS
+  flight_mh03_100hz_10hz
+  flight_v103_100hz_10hz
+  flight_mh03_100hz_25hz
+  flight_v103_100hz_25hz
+  flight_mh03_200hz_40hz
+  flight_v103_200hz_40hz
+  flight_mh03_1000hz_80hz
+  flight_v103_1000hz_80hz
+  flight_mh03_100hz_10hz_bias_5sigma
+  flight_mh03_100hz_10hz_bias_8sigma
+  flight_mh03_100hz_10hz_double_124_same_sign
+  flight_mh03_100hz_10hz_double_124_opposite_sign
+  flight_mh03_100hz_10hz_double_78_same_sign
+  flight_mh03_100hz_10hz_double_78_opposite_sign
+  flight_mh03_100hz_10hz_stuck
+  flight_mh03_100hz_10hz_ramp
+  flight_mh03_100hz_10hz_noise
+  flight_mh03_100hz_10hz_landing_bias
+  flight_mh03_200hz_40hz_bias_5sigma
+  flight_mh03_200hz_40hz_bias_8sigma
+  flight_mh03_200hz_40hz_double_124_same_sign
+  flight_mh03_200hz_40hz_double_124_opposite_sign
+  flight_mh03_200hz_40hz_double_78_same_sign
+  flight_mh03_200hz_40hz_double_78_opposite_sign
+  flight_mh03_200hz_40hz_stuck
+  flight_mh03_200hz_40hz_ramp
+  flight_mh03_200hz_40hz_noise
+  flight_mh03_200hz_40hz_landing_bias)
+# Flights whose expected end state is the truth but that rimud on main does not reach yet
+# (issue 14's table: healthy nodes latched on real motion; at 13d6633 even 100 Hz / 10 Hz
+# latches one healthy node in each whole flight). All but five of the flights. Their CTests carry the label
+# pending-detector, which scripts/test.sh leaves out until the detector of issue 14 lands;
+# then this list shrinks to nothing (docs/sim.md, "Real flights").
+set(RIMU_FLIGHT_SCENARIOS_PENDING_DETECTOR
+  flight_mh03_100hz_10hz
+  flight_v103_100hz_10hz
+  flight_mh03_100hz_25hz
+  flight_v103_100hz_25hz
+  flight_mh03_200hz_40hz
+  flight_v103_200hz_40hz
+  flight_mh03_1000hz_80hz
+  flight_v103_1000hz_80hz
+  flight_mh03_100hz_10hz_bias_5sigma
+  flight_mh03_100hz_10hz_bias_8sigma
+  flight_mh03_100hz_10hz_double_124_same_sign
+  flight_mh03_100hz_10hz_double_78_opposite_sign
+  flight_mh03_100hz_10hz_landing_bias
+  flight_mh03_200hz_40hz_bias_5sigma
+  flight_mh03_200hz_40hz_bias_8sigma
+  flight_mh03_200hz_40hz_double_124_same_sign
+  flight_mh03_200hz_40hz_double_124_opposite_sign
+  flight_mh03_200hz_40hz_double_78_same_sign
+  flight_mh03_200hz_40hz_double_78_opposite_sign
+  flight_mh03_200hz_40hz_stuck
+  flight_mh03_200hz_40hz_ramp
+  flight_mh03_200hz_40hz_noise
+  flight_mh03_200hz_40hz_landing_bias)
+
 # rimu_scenario_outputs(<name> <log_var> <truth_var> <slcan_var>): where the fixture writes.
 function(rimu_scenario_outputs name log_var truth_var slcan_var)
   set(${log_var} ${RIMU_SCENARIO_OUTPUT_DIR}/${name}.log PARENT_SCOPE)

@@ -13,6 +13,7 @@ endif()
 rimud_add_gtest(sim_test
   SOURCES scenario_file_test.cpp sim_model_test.cpp expected_health_test.cpp simulation_test.cpp
           command_line_test.cpp scenario_library_test.cpp python_can_test.cpp
+          trajectory_shaping_test.cpp
   LIBS rimu_sim
   LABELS sim)
 add_dependencies(sim_test rimu-sim)

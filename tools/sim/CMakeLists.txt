@@ -9,6 +9,7 @@ add_library(rimu_sim STATIC
   toml_section.cpp
   scenario_file.cpp
   trajectory_csv.cpp
+  trajectory_shaping.cpp
   motion_model.cpp
   node_parameters.cpp
   node_timebase.cpp

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <iterator>
@@ -47,6 +48,13 @@ std::string same_file_twice(const SimOptions& o) {
   return "";
 }
 
+// The real-data folder for [motion] real_data_csv, from the environment as the tests set it.
+std::optional<std::string> real_data_dir() {
+  const char* dir = std::getenv("RIMU_REAL_DATA_DIR");
+  if (dir == nullptr) return std::nullopt;
+  return std::string(dir);
+}
+
 }  // namespace
 
 int run_rimu_sim(int argc, char** argv, std::ostream& out, std::ostream& err) {
@@ -86,7 +94,7 @@ int run_rimu_sim(int argc, char** argv, std::ostream& out, std::ostream& err) {
 int run_rimu_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   try {
     // The whole scenario, trajectory included, is read and checked before any output exists.
-    const Scenario scenario = load_scenario(o.scenario_path, {o.duration_s, o.rate_hz});
+    const Scenario scenario = load_scenario(o.scenario_path, {o.duration_s, o.rate_hz, real_data_dir()});
     const std::uint64_t seed = o.seed.value_or(scenario.seed.value_or(kDefaultSeed));
     if (o.check_only) {
       out << scenario.source_path << ": ok: " << scenario.name << ", " << scenario.node_count << " nodes, "

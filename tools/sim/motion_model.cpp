@@ -18,7 +18,7 @@ std::array<double, 3> gravity_reaction_mps2(double roll_deg, double pitch_deg, d
 }
 
 AxisProjection::AxisProjection(const MotionSpec& motion, const std::array<double, 3>& axis)
-    : kind_(motion.kind), axis_(axis), cursor_(&motion.trajectory) {
+    : kind_(motion.kind), axis_(axis), cursor_(&motion.trajectory, motion.interpolation, motion.loop_period_s) {
   if (kind_ == MotionKind::trajectory) return;
   const std::array<double, 3> g = gravity_reaction_mps2(motion.roll_deg, motion.pitch_deg, motion.gravity_mps2);
   constant_mps2_ = axis[0] * g[0] + axis[1] * g[1] + axis[2] * g[2];

@@ -49,6 +49,19 @@ struct TrajectoryPoint {
   std::array<double, 3> specific_force_mps2{};
 };
 
+// Where a body axis of the RIMU takes its specific force from: column (0 = fx, 1 = fy, 2 = fz)
+// of the trajectory CSV, with a sign. A recording from a sensor mounted another way round (the
+// EuRoC ADIS16448 has x up) becomes the cone's z-up body frame.
+struct AxisSource {
+  int column = 0;
+  double sign = 1.0;
+};
+
+enum class TrajectoryInterpolation : std::uint8_t {
+  linear,  // between the CSV's rows, as given
+  cubic,   // C1 cubic Hermite: the continuous signal a node's output filter saw (see below)
+};
+
 struct MotionSpec {
   MotionKind kind = MotionKind::static_attitude;
   // ZYX Euler angles of the body frame in a local level frame whose z points up, so a level
@@ -59,6 +72,16 @@ struct MotionSpec {
   double gravity_mps2 = kStandardGravity_mps2;
   std::vector<Sinusoid> sinusoids;
   std::string trajectory_path;  // as resolved against the scenario's folder
+  // Body axis i takes CSV column trajectory_axes[i] (identity by default), applied at load.
+  std::array<AxisSource, 3> trajectory_axes{{{0, 1.0}, {1, 1.0}, {2, 1.0}}};
+  // The bandwidth of the nodes' output filter ([sensors] bandwidth_hz): when set, the loaded
+  // trajectory is replaced at load by the filter's output on a fine uniform grid
+  // (tools/sim/trajectory_shaping.hpp) and read back with the cubic interpolant.
+  std::optional<double> output_bandwidth_hz;
+  // Looping ([motion] loop): the flight repeats with this period (its length plus the gap back
+  // to its first row); 0 = no loop, the CSV must then cover the whole scenario.
+  double loop_period_s = 0.0;
+  TrajectoryInterpolation interpolation = TrajectoryInterpolation::linear;
   std::vector<TrajectoryPoint> trajectory;
 };
 

@@ -10,6 +10,7 @@
 #include "fdi/geometry.hpp"
 #include "tools/sim/toml_section.hpp"
 #include "tools/sim/trajectory_csv.hpp"
+#include "tools/sim/trajectory_shaping.hpp"
 
 namespace rimu::sim {
 namespace {
@@ -158,7 +159,10 @@ struct Reader {
   void read_sensors(const TomlSection& root) {
     const std::optional<TomlSection> t = root.subtable("sensors");
     if (!t) return;
-    t->allow_only({"sigma_mps2", "bias_mps2", "bias_walk_mps2_per_sqrt_s", "range_mps2", "node"});
+    t->allow_only({"sigma_mps2", "bias_mps2", "bias_walk_mps2_per_sqrt_s", "range_mps2", "bandwidth_hz", "node"});
+    // One output filter for all nodes: the filter is linear, so it is applied to the specific
+    // force once instead of to each node's projection of it.
+    sc.motion.output_bandwidth_hz = t->optional_number("bandwidth_hz", {0.0, kMaxOutputBandwidth_hz, false, true});
     SensorSpec all;
     read_sensor_keys(*t, all);
     sc.sensors.assign(static_cast<std::size_t>(sc.node_count), all);
@@ -224,8 +228,12 @@ struct Reader {
 
   void read_motion(const TomlSection& root) {
     const std::optional<TomlSection> t = root.subtable("motion");
-    if (!t) return;
-    t->allow_only({"kind", "roll_deg", "pitch_deg", "yaw_deg", "gravity_mps2", "sinusoid", "trajectory_csv"});
+    if (!t) {
+      refuse_output_filter_without_trajectory(root);
+      return;
+    }
+    t->allow_only({"kind", "roll_deg", "pitch_deg", "yaw_deg", "gravity_mps2", "sinusoid", "trajectory_csv",
+                   "real_data_csv", "trajectory_axes", "loop", "loop_gap_s"});
     MotionSpec& m = sc.motion;
     const std::string kind = t->optional_string("kind").value_or("static");
     if (kind == "static") {
@@ -270,28 +278,108 @@ struct Reader {
     }
 
     const std::optional<std::string> csv = t->optional_string("trajectory_csv");
-    if (csv && m.kind != MotionKind::trajectory) t->fail("trajectory_csv", "needs kind = \"trajectory\"");
-    if (!csv && m.kind == MotionKind::trajectory) t->fail("kind", "\"trajectory\" needs trajectory_csv");
-    if (csv) {
-      std::filesystem::path p(*csv);
-      if (p.is_relative()) p = std::filesystem::path(file).parent_path() / p;
-      m.trajectory_path = p.lexically_normal().string();
-      m.trajectory = read_trajectory_csv(m.trajectory_path);
-      const TrajectoryPoint& first = m.trajectory.front();
-      const TrajectoryPoint& last = m.trajectory.back();
-      if (first.time_s > 0.0 || last.time_s < sc.duration_s) {
-        t->fail("trajectory_csv", m.trajectory_path + " covers " + format_number(first.time_s) + " to " +
-                                      format_number(last.time_s) + " s; the scenario needs 0 to " +
-                                      format_number(sc.duration_s) + " s");
+    const std::optional<std::string> real = t->optional_string("real_data_csv");
+    const char* csv_key = real ? "real_data_csv" : "trajectory_csv";
+    if (csv && real) t->fail("real_data_csv", "give either trajectory_csv or real_data_csv, not both");
+    if ((csv || real) && m.kind != MotionKind::trajectory) t->fail(csv_key, "needs kind = \"trajectory\"");
+    if (!csv && !real && m.kind == MotionKind::trajectory)
+      t->fail("kind", "\"trajectory\" needs trajectory_csv or real_data_csv");
+    if (m.kind != MotionKind::trajectory) {
+      for (const char* key : {"trajectory_axes", "loop", "loop_gap_s"}) {
+        if (t->has(key)) t->fail(key, "needs kind = \"trajectory\"");
       }
-      for (const TrajectoryPoint& pt : m.trajectory) {
-        for (const double f : pt.specific_force_mps2) {
-          if (std::abs(f) > kMaxRange_mps2) {
-            t->fail("trajectory_csv", m.trajectory_path + ": specific force " + format_number(f) + " m/s^2 at " +
-                                          format_number(pt.time_s) + " s is beyond what a node can report");
-          }
+      refuse_output_filter_without_trajectory(root);
+      return;
+    }
+    std::filesystem::path p(real ? *real : *csv);
+    if (real && p.is_relative()) {
+      if (!overrides.real_data_dir || overrides.real_data_dir->empty()) {
+        t->fail("real_data_csv", "'" + *real +
+                                     "' is in the real-data folder: set RIMU_REAL_DATA_DIR to it "
+                                     "(shared/real-data beside the repository)");
+      }
+      p = std::filesystem::path(*overrides.real_data_dir) / p;
+    } else if (p.is_relative()) {
+      p = std::filesystem::path(file).parent_path() / p;
+    }
+    m.trajectory_path = p.lexically_normal().string();
+    m.trajectory = read_trajectory_csv(m.trajectory_path);
+    read_trajectory_axes(*t, m);
+    map_trajectory_axes(m.trajectory, m.trajectory_axes);
+    const TrajectoryPoint& first = m.trajectory.front();
+    const TrajectoryPoint& last = m.trajectory.back();
+    for (const TrajectoryPoint& pt : m.trajectory) {
+      for (const double f : pt.specific_force_mps2) {
+        if (std::abs(f) > kMaxRange_mps2) {
+          t->fail(csv_key, m.trajectory_path + ": specific force " + format_number(f) + " m/s^2 at " +
+                               format_number(pt.time_s) + " s is beyond what a node can report");
         }
       }
+    }
+    const std::optional<std::string> loop = t->optional_string("loop");
+    if (loop && *loop != "seamless" && *loop != "gap")
+      t->fail("loop", "'" + *loop + "' is neither \"seamless\" nor \"gap\"");
+    if (t->has("loop_gap_s") && (!loop || *loop != "gap")) t->fail("loop_gap_s", "needs loop = \"gap\"");
+    if (loop && *loop == "gap" && !t->has("loop_gap_s")) t->fail("loop", "\"gap\" needs loop_gap_s");
+    if (first.time_s > 0.0 || (!loop && last.time_s < sc.duration_s)) {
+      t->fail(csv_key, m.trajectory_path + " covers " + format_number(first.time_s) + " to " +
+                           format_number(last.time_s) + " s; the scenario needs 0 to " + format_number(sc.duration_s) +
+                           " s (or a loop)");
+    }
+    if (loop) {
+      // Seamless: the first row follows the last after the recording's own last row spacing.
+      const double gap = *loop == "gap" ? t->required_number("loop_gap_s", open_low(0.0, 3600.0))
+                                        : last.time_s - m.trajectory[m.trajectory.size() - 2].time_s;
+      m.loop_period_s = close_trajectory_loop(m.trajectory, gap);
+    }
+    if (m.output_bandwidth_hz) {
+      m.trajectory = output_filtered_trajectory(m.trajectory, *m.output_bandwidth_hz, m.loop_period_s > 0.0);
+      m.interpolation = TrajectoryInterpolation::cubic;
+    }
+  }
+
+  void refuse_output_filter_without_trajectory(const TomlSection& root) const {
+    if (!sc.motion.output_bandwidth_hz) return;
+    root.subtable("sensors")->fail("bandwidth_hz",
+                                   "the output filter is simulated for [motion] kind = "
+                                   "\"trajectory\" only");
+  }
+
+  // trajectory_axes = ["y", "z", "x"]: body x, y, z from these CSV columns; a leading '-'
+  // flips a column. Only a proper rotation is allowed (a mirror would swap the cone's handedness).
+  void read_trajectory_axes(const TomlSection& t, MotionSpec& m) {
+    const toml::array* axes = t.array("trajectory_axes");
+    if (axes == nullptr) return;
+    const auto bad = [&t] {
+      t.fail("trajectory_axes",
+             "is three of \"x\", \"y\", \"z\" (each once, '-' in front to flip), e.g. "
+             "[\"y\", \"z\", \"x\"] for a sensor whose x points up");
+    };
+    if (axes->size() != 3) bad();
+    std::array<bool, 3> used{};
+    double det_sign = 1.0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::optional<std::string> name = axes->get(i)->value<std::string>();
+      if (!name) bad();
+      std::string_view v(*name);
+      double sign = 1.0;
+      if (!v.empty() && (v.front() == '-' || v.front() == '+')) {
+        sign = v.front() == '-' ? -1.0 : 1.0;
+        v.remove_prefix(1);
+      }
+      if (v != "x" && v != "y" && v != "z") bad();
+      const int column = v.front() - 'x';
+      if (used[static_cast<std::size_t>(column)]) bad();
+      used[static_cast<std::size_t>(column)] = true;
+      m.trajectory_axes[i] = {column, sign};
+      det_sign *= sign;
+    }
+    // The permutation's parity: (x y z), (y z x), (z x y) are even.
+    const int c0 = m.trajectory_axes[0].column;
+    const int c1 = m.trajectory_axes[1].column;
+    const bool even = (c1 - c0 + 3) % 3 == 1;
+    if ((even ? 1.0 : -1.0) * det_sign < 0.0) {
+      t.fail("trajectory_axes", "is a mirror image, not a rotation: flip one more axis or swap two");
     }
   }
 

@@ -14,6 +14,9 @@ namespace rimu::sim {
 struct ScenarioOverrides {
   std::optional<double> duration_s;
   std::optional<double> rate_hz;
+  // Where [motion] real_data_csv paths are found (rimu-sim reads RIMU_REAL_DATA_DIR): the
+  // real-data folder of shared/, kept outside the repository.
+  std::optional<std::string> real_data_dir;
 };
 
 // Throws ScenarioError (file, line, table, key, reason) for anything the format does not

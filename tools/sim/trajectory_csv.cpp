@@ -1,11 +1,13 @@
 #include "tools/sim/trajectory_csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <string_view>
 
 #include "tools/sim/scenario_error.hpp"
+#include "tools/sim/trajectory_shaping.hpp"
 
 namespace rimu::sim {
 namespace {
@@ -92,10 +94,21 @@ std::vector<TrajectoryPoint> read_trajectory_csv(const std::string& path) {
 
 std::array<double, 3> TrajectoryCursor::at(double t_s) {
   const auto& p = *points_;
+  const bool looped = loop_period_s_ > 0.0;
+  if (looped) {
+    t_s = p.front().time_s + std::fmod(t_s - p.front().time_s, loop_period_s_);
+    if (t_s < p.front().time_s) t_s += loop_period_s_;
+  }
   if (t_s <= p.front().time_s) return p.front().specific_force_mps2;
   if (t_s >= p.back().time_s) return p.back().specific_force_mps2;
+  if (p[index_].time_s > t_s) {
+    // A caller that went back in time, or a loop that wrapped: search instead of walking back.
+    const auto after =
+        std::upper_bound(p.begin(), p.end(), t_s, [](double t, const TrajectoryPoint& q) { return t < q.time_s; });
+    index_ = static_cast<std::size_t>(after - p.begin()) - 1;
+  }
   while (index_ + 1 < p.size() && p[index_ + 1].time_s <= t_s) ++index_;
-  while (index_ > 0 && p[index_].time_s > t_s) --index_;  // a caller that went back in time
+  if (interpolation_ == TrajectoryInterpolation::cubic) return cubic_hermite_at(p, index_, t_s, looped);
   const TrajectoryPoint& a = p[index_];
   const TrajectoryPoint& b = p[index_ + 1];
   const double w = (t_s - a.time_s) / (b.time_s - a.time_s);

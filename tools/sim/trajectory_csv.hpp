@@ -14,15 +14,22 @@ namespace rimu::sim {
 // file cannot be opened.
 std::vector<TrajectoryPoint> read_trajectory_csv(const std::string& path);
 
-// Linear interpolation between the rows around t. Each caller keeps its own cursor, which only
-// moves forward as its times increase, so a whole run costs O(rows + samples).
+// Interpolation between the rows around t (linear, or the cubic of trajectory_shaping.hpp).
+// Each caller keeps its own cursor, which only moves forward as its times increase, so a whole
+// run costs O(rows + samples). With a loop period the rows are one period (their last row
+// repeats the first) and t wraps; without, t is clamped to the rows.
 class TrajectoryCursor {
  public:
-  explicit TrajectoryCursor(const std::vector<TrajectoryPoint>* points) : points_(points) {}
+  explicit TrajectoryCursor(const std::vector<TrajectoryPoint>* points,
+                            TrajectoryInterpolation interpolation = TrajectoryInterpolation::linear,
+                            double loop_period_s = 0.0)
+      : points_(points), interpolation_(interpolation), loop_period_s_(loop_period_s) {}
   std::array<double, 3> at(double t_s);
 
  private:
   const std::vector<TrajectoryPoint>* points_;
+  TrajectoryInterpolation interpolation_;
+  double loop_period_s_;
   std::size_t index_ = 0;  // points_[index_].time_s <= t < points_[index_ + 1].time_s, clamped
 };
 
