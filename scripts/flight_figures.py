@@ -20,6 +20,7 @@ import datetime
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -34,6 +35,12 @@ FAULT_RATES = [(100, 10), (200, 40)]
 SIGMA = 0.01  # the scenarios' and rimud's default sensor sigma, m/s^2
 BEGIN = "<!-- flight-figures:begin (scripts/flight-figures.sh writes this part; do not edit) -->"
 END = "<!-- flight-figures:end -->"
+# For the FD figure: rimud computing its per-epoch parity as always but never latching (a
+# threshold no epoch reaches, persistence over the longest window, no bias_drift), so every
+# epoch of the flight has all seven sensors in use and the distribution is the whole flight's.
+OBSERVER = ("[fdi]\ndetector = \"epsa\"\nfalse_alarm_probability = 1e-300\npersistence_k = 64\npersistence_n = 64\n"
+            "bias_limit_mps2 = 1000\n")
+FD_FLIGHTS = [(100, 10), (200, 40), (1000, 80)]
 
 
 class Tools:
@@ -47,16 +54,22 @@ class Tools:
             if not os.access(exe, os.X_OK):
                 sys.exit(f"flight-figures: {exe} is not built (cmake --build BUILD --target rimu-sim rimud)")
 
-    def config(self, rate_hz):
-        path = os.path.join(self.work, f"rimud_{rate_hz}.toml")
+    def config(self, rate_hz, observer=False):
+        path = os.path.join(self.work, f"rimud_{rate_hz}{'_observer' if observer else ''}.toml")
         with open(path, "w") as f:
             f.write(f"[imu]\nnode_count = 7\nsample_rate_hz = {float(rate_hz)}\n[can]\nbase_id = 256\n"
                     "[[source]]\nname = \"can0\"\ninterface = \"can0\"\n")
+            if observer:
+                f.write(OBSERVER)
         return path
 
-    def fly(self, name, rate_hz, seed=None, duration_s=None, epoch_csv=None):
+    def fly(self, name, rate_hz, seed=None, duration_s=None, epoch_csv=None, observer=False):
         """One replay; returns (health lines, truth, wall seconds)."""
-        log = os.path.join(self.work, "flight.log")
+        # Through a FIFO, as scripts/soak.sh: rimu-sim and rimud run side by side and a
+        # 10-hour 1 kHz flight never touches the disk.
+        log = os.path.join(self.work, "flight.fifo")
+        if not os.path.exists(log):
+            os.mkfifo(log)
         truth_path = os.path.join(self.work, "flight.truth.json")
         cmd = [self.sim, os.path.join(self.scenarios, name + ".toml"), "-o", log, "--truth", truth_path]
         if seed is not None:
@@ -64,15 +77,16 @@ class Tools:
         if duration_s is not None:
             cmd += ["--duration-s", str(duration_s)]
         start = time.monotonic()
-        subprocess.run(cmd, env=self.env, check=True)
-        replay = [self.rimud, "--replay", log, "--speed", "max", "--config", self.config(rate_hz)]
+        sim = subprocess.Popen(cmd, env=self.env)
+        replay = [self.rimud, "--replay", log, "--speed", "max", "--config", self.config(rate_hz, observer)]
         if epoch_csv:
             replay += ["--epoch-csv", epoch_csv]
         out = subprocess.run(replay, check=True, capture_output=True, text=True).stdout
+        if sim.wait() != 0:
+            sys.exit(f"flight-figures: {' '.join(cmd)} exited {sim.returncode}")
         wall = time.monotonic() - start
         with open(truth_path) as f:
             truth = json.load(f)
-        os.unlink(log)
         return [json.loads(line) for line in out.splitlines() if line.strip()], truth, wall
 
 
@@ -101,11 +115,12 @@ def transitions(lines, truth):
 
 def healthy_table(tools, hours, seeds_per_flight):
     rows = ["| nodes' rate / bandwidth | flight-hours | runs | false isolations | per flight-hour |"
-            " suspect episodes | per flight-hour | replay wall time |",
-            "|---|---|---|---|---|---|---|---|"]
+            " first isolation (median of runs) | suspect episodes | per flight-hour | replay wall time |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for rate, bw in HEALTHY:
         flown = isolations = suspects = runs = 0
         wall = 0.0
+        firsts = []
         # Each run is one flight repeated (the scenarios loop) for hours / (2 flights x seeds).
         per_run_s = hours * 3600.0 / (len(FLIGHTS) * seeds_per_flight)
         for flight in FLIGHTS:
@@ -113,18 +128,21 @@ def healthy_table(tools, hours, seeds_per_flight):
                 lines, truth, w = tools.fly(f"flight_{flight}_{rate}hz_{bw}hz", rate, seed, per_run_s)
                 faulty, suspect, _ = transitions(lines, truth)
                 isolations += sum(len(v) for v in faulty.values())
+                firsts.append(min((t for v in faulty.values() for t in v), default=math.inf))
                 suspects += sum(len(v) for v in suspect.values())
                 flown += truth["scenario"]["duration_s"]
                 runs += 1
                 wall += w
         h = flown / 3600.0
-        rows.append(f"| {rate} Hz / {bw} Hz | {h:.2f} | {runs} | {isolations} | {isolations / h:.1f} | {suspects} |"
+        first = sorted(firsts)[len(firsts) // 2]
+        shown = "none" if first == math.inf else f"{first:.1f} s"
+        rows.append(f"| {rate} Hz / {bw} Hz | {h:.2f} | {runs} | {isolations} | {isolations / h:.1f} | {shown} | {suspects} |"
                     f" {suspects / h:.1f} | {wall:.0f} s |")
     return rows
 
 
 def fault_table(tools):
-    rows = ["| scenario | faulty nodes (truth) | end state right | isolated after onset | target | false isolations |",
+    rows = ["| scenario | faulty nodes (truth) | end state right | isolated, from the onset | target | false isolations |",
             "|---|---|---|---|---|---|"]
     met = total = 0
     for rate, bw in FAULT_RATES:
@@ -134,19 +152,26 @@ def fault_table(tools):
             faulty, _, last = transitions(lines, truth)
             bad = [n["node"] for n in truth["nodes"] if n["expected"]["state"] == "faulty"]
             onset = min(f["onset_s"] for n in truth["nodes"] for f in n["faults"])
-            target = 2.0 if kind == "bias_5sigma" else 1.0
+            # Issue 14's targets for steps (8 sigma within 1 s, 5 within 2 s); for the others
+            # the replay check's: the truth's detectable_by_s plus 1 s.
+            if "bias" in kind or "double" in kind:
+                target = 2.0 if kind == "bias_5sigma" else 1.0
+            else:
+                target = max(n["expected"]["detectable_by_s"] or onset for n in truth["nodes"]) - onset + 1.0
             latencies = []
             for k in bad:
                 after = [t - onset for t in faulty.get(k, []) if t >= onset]
-                latencies.append(after[0] if after else None)
+                before = [t for t in faulty.get(k, []) if t < onset]
+                latencies.append(after[0] if after else (f"before the onset ({before[0]:.1f} s)" if before else None))
             false = sum(len(v) for k, v in faulty.items() if k not in bad)
             right = all((last.get(n["node"]) == n["expected"]["state"]) for n in truth["nodes"])
-            within = all(x is not None and x <= target for x in latencies) and false == 0
+            within = all(isinstance(x, float) and x <= target for x in latencies) and false == 0
             met += within
             total += 1
-            shown = ", ".join(f"{k}: " + ("not isolated" if x is None else f"{x:.2f} s") for k, x in zip(bad, latencies))
+            shown = ", ".join(f"{k}: " + ("not isolated" if x is None else x if isinstance(x, str) else f"{x:.2f} s")
+                              for k, x in zip(bad, latencies))
             rows.append(f"| `{name}` | {', '.join(map(str, bad))} | {'yes' if right else 'no'} | {shown} |"
-                        f" {target:.0f} s: {'met' if within else 'missed'} | {false} |")
+                        f" {target:.1f} s: {'met' if within else 'missed'} | {false} |")
     rows.append("")
     rows.append(f"Targets met (every faulty node isolated within the target, no healthy node isolated): {met} of {total}.")
     return rows
@@ -168,25 +193,29 @@ def chi2_4_density(x):
 
 
 def fd_figure(tools, png, source):
-    csv = os.path.join(tools.work, "epochs.csv")
-    tools.fly("flight_mh03_200hz_40hz", 200, epoch_csv=csv)
-    with open(csv) as f:
-        rows = [line.rstrip("\n").split(",") for line in f if not line.startswith("#")]
-    header, data = rows[0], rows[1:]
-    columns = [c for c in header if c == "parity_d" or (c.startswith("parity_d_") or "whitened" in c)]
-    in_use = header.index("in_use")
     results, series = [], {}
-    for c in columns:
-        i = header.index(c)
-        values = sorted(float(r[i]) / SIGMA**2 for r in data if r[in_use] == "7" and r[i] != "")
-        if not values:
-            continue
-        series[c] = values
-        mean = sum(values) / len(values)
-        p99 = values[int(0.99 * (len(values) - 1))]
-        results.append(f"`{c}`/sigma^2 over {len(values)} epochs with all 7 sensors in use: mean {mean:.1f}, "
-                       f"median {values[len(values) // 2]:.1f}, p99 {p99:.1f} (chi-square(4): 4, 3.4, 13.3)")
-    width, top = 0.5, 60.0
+    for rate, bw in FD_FLIGHTS:
+        csv = os.path.join(tools.work, "epochs.csv")
+        lines, _, _ = tools.fly(f"flight_mh03_{rate}hz_{bw}hz", rate, epoch_csv=csv, observer=True)
+        with open(csv) as f:
+            rows = [line.rstrip("\n").split(",") for line in f if not line.startswith("#")]
+        os.unlink(csv)
+        header, data = rows[0], rows[1:]
+        columns = [c for c in header if c == "parity_d" or c.startswith("parity_d_") or "whitened" in c]
+        in_use = header.index("in_use")
+        for c in columns:
+            i = header.index(c)
+            values = sorted(float(r[i]) / SIGMA**2 for r in data if r[in_use] == "7" and r[i] != "")
+            if not values:
+                continue
+            series[f"{rate} Hz / {bw} Hz {c}"] = values
+            mean = sum(values) / len(values)
+            p99 = values[int(0.99 * (len(values) - 1))]
+            results.append(f"| {rate} Hz / {bw} Hz | `{c}` | {len(values)} | {mean:.1f} | {values[len(values) // 2]:.1f} |"
+                           f" {p99:.1f} | {values[-1]:.0f} |")
+    results = ["| nodes | column | epochs (7 in use) | mean | median | p99 | max |", "|---|---|---|---|---|---|---|",
+               "| chi-square(4) | | | 4.0 | 3.4 | 13.3 | |"] + results
+    width, top = 0.5, 80.0
     dat = os.path.join(tools.work, "fd.dat")
     with open(dat, "w") as f:
         for b in range(int(top / width)):
@@ -197,16 +226,17 @@ def fd_figure(tools, png, source):
                 count = sum(1 for v in values if lo <= v < lo + width)
                 cells.append(f"{count / (len(values) * width):.6g}")
             f.write(" ".join(cells) + "\n")
-    plots = [f"'{dat}' using 1:2 with lines lw 2 title 'chi-square(4) density'"]
-    for n, c in enumerate(series):
-        label = "MH\\_03 200 Hz / 40 Hz: " + c.replace("_", "\\_") + " / sigma^2"
+    plots = [f"'{dat}' using 1:2 with lines lw 3 title 'chi-square(4) density'"]
+    for n, name in enumerate(series):
+        label = "MH\\_03 " + name.replace("_", "\\_") + " / sigma^2"
         plots.append(f"'{dat}' using 1:{n + 3} with steps lw 2 title '{label}'")
-    script = (f"set terminal pngcairo size 900,500\nset output '{png}'\nset logscale y\nset yrange [1e-5:1]\n"
+    script = (f"set terminal pngcairo size 900,500\nset output '{png}'\nset logscale y\nset yrange [1e-6:1]\n"
               f"set xlabel 'per-epoch FD / sigma^2'\nset ylabel 'density'\nset key top right\n"
-              f"set title 'Per-epoch parity statistic on a real flight (rimud --epoch-csv)'\n"
+              f"set title 'Per-epoch parity statistic of the whole MH\\_03 flight (rimud --epoch-csv)'\n"
               f"plot {', '.join(plots)}\n")
     subprocess.run(["gnuplot"], input=script, text=True, check=True)
-    return results + ["", f"![per-epoch FD/sigma^2 on MH_03 against chi-square(4)]({os.path.relpath(png, os.path.join(source, 'docs'))})"]
+    return results + ["", f"![per-epoch FD/sigma^2 on MH_03 against chi-square(4)]"
+                          f"({os.path.relpath(png, os.path.join(source, 'docs'))})"]
 
 
 def check(tools, minutes):
@@ -250,6 +280,13 @@ def main():
     p.add_argument("--doc", help="rewrite this file's flight-figures section (docs/fdi.md)")
     a = p.parse_args()
     tools = Tools(a)
+    try:
+        return run(a, tools)
+    finally:
+        shutil.rmtree(tools.work, ignore_errors=True)
+
+
+def run(a, tools):
     if a.check_minutes:
         return check(tools, a.check_minutes)
     parts = a.only or ["healthy", "faults", "hour", "fd"]
@@ -258,7 +295,10 @@ def main():
     body = [f"Written by `scripts/flight-figures.sh --hours {a.hours:g} --seeds {a.seeds}"
             + (" --only " + " --only ".join(a.only) if a.only else "") + f"` at {commit}."]
     if "healthy" in parts:
-        body += ["", "**Healthy flights** (both flights, looped, seeds 1..N):", ""] + healthy_table(tools, a.hours, a.seeds)
+        body += ["", f"**Healthy flights** (each run one flight looped for {a.hours * 3600 / (2 * a.seeds):.0f} s with"
+                 " 2 s on the ground between landing and take-off, seeds 1..N; a latched sensor stays faulty and"
+                 " after three no parity is left, so 3 isolations is the most one run can show):", ""]
+        body += healthy_table(tools, a.hours, a.seeds)
     if "faults" in parts:
         body += ["", "**Fault scenarios** (tests/scenarios/flights/, their own seeds; latency from the onset):", ""]
         body += fault_table(tools)
@@ -266,7 +306,8 @@ def main():
         body += ["", "**The one-hour 1 kHz flight:** "] + hour_table(tools)
     if "fd" in parts:
         png = os.path.join(a.source, "docs/figures/flight_fd_chi2.png")
-        body += ["", "**Per-epoch FD on a real flight** (flight_mh03_200hz_40hz, `rimud --epoch-csv`):", ""]
+        body += ["", "**Per-epoch FD/sigma^2 on a real flight** (the whole of MH_03, `rimud --epoch-csv`, rimud set"
+                 " to observe without latching: OBSERVER in scripts/flight_figures.py):", ""]
         body += fd_figure(tools, png, a.source)
     print("\n".join(body))
     if a.doc:

@@ -29,4 +29,5 @@ target_compile_definitions(sim_test PRIVATE
 add_test(NAME sim.scenario_messages
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/check_messages.py
           ${CMAKE_CURRENT_SOURCE_DIR}/scenario_messages.txt $<TARGET_FILE:rimu-sim> --check {})
-set_tests_properties(sim.scenario_messages PROPERTIES LABELS sim TIMEOUT 120)
+# Empty: the real-data folder unset, whatever the caller's environment says.
+set_tests_properties(sim.scenario_messages PROPERTIES LABELS sim TIMEOUT 120 ENVIRONMENT "RIMU_REAL_DATA_DIR=")

@@ -139,7 +139,8 @@ TEST(RealFlight, TheCubicInterpolantFollowsASmoothSignalFarBetterThanLinear) {
     const double truth = 9.8 + std::sin(2.0 * std::numbers::pi * 20.0 * t);
     linear_error = std::max(linear_error, std::abs(a.at(t)[2] - truth));
     // The 500 Hz filter's own gain at 20 Hz is 1 - 1e-7; its phase lag is 0.9 ms, taken out here.
-    const double lagged = 9.8 + std::sin(2.0 * std::numbers::pi * 20.0 * (t - std::numbers::sqrt2 / (2.0 * std::numbers::pi * 500.0)));
+    const double lagged =
+        9.8 + std::sin(2.0 * std::numbers::pi * 20.0 * (t - std::numbers::sqrt2 / (2.0 * std::numbers::pi * 500.0)));
     cubic_error = std::max(cubic_error, std::abs(b.at(t)[2] - lagged));
   }
   EXPECT_GT(linear_error, 0.04);
@@ -158,7 +159,8 @@ TEST(RealFlight, BetweenRowsAt200HzTheCubicKeepsLowFrequenciesAndDampsThoseNearN
 }
 
 TEST(RealFlight, AFilteredLoopIsSeamless) {
-  const Scenario s = flight(sine_csv(1.0, 1.0, 200.0, 2.0), "loop = \"seamless\"\n", "[sensors]\nbandwidth_hz = 10.0\n", 60.0);
+  const Scenario s =
+      flight(sine_csv(1.0, 1.0, 200.0, 2.0), "loop = \"seamless\"\n", "[sensors]\nbandwidth_hz = 10.0\n", 60.0);
   TrajectoryCursor cursor(&s.motion.trajectory, s.motion.interpolation, s.motion.loop_period_s);
   const double period = s.motion.loop_period_s;
   EXPECT_NEAR(cursor.at(period - 1e-4)[2], cursor.at(period + 1e-4)[2], 2e-3);

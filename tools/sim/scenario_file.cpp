@@ -303,7 +303,13 @@ struct Reader {
       p = std::filesystem::path(file).parent_path() / p;
     }
     m.trajectory_path = p.lexically_normal().string();
-    m.trajectory = read_trajectory_csv(m.trajectory_path);
+    try {
+      m.trajectory = read_trajectory_csv(m.trajectory_path);
+    } catch (const ScenarioUnreadable& e) {
+      if (!real) throw;
+      throw ScenarioUnreadable(std::string(e.what()) +
+                               " (real_data_csv, under RIMU_REAL_DATA_DIR=" + *overrides.real_data_dir + ")");
+    }
     read_trajectory_axes(*t, m);
     map_trajectory_axes(m.trajectory, m.trajectory_axes);
     const TrajectoryPoint& first = m.trajectory.front();

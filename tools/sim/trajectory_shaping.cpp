@@ -103,8 +103,8 @@ Vec3 cubic_hermite_at(const std::vector<TrajectoryPoint>& rows, std::size_t i, d
   return f;
 }
 
-std::vector<TrajectoryPoint> output_filtered_trajectory(const std::vector<TrajectoryPoint>& rows,
-                                                        double bandwidth_hz, bool periodic) {
+std::vector<TrajectoryPoint> output_filtered_trajectory(const std::vector<TrajectoryPoint>& rows, double bandwidth_hz,
+                                                        bool periodic) {
   const double t0 = rows.front().time_s;
   const double length_s = rows.back().time_s - t0;
   const auto intervals = static_cast<std::size_t>(std::max(1.0, std::round(length_s * kFilterGrid_hz)));

@@ -37,7 +37,7 @@ std::array<double, 3> cubic_hermite_at(const std::vector<TrajectoryPoint>& rows,
 // rows.back().time_s. Not periodic: the filter starts at rest on the first row (a vehicle
 // standing still before take-off). Periodic: it is run through one period to forget its start,
 // so the output is the loop's steady state and its last point equals its first.
-std::vector<TrajectoryPoint> output_filtered_trajectory(const std::vector<TrajectoryPoint>& rows,
-                                                        double bandwidth_hz, bool periodic);
+std::vector<TrajectoryPoint> output_filtered_trajectory(const std::vector<TrajectoryPoint>& rows, double bandwidth_hz,
+                                                        bool periodic);
 
 }  // namespace rimu::sim
