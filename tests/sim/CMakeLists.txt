@@ -21,6 +21,7 @@ target_compile_definitions(sim_test PRIVATE
   RIMU_SIM_EXE="$<TARGET_FILE:rimu-sim>"
   RIMU_SCENARIO_DIR="${RIMU_SCENARIO_DIR}"
   RIMU_SCENARIO_NAMES="${rimu_scenario_names_csv}"
+  RIMU_REAL_DATA_DIR="${RIMU_REAL_DATA_DIR}"
   RIMU_DEBIAN_PYTHON="${RIMU_SIM_DEBIAN_PYTHON}"
   RIMU_PRINT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/print_candump_python_can.py")
 

@@ -195,5 +195,24 @@ TEST(RealFlight, RealDataIsFoundThroughTheRealDataFolderOrNamedWhenMissing) {
   EXPECT_THROW(parse_scenario(text, "s.toml", o), ScenarioUnreadable);
 }
 
+TEST(RealFlight, TheEuRoCFlightMappedStandsOnTheConesZ) {
+  // The library's mapping of the real recording (tests/scenarios/flights/): at rest before the
+  // take-off and on the ground after the landing, f is about g and mostly on z (the recording's
+  // own mounting tilt of about 20 degrees stays in it). Missing shared/ fails here, naming it.
+  ScenarioOverrides o;
+  o.real_data_dir = RIMU_REAL_DATA_DIR;
+  const Scenario s = parse_scenario(
+      "[scenario]\nduration_s = 135\n[motion]\nkind = \"trajectory\"\n"
+      "real_data_csv = \"imu/euroc_MH_03_medium_fxyz.csv\"\ntrajectory_axes = [\"y\", \"z\", \"x\"]\n"
+      "[sensors]\nbandwidth_hz = 10.0\n",
+      "s.toml", o);
+  TrajectoryCursor cursor(&s.motion.trajectory, s.motion.interpolation, s.motion.loop_period_s);
+  for (const double t : {0.5, 1.0, 134.5}) {
+    const std::array<double, 3> f = cursor.at(t);
+    EXPECT_NEAR(std::hypot(f[0], f[1], f[2]), kStandardGravity_mps2, 0.3) << t;
+    EXPECT_GT(f[2], 0.9 * kStandardGravity_mps2) << t;
+  }
+}
+
 }  // namespace
 }  // namespace rimu::sim
