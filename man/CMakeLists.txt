@@ -14,7 +14,7 @@ if(NOT RIMUD_SCDOC)
   return()
 endif()
 
-set(RIMUD_MAN_PAGES rimud.8 rimuctl.1 rimu-sim.1 rimu-mc.1 rimu-align.1 rimud.toml.5)
+set(RIMUD_MAN_PAGES rimud.8 rimuctl.1 rimu-sim.1 rimu-mc.1 rimu-align.1 rimu-cal.1 rimud.toml.5)
 set(rendered)
 foreach(page IN LISTS RIMUD_MAN_PAGES)
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/${page}.scd)

@@ -37,7 +37,7 @@ package_version="$(dpkg-parsechangelog -l "$repo/debian/changelog" -S Version)"
   die "debian/changelog says $package_version, CMakeLists.txt's project() says $project_version"
 
 # Everything the tree installs must be built: cmake --install installs what exists.
-for target in daemon/rimud tools/rimuctl/rimuctl tools/sim/rimu-sim tools/mc/rimu-mc tools/align/rimu-align; do
+for target in daemon/rimud tools/rimuctl/rimuctl tools/sim/rimu-sim tools/mc/rimu-mc tools/align/rimu-align tools/cal/rimu-cal; do
   [[ -x $build_dir/$target ]] || die "$build_dir/$target is not built"
 done
 

@@ -10,7 +10,7 @@ target_precompile_headers(rimud_test_pch PRIVATE
   <sstream> <string> <string_view> <thread> <vector>)
 
 # GoogleTest suites and CTest scripts, one folder per area (tests/README.md).
-foreach(area alignment candump completion daemon fdi fuzz layers man mc metrics package python rimuctl robustness
+foreach(area alignment cal candump completion daemon fdi fuzz layers man mc metrics package python rimuctl robustness
              scenarios schema server sim system systemd transport)
   add_subdirectory(${area})
 endforeach()

@@ -1,7 +1,8 @@
-# Stand-alone programs (rimu-align, rimu-mc, rimuctl, rimu-sim), each with its library, and the
+# Stand-alone programs (rimu-align, rimu-cal, rimu-mc, rimuctl, rimu-sim), each with its library, and the
 # random generator rimu-sim and rimu-mc share.
 add_subdirectory(random)
 add_subdirectory(align)
+add_subdirectory(cal)
 add_subdirectory(mc)
 add_subdirectory(rimuctl)
 add_subdirectory(sim)

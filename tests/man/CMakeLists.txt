@@ -7,7 +7,7 @@ foreach(page IN LISTS RIMUD_MAN_PAGES)
   set_tests_properties(man.render.${page} PROPERTIES LABELS man)
 endforeach()
 
-foreach(program rimud rimuctl rimu-sim rimu-mc rimu-align)
+foreach(program rimud rimuctl rimu-sim rimu-mc rimu-align rimu-cal)
   set(section 1)
   if(program STREQUAL "rimud")
     set(section 8)

@@ -18,15 +18,15 @@ rimud="$out_dir/rimud_${version}_${arch}.deb"
 python="$out_dir/python3-rimu_${version}_all.deb"
 
 contents="$(dpkg-deb -c "$rimud" | awk '{ print $6 }' | sed 's|^\./|/|')"
-for path in /usr/bin/rimud /usr/bin/rimuctl /usr/bin/rimu-sim /usr/bin/rimu-mc /usr/bin/rimu-align \
+for path in /usr/bin/rimud /usr/bin/rimuctl /usr/bin/rimu-sim /usr/bin/rimu-mc /usr/bin/rimu-align /usr/bin/rimu-cal \
             /lib/systemd/system/rimud.service /lib/systemd/system/rimud.socket /lib/systemd/system/rimud-can@.service \
             /usr/lib/sysusers.d/rimud.conf /etc/rimud/rimud.toml \
             /usr/share/man/man8/rimud.8.gz /usr/share/man/man5/rimud.toml.5.gz \
             /usr/share/man/man1/rimuctl.1.gz /usr/share/man/man1/rimu-sim.1.gz /usr/share/man/man1/rimu-mc.1.gz \
-            /usr/share/man/man1/rimu-align.1.gz \
+            /usr/share/man/man1/rimu-align.1.gz /usr/share/man/man1/rimu-cal.1.gz \
             /usr/share/bash-completion/completions/rimud /usr/share/bash-completion/completions/rimuctl \
             /usr/share/bash-completion/completions/rimu-sim /usr/share/bash-completion/completions/rimu-mc \
-            /usr/share/bash-completion/completions/rimu-align \
+            /usr/share/bash-completion/completions/rimu-align /usr/share/bash-completion/completions/rimu-cal \
             /usr/share/doc/rimud/copyright /usr/share/doc/rimud/protocol.md.gz; do
   grep -qxF "$path" <<<"$contents" || problem "$rimud has no $path"
 done
