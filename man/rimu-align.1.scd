@@ -60,9 +60,9 @@ _LOG_
 *1*
 	The log cannot be read, or a setting is bad (the reason is printed).
 
-*105* to *114*
-	A usage error, with the status of the command-line parser (CLI11): 106 when _LOG_ is
-	missing, 109 for an unknown argument.
+*2*
+	A usage error: _LOG_ missing, an unknown option, a value that is not a number (the
+	reason and the usage are printed).
 
 # EXAMPLES
 

@@ -31,22 +31,35 @@ command. *report* needs no running *rimud*: it replays a recorded log itself.
 # COMMANDS
 
 *health* [*--json*]
-	Per-sensor health now: each sensor's state (ok, suspect, faulty, stale, invalid), its
-	reason, confidence and fault estimate, the fault capability and the bus state. With
-	*--json*, the HEALTH object.
+	Per-sensor health now. A summary (epoch, time, detector, the sensors by state), the
+	fault view, the specific force with its 1-sigma, the bus (its worst level, then each
+	source's state, its level when not ok and its error), any setup *WARNING* lines, then a
+	row per sensor: its number and CAN identifier (hex), state (unhealthy states, and states
+	this *rimuctl* does not know, in capitals), reason, confidence (0 to 1), whether it was
+	in use in the epoch, its sigma (m/s^2), the fault magnitude (with *+/-* its 1-sigma when
+	*rimud* reports one), the tracked bias, since when, and the estimated onset when
+	reported. The identifiers and sigmas come from a *?CONFIG* request on the same
+	connection (*-* when *rimud* gives none). With *--json*, the HEALTH object.
 
 *watch* [*--json*] [*--epochs* _N_] [*--count* _N_]
 	Follow health: a line per change of any sensor's state or reason, of the fault
-	capability, or of a source's bus state. *--epochs* _N_ also prints one epoch in _N_ (0,
-	the default: changes only); *--count* _N_ stops after _N_ objects (0, the default: never).
-	With *--json*, each HEALTH object.
+	capability, or of a source's bus state; unhealthy sensors carry their reason and fault
+	magnitude (*3:FAULTY(parity_single 0.1058 +/- 0.0040)*), and a bus that is not ok is
+	appended. *--epochs* _N_ also prints one epoch in _N_ (0, the default: changes only);
+	*--count* _N_ stops after _N_ objects (0, the default: never). With *--json*, each
+	HEALTH object. When *rimud* closes the connection (a replay that ended, a daemon that
+	stopped) *watch* says so and exits 3.
 
 *stats* [*--json*]
-	Counters: frames, drops, bus state and error counters, the nodes' clocks, the latency of
-	epochs. With *--json*, the STATS object.
+	Counters, grouped: the epoch counters on one line; frames, drops, latency (us), the
+	server, the replay or recorder each as a section; the bus as in *health*; the sources
+	one column each (by name) and the nodes one column each (node 1 to _N_, as in *health*),
+	a row per counter. With *--json*, the STATS object.
 
 *config* [*--json*]
-	The configuration *rimud* is running with. With *--json*, the CONFIG object.
+	The configuration *rimud* is running with, as *table.key value* lines, CAN identifiers
+	in hex (as *rimud --check-config* prints them), the sources and the nodes one column
+	each. With *--json*, the CONFIG object.
 
 *reset* _N_
 	Clear the latched fault of sensor _N_ (from 1). Only root and the members of
@@ -82,20 +95,24 @@ command. *report* needs no running *rimud*: it replays a recorded log itself.
 # EXIT STATUS
 
 *0*
-	Done.
+	Done (for *watch*: *--count* objects printed).
 
 *1*
 	*rimud* refused the request or reported an error (its ERROR message is printed); for
 	*report*, the replay failed or gave no epochs.
 
 *2*
-	*rimud* could not be reached, or sent something *rimuctl* cannot read; for *report*,
-	*rimud* or *gnuplot* cannot be run.
+	*rimud* could not be reached (no socket, permission, no greeting or reply within
+	*--timeout*, closed before answering), or sent something *rimuctl* cannot read; for
+	*report*, *rimud* or *gnuplot* cannot be run.
 
-*105* to *114*
-	A usage error, with the status of the command-line parser (CLI11): 106 when no command
-	or a required argument is missing, 109 for an unknown argument, 105 for a value out of
-	range.
+*3*
+	*watch* only: *rimud* closed the connection after the watch had started (its replay
+	ended, or it stopped or restarted). The message says after how many objects.
+
+*64*
+	A usage error (EX_USAGE): no command, an unknown option or command, a missing or bad
+	argument (*reset 0*, *--timeout 0*). The reason and the usage are printed.
 
 # EXAMPLES
 

@@ -6,5 +6,6 @@ rimud_add_gtest(rimuctl_test
   LABELS rimuctl)
 # rimuctl report runs the real rimud and gnuplot (gnuplot-nox, scripts/install-deps.sh).
 target_compile_definitions(rimuctl_test PRIVATE RIMUCTL_PATH="$<TARGET_FILE:rimuctl>" RIMUD_PATH="$<TARGET_FILE:rimud>"
+  RIMU_ALIGN_PATH="$<TARGET_FILE:rimu-align>"
   SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
-add_dependencies(rimuctl_test rimuctl rimud)
+add_dependencies(rimuctl_test rimuctl rimud rimu-align)

@@ -95,7 +95,8 @@ TEST_F(Rimuctl, HealthTable) {
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("rimud health  epoch 4321"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("sensors: 7, 1 faulty (3), 6 ok"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find(" 3  FAULTY  parity_single"), std::string::npos) << r.out;
+  // No node table in the scripted CONFIG: CAN ID and sigma are dashes, the row is still whole.
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\n 3  -       FAULTY  parity_single +- +- +- +0.4200 "))) << r.out;
   for (int id = 1; id <= 7; ++id) {
     EXPECT_NE(r.out.find("\n " + std::to_string(id) + "  "), std::string::npos) << "row for sensor " << id;
   }
@@ -116,8 +117,9 @@ TEST_F(Rimuctl, StatsAndConfig) {
   CommandResult r = rimuctl({"stats"});
   EXPECT_EQ(r.status, 0) << r.err;
   // Keys are padded to the longest one, which grows with STATS: match the spacing loosely.
-  EXPECT_TRUE(std::regex_search(r.out, std::regex("(^|\n)epochs +9\n"))) << r.out;
-  EXPECT_TRUE(std::regex_search(r.out, std::regex("\nserver[.]clients +1\n"))) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("(^|\n)rimud stats  epochs 9\n"))) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\nframes:\n  error +0\n  sample +1234\n"))) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\nserver:\n(  .*\n)*  clients +1\n"))) << r.out;
   r = rimuctl({"stats", "--json"});
   EXPECT_EQ(nlohmann::json::parse(r.out)["frames"]["sample"], 1234);
   r = rimuctl({"config"});
@@ -182,7 +184,9 @@ TEST_F(Rimuctl, WatchHumanLines) {
   start_server();
   const CommandResult r = rimuctl({"watch", "--count", "1"});
   EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(r.out, "2025-12-06T05:46:40.123456Z  epoch 0  1:ok 2:ok 3:FAULTY(parity_single) 4:ok 5:ok 6:ok 7:ok\n");
+  EXPECT_EQ(r.out,
+            "2025-12-06T05:46:40.123456Z  epoch 0  1:ok 2:ok 3:FAULTY(parity_single 0.4200) 4:ok 5:ok 6:ok 7:ok"
+            "  bus ERROR_ACTIVE\n");
 }
 
 TEST_F(Rimuctl, NoDaemonIsAClearError) {
@@ -298,13 +302,63 @@ TEST_F(Rimuctl, PeerLinesThatAreNotRimudObjectsAreAClearErrorNotAnAbort) {
   }
 }
 
-TEST_F(Rimuctl, UsageErrors) {
+// EX_USAGE for every usage error, not CLI11's 105-114 (2 means "could not be reached").
+TEST_F(Rimuctl, UsageErrorsExit64) {
   CommandResult r = run_command({RIMUCTL_PATH});
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 64);
   EXPECT_NE(r.err.find("A subcommand is required"), std::string::npos) << r.err;
   r = run_command({RIMUCTL_PATH, "reset", "0"});
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 64);
   EXPECT_NE(r.err.find("must be a sensor number, from 1"), std::string::npos) << r.err;
+  r = run_command({RIMUCTL_PATH, "health", "--no-such-option"});
+  EXPECT_EQ(r.status, 64);
+  r = run_command({RIMUCTL_PATH, "--timeout", "0", "health"});
+  EXPECT_EQ(r.status, 64);
+  r = run_command({RIMUCTL_PATH, "frobnicate"});
+  EXPECT_EQ(r.status, 64);
+  r = run_command({RIMUCTL_PATH, "--help"});
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("watch"), std::string::npos) << r.out;
+}
+
+TEST(RimuAlign, UsageErrorsExit2) {
+  CommandResult r = run_command({RIMU_ALIGN_PATH});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("log is required"), std::string::npos) << r.err;
+  r = run_command({RIMU_ALIGN_PATH, "x.log", "--no-such-option"});
+  EXPECT_EQ(r.status, 2);
+  r = run_command({RIMU_ALIGN_PATH, "x.log", "--nodes", "seven"});
+  EXPECT_EQ(r.status, 2);
+  r = run_command({RIMU_ALIGN_PATH, "--help"});
+  EXPECT_EQ(r.status, 0);
+}
+
+// A replay serving the socket closes it when the log ends: `watch` reports that end and exits
+// 3, not 2 ("could not be reached"). The real rimud, paced at 4x (the sample log is 12 s).
+TEST_F(Rimuctl, WatchOfAReplayThatEndsExits3) {
+  const std::string path = dir_.file("replay.sock");
+  pid_t rimud = 0;
+  std::vector<std::string> args{RIMUD_PATH, "--replay", SAMPLE_LOG, "--speed", "4", "--socket", path};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  ASSERT_EQ(posix_spawn(&rimud, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  // The socket appears once rimud listens: wait for that event (bounded), not for a time.
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  struct stat st {};
+  while (::stat(path.c_str(), &st) != 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(5ms);
+  }
+  const CommandResult r = run_command({RIMUCTL_PATH, "--socket", path, "watch"});
+  EXPECT_EQ(wait_exit_status(rimud), 0);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("ended the watch after [1-9][0-9]* HEALTH objects .*replay ended")))
+      << r.err;
+  EXPECT_NE(r.out.find("3:FAULTY(parity_single "), std::string::npos) << r.out;
 }
 
 }  // namespace

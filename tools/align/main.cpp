@@ -1,5 +1,6 @@
 // rimu-align: a candump log in, the aligned-epoch stream out (one line per epoch, see
-// epoch_line.hpp), per-node counters and log problems on stderr.
+// epoch_line.hpp), per-node counters and log problems on stderr. Exit status: 0 aligned, 1 the
+// log cannot be read or a setting is bad, 2 a usage error (as rimu-sim; not CLI11's 105-114).
 
 #include <CLI/CLI.hpp>
 
@@ -8,6 +9,10 @@
 #include <iostream>
 
 #include "tools/align/log_alignment.hpp"
+
+namespace {
+constexpr int kExitUsage = 2;
+}  // namespace
 
 // Outside the try below only CLI11's set-up can throw (a name given twice: this fixed list has none).
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
@@ -26,7 +31,11 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_option("--id-base", options.id_base, "CAN identifier base: node k is base + k")->capture_default_str();
   app.add_option("--interface", interface, "only frames from this interface (e.g. can0)");
   app.add_flag("--no-summary", no_summary, "do not print per-node counters on stderr");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
 
   options.aligner.epoch_rate_hz = epoch_rate_hz > 0.0 ? epoch_rate_hz : options.aligner.sample_rate_hz;
   options.aligner.latency_budget_ns = static_cast<std::int64_t>(budget_ms * 1e6);

@@ -105,7 +105,7 @@ nlohmann::json HealthConnection::next_object(std::optional<std::chrono::millisec
     io_.run();
     throw ConnectionError("no reply from rimud at " + path_ + " within " + seconds_text(*timeout));
   }
-  if (*result == boost::asio::error::eof) throw ConnectionError("rimud at " + path_ + " closed the connection");
+  if (*result == boost::asio::error::eof) throw ConnectionClosed("rimud at " + path_ + " closed the connection");
   if (*result) throw ConnectionError("reading from rimud at " + path_ + " failed: " + result->message());
   const std::string line = buffer_.substr(0, line_bytes - 1);
   buffer_.erase(0, line_bytes);

@@ -21,6 +21,13 @@ class ConnectionError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// rimud closed the connection (at the end of a replay, or stopping): for `watch` this is
+// the end of the stream, not a failure to reach rimud.
+class ConnectionClosed : public ConnectionError {
+ public:
+  using ConnectionError::ConnectionError;
+};
+
 // rimud answered with an ERROR object: exit status 1.
 class DaemonError : public std::runtime_error {
  public:

@@ -10,7 +10,21 @@
 namespace rimu::rimuctl {
 namespace {
 
-std::string scalar_text(const nlohmann::json& v) {
+using Json = nlohmann::json;
+
+// CAN identifiers are written in hex wherever they appear (docs/configuration.md, --check-config).
+bool is_identifier_key(const std::string& key) {
+  return key == "can_id" || key == "base_id" || (key.size() > 3 && key.ends_with(".can_id")) ||
+         key.ends_with(".base_id");
+}
+
+std::string hex_id(const Json& v) {
+  char text[24];
+  std::snprintf(text, sizeof(text), "0x%03llX", static_cast<unsigned long long>(v.get<std::uint64_t>()));
+  return text;
+}
+
+std::string scalar_text(const Json& v) {
   if (v.is_null()) return "-";
   if (v.is_string()) return v.get<std::string>();
   if (v.is_number_float()) {
@@ -21,52 +35,35 @@ std::string scalar_text(const nlohmann::json& v) {
   return v.dump();
 }
 
-std::string field(const nlohmann::json& object, const char* key) {
+std::string value_text(const std::string& key, const Json& v) {
+  if (is_identifier_key(key) && v.is_number_unsigned()) return hex_id(v);
+  return v.is_structured() ? v.dump() : scalar_text(v);
+}
+
+std::string field(const Json& object, const char* key) {
   if (!object.is_object() || !object.contains(key)) return "-";
-  return scalar_text(object.at(key));
+  return value_text(key, object.at(key));
 }
 
-// A nested object as "k=v, k=v"; an array of objects (e.g. the bus's sources) as
-// "[k=v k=v; k=v k=v]"; anything deeper as compact JSON.
-std::string inline_object(const nlohmann::json& object);
-
-std::string inline_value(const nlohmann::json& value) {
-  if (value.is_array() && !value.empty() &&
-      std::all_of(value.begin(), value.end(), [](const auto& e) { return e.is_object(); })) {
-    std::string text = "[";
-    for (std::size_t i = 0; i < value.size(); ++i) {
-      if (i > 0) text += "; ";
-      std::string element;
-      for (const auto& [key, v] : value[i].items()) {
-        if (!element.empty()) element += ' ';
-        element += key + "=" + (v.is_structured() ? v.dump() : scalar_text(v));
-      }
-      text += element;
-    }
-    return text + "]";
-  }
-  return value.is_structured() ? value.dump() : scalar_text(value);
-}
-
-std::string inline_object(const nlohmann::json& object) {
+std::string inline_object(const Json& object) {
   if (!object.is_object()) return scalar_text(object);
   if (object.empty()) return "-";
   std::string text;
   for (const auto& [key, value] : object.items()) {
     if (!text.empty()) text += ", ";
-    text += key + "=" + inline_value(value);
+    text += key + "=" + value_text(key, value);
   }
   return text;
 }
 
-// Healthy states in lower case, the others in capitals: they are what the eye should catch.
-std::string state_text(const std::string& state) {
-  if (state == "ok" || state == "-") return state;
-  std::string upper = state;
-  std::transform(upper.begin(), upper.end(), upper.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-  return upper;
+std::string upper(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  return s;
 }
+
+// Healthy states in lower case, the others in capitals: they are what the eye should catch.
+// States rimuctl does not know (a newer daemon's `settling`) are unhealthy until proven not.
+std::string state_text(const std::string& state) { return state == "ok" || state == "-" ? state : upper(state); }
 
 std::string fixed(double v, int decimals) {
   char text[48];
@@ -74,12 +71,27 @@ std::string fixed(double v, int decimals) {
   return text;
 }
 
-std::string vector_text(const nlohmann::json& v) {
+bool has_number(const Json& o, const char* key) { return o.is_object() && o.contains(key) && o[key].is_number(); }
+
+std::string number_or_field(const Json& o, const char* key, int decimals) {
+  return has_number(o, key) ? fixed(o[key].get<double>(), decimals) : field(o, key);
+}
+
+// "0.1058 +/- 0.0040" when the daemon reports the estimate's sigma, else the estimate alone.
+std::string magnitude_text(const Json& sensor) {
+  std::string text = number_or_field(sensor, "fault_estimate", 4);
+  if (has_number(sensor, "fault_sigma")) text += " +/- " + fixed(sensor["fault_sigma"].get<double>(), 4);
+  return text;
+}
+
+std::string vector_text(const Json& v, const Json& sigma) {
   if (!v.is_array()) return scalar_text(v);
   std::string text = "[";
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (i > 0) text += ", ";
     text += v[i].is_number() ? fixed(v[i].get<double>(), 4) : scalar_text(v[i]);
+    if (sigma.is_array() && i < sigma.size() && sigma[i].is_number())
+      text += " +/- " + fixed(sigma[i].get<double>(), 4);
   }
   return text + "]";
 }
@@ -92,26 +104,137 @@ std::string pad_left(const std::string& s, std::size_t width) {
   return s.size() >= width ? s : std::string(width - s.size(), ' ') + s;
 }
 
-void flatten(const nlohmann::json& value, const std::string& prefix, std::map<std::string, std::string>& out) {
+// Rows of cells as aligned columns; `right[c]` right-aligns column c (numbers).
+std::string columns(const std::vector<std::vector<std::string>>& rows, const std::vector<bool>& right,
+                    const std::string& indent = "") {
+  std::vector<std::size_t> width;
+  for (const auto& r : rows) {
+    width.resize(std::max(width.size(), r.size()), 0);
+    for (std::size_t c = 0; c < r.size(); ++c) width[c] = std::max(width[c], r[c].size());
+  }
+  std::string out;
+  for (const auto& r : rows) {
+    std::string line = indent;
+    for (std::size_t c = 0; c < r.size(); ++c) {
+      if (c > 0) line += "  ";
+      const bool is_right = c < right.size() && right[c];
+      line += is_right ? pad_left(r[c], width[c]) : (c + 1 == r.size() ? r[c] : pad(r[c], width[c]));
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+// Flattens to "a.b" keys; arrays of objects count from 1 ("sources[1]"), as people do.
+void flatten(const Json& value, const std::string& prefix, std::map<std::string, std::string>& out) {
   if (value.is_object() && !value.empty()) {
     for (const auto& [key, child] : value.items()) flatten(child, prefix.empty() ? key : prefix + "." + key, out);
   } else if (value.is_array() && !value.empty() &&
              std::any_of(value.begin(), value.end(), [](const auto& e) { return e.is_structured(); })) {
-    for (std::size_t i = 0; i < value.size(); ++i) flatten(value[i], prefix + "[" + std::to_string(i) + "]", out);
+    for (std::size_t i = 0; i < value.size(); ++i) flatten(value[i], prefix + "[" + std::to_string(i + 1) + "]", out);
   } else {
-    out[prefix] = value.is_array() ? value.dump() : scalar_text(value);
+    const auto dot = prefix.rfind('.');
+    out[prefix] = value_text(dot == std::string::npos ? prefix : prefix.substr(dot + 1), value);
   }
+}
+
+std::string flat_lines(const Json& object, const std::string& indent) {
+  std::map<std::string, std::string> lines;
+  flatten(object, "", lines);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [key, value] : lines) rows.push_back({key, value});
+  return columns(rows, {}, indent);
+}
+
+bool is_array_of_objects(const Json& v) {
+  return v.is_array() && !v.empty() && std::all_of(v.begin(), v.end(), [](const auto& e) { return e.is_object(); });
+}
+
+// An array of objects as a table with one column per element, headed by `label` (the node's
+// id, the source's name; else its 1-based position), one row per flattened key.
+std::string transposed(const Json& elements, const char* label, const std::string& corner) {
+  std::vector<std::map<std::string, std::string>> flat(elements.size());
+  std::vector<std::string> keys;
+  std::vector<std::string> header{corner};
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    const Json& e = elements[i];
+    header.push_back(e.contains(label) ? scalar_text(e[label]) : std::to_string(i + 1));
+    for (const auto& [key, value] : e.items()) {
+      if (key == label) continue;
+      flatten(value, key, flat[i]);
+    }
+    for (const auto& [key, v] : flat[i]) {
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+    }
+  }
+  std::vector<std::vector<std::string>> rows{header};
+  for (const auto& key : keys) {
+    std::vector<std::string> row{key};
+    for (const auto& f : flat) row.push_back(f.count(key) ? f.at(key) : "-");
+    rows.push_back(std::move(row));
+  }
+  std::vector<bool> right(header.size(), true);
+  right[0] = false;
+  return columns(rows, right, "  ");
+}
+
+const Json& config_node(const Json& config, int id) {
+  static const Json none;
+  if (!config.is_object() || !config.contains("node") || !config["node"].is_array()) return none;
+  for (const auto& n : config["node"]) {
+    if (n.is_object() && n.contains("id") && n["id"] == id) return n;
+  }
+  return none;
+}
+
+std::string warning_text(const Json& w) {
+  if (w.is_string()) return w.get<std::string>();
+  if (w.is_object() && w.contains("message") && w["message"].is_string()) {
+    std::string text = w["message"].get<std::string>();
+    if (w.contains("hint") && w["hint"].is_string()) text += " (" + w["hint"].get<std::string>() + ")";
+    return text;
+  }
+  return w.is_object() ? inline_object(w) : w.dump();
+}
+
+// A section of STATS or CONFIG: its own rendering for the bus and for arrays of objects.
+std::string section(const std::string& key, const Json& value) {
+  if (key == "bus") return "bus: " + render_bus(value) + "\n";
+  if (is_array_of_objects(value)) {
+    const char* label = value.front().contains("id") ? "id" : "name";
+    const std::string corner = key == "nodes" || key == "node"       ? "node"
+                               : key == "sources" || key == "source" ? "source"
+                                                                     : key;
+    return key + ":\n" + transposed(value, label, corner);
+  }
+  if (value.is_object()) return key + ":\n" + flat_lines(value, "  ");
+  return "";
 }
 
 }  // namespace
 
-std::string render_health_table(const nlohmann::json& health) {
+std::string render_bus(const Json& bus) {
+  if (!bus.is_object()) return scalar_text(bus);
+  std::string text = state_text(field(bus, "state"));
+  for (const auto& s : bus.value("sources", Json::array())) {
+    if (!s.is_object()) continue;
+    const std::string state = field(s, "state");
+    const std::string level = field(s, "level");
+    text += "; " + field(s, "name") + " " + (state == "up" ? state : upper(state));
+    if (level != "ok" && level != "-") text += " (" + level + ")";
+    const std::string error = field(s, "error");
+    if (error != "" && error != "-") text += ": " + error;
+  }
+  return text;
+}
+
+std::string render_health_table(const Json& health, const Json& config) {
   std::ostringstream out;
-  const nlohmann::json sensors = health.value("sensors", nlohmann::json::array());
+  const Json sensors = health.value("sensors", Json::array());
   std::map<std::string, std::vector<std::string>> ids_by_state;
   for (const auto& s : sensors) ids_by_state[field(s, "state")].push_back(field(s, "id"));
 
-  out << "rimud health  epoch " << field(health, "epoch") << "  at " << field(health, "time") << "  method "
+  out << "rimud health  epoch " << field(health, "epoch") << "  at " << field(health, "time") << "  detector "
       << field(health, "method") << "\n";
   out << "sensors: " << sensors.size();
   for (const auto& [state, ids] : ids_by_state) {
@@ -123,52 +246,73 @@ std::string render_health_table(const nlohmann::json& health) {
     }
   }
   out << "\n";
-  out << "fault: " << inline_object(health.value("fault", nlohmann::json())) << "\n";
-  out << "specific force (m/s^2): " << vector_text(health.value("specific_force", nlohmann::json())) << "\n";
-  out << "bus: " << inline_object(health.value("bus", nlohmann::json())) << "\n\n";
+  out << "fault: " << inline_object(health.value("fault", Json())) << "\n";
+  out << "specific force (m/s^2): "
+      << vector_text(health.value("specific_force", Json()), health.value("specific_force_sigma", Json())) << "\n";
+  out << "bus: " << render_bus(health.value("bus", Json())) << "\n";
+  for (const auto& w : health.value("warnings", Json::array())) out << "WARNING: " << warning_text(w) << "\n";
+  out << "\n";
 
-  const std::vector<std::string> header{"id", "state", "reason", "since", "fault estimate (m/s^2)", "bias (m/s^2)"};
-  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<std::string>> rows{{"id", "can_id", "state", "reason", "confidence", "in_use", "sigma",
+                                              "fault (m/s^2)", "bias (m/s^2)", "since", "onset"}};
   for (const auto& s : sensors) {
-    auto number_or_field = [&s](const char* key) {
-      return s.is_object() && s.contains(key) && s[key].is_number() ? fixed(s[key].get<double>(), 4) : field(s, key);
-    };
-    rows.push_back({field(s, "id"), state_text(field(s, "state")), field(s, "reason"), field(s, "since"),
-                    number_or_field("fault_estimate"), number_or_field("bias_estimate")});
+    const Json& node = s.is_object() && s.contains("id") && s["id"].is_number_integer()
+                           ? config_node(config, s["id"].get<int>())
+                           : config_node(Json(), 0);
+    const std::string sigma = has_number(s, "sigma_mps2") ? number_or_field(s, "sigma_mps2", 4)
+                                                          : number_or_field(node, "sigma_mps2", 4);
+    const std::string in_use = !s.is_object() || !s.contains("in_use") ? "-" : s["in_use"] == true ? "yes" : "NO";
+    rows.push_back({field(s, "id"), field(node, "can_id"), state_text(field(s, "state")), field(s, "reason"),
+                    number_or_field(s, "confidence", 3), in_use, sigma, magnitude_text(s),
+                    number_or_field(s, "bias_estimate", 4), field(s, "since"), field(s, "onset")});
   }
-  std::vector<std::size_t> width(header.size());
-  for (std::size_t c = 0; c < header.size(); ++c) {
-    width[c] = header[c].size();
-    for (const auto& r : rows) width[c] = std::max(width[c], r[c].size());
-  }
-  auto print_row = [&](const std::vector<std::string>& r) {
-    out << pad_left(r[0], width[0]) << "  " << pad(r[1], width[1]) << "  " << pad(r[2], width[2]) << "  "
-        << pad(r[3], width[3]) << "  " << pad_left(r[4], width[4]) << "  " << pad_left(r[5], width[5]) << "\n";
-  };
-  print_row(header);
-  for (const auto& r : rows) print_row(r);
+  out << columns(rows, {true, false, false, false, true, false, true, true, true, false, false});
   return out.str();
 }
 
-std::string render_health_line(const nlohmann::json& health) {
+std::string render_health_line(const Json& health) {
   std::ostringstream out;
   out << field(health, "time") << "  epoch " << field(health, "epoch") << " ";
-  for (const auto& s : health.value("sensors", nlohmann::json::array())) {
+  for (const auto& s : health.value("sensors", Json::array())) {
     const std::string state = field(s, "state");
     out << " " << field(s, "id") << ":" << state_text(state);
-    if (state != "ok") out << "(" << field(s, "reason") << ")";
+    if (state != "ok") {
+      out << "(" << field(s, "reason");
+      if (has_number(s, "fault_estimate")) out << " " << magnitude_text(s);
+      out << ")";
+    }
+  }
+  if (health.contains("bus") && health["bus"].is_object() && field(health["bus"], "state") != "ok") {
+    out << "  bus " << render_bus(health["bus"]);
   }
   return out.str();
 }
 
-std::string render_flat(const nlohmann::json& object) {
-  std::map<std::string, std::string> lines;
-  flatten(object, "", lines);
-  std::size_t width = 0;
-  for (const auto& [key, value] : lines) width = std::max(width, key.size());
+std::string render_stats(const Json& stats) {
   std::ostringstream out;
-  for (const auto& [key, value] : lines) out << pad(key, width) << "  " << value << "\n";
+  out << "rimud stats";
+  if (stats.is_object() && stats.contains("time")) out << "  at " << field(stats, "time");
+  for (const auto& [key, value] : stats.items()) {
+    if (key != "class" && key != "time" && !value.is_structured()) out << "  " << key << " " << value_text(key, value);
+  }
+  out << "\n";
+  for (const auto& [key, value] : stats.items()) out << section(key, value);
   return out.str();
 }
+
+std::string render_config(const Json& config) {
+  std::ostringstream out;
+  Json scalars = Json::object();
+  for (const auto& [key, value] : config.items()) {
+    if (key != "class" && !is_array_of_objects(value)) scalars[key] = value;
+  }
+  out << flat_lines(scalars, "");
+  for (const auto& [key, value] : config.items()) {
+    if (is_array_of_objects(value)) out << section(key, value);
+  }
+  return out.str();
+}
+
+std::string render_flat(const Json& object) { return flat_lines(object, ""); }
 
 }  // namespace rimu::rimuctl

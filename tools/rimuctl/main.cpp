@@ -1,5 +1,7 @@
 // rimuctl: a person's (and a script's) view of a running rimud, over the health socket.
-// Exit status: 0 done, 1 rimud refused or reported an error, 2 rimud could not be reached.
+// Exit status (man/rimuctl.1.scd): 0 done; 1 rimud refused or reported an error; 2 rimud could
+// not be reached or sent what rimuctl cannot read; 3 `watch` ended because rimud closed the
+// connection (its replay ended, or it stopped); 64 (EX_USAGE) a usage error.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -14,6 +16,12 @@
 #include "tools/rimuctl/health_report.hpp"
 
 namespace {
+
+constexpr int kExitDone = 0;
+constexpr int kExitRefused = 1;
+constexpr int kExitUnreachable = 2;
+constexpr int kExitWatchEnded = 3;
+constexpr int kExitUsage = 64;  // sysexits' EX_USAGE: 2 already means "could not be reached"
 
 // CLI11's PositiveNumber prints DBL_MAX as the upper bound; these say what is meant. They
 // run before conversion, so they parse the text themselves and reject what does not parse.
@@ -43,6 +51,17 @@ const CLI::Validator kImageSize(
       return ok ? std::string() : "must be WIDTHxHEIGHT in pixels, each from 200 to 10000";
     },
     "WxH");
+
+// The CONFIG object, for the nodes' CAN IDs and sigmas beside their health; null when rimud
+// will not give one (a health table without them beats no table).
+nlohmann::json configuration_if_any(rimu::rimuctl::HealthConnection& connection) {
+  namespace protocol = rimu::protocol;
+  try {
+    return connection.request(protocol::request_line(protocol::kRequestConfig), protocol::kClassConfig);
+  } catch (const rimu::rimuctl::DaemonError&) {
+    return nullptr;
+  }
+}
 
 // The whole program but the last-resort catch in main.
 int run(int argc, char** argv) {
@@ -94,7 +113,12 @@ int run(int argc, char** argv) {
   report->add_option("--size", report_size, "image size in pixels")->capture_default_str()->check(kImageSize);
   report->add_flag("--keep", report_options.keep, "keep the epoch CSV and the gnuplot script beside the PNG");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11's own codes (105-114) collide with nothing documented; --help is CLI11's 0.
+    return app.exit(e) == 0 ? kExitDone : kExitUsage;
+  }
 
   if (report->parsed()) {
     if (!report_config.empty()) report_options.config = report_config;
@@ -114,13 +138,17 @@ int run(int argc, char** argv) {
     HealthConnection connection(socket_path, timeout);
     if (health->parsed()) {
       const auto object = connection.request(protocol::request_line(protocol::kRequestHealth), protocol::kClassHealth);
-      std::cout << (health_json ? object.dump() + "\n" : rimu::rimuctl::render_health_table(object));
+      if (health_json) {
+        std::cout << object.dump() << "\n";
+      } else {
+        std::cout << rimu::rimuctl::render_health_table(object, configuration_if_any(connection));
+      }
     } else if (stats->parsed()) {
       const auto object = connection.request(protocol::request_line(protocol::kRequestStats), protocol::kClassStats);
-      std::cout << (stats_json ? object.dump() + "\n" : rimu::rimuctl::render_flat(object));
+      std::cout << (stats_json ? object.dump() + "\n" : rimu::rimuctl::render_stats(object));
     } else if (config->parsed()) {
       const auto object = connection.request(protocol::request_line(protocol::kRequestConfig), protocol::kClassConfig);
-      std::cout << (config_json ? object.dump() + "\n" : rimu::rimuctl::render_flat(object));
+      std::cout << (config_json ? object.dump() + "\n" : rimu::rimuctl::render_config(object));
     } else if (reset->parsed()) {
       const auto object = connection.request(
           protocol::request_line(protocol::kRequestReset, "{\"sensor\":" + std::to_string(reset_sensor) + "}"),
@@ -134,7 +162,14 @@ int run(int argc, char** argv) {
           protocol::kClassWatch);
       (void)ack;
       for (std::size_t seen = 0; watch_count == 0 || seen < watch_count;) {
-        const auto object = connection.next_object(std::nullopt);
+        nlohmann::json object;
+        try {
+          object = connection.next_object(std::nullopt);
+        } catch (const rimu::rimuctl::ConnectionClosed&) {
+          std::cerr << "rimuctl: rimud at " << socket_path << " ended the watch after " << seen
+                    << " HEALTH objects (it closed the connection: its replay ended, or it stopped)\n";
+          return kExitWatchEnded;
+        }
         const std::string cls = connection.text_field(object, protocol::kClassKey, "");
         if (cls == protocol::kClassError) {
           throw rimu::rimuctl::DaemonError(connection.text_field(object, "message", object.dump()));
@@ -146,16 +181,16 @@ int run(int argc, char** argv) {
     }
   } catch (const rimu::rimuctl::DaemonError& e) {
     std::cerr << "rimuctl: rimud at " << socket_path << ": " << e.what() << "\n";
-    return 1;
+    return kExitRefused;
   } catch (const rimu::rimuctl::ConnectionError& e) {
     std::cerr << "rimuctl: " << e.what() << "\n";
-    return 2;
+    return kExitUnreachable;
   } catch (const nlohmann::json::exception& e) {
     // A shape of reply the checks above did not foresee: still the peer's fault, still a message.
     std::cerr << "rimuctl: rimud at " << socket_path << " sent something rimuctl cannot read: " << e.what() << "\n";
-    return 2;
+    return kExitUnreachable;
   }
-  return 0;
+  return kExitDone;
 }
 
 }  // namespace
