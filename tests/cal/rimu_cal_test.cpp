@@ -42,8 +42,8 @@ fs::path scratch_dir() {
 
 CommandRun run(const std::string& args) {
   const fs::path dir = scratch_dir();
-  const std::string cmd = std::string(RIMU_CAL_EXE) + " " + args + " >" + (dir / "out").string() + " 2>" +
-                          (dir / "err").string();
+  const std::string cmd =
+      std::string(RIMU_CAL_EXE) + " " + args + " >" + (dir / "out").string() + " 2>" + (dir / "err").string();
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(dir / "out"), read_text(dir / "err")};
 }
@@ -188,6 +188,24 @@ TEST(RimuCal, BadInputIsNamedWithItsExitStatus) {
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.out.find("--toml"), std::string::npos);
   fs::remove_all(dir);
+}
+
+// A sinusoid (a rotor's vibration) on white noise: the curve falls faster than any noise.
+TEST(RimuCal, AVibratingRecordIsFlaggedAsNotAtRest) {
+  const fs::path dir = scratch_dir();
+  std::ofstream csv(dir / "vibrating.csv");
+  csv << "time_s,fx\n";
+  for (int i = 0; i < 2000; ++i) csv << i * 0.005 << "," << 9.8 + 0.1 * std::sin(2.0 * M_PI * 23.0 * i * 0.005) << "\n";
+  csv.close();
+  const CommandRun r = run((dir / "vibrating.csv").string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("WARNING: fx: the curve falls with slope"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
+TEST_F(KnownNoise, AStaticRecordIsNotFlagged) {
+  const auto channels = calibrate(read_candump_record((dir_ / "static.log").string(), {}, {}), std::nullopt);
+  for (const auto& c : channels) EXPECT_GT(c.noise.steepest_slope, kNotAtRestSlope) << c.name;
 }
 
 TEST(RimuCal, ACsvIsReadPerAxis) {

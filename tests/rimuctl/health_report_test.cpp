@@ -30,7 +30,7 @@ nlohmann::json sample_config() {
   return nlohmann::json::parse(R"({"class":"CONFIG","origin":"/etc/rimud/rimud.toml","imu":{"node_count":5},
     "can":{"base_id":783},
     "source":[{"name":"can0","kind":"socketcan","interface":"can0","nodes":[1,2,3,4,5]}],
-    "node":[{"id":1,"can_id":784,"sigma_mps2":0.01,"source":"can0"},{"id":2,"can_id":785,"sigma_mps2":0.01},
+    "node":[{"id":1,"can_id":784,"sigma_mps2":0.01,"source":"can0","axis":[0.8165408118857461,0.0,0.577287712085548]},{"id":2,"can_id":785,"sigma_mps2":0.01},
             {"id":3,"can_id":786,"sigma_mps2":0.015},{"id":4,"can_id":787,"sigma_mps2":0.01},
             {"id":5,"can_id":788,"sigma_mps2":0.01}]})");
 }
@@ -120,6 +120,7 @@ TEST(HealthReport, ConfigIdentifiersInHexAndNodesAsColumns) {
   EXPECT_TRUE(has_line(text, "  node +1 +2 +3 +4 +5")) << text;
   EXPECT_TRUE(has_line(text, "  can_id +0x310 +0x311 +0x312 +0x313 +0x314")) << text;
   EXPECT_TRUE(has_line(text, "  source +can0")) << text;
+  EXPECT_TRUE(has_line(text, "  axis +\\[0.8165,0,0.5773\\] +- +- +- +-")) << text;
   EXPECT_EQ(text.find("783"), std::string::npos) << text;
 }
 

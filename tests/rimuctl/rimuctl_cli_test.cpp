@@ -319,6 +319,8 @@ TEST_F(Rimuctl, UsageErrorsExit64) {
   r = run_command({RIMUCTL_PATH, "--help"});
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.out.find("watch"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 watch ended because rimud closed the connection"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("64 a usage error"), std::string::npos) << r.out;
 }
 
 TEST(RimuAlign, UsageErrorsExit2) {

@@ -17,6 +17,7 @@ constexpr int kExitUsage = 2;
 // Outside the try below only CLI11's set-up can throw (a name given twice: this fixed list has none).
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Align a candump log of RIMU sensor nodes onto a common epoch grid"};
+  app.footer("Exit status: 0 aligned; 1 the log cannot be read or a setting is bad; 2 a usage error.");
   std::string path;
   rimu::align::LogAlignmentOptions options;
   double budget_ms = static_cast<double>(options.aligner.latency_budget_ns) * 1e-6;

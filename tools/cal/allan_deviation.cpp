@@ -86,14 +86,17 @@ NoiseParameters fit_noise_parameters(std::span<const AllanPoint> curve, double s
   }
   NoiseParameters out;
   const auto minimum = static_cast<std::size_t>(
-      std::min_element(curve.begin(), curve.end(), [](const auto& a, const auto& b) { return a.deviation < b.deviation; }) -
+      std::min_element(curve.begin(), curve.end(),
+                       [](const auto& a, const auto& b) { return a.deviation < b.deviation; }) -
       curve.begin());
 
   // White noise: the -1/2 points up to the minimum (a node's output filter flattens the first
   // few, so they are skipped rather than ending the search).
   WeightedLogMean white;
   for (std::size_t i = 0; i <= minimum; ++i) {
-    if (local_slope(curve, i) <= kWhiteSlopeLimit) {
+    const double slope = local_slope(curve, i);
+    out.steepest_slope = std::min(out.steepest_slope, slope);
+    if (slope <= kWhiteSlopeLimit) {
       white.add(curve[i].deviation * std::sqrt(curve[i].tau_s), curve[i].relative_error);
     }
   }
@@ -107,8 +110,9 @@ NoiseParameters fit_noise_parameters(std::span<const AllanPoint> curve, double s
   out.bias_instability.value = low.deviation / kFlickerFloorFactor;
   out.bias_instability_tau_s = low.tau_s;
   out.bias_instability.resolved =
-      minimum > 0 && std::any_of(curve.begin() + static_cast<std::ptrdiff_t>(minimum) + 1, curve.end(),
-                                 [&](const AllanPoint& p) { return p.deviation > low.deviation * (1.0 + 2.0 * low.relative_error); });
+      minimum > 0 &&
+      std::any_of(curve.begin() + static_cast<std::ptrdiff_t>(minimum) + 1, curve.end(),
+                  [&](const AllanPoint& p) { return p.deviation > low.deviation * (1.0 + 2.0 * low.relative_error); });
 
   // Rate random walk: K^2 tau / 3 is what is left of the variance once the white term is gone.
   WeightedLogMean walk;

@@ -11,11 +11,11 @@ namespace rimu::cal {
 
 struct AllanPoint {
   double tau_s = 0.0;
-  double deviation = 0.0;       // in the series' unit (m/s^2)
+  double deviation = 0.0;  // in the series' unit (m/s^2)
   // One-sigma relative uncertainty of `deviation`: 1/sqrt(2 (n/m - 1)), the non-overlapping
   // estimator's, which bounds the overlapping one's from above.
   double relative_error = 0.0;
-  std::size_t cluster = 0;      // m: tau = m * sample period
+  std::size_t cluster = 0;  // m: tau = m * sample period
 };
 
 // Cluster sizes from 1 to a tenth of the record (above that, a handful of independent
@@ -46,7 +46,12 @@ struct NoiseParameters {
   // Rate random walk: the +1/2 line, K = deviation at tau = 3 s (m/s^2/sqrt(s)).
   NoiseTerm random_walk;
   std::size_t random_walk_points = 0;
+  // The steepest local slope before the minimum. No noise term falls faster than -1/2 (white
+  // phase noise, -1, is not an accelerometer's); steeper is a periodic signal: vibration, a
+  // rotor, motion. Below kNotAtRestSlope the record is not static and sigma is not its noise.
+  double steepest_slope = 0.0;
 };
+inline constexpr double kNotAtRestSlope = -0.75;
 
 inline constexpr double kFlickerFloorFactor = 0.664;
 // The curve's local log-log slope is taken over +/- kSlopeWindow points (half a decade each

@@ -47,8 +47,9 @@ std::vector<ChannelCalibration> calibrate(const StaticRecord& record, std::optio
   for (const Channel& c : record.channels) {
     const std::string who = record.source + ": " + c.name;
     if (c.samples.size() < kMinSamples) {
-      throw RecordError(who + ": " + std::to_string(c.samples.size()) + " samples, the Allan deviation needs at least " +
-                            std::to_string(kMinSamples) + " (a longer window?)",
+      throw RecordError(who + ": " + std::to_string(c.samples.size()) +
+                            " samples, the Allan deviation needs at least " + std::to_string(kMinSamples) +
+                            " (a longer window?)",
                         kExitDataError);
     }
     ChannelCalibration cal;
@@ -99,6 +100,11 @@ std::string render_calibration_table(const StaticRecord& record, const std::vect
          "curve's minimum / 0.664 at at_tau; rate_rw: the +1/2 line at tau 3 s. '<': not resolved by this record\n"
          "(the curve has not turned up, or shows no +1/2 slope): the most its last point shows, not an estimate.\n";
   for (const auto& c : channels) {
+    if (c.noise.steepest_slope < kNotAtRestSlope) {
+      out << "WARNING: " << c.name << ": the curve falls with slope " << format("%.2f", c.noise.steepest_slope)
+          << ", steeper than any noise (-1/2): vibration or motion, the record is not at rest; its sigma is not\n"
+             "the sensor's noise\n";
+    }
     if (c.noise.white_points == 0) {
       out << c.name << ": no -1/2 slope on the curve (filtered or correlated noise): sigma is the first point's\n";
     }
@@ -132,7 +138,8 @@ std::string render_allan_table(const std::vector<ChannelCalibration>& channels) 
   for (const auto& [m, tau] : taus) {
     out << format("%.6g", tau);
     for (const auto& c : channels) {
-      const auto p = std::find_if(c.curve.begin(), c.curve.end(), [m = m](const AllanPoint& a) { return a.cluster == m; });
+      const auto p =
+          std::find_if(c.curve.begin(), c.curve.end(), [m = m](const AllanPoint& a) { return a.cluster == m; });
       if (p == c.curve.end()) {
         out << "\t-\t-";
       } else {
@@ -150,7 +157,8 @@ std::string render_gnuplot_script(const std::string& data_path, const std::strin
   out << "set terminal pngcairo size 1000,700 noenhanced\n"
       << "set output " << quoted(png_path) << "\n"
       << "set title " << quoted(title) << "\n"
-      << "set logscale xy\nset format y '%.0e'\nset format x '%g'\nset grid xtics ytics mxtics mytics\nset datafile missing '-'\nset key outside right\n"
+      << "set logscale xy\nset format y '%.0e'\nset format x '%g'\nset grid xtics ytics mxtics mytics\nset datafile "
+         "missing '-'\nset key outside right\n"
       << "set xlabel 'tau (s)'\nset ylabel 'overlapping Allan deviation (m/s^2)'\n"
       << "plot ";
   for (std::size_t i = 0; i < channels.size(); ++i) {

@@ -81,9 +81,13 @@ void write_plot(const std::string& png, const std::string& gnuplot, const std::s
 }  // namespace
 
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): CLI11's set-up only
-  CLI::App app{"rimu-cal: white noise, bias instability and rate random walk of each sensor node of a static "
-               "recording, from the overlapping Allan deviation (docs/calibration.md)",
-               "rimu-cal"};
+  CLI::App app{
+      "rimu-cal: white noise, bias instability and rate random walk of each sensor node of a static "
+      "recording, from the overlapping Allan deviation (docs/calibration.md)",
+      "rimu-cal"};
+  app.footer(
+      "Exit status: 0 done; 2 a usage error; 65 the record cannot be used (the message names file, line, node or "
+      "column); 66 it cannot be opened; 69 gnuplot cannot be run; 73 an output cannot be written.");
   std::string input;
   std::string format = "auto";
   std::string base_id_text = "0x100";
@@ -93,7 +97,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): CLI11's
   double duration_s = 0.0;
   std::string toml_path, allan_path, plot_path, gnuplot = "gnuplot";
   app.add_option("RECORD", input, "candump -l log of the nodes at rest, or a time_s,fx,fy,... CSV")->required();
-  app.add_option("--format", format, "input format")->check(CLI::IsMember({"auto", "candump", "csv"}))->capture_default_str();
+  app.add_option("--format", format, "input format")
+      ->check(CLI::IsMember({"auto", "candump", "csv"}))
+      ->capture_default_str();
   app.add_option("--base-id", base_id_text, "CAN identifier base: node k is base + k (rimud.toml [can] base_id)")
       ->capture_default_str();
   app.add_option("--nodes", node_count, "number of nodes (rimud.toml [imu] node_count)")

@@ -31,7 +31,8 @@ void keep(Channel& c, double value, double t_s) {
 // "no sample of node 3 (0x303)": and, when frames came on identifiers that are no node's,
 // which ones, since a wrong base ID is the usual cause.
 std::string missing_node_message(const StaticRecord& r, const Channel& c, const RecordWindow& w) {
-  std::string text = r.source + ": no sample of node " + std::to_string(c.number) + " (CAN ID " + hex_id(*c.can_id) + ")";
+  std::string text =
+      r.source + ": no sample of node " + std::to_string(c.number) + " (CAN ID " + hex_id(*c.can_id) + ")";
   if (w.start_s > 0.0 || w.duration_s) text += " in the chosen window";
   if (!r.unknown_ids.empty()) {
     text += "; frames came on other identifiers:";
@@ -50,7 +51,8 @@ std::string missing_node_message(const StaticRecord& r, const Channel& c, const 
 
 double parse_number(std::string_view field, const std::string& where) {
   while (!field.empty() && (field.front() == ' ' || field.front() == '\t')) field.remove_prefix(1);
-  while (!field.empty() && (field.back() == ' ' || field.back() == '\t' || field.back() == '\r')) field.remove_suffix(1);
+  while (!field.empty() && (field.back() == ' ' || field.back() == '\t' || field.back() == '\r'))
+    field.remove_suffix(1);
   double v = 0.0;
   const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
   if (ec != std::errc() || end != field.data() + field.size() || !std::isfinite(v)) {
@@ -115,7 +117,8 @@ StaticRecord read_candump_record(const std::string& path, const NodeSelection& n
     const double t_s = static_cast<double>(record.time_ns - *first_ns) * 1e-9;
     const auto sample = decoder.decode({record.frame, record.time_ns, 0});
     if (!sample) {
-      if (!record.frame.extended && !record.frame.error && !map.node_of(record.frame.id)) ++r.unknown_ids[record.frame.id];
+      if (!record.frame.extended && !record.frame.error && !map.node_of(record.frame.id))
+        ++r.unknown_ids[record.frame.id];
       continue;
     }
     if (!in_window(t_s, window)) continue;
@@ -154,8 +157,10 @@ StaticRecord read_csv_record(const std::string& path, const RecordWindow& window
     const auto fields = split_commas(line);
     const std::string where = path + ":" + std::to_string(line_number);
     if (r.channels.empty()) {
-      if (fields.size() < 2) throw RecordError(where + ": need a time column and at least one data column", kExitDataError);
-      const bool header = !std::isdigit(static_cast<unsigned char>(line[first])) && line[first] != '-' && line[first] != '.';
+      if (fields.size() < 2)
+        throw RecordError(where + ": need a time column and at least one data column", kExitDataError);
+      const bool header = !std::isdigit(static_cast<unsigned char>(line[first])) && line[first] != '-' &&
+                          line[first] != '.';
       for (std::size_t i = 1; i < fields.size(); ++i) {
         Channel c;
         c.number = static_cast<int>(i);

@@ -28,11 +28,11 @@ inline constexpr int kExitDataError = 65;
 inline constexpr int kExitNoInput = 66;
 
 struct Channel {
-  std::string name;                    // "node 3" or the CSV column's header ("fx")
-  int number = 0;                      // 1-based: the node, or the column after time
+  std::string name;                     // "node 3" or the CSV column's header ("fx")
+  int number = 0;                       // 1-based: the node, or the column after time
   std::optional<std::uint32_t> can_id;  // candump only
-  std::vector<double> samples;         // m/s^2
-  double first_time_s = 0.0;           // of the first and last sample kept
+  std::vector<double> samples;          // m/s^2
+  double first_time_s = 0.0;            // of the first and last sample kept
   double last_time_s = 0.0;
   std::uint64_t no_value = 0;   // candump: frames that carried "no valid measurement", skipped
   std::uint64_t saturated = 0;  // candump: samples with the saturated flag (kept)

@@ -35,8 +35,24 @@ std::string scalar_text(const Json& v) {
   return v.dump();
 }
 
+// A vector (an axis) to 4 significant digits: 17 digits of a unit vector help nobody read.
+std::string number_array_text(const Json& v) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    char number[32];
+    std::snprintf(number, sizeof(number), "%.4g", v[i].get<double>());
+    if (i > 0) text += ',';
+    text += number;
+  }
+  return text + "]";
+}
+
 std::string value_text(const std::string& key, const Json& v) {
   if (is_identifier_key(key) && v.is_number_unsigned()) return hex_id(v);
+  if (v.is_array() && !v.empty() &&
+      std::all_of(v.begin(), v.end(), [](const Json& e) { return e.is_number_float(); })) {
+    return number_array_text(v);
+  }
   return v.is_structured() ? v.dump() : scalar_text(v);
 }
 

@@ -69,6 +69,10 @@ int run(int argc, char** argv) {
 
   CLI::App app{"rimuctl: query and control a running rimud over its health socket"};
   app.require_subcommand(1);
+  app.footer(
+      "Exit status: 0 done; 1 rimud refused or reported an error (report: the replay failed); 2 rimud could not be "
+      "reached or sent what rimuctl cannot read (report: rimud or gnuplot cannot be run); 3 watch ended because rimud "
+      "closed the connection (a replay that ended); 64 a usage error.");
   app.fallthrough();  // global options may follow the subcommand too
   std::string socket_path = rimu::protocol::kDefaultSocketPath;
   double timeout_s = 5.0;
