@@ -120,7 +120,7 @@ int run(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // CLI11's own codes (105-114) collide with nothing documented; --help is CLI11's 0.
+    // One status for every usage error instead of CLI11's 105-114; --help and --version are CLI11's 0.
     return app.exit(e) == 0 ? kExitDone : kExitUsage;
   }
 
