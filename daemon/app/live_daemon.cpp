@@ -40,8 +40,7 @@
 namespace rimu::daemon {
 namespace {
 
-// Both clocks, read back to back (two vDSO calls, tens of nanoseconds).
-HostClockReading read_host_clocks() { return {drivers::realtime_now_ns(), drivers::monotonic_now_ns()}; }
+HostClockReading read_host_clocks() { return read_clock_pair(drivers::monotonic_now_ns, drivers::realtime_now_ns); }
 
 std::unique_ptr<drivers::FrameSource> make_source(boost::asio::io_context& io, const SourceConfig& s,
                                                   std::uint16_t index) {

@@ -24,6 +24,36 @@ struct HostClockReading {
   std::int64_t monotonic_ns = 0;
 };
 
+// Both clocks read as one instant: CLOCK_MONOTONIC first, then CLOCK_REALTIME, then
+// CLOCK_MONOTONIC again to see how long the pair took. A reading's schedule time (its first
+// monotonic) is then never later than its wall-clock read, so a step found between two
+// readings came after the earlier one's schedule time: the bound ScheduleClock::observe
+// keeps, sound even when the step falls inside a reading. (Read the other way round, a
+// reader preempted between its two reads, by a step or anything else, could see a step
+// after a frame the kernel stamped after it, and map that frame with the offset of before
+// the step: 2 h early after `date -s` 2 h back, a node clock step.) A pair split by a
+// preemption (an emulated CPU, a busy host: milliseconds) looks like a step of the wall
+// clock by that much and misplaces the frames around it: so it is read again, a few times
+// at most, and the tightest pair is kept.
+template <class ReadMonotonic, class ReadRealtime>
+HostClockReading read_clock_pair(ReadMonotonic&& read_monotonic, ReadRealtime&& read_realtime) {
+  constexpr std::int64_t kMaxSpread_ns = 100'000;  // a tenth of ScheduleClock's step threshold
+  constexpr int kAttempts = 4;
+  HostClockReading best;
+  std::int64_t best_spread = 0;
+  for (int i = 0; i < kAttempts; ++i) {
+    const std::int64_t monotonic = read_monotonic();
+    const std::int64_t realtime = read_realtime();
+    const std::int64_t spread = read_monotonic() - monotonic;
+    if (i == 0 || spread < best_spread) {
+      best = {realtime, monotonic};
+      best_spread = spread;
+    }
+    if (best_spread <= kMaxSpread_ns) break;
+  }
+  return best;
+}
+
 class ScheduleClock {
  public:
   // A change of the wall clock's offset from the schedule by more than this between two

@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -245,6 +246,119 @@ TEST(ScheduleClock, AFrameStampedBeforeABackwardStepAndReadAfterKeepsItsTime) {
   // Stamps at either end of time (a virtual source's record) do not overflow.
   EXPECT_EQ(clock.frame_time_ns(std::numeric_limits<std::int64_t>::max(), after), clock.now_ns(after));
   EXPECT_LE(clock.frame_time_ns(std::numeric_limits<std::int64_t>::min(), after), clock.now_ns(after));
+}
+
+// The live loop's clocks as read_clock_pair reads them, on a host that can preempt the reader
+// after any one clock read (an emulated CPU, a busy host) and step the wall clock meanwhile:
+// while the reader is off the CPU the bus goes on, and the kernel stamps a frame then.
+struct PreemptibleClocks {
+  std::int64_t monotonic_ns = kBoot_ns + 1'000'000'000;
+  std::int64_t wall_minus_monotonic_ns = kStart_ns - kBoot_ns;
+  int reads = 0;
+  int preempt_after_read = 0;  // 0: never
+  std::int64_t preempted_for_ns = 5'000'000;
+  std::int64_t step_ns = 0;              // of the wall clock, while preempted
+  std::optional<std::int64_t> stamp_ns;  // the frame stamped while preempted (wall clock)
+  std::int64_t stamp_true_ns = 0;        // its true instant, on the schedule clock
+  std::int64_t schedule_of(std::int64_t monotonic) const { return monotonic + kStart_ns - kBoot_ns; }
+
+  void after_read() {
+    if (++reads != preempt_after_read) return;
+    monotonic_ns += preempted_for_ns / 2;
+    wall_minus_monotonic_ns += step_ns;
+    monotonic_ns += 100'000;
+    stamp_ns = monotonic_ns + wall_minus_monotonic_ns;
+    stamp_true_ns = schedule_of(monotonic_ns);
+    monotonic_ns += preempted_for_ns / 2;
+  }
+  HostClockReading read() {
+    auto monotonic = [this] {
+      const std::int64_t v = monotonic_ns;
+      after_read();
+      return v;
+    };
+    auto realtime = [this] {
+      const std::int64_t v = monotonic_ns + wall_minus_monotonic_ns;
+      after_read();
+      return v;
+    };
+    HostClockReading r = daemon::read_clock_pair(monotonic, realtime);
+    monotonic_ns += 20'000;  // the loop's work between readings
+    return r;
+  }
+};
+
+// The guest's failure (system_daemon step 70-clock-step, 1 node clock step in some loaded runs):
+// `date -s` ran while rimud was preempted inside a reading of the two clocks, the player
+// went on sending, and the next frame's reading found the step. Each frame must still be
+// placed at its own instant: 2 h early is a node clock step (the model's step back is 10 ms).
+class StepInsideAReading : public ::testing::TestWithParam<std::tuple<int, std::int64_t>> {};
+
+TEST_P(StepInsideAReading, AFrameStampedWhileTheReaderWasPreemptedKeepsItsTime) {
+  const auto [preempt_after_read, step_ns] = GetParam();
+  PreemptibleClocks host;
+  ScheduleClock clock(host.read());
+  host.preempt_after_read = host.reads + preempt_after_read;
+  host.step_ns = step_ns;
+  clock.observe(host.read());  // the reading the step fell inside (an epoch's deadline, say)
+  ASSERT_TRUE(host.stamp_ns.has_value());
+  const HostClockReading next = host.read();  // the frame's, once it is read
+  EXPECT_NEAR(static_cast<double>(clock.frame_time_ns(*host.stamp_ns, next)), static_cast<double>(host.stamp_true_ns),
+              100'000.0);
+  // And a frame stamped after that reading: its own time too.
+  const std::int64_t later_true = host.schedule_of(host.monotonic_ns);
+  const std::int64_t later_stamp = host.monotonic_ns + host.wall_minus_monotonic_ns;
+  EXPECT_NEAR(static_cast<double>(clock.frame_time_ns(later_stamp, host.read())), static_cast<double>(later_true),
+              100'000.0);
+}
+
+// After the first, second or third of a reading's three clock reads; 2 h back and forward.
+INSTANTIATE_TEST_SUITE_P(ScheduleClock, StepInsideAReading,
+                         ::testing::Combine(::testing::Values(1, 2, 3),
+                                            ::testing::Values(std::int64_t{-7'200'000'000'000},
+                                                              std::int64_t{7'200'000'000'000})));
+
+// A reader preempted between its two reads sees the wall clock moved by as long as it was
+// off the CPU: no step, but read as one it took the place of the step before it and the
+// socket's backlog from before that step was then mapped with the wrong offset.
+TEST(ScheduleClock, APreemptedReadingIsNoStepAndTheBacklogOfAStepKeepsItsTimes) {
+  PreemptibleClocks host;
+  ScheduleClock clock(host.read());
+  const std::int64_t backlog_true = host.schedule_of(host.monotonic_ns);
+  const std::int64_t backlog_stamp = host.monotonic_ns + host.wall_minus_monotonic_ns;
+  host.monotonic_ns += 1'000'000;
+  host.wall_minus_monotonic_ns += 7'200'000'000'000;  // 2 h forward, between two readings
+  clock.observe(host.read());
+  for (int after : {1, 2}) {  // preempted after the first read, then after the second
+    host.preempt_after_read = host.reads + after;
+    clock.observe(host.read());
+  }
+  EXPECT_NEAR(static_cast<double>(clock.wall_offset_ns(host.read())), 7'200'000'000'000.0, 100'000.0);
+  EXPECT_NEAR(static_cast<double>(clock.frame_time_ns(backlog_stamp, host.read())), static_cast<double>(backlog_true),
+              100'000.0);
+}
+
+TEST(ScheduleClock, ReadsThePairAgainWhenItWasSplitAndKeepsTheTightest) {
+  PreemptibleClocks host;
+  host.preempt_after_read = 1;
+  const HostClockReading r = host.read();
+  EXPECT_EQ(host.reads, 6);  // the split pair and one more
+  EXPECT_EQ(r.realtime_ns - r.monotonic_ns, host.wall_minus_monotonic_ns);
+  // Preempted every time: the tightest of four attempts, never a loop without end.
+  int reads = 0;
+  std::int64_t mono = 0;
+  const HostClockReading worst = daemon::read_clock_pair(
+      [&] {
+        ++reads;
+        return mono += 2'000'000;
+      },
+      [&] {
+        ++reads;
+        return mono;
+      });
+  EXPECT_EQ(reads, 12);
+  EXPECT_EQ(worst.monotonic_ns, 2'000'000);  // the first, as tight as any
+  EXPECT_EQ(worst.realtime_ns, worst.monotonic_ns);
 }
 
 TEST(ScheduleClock, NtpSlewIsNoStep) {
