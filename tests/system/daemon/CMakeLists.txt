@@ -7,12 +7,9 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(rimu-notify-listen notify_listener.cpp)
 target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
 
-# A log played onto vcan paced by CLOCK_MONOTONIC: step steps-pending/70-clock-step steps the wall clock
-# under it, which canplayer (paced by gettimeofday) cannot play across.
-add_executable(rimu-paced-play paced_player.cpp)
-target_link_libraries(rimu-paced-play PRIVATE rimud_warnings)
-
-# Plays a log at 4,000 frames/s in the guest, in 1 ms bursts (step 30-slow-disk of system_power_cut).
+# A log played onto vcan at its own rate, paced by CLOCK_MONOTONIC, in 1 ms bursts: 4,000
+# frames/s for system_power_cut's 30-slow-disk, and a bus that plays on through system_daemon's
+# 70-clock-step (the wall clock stepped under it, which canplayer, paced by gettimeofday, cannot).
 add_executable(rimu-paced-can-send paced_can_sender.cpp)
 target_link_libraries(rimu-paced-can-send PRIVATE rimud_warnings)
 
@@ -79,7 +76,7 @@ add_test(NAME system_daemon
           --artifacts ${artifacts} --timeout 420
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimuctl>
           --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
-          --bin $<TARGET_FILE:rimu-paced-play> ${system_daemon_files})
+          --bin $<TARGET_FILE:rimu-paced-can-send> ${system_daemon_files})
 # RUN_SERIAL: the guest plays logs at real time on one emulated CPU; next to other tests
 # (CI runs ctest -j) rimud fell behind and the kernel dropped frames for it.
 set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE

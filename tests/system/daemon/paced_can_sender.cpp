@@ -1,13 +1,19 @@
-// Guest sender for step 30-slow-disk: plays a candump log onto a CAN interface at the log's own
-// rate, in bursts. canplayer and cangen sleep once per frame (a timer, a context switch and a
-// wake-up each), which the guest's emulated CPU managed ~150 times a second; 4,000 frames a second
-// need the frames of a whole slot (1 ms) sent in one wake-up. Wake-ups are absolute times on
-// CLOCK_MONOTONIC, so a late slot is caught up at the next and the log's rate holds over its
-// length. Prints what it sent, so the step can check rimud received all of it.
+// rimu-paced-can-send: plays a candump log onto a CAN interface at the log's own rate, in
+// bursts, paced by CLOCK_MONOTONIC. canplayer and cangen sleep once per frame (a timer, a
+// context switch and a wake-up each), which the guest's emulated CPU managed ~150 times a
+// second; 4,000 frames a second (system_power_cut's 30-slow-disk) need the frames of a whole
+// slot (1 ms) sent in one wake-up. Wake-ups are absolute times on CLOCK_MONOTONIC, so a late
+// slot is caught up at the next, the log's rate holds over its length, and a step of the wall
+// clock (system_daemon's 70-clock-step: canplayer paces by gettimeofday(2), and even answered
+// from CLOCK_MONOTONIC by an LD_PRELOAD it played unevenly across a step) changes nothing.
 //
 //   rimu-paced-can-send IFACE LOG [SLOT_US]
 //
-// LOG lines are candump -l's "(SECONDS.MICROS) IFNAME ID#HEX"; the IFNAME is ignored.
+// LOG lines are candump -l's "(SECONDS.MICROS) IFNAME ID#HEX"; the IFNAME is ignored. Prints
+// what it sent on stdout, so a step can check rimud received all of it; on stderr each stall
+// (slots woken 20 ms late or more: a stalled guest, to tell a bus that really went quiet from
+// a daemon that called it stale) and the last frame's wall-clock time (to measure how soon
+// the nodes are stale after it).
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -16,6 +22,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdint>
@@ -161,6 +168,38 @@ timespec to_timespec(std::int64_t ns) {
   return {static_cast<time_t>(ns / kNsPerSecond), static_cast<long>(ns % kNsPerSecond)};
 }
 
+// A run of slots woken kStall_ns late or more: where it began and how late it got.
+class StallReport {
+ public:
+  static constexpr std::int64_t kStall_ns = 20'000'000;
+
+  void woke(std::int64_t due_ns, std::int64_t behind_ns) {
+    if (behind_ns >= kStall_ns) {
+      if (from_ns_ == 0) from_ns_ = due_ns;
+      worst_ns_ = std::max(worst_ns_, behind_ns);
+    } else {
+      flush();
+    }
+  }
+  void flush() {
+    if (from_ns_ == 0) return;
+    std::fprintf(stderr, "rimu-paced-can-send: stall at %.3f s (monotonic): up to %lld ms late\n",
+                 static_cast<double>(from_ns_) / 1e9, static_cast<long long>(worst_ns_ / 1'000'000));
+    from_ns_ = worst_ns_ = 0;
+  }
+
+ private:
+  std::int64_t from_ns_ = 0;
+  std::int64_t worst_ns_ = 0;
+};
+
+void report_last_frame_wall_clock() {
+  timespec wall{};
+  ::clock_gettime(CLOCK_REALTIME, &wall);
+  std::fprintf(stderr, "rimu-paced-can-send: last frame at %lld.%09ld (wall clock)\n",
+               static_cast<long long>(wall.tv_sec), wall.tv_nsec);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -191,6 +230,7 @@ int main(int argc, char** argv) {
   std::int64_t latest_wake_ns = 0;  // how far behind its slot the sender woke, at worst
   std::uint64_t late_slots = 0;     // woke after the next slot had begun
   std::uint64_t full_queue_waits = 0;
+  StallReport stalls;
   std::size_t next = 0;
   for (std::int64_t slot_end_ns = slot_ns; next < frames.size(); slot_end_ns += slot_ns) {
     if (frames[next].offset_ns >= slot_end_ns) {
@@ -201,6 +241,7 @@ int main(int argc, char** argv) {
     while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr) == EINTR) {
     }
     const std::int64_t behind_ns = monotonic_ns() - (start_ns + slot_end_ns - slot_ns);
+    stalls.woke(start_ns + slot_end_ns - slot_ns, behind_ns);
     if (behind_ns > latest_wake_ns) latest_wake_ns = behind_ns;
     if (behind_ns > slot_ns) ++late_slots;
     for (; next < frames.size() && frames[next].offset_ns < slot_end_ns; ++next) {
@@ -210,6 +251,8 @@ int main(int argc, char** argv) {
       }
     }
   }
+  report_last_frame_wall_clock();
+  stalls.flush();
   const double elapsed_s = static_cast<double>(monotonic_ns() - start_ns) / 1e9;
   const double log_s = static_cast<double>(frames.back().offset_ns) / 1e9;
   std::printf(

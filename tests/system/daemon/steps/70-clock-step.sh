@@ -9,11 +9,13 @@
 #            nodes that go silent as the clock steps forward are stale in time, no epoch
 #            skipped
 #   times    HEALTH's time follows the wall clock (it jumps with it)
-# The log is played by rimu-paced-play (tests/system/daemon/paced_player.cpp), paced by
-# CLOCK_MONOTONIC, so it plays on at real time through the steps. canplayer paces by
+# The log is played by rimu-paced-can-send (tests/system/daemon/paced_can_sender.cpp), paced
+# by CLOCK_MONOTONIC, so it plays on at real time through the steps. canplayer paces by
 # gettimeofday(2); even answered from CLOCK_MONOTONIC by an LD_PRELOAD it played unevenly
-# across a step in the guest (every node counted a clock step, 550 epochs skipped), where
-# rimu-paced-play's runs show none.
+# across a step in the guest (every node counted a clock step, 550 epochs skipped).
+# A node clock step counted in some loaded runs (1 across the steps) was rimud's: a frame
+# stamped just after a step the daemon's clock reading had straddled, mapped with the offset
+# of before it (daemon/pipeline/schedule_clock.hpp, read_clock_pair).
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
 log="$SYSTEM_FILES/healthy_static_60s.log"
@@ -55,9 +57,9 @@ start_watch watch.jsonl || fail watch "no HEALTH from rimuctl watch: $(cat watch
 
 # Busy: one run of the player of 30 s (it must outlast the checks, slow under TCG): the nodes settle and are ok, 2 h back, 200 frames, 2 h
 # forward, 200 frames, and no HEALTH with a sensor not ok meanwhile.
-# `play FILE`: rimu-paced-play in the background (PLAYER_PID), paced by CLOCK_MONOTONIC.
+# `play FILE`: rimu-paced-can-send in the background (PLAYER_PID), paced by CLOCK_MONOTONIC.
 play() {
-  rimu-paced-play "$1" "$VCAN" 2>"$1.err" &
+  rimu-paced-can-send "$VCAN" "$1" >"$1.sent" 2>"$1.err" &
   PLAYER_PID=$!; track "$PLAYER_PID"
 }
 received_now() { rimuctl --socket "$RIMUD_SOCKET" --timeout 2 stats --json >.stats-now.json 2>/dev/null && json_value .stats-now.json /sources/0/received; }
@@ -109,7 +111,7 @@ for k in 1 2 3 4 5 6 7; do
   _b=$(($(json_value stats-back.json "/nodes/$((k - 1))/clock_steps") - $(json_value stats-before.json "/nodes/$((k - 1))/clock_steps")))
   back_per_node="$back_per_node $_b"
 done
-pass busy_player "$stalls stalls of 20 ms or more; $(tail -n 1 busy.log.err)"
+pass busy_player "$stalls stalls of 20 ms or more; $(cat busy.log.sent)"
 pass busy_stats "clock steps per node through the steps:$per_node (of them by 200 frames after the step back:$back_per_node); epochs_skipped $(json_value stats-busy.json /epochs_skipped), grid_resyncs $(json_value stats-busy.json /grid_resyncs)"
 check no_clock_steps "no node clock step counted from just before the first step to after the second ($steps)" -- [ "$steps" = 0 ]
 
@@ -132,7 +134,7 @@ step_wall_clock 7200 _silent_forward
 stepped_line=$(count_lines watch.jsonl)
 background_wait "$PLAYER_PID" 10
 check silent_stale_forward "the log over, every sensor stale" -- wait_for 5 all_silent
-last_frame=$(sed -n 's/^rimu-paced-play: last frame at \([0-9.]*\) (wall clock)$/\1/p' d.log.err)
+last_frame=$(sed -n 's/^rimu-paced-can-send: last frame at \([0-9.]*\) (wall clock)$/\1/p' d.log.err)
 # The first HEALTH of the trailing all-stale run (a stall of the player before may have had
 # one of its own), the bus's own state left out.
 tail -n +"$stepped_line" watch.jsonl | grep '"class":"HEALTH"' |
