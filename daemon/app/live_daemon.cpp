@@ -150,7 +150,7 @@ std::int64_t LiveDaemon::schedule_now_ns() {
 void LiveDaemon::on_epoch(const EpochReport& report) {
   outputs_.on_epoch(report);
   ++epochs_since_ping_;
-  pipeline_.record_push_latency(clock_.now_ns(read_host_clocks()) - trigger_ns_);
+  pipeline_.record_push_latency(clock_.at_monotonic_ns(drivers::monotonic_now_ns()) - trigger_ns_);
 }
 
 // The latency budget of the next epoch runs out even when no frame comes (every node
@@ -159,7 +159,8 @@ void LiveDaemon::arm_deadline() {
   const std::optional<std::int64_t> deadline = pipeline_.next_deadline_ns();
   if (!deadline || deadline == armed_deadline_ns_) return;
   armed_deadline_ns_ = deadline;
-  const std::int64_t delay_ns = std::max<std::int64_t>(0, *deadline - clock_.now_ns(read_host_clocks()));
+  const std::int64_t delay_ns =
+      std::max<std::int64_t>(0, *deadline - clock_.at_monotonic_ns(drivers::monotonic_now_ns()));
   deadline_timer_.expires_after(std::chrono::nanoseconds(delay_ns));
   deadline_timer_.async_wait([this, d = *deadline](const boost::system::error_code& ec) {
     if (ec || stopping_ || armed_deadline_ns_ != d) return;

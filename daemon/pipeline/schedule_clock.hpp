@@ -64,7 +64,10 @@ class ScheduleClock {
   explicit ScheduleClock(HostClockReading at_start)
       : monotonic_to_schedule_ns_(at_start.realtime_ns - at_start.monotonic_ns), last_read_ns_(at_start.realtime_ns) {}
 
-  std::int64_t now_ns(HostClockReading r) const { return r.monotonic_ns + monotonic_to_schedule_ns_; }
+  std::int64_t now_ns(HostClockReading r) const { return at_monotonic_ns(r.monotonic_ns); }
+  // Where only the schedule's time is wanted (a timer's delay, a latency): the monotonic
+  // clock alone, not a reading of both.
+  std::int64_t at_monotonic_ns(std::int64_t monotonic_ns) const { return monotonic_ns + monotonic_to_schedule_ns_; }
 
   // How far the wall clock has moved from the schedule since the start: the sum of its steps
   // and slews. Zero until the wall clock is stepped (and microseconds a day under NTP's slew).
