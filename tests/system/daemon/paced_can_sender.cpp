@@ -7,7 +7,13 @@
 // clock (system_daemon's 70-clock-step: canplayer paces by gettimeofday(2), and even answered
 // from CLOCK_MONOTONIC by an LD_PRELOAD it played unevenly across a step) changes nothing.
 //
-//   rimu-paced-can-send IFACE LOG [SLOT_US]
+//   rimu-paced-can-send [--drop-late-ms MS] IFACE LOG [SLOT_US]
+//
+// By default a late slot is caught up (every frame is sent: 30-slow-disk counts them). With
+// --drop-late-ms the frames of a slot woken MS or more late are dropped instead, and counted,
+// as a real bus loses what it could not carry: a guest stalled for seconds then sends no
+// seconds-old backlog in one burst, which moves every node's arrival-against-node-time by
+// that much (rimud rightly counts that as node clock steps: 70-clock-step counts none).
 //
 // LOG lines are candump -l's "(SECONDS.MICROS) IFNAME ID#HEX"; the IFNAME is ignored. Prints
 // what it sent on stdout, so a step can check rimud received all of it; on stderr each stall
@@ -203,8 +209,21 @@ void report_last_frame_wall_clock() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::optional<std::int64_t> drop_late_ns;
+  if (argc >= 3 && std::string_view(argv[1]) == "--drop-late-ms") {
+    const std::string_view text = argv[2];
+    std::int64_t ms = 0;
+    const auto [end, err] = std::from_chars(text.data(), text.data() + text.size(), ms);
+    if (err != std::errc{} || end != text.data() + text.size() || ms < 1 || ms > 60'000) {
+      std::cerr << "rimu-paced-can-send: --drop-late-ms must be an integer in [1, 60000], not " << text << "\n";
+      return 2;
+    }
+    drop_late_ns = ms * 1'000'000;
+    argv += 2;
+    argc -= 2;
+  }
   if (argc != 3 && argc != 4) {
-    std::cerr << "usage: rimu-paced-can-send IFACE LOG [SLOT_US]\n";
+    std::cerr << "usage: rimu-paced-can-send [--drop-late-ms MS] IFACE LOG [SLOT_US]\n";
     return 2;
   }
   std::int64_t slot_us = kDefaultSlot_us;
@@ -231,6 +250,7 @@ int main(int argc, char** argv) {
   std::uint64_t late_slots = 0;     // woke after the next slot had begun
   std::uint64_t full_queue_waits = 0;
   StallReport stalls;
+  std::size_t dropped_late = 0;
   std::size_t next = 0;
   for (std::int64_t slot_end_ns = slot_ns; next < frames.size(); slot_end_ns += slot_ns) {
     if (frames[next].offset_ns >= slot_end_ns) {
@@ -245,6 +265,10 @@ int main(int argc, char** argv) {
     if (behind_ns > latest_wake_ns) latest_wake_ns = behind_ns;
     if (behind_ns > slot_ns) ++late_slots;
     for (; next < frames.size() && frames[next].offset_ns < slot_end_ns; ++next) {
+      if (drop_late_ns && behind_ns >= *drop_late_ns) {
+        ++dropped_late;
+        continue;
+      }
       if (!send_frame(fd, frames[next].frame, full_queue_waits)) {
         std::printf("sent %zu of %zu frames before the error\n", next, frames.size());
         return 1;
@@ -257,11 +281,11 @@ int main(int argc, char** argv) {
   const double log_s = static_cast<double>(frames.back().offset_ns) / 1e9;
   std::printf(
       "sent %zu frames in %.3f s (the log spans %.3f s): %.0f frames/s; %llu slots of %lld us woken late, "
-      "at worst %.1f ms; %llu waits for a full queue; %s\n",
-      frames.size(), elapsed_s, log_s, static_cast<double>(frames.size()) / elapsed_s,
+      "at worst %.1f ms; %llu waits for a full queue; %s; %zu dropped late\n",
+      frames.size() - dropped_late, elapsed_s, log_s, static_cast<double>(frames.size() - dropped_late) / elapsed_s,
       static_cast<unsigned long long>(late_slots), static_cast<long long>(slot_us),
       static_cast<double>(latest_wake_ns) / 1e6, static_cast<unsigned long long>(full_queue_waits),
-      real_time ? "SCHED_FIFO" : "SCHED_OTHER (SCHED_FIFO refused)");
+      real_time ? "SCHED_FIFO" : "SCHED_OTHER (SCHED_FIFO refused)", dropped_late);
   ::close(fd);
   return 0;
 }

@@ -58,8 +58,12 @@ start_watch watch.jsonl || fail watch "no HEALTH from rimuctl watch: $(cat watch
 # Busy: one run of the player of 30 s (it must outlast the checks, slow under TCG): the nodes settle and are ok, 2 h back, 200 frames, 2 h
 # forward, 200 frames, and no HEALTH with a sensor not ok meanwhile.
 # `play FILE`: rimu-paced-can-send in the background (PLAYER_PID), paced by CLOCK_MONOTONIC.
+# A slot it reaches 20 ms late or more (a stall of the guest) is dropped, not sent late: at
+# host load 15-20 the player fell 4-8 s behind and caught up in one burst, which moved every
+# node's arrivals against its clock by seconds, twice (behind, then back): 2 node clock steps
+# per node for each such stall, rightly counted, and the bus's doing, not the wall clock's.
 play() {
-  rimu-paced-can-send "$VCAN" "$1" >"$1.sent" 2>"$1.err" &
+  rimu-paced-can-send --drop-late-ms 20 "$VCAN" "$1" >"$1.sent" 2>"$1.err" &
   PLAYER_PID=$!; track "$PLAYER_PID"
 }
 received_now() { rimuctl --socket "$RIMUD_SOCKET" --timeout 2 stats --json >.stats-now.json 2>/dev/null && json_value .stats-now.json /sources/0/received; }
