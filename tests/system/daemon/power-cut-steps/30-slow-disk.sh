@@ -105,5 +105,14 @@ p99_within() {
     bound = 2 * t + 5000; if (t + 500 * sync_ms > bound) bound = t + 500 * sync_ms
     exit !(s + 0 <= bound) }'
 }
+# The same as ratios, for p99-null-ratio.py: tmpfs against tmpfs in this boot is the p99's
+# spread by chance (docs/performance.md: at a shared host's load it allows no tighter bound).
+p99_ratios() {
+  awk -v a="$1" -v b="$2" -v s="$3" 'BEGIN {
+    if (a !~ /^[0-9.]+$/ || b !~ /^[0-9.]+$/ || s !~ /^[0-9.]+$/ || a + 0 == 0 || b + 0 == 0) { print "?"; exit }
+    t = a + 0 > b + 0 ? a + 0 : b + 0; u = a + 0 > b + 0 ? b + 0 : a + 0
+    printf "tmpfs/tmpfs %.2f, slow/larger tmpfs %.2f (p99-null-ratio.py %s:%s)", t / u, s / t, a, b }'
+}
+pass p99_ratios "$(p99_ratios "$fast_p99" "$after_p99" "$slow_p99")"
 check p99_unchanged "epoch latency p99 ${slow_p99} us on the slow disk, ${fast_p99} us and ${after_p99} us on tmpfs before and after it (at most twice the larger + 5 ms, or the larger + half the slowest sync, ${slow_sync_max} ms)" -- \
   p99_within "$fast_p99" "$after_p99" "$slow_p99" "$slow_sync_max"
