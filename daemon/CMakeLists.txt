@@ -37,7 +37,8 @@ add_library(rimu_daemon_config STATIC
   config/layer_problem_keys.cpp
   config/config_loader.cpp
   config/config_render.cpp
-  config/layer_checks.cpp)
+  config/layer_checks.cpp
+  config/unit_hints.cpp)
 target_link_libraries(rimu_daemon_config
   PUBLIC rimu_health rimu_alignment rimu_transport_codec rimu_health_protocol nlohmann_json::nlohmann_json
   PRIVATE rimu_strict_toml rimud_warnings)
@@ -47,7 +48,9 @@ target_link_libraries(rimu_daemon_config
 add_library(rimu_daemon_pipeline STATIC
   pipeline/latency_histogram.cpp
   pipeline/pipeline.cpp
+  pipeline/setup_check.cpp
   json/health_json.cpp
+  json/setup_json.cpp
   recorder/rotating_file.cpp
   recorder/recorder_writer.cpp
   recorder/recorder.cpp)

@@ -57,7 +57,8 @@ as another, or a node no parity relation involves. Array indices in messages (*s
 
 *latency_budget_us* = _integer_
 	How long an epoch waits for late nodes before it goes out with them missing, 0 to
-	1000000 and at most 128 sample periods (default 20000).
+	1000000 and at most 128 sample periods (default 20000). Under one sample period is a
+	setup warning: microseconds, not milliseconds.
 
 *stale_after_periods* = _integer_
 	Sample periods without a sample before a node is stale, 1 to 10000 (default 3).
@@ -71,8 +72,8 @@ as another, or a node no parity relation involves. Array indices in messages (*s
 # [geometry]
 
 *cone_half_angle_deg* = _number_
-	The half angle of the cone the nodes' axes lie on, above 0 and at most 90 (default
-	54.74): node _k_'s axis is [sin a cos t, sin a sin t, cos a] with t = 2 pi (k-1)/n. Any
+	The half angle of the cone the nodes' axes lie on in degrees, 2 to 90 (default 54.74;
+	under 2 is refused as an angle in radians): node _k_'s axis is [sin a cos t, sin a sin t, cos a] with t = 2 pi (k-1)/n. Any
 	node's axis can be replaced with *[[node]]* *axis*.
 
 # [noise]

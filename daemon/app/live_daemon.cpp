@@ -311,6 +311,7 @@ int LiveDaemon::run() {
   unblock_termination_signals();
   config_text_ = effective_config_toml(config_);
   pipeline_.set_epoch_listener([this](const EpochReport& r) { on_epoch(r); });
+  pipeline_.set_setup_listener([](const SetupWarning& w) { std::cerr << "rimud: setup: " << w.message << std::endl; });
 
   for (std::size_t i = 0; i < config_.sources.size(); ++i) {
     const auto index = static_cast<std::uint16_t>(i);
@@ -369,6 +370,7 @@ int LiveDaemon::run() {
   notifier_.watchdog();
   arm_watchdog();
   std::cerr << "rimud: running (" << config_.origin << ")" << std::endl;
+  pipeline_.check_setup(0);  // the configuration's unit hints, before any frame
   io_.run();
   return 0;
 }

@@ -10,6 +10,7 @@
 #include "daemon/app/termination_signals.hpp"
 #include "daemon/config/config_loader.hpp"
 #include "daemon/config/config_render.hpp"
+#include "daemon/config/unit_hints.hpp"
 #include "daemon/pipeline/pipeline.hpp"
 
 namespace {
@@ -22,6 +23,8 @@ int check_config(const std::string& path) {
     // The layers' own checks too: what the loader accepts, they must run.
     const Pipeline pipeline(config);
     std::cout << effective_config_toml(config);
+    // Settings that load but look typed in the wrong unit: the check still passes.
+    for (const UnitHint& h : unit_hints(config)) std::cerr << config.origin << ": warning: " << h.message << "\n";
     return 0;
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";

@@ -235,6 +235,8 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     outputs.on_epoch(r);
     if (epoch_csv) epoch_csv->write(r, pipeline->engine());
   });
+  pipeline->set_setup_listener([&err](const SetupWarning& w) { err << "rimud: setup: " << w.message << "\n"; });
+  pipeline->check_setup(0);  // the configuration's unit hints, before any frame
 
   bool ended = false;
   int status = 0;
@@ -242,6 +244,8 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     if (ended) return;
     ended = true;
     replay->stop();
+    // The last word on the setup, with the whole log's counts, goes into the final HEALTH.
+    pipeline->check_setup(pipeline->last_frame_ns());
     // No flush past the last frame: epochs after the nodes' last samples would only say
     // "stale" about a log that merely ended. The final state is the last epoch's.
     outputs.write_final();  // to the watchers too

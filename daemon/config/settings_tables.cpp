@@ -1,5 +1,7 @@
 // [imu], [alignment], [can], [geometry], [noise] and [fdi]: what the nodes measure and how
 // FDI judges it.
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "daemon/config/config_steps.hpp"
@@ -7,6 +9,25 @@
 
 namespace rimu::daemon {
 namespace {
+
+// Every half-angle a cone of accelerometers is built with is a few tens of degrees; one under
+// 2 degrees leaves the axes within 4 degrees of each other, where parity cannot tell a fault
+// from noise, and it is what the radian value of a real cone looks like (every angle up to 90
+// degrees is under 1.58 rad). So it is refused, with the degrees it would be in radians.
+constexpr double kMinConeHalfAngle_deg = 2.0;
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string radian_angle_hint(double value) {
+  constexpr double kDegPerRad = 57.29577951308232;
+  return short_number(value) + " degrees is too narrow a cone for FDI (under " + short_number(kMinConeHalfAngle_deg) +
+         "); the key is in degrees: if " + short_number(value) + " is radians, set " +
+         short_number(std::round(value * kDegPerRad * 100.0) / 100.0);
+}
 
 void read_imu(const StrictTable& root, DaemonConfig& c) {
   const std::optional<StrictTable> t = child_table(root, "imu");
@@ -42,7 +63,10 @@ void read_can_and_geometry(const StrictTable& root, DaemonConfig& c) {
   }
   if (const std::optional<StrictTable> t = child_table(root, "geometry")) {
     t->allow_only({"cone_half_angle_deg"});
-    assign_if(c.cone_half_angle_deg, t->number("cone_half_angle_deg", above(0.0, 90.0)));
+    if (assign_if(c.cone_half_angle_deg, t->number("cone_half_angle_deg", above(0.0, 90.0))) &&
+        c.cone_half_angle_deg < kMinConeHalfAngle_deg) {
+      t->complain("cone_half_angle_deg", radian_angle_hint(c.cone_half_angle_deg));
+    }
   }
   if (const std::optional<StrictTable> t = child_table(root, "noise")) {
     t->allow_only({"sigma_mps2"});

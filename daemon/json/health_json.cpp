@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "daemon/json/setup_json.hpp"
 #include "daemon/protocol/health_protocol.hpp"
 #include "replay/iso_time.hpp"
 
@@ -138,6 +139,7 @@ json health_object(const Pipeline& p) {
       {"specific_force", std::move(force)},
       {"specific_force_sigma", std::move(force_sigma)},
       {"bus", bus_summary(p)},
+      {"warnings", setup_warnings_json(p)},
   };
 }
 
@@ -227,6 +229,7 @@ json stats_object(const Pipeline& p) {
       {"sources", std::move(sources)},
       {"bus", bus_summary(p)},
       {"nodes", std::move(nodes)},
+      {"setup", setup_stats_json(p)},
       {"latency", {{"alignment_wait", latency(p.alignment_wait())}, {"receipt_to_push", latency(p.push_latency())}}},
   };
 }

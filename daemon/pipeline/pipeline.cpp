@@ -93,7 +93,8 @@ Pipeline::Pipeline(const DaemonConfig& config)
         }
       }()),
       aligner_(make_aligner(config_)),
-      engine_(make_engine(config_)) {
+      engine_(make_engine(config_)),
+      setup_(config_) {
   for (const SourceConfig& s : config_.sources) sources_.push_back(SourceView{s.name, {}, nullptr});
   last_bus_levels_.assign(sources_.size(), BusLevel::ok);
 }
@@ -115,9 +116,22 @@ std::size_t Pipeline::receive(const drivers::ReceivedFrame& frame) {
   // A bus-off error frame followed 300 ms later by the restart: the epochs in between must
   // see the bus off, not the restarted bus.
   std::size_t emitted = advance(drivers::alignment::saturating_sub(frame.host_time_ns, 1));
+  setup_.observe_frame(frame);
   router_.route(frame);
   emitted += advance(frame.host_time_ns);
+  if (setup_.due(frame.host_time_ns)) check_setup(frame.host_time_ns);
   return emitted;
+}
+
+void Pipeline::check_setup(std::int64_t now_host_ns) {
+  const std::size_t raised = setup_.evaluate(now_host_ns);
+  if (!on_setup_) return;
+  const std::vector<SetupWarning>& all = setup_.warnings();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const bool is_new = i >= all.size() - raised;
+    if (is_new || (!setup_announced_ && all[i].since_ns == 0)) on_setup_(all[i]);
+  }
+  setup_announced_ = true;
 }
 
 void Pipeline::on_sample(const drivers::NodeSample& sample) { (void)aligner_.push(sample); }
@@ -134,10 +148,13 @@ void Pipeline::process(const AlignedEpoch& epoch, std::int64_t now_host_ns) {
   const fdi::HealthStatus& status =
       engine_.update(epoch.host_time_ns, std::span(readings_.data(), static_cast<std::size_t>(n)));
   ++epochs_;
+  setup_.observe_readings(std::span(readings_.data(), static_cast<std::size_t>(n)), epoch.host_time_ns);
   alignment_wait_.record(now_host_ns - epoch.host_time_ns);
   // bus_changed() also refreshes the remembered levels, so it must run every epoch.
   const bool bus = bus_changed();
-  const bool changed = epochs_ == 1 || status.changed || bus;
+  const bool setup_changed = setup_.revision() != setup_revision_;
+  setup_revision_ = setup_.revision();
+  const bool changed = epochs_ == 1 || status.changed || bus || setup_changed;
   if (changed) ++changes_;
   if (on_epoch_) on_epoch_(EpochReport{epoch, status, changed});
 }
@@ -210,6 +227,7 @@ void Pipeline::apply_health_settings(const DaemonConfig& fresh) {
     config_.nodes[i].sigma_mps2 = fresh.nodes[i].sigma_mps2;
   }
   config_.recorder = fresh.recorder;
+  setup_.apply_reload(config_);
 }
 
 }  // namespace rimu::daemon

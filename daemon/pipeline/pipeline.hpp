@@ -16,6 +16,7 @@
 
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/pipeline/latency_histogram.hpp"
+#include "daemon/pipeline/setup_check.hpp"
 #include "drivers/alignment/epoch_aligner.hpp"
 #include "drivers/alignment/saturating_time.hpp"
 #include "drivers/can_frame.hpp"
@@ -45,6 +46,7 @@ struct EpochReport {
 class Pipeline {
  public:
   using EpochListener = std::function<void(const EpochReport&)>;
+  using SetupListener = std::function<void(const SetupWarning&)>;
 
   // Throws ConfigError (line 0, naming the layer's key) when a layer refuses the
   // configuration; DaemonConfig from the loader has passed those checks already.
@@ -54,6 +56,9 @@ class Pipeline {
   Pipeline& operator=(const Pipeline&) = delete;
 
   void set_epoch_listener(EpochListener listener) { on_epoch_ = std::move(listener); }
+  // Called once for each setup warning when it is first raised (the daemon logs it); the
+  // configuration's own are raised by the first check.
+  void set_setup_listener(SetupListener listener) { on_setup_ = std::move(listener); }
 
   // The FrameSource with index i is config.sources[i]; the pipeline reads its status and
   // counters for HEALTH and STATS. Non-owning.
@@ -73,6 +78,10 @@ class Pipeline {
   // The host time at which the next epoch falls due even if no frame arrives (its latency
   // budget runs out); nullopt before the first sample.
   std::optional<std::int64_t> next_deadline_ns() const;
+
+  // Judges the setup now (receive() does, once a second of frame time; a replay at its end).
+  void check_setup(std::int64_t now_host_ns);
+  const SetupCheck& setup() const { return setup_; }
 
   // Clears the latched fault of a sensor (1-based). The message says what changed, or why not.
   bool reset_sensor(int sensor_1based, std::string& message);
@@ -125,6 +134,10 @@ class Pipeline {
   std::vector<SourceView> sources_;
   std::array<fdi::SensorReading, fdi::kMaxSensors> readings_{};
   EpochListener on_epoch_;
+  SetupCheck setup_;
+  SetupListener on_setup_;
+  bool setup_announced_ = false;      // the configuration's hints went to the listener
+  std::uint64_t setup_revision_ = 0;  // at the previous epoch: a new warning is a health change
   std::uint64_t epochs_ = 0;
   std::uint64_t changes_ = 0;
   std::vector<BusLevel> last_bus_levels_;  // per source, at the previous epoch

@@ -28,6 +28,17 @@ target_compile_definitions(daemon_test PRIVATE
   RIMUD_CATALOG="${PROJECT_SOURCE_DIR}/systemd/rimud.catalog")
 add_dependencies(daemon_test rimud)
 
+# The setup check (issue 18 item 3): SetupCheck on frames made here, the unit hints, and the
+# issue's setup mistakes end to end on rimu-sim logs replayed by the real binary.
+rimud_add_gtest(daemon_setup_test
+  SOURCES setup_check_test.cpp setup_replay_test.cpp
+  LIBS rimu_daemon_config rimu_daemon_pipeline rimu_daemon_test_support rimu_transport
+  LABELS daemon)
+target_compile_definitions(daemon_setup_test PRIVATE
+  RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMU_SIM_BINARY="$<TARGET_FILE:rimu-sim>"
+  RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log")
+add_dependencies(daemon_setup_test rimud rimu-sim)
+
 # End to end through `rimud --replay`: one check per scenario of rimu-sim's library, each
 # requiring the fixture that generates its log and truth (tests/scenarios/).
 include(${PROJECT_SOURCE_DIR}/tests/scenarios/scenarios.cmake)

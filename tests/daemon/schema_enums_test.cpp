@@ -61,6 +61,7 @@ TEST(SchemaEnums, MatchTheNamesTheCodePrints) {
   EXPECT_EQ(schema_enum("bus_level"), printed_names<daemon::BusLevel>());
   EXPECT_EQ(schema_enum("source_state"), printed_names<drivers::SourceState>());
   EXPECT_EQ(schema_enum("source_kind"), printed_names<daemon::SourceKind>());
+  EXPECT_EQ(schema_enum("setup_warning_code"), printed_names<daemon::SetupCode>());
 }
 
 TEST(SchemaEnums, MessageClassesAreTheProtocolsClasses) {
