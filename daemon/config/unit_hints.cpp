@@ -40,14 +40,16 @@ void check_sigma(const std::string& key, const std::string& label, double sigma,
     out.push_back(UnitHint{key,
                            label + " = " + number(sigma) + " m/s^2 is " + number(sigma / kStandardGravity_mps2) +
                                " g of white noise per sample, far more than any MEMS accelerometer's; if it was meant "
-                               "in mg, set " + number(from_mg),
+                               "in mg, set " +
+                               number(from_mg),
                            number(from_mg)});
   } else if (sigma < kMinPlausibleSigma_mps2) {
     const double from_g = sigma * kStandardGravity_mps2;
     out.push_back(UnitHint{key,
                            label + " = " + number(sigma) +
                                " m/s^2 is below what a MEMS accelerometer reaches (parity will flag healthy nodes); "
-                               "if it was meant in g, set " + number(from_g),
+                               "if it was meant in g, set " +
+                               number(from_g),
                            number(from_g)});
   }
 }
@@ -58,7 +60,8 @@ void check_rate(const DaemonConfig& c, std::vector<UnitHint>& out) {
   out.push_back(UnitHint{"imu.sample_rate_hz",
                          "imu.sample_rate_hz = " + number(c.sample_rate_hz) +
                              " Hz is slower than any sensor node samples (protocol.md: 100 Hz by default, up to 1 "
-                             "kHz); if it was meant in kHz, set " + number(from_khz),
+                             "kHz); if it was meant in kHz, set " +
+                             number(from_khz),
                          number(from_khz)});
 }
 

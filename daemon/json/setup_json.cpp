@@ -31,13 +31,13 @@ json rate_or_null(const SetupCheck& c, std::uint32_t id) {
 json setup_warnings_json(const Pipeline& p) {
   json out = json::array();
   for (const SetupWarning& w : p.setup().warnings()) {
-    out.push_back(json{{"code", to_string(w.code)},
-                       {"message", w.message},
-                       {"key", text_or_null(w.key)},
-                       {"suggestion", text_or_null(w.suggestion)},
-                       {"nodes", w.nodes},
-                       {"since", w.since_ns == 0 ? json(nullptr)
-                                                 : json(replay::iso_time_string(p.wall_time_ns(w.since_ns)))}});
+    out.push_back(
+        json{{"code", to_string(w.code)},
+             {"message", w.message},
+             {"key", text_or_null(w.key)},
+             {"suggestion", text_or_null(w.suggestion)},
+             {"nodes", w.nodes},
+             {"since", w.since_ns == 0 ? json(nullptr) : json(replay::iso_time_string(p.wall_time_ns(w.since_ns)))}});
   }
   return out;
 }

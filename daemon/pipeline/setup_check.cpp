@@ -83,8 +83,7 @@ const char* to_string(SetupCode code) {
   return "unknown";
 }
 
-SetupCheck::SetupCheck(const DaemonConfig& config)
-    : config_(config), traffic_(drivers::NodeIdMap::kMaxStandardId + 1) {
+SetupCheck::SetupCheck(const DaemonConfig& config) : config_(config), traffic_(drivers::NodeIdMap::kMaxStandardId + 1) {
   take_noise();
   for (const NodeConfig& n : config_.nodes) {
     if (n.can_id <= drivers::NodeIdMap::kMaxStandardId) node_of_id_[n.can_id] = static_cast<std::uint8_t>(n.id);
@@ -185,7 +184,8 @@ void SetupCheck::close_parity_window() {
 
 bool SetupCheck::looks_like_node(std::uint32_t can_id) const {
   const IdTraffic& t = traffic_.at(can_id);
-  return t.frames >= kMinFrames && static_cast<double>(t.in_sequence) >= kMinInSequence * static_cast<double>(t.frames - 1);
+  return t.frames >= kMinFrames &&
+         static_cast<double>(t.in_sequence) >= kMinInSequence * static_cast<double>(t.frames - 1);
 }
 
 std::optional<double> SetupCheck::measured_rate_hz(std::uint32_t can_id) const {
@@ -347,8 +347,8 @@ void SetupCheck::judge_parity(std::vector<SetupWarning>& out) const {
               "), linear interpolation): " +
               (large ? "if the nodes are healthy and the geometry right" : "unless the nodes are quieter than that") +
               ", their noise is about " +
-              (uniform ? measured + " m/s^2, not " + number(config_.sigma_mps2, 3) + ": set [noise] sigma_mps2 = " +
-                             measured + "?"
+              (uniform ? measured + " m/s^2, not " + number(config_.sigma_mps2, 3) +
+                             ": set [noise] sigma_mps2 = " + measured + "?"
                        : number(scale, 2) + " times the configured sigmas: scale each sigma_mps2 by it?");
   if (!large) w.message += " (a sigma that large hides faults of several times the real noise)";
   out.push_back(std::move(w));
@@ -369,7 +369,8 @@ std::size_t SetupCheck::evaluate(std::int64_t now_ns) {
   // Known ones first, in their order, keeping when they were raised; then the new ones.
   std::vector<SetupWarning> next;
   for (const SetupWarning& old : warnings_) {
-    const auto it = std::find_if(fresh.begin(), fresh.end(), [&](const SetupWarning& w) { return same_identity(w, old); });
+    const auto it =
+        std::find_if(fresh.begin(), fresh.end(), [&](const SetupWarning& w) { return same_identity(w, old); });
     if (it == fresh.end()) continue;
     it->since_ns = old.since_ns;
     next.push_back(std::move(*it));

@@ -30,23 +30,23 @@ namespace rimu::daemon {
 
 // The `code` of a warning (schema/enums.schema.json, setup_warning_code).
 enum class SetupCode : std::uint8_t {
-  config_unit,          // a setting that loads but looks typed in the wrong unit
-  unknown_node_ids,     // node-like frames on identifiers no configured node has
-  node_not_configured,  // node-like frames right after the configured nodes' identifiers
-  node_never_heard,     // a configured node sent nothing within the grace time
-  sample_rate_mismatch, // the nodes' measured rate is not imu.sample_rate_hz
-  parity_too_large,     // healthy-looking parity far above chi-square for the configured sigma
-  parity_too_small,     // ... far below it: the configured sigma hides faults
+  config_unit,           // a setting that loads but looks typed in the wrong unit
+  unknown_node_ids,      // node-like frames on identifiers no configured node has
+  node_not_configured,   // node-like frames right after the configured nodes' identifiers
+  node_never_heard,      // a configured node sent nothing within the grace time
+  sample_rate_mismatch,  // the nodes' measured rate is not imu.sample_rate_hz
+  parity_too_large,      // healthy-looking parity far above chi-square for the configured sigma
+  parity_too_small,      // ... far below it: the configured sigma hides faults
 };
 const char* to_string(SetupCode code);
 
 struct SetupWarning {
   SetupCode code = SetupCode::config_unit;
-  std::string subject;     // what it is about within its code (not emitted; identifies it)
-  std::string message;     // one line for a person, with the fix when there is one
-  std::string key;         // the configuration key to change; empty when none
-  std::string suggestion;  // the value to give it; empty when there is no guess
-  std::vector<int> nodes;  // node numbers concerned (for nodes not configured: the numbers they would have)
+  std::string subject;        // what it is about within its code (not emitted; identifies it)
+  std::string message;        // one line for a person, with the fix when there is one
+  std::string key;            // the configuration key to change; empty when none
+  std::string suggestion;     // the value to give it; empty when there is no guess
+  std::vector<int> nodes;     // node numbers concerned (for nodes not configured: the numbers they would have)
   std::int64_t since_ns = 0;  // frame time it was first raised; 0: at configuration load
 };
 
@@ -67,10 +67,10 @@ class SetupCheck {
   // nodes after kGrace_ns (a node may boot a few seconds after the bus is up).
   static constexpr std::int64_t kSettle_ns = 2'000'000'000;
   static constexpr std::int64_t kGrace_ns = 5'000'000'000;
-  static constexpr std::uint64_t kMinFrames = 100;     // per identifier, before it looks like a node
-  static constexpr double kMinInSequence = 0.9;        // fraction of frames in counter sequence
-  static constexpr std::uint64_t kMinTimedPairs = 100; // before a rate is measured
-  static constexpr double kRateTolerance = 0.05;       // |measured / configured - 1| beyond this is a mismatch
+  static constexpr std::uint64_t kMinFrames = 100;      // per identifier, before it looks like a node
+  static constexpr double kMinInSequence = 0.9;         // fraction of frames in counter sequence
+  static constexpr std::uint64_t kMinTimedPairs = 100;  // before a rate is measured
+  static constexpr double kRateTolerance = 0.05;        // |measured / configured - 1| beyond this is a mismatch
   // Parity: of all the configured nodes, not the engine's (after false isolations, which a
   // sigma too small causes within 100 ms, the engine's parity is of the sensors left, a
   // subset picked for their small residuals); over the first kParityWindow_ns of epochs
@@ -135,9 +135,9 @@ class SetupCheck {
 
   DaemonConfig config_;
   double reference_sigma_mps2_ = 0.0;
-  fdi::SensorVector whitening_;                // sigma_ref / sigma_k
+  fdi::SensorVector whitening_;              // sigma_ref / sigma_k
   std::optional<fdi::ParityMatrix> parity_;  // of the whitened axes; none for a geometry FDI refuses
-  bool default_ids_ = true;  // every node at base + k
+  bool default_ids_ = true;                  // every node at base + k
   std::array<std::uint8_t, drivers::NodeIdMap::kMaxStandardId + 1> node_of_id_{};  // 0: no node
   std::vector<IdTraffic> traffic_;  // by identifier, sized once (100 kB: not on the stack)
   std::vector<SetupWarning> config_hints_;

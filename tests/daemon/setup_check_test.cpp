@@ -182,8 +182,9 @@ TEST(SetupCheck, TheLastConfiguredNodeNeverHeardSuggestsTheNodeCount) {
   EXPECT_EQ(w->nodes, std::vector<int>{7});
   EXPECT_EQ(w->key, "imu.node_count");
   EXPECT_EQ(w->suggestion, "6");
-  EXPECT_EQ(w->message,
-            "node 7 (0x107) sent nothing in 5 s while nodes 1-6 did: if the IMU has 6 nodes, set [imu] node_count = 6?");
+  EXPECT_EQ(
+      w->message,
+      "node 7 (0x107) sent nothing in 5 s while nodes 1-6 did: if the IMU has 6 nodes, set [imu] node_count = 6?");
 }
 
 TEST(SetupCheck, ASilentNodeInTheMiddleHasNoCountToSuggest) {
@@ -337,7 +338,9 @@ TEST(SetupCheck, TheConfigurationsUnitHintsAreWarningsFromTheStart) {
   EXPECT_EQ(check.warnings().size(), 1U) << all_messages(check);
 }
 
-std::vector<rimu::daemon::UnitHint> hints_of(const std::string& toml) { return rimu::daemon::unit_hints(config_of(toml)); }
+std::vector<rimu::daemon::UnitHint> hints_of(const std::string& toml) {
+  return rimu::daemon::unit_hints(config_of(toml));
+}
 
 TEST(UnitHints, ALatencyBudgetUnderOneSamplePeriodIsMilliseconds) {
   const auto h = hints_of("[imu]\nsample_rate_hz = 1000\n[alignment]\nlatency_budget_us = 20\n");

@@ -34,7 +34,8 @@ std::string scenario(const std::string& scenario_keys, double sigma = 0.01) {
 std::string simulate(const std::string& name, const std::string& scenario_text) {
   const std::string dir = make_temp_dir(name);
   write_file(dir + "/scenario.toml", scenario_text);
-  const rimu::test::ProcessResult sim = run_process({RIMU_SIM_BINARY, dir + "/scenario.toml", "-o", dir + "/flight.log"});
+  const rimu::test::ProcessResult sim =
+      run_process({RIMU_SIM_BINARY, dir + "/scenario.toml", "-o", dir + "/flight.log"});
   EXPECT_EQ(sim.exit_status, 0) << sim.err;
   return dir + "/flight.log";
 }
