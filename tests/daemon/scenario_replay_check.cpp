@@ -103,6 +103,15 @@ TEST(ScenarioReplay, FinalStateMatchesTruth) {
   }
 }
 
+// Each scenario is replayed with the configuration its truth implies: the setup check
+// (docs/daemon.md, "Setup check") must find nothing wrong with it, faults, dropouts, junk
+// traffic and motion included.
+TEST(ScenarioReplay, ARightSetupHasNoSetupWarnings) {
+  const Replay& r = replay();
+  ASSERT_FALSE(r.lines.empty());
+  EXPECT_EQ(r.lines.back().at("warnings"), nlohmann::json::array()) << r.process.err;
+}
+
 TEST(ScenarioReplay, IsolationTimesWithinTargets) {
   const Replay& r = replay();
   for (const json& node : r.truth["nodes"]) {
