@@ -4,7 +4,8 @@
 //   -> HealthEngine -> the epoch listener (socket, journal, replay output).
 // It owns no I/O and reads no clock: frames come with their receive time and advance() is
 // told what time it is, so a replay of a log runs exactly as the live daemon ran. Nothing
-// allocates per frame or per epoch.
+// allocates per frame or per epoch (the setup check judges once a second of frame time, and
+// that builds its messages).
 
 #include <array>
 #include <cstdint>
