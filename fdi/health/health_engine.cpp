@@ -30,6 +30,33 @@ FdiCapability capability_for(int in_use) {
   return FdiCapability::none;
 }
 
+// `settling` only where the settling sensors are all that keeps the capability down: a start
+// or a node's reboot is not a loss of redundancy.
+FdiCapability capability_for(int in_use, int settling) {
+  const FdiCapability now = capability_for(in_use);
+  return settling > 0 && capability_for(in_use + settling) != now ? FdiCapability::settling : now;
+}
+
+// Belief in a decision from its log-likelihood margin over the next explanation: the odds are
+// exp(margin / 2), so the belief is 1 - exp(-margin / 2) (the sequential detector's own form).
+double belief_from_margin(double margin) { return std::isinf(margin) ? 1.0 : 1.0 - std::exp(-0.5 * margin); }
+
+// How likely healthy data is to name a sensor in k of the last n epochs, each naming at most
+// at the core's false-alarm probability: C(n, k) p^k bounds it, and the belief is the rest.
+double persistence_belief(int k, int n, double false_alarm_probability) {
+  double ways = 1.0;
+  for (int i = 0; i < k; ++i) ways = ways * (n - i) / (i + 1);
+  return std::clamp(1.0 - ways * std::pow(false_alarm_probability, k), 0.0, 1.0);
+}
+
+IsolationClass isolation_class(DetectorKind detector, FaultClass kind) {
+  if (detector == DetectorKind::sequential)
+    return kind == FaultClass::fault2 ? IsolationClass::sequential_pair : IsolationClass::sequential_single;
+  if (kind == FaultClass::fault2) return IsolationClass::fault2;
+  if (kind == FaultClass::fault3) return IsolationClass::fault3;
+  return IsolationClass::fault1;
+}
+
 HealthReason invalid_reason(std::uint8_t flags) {
   if (flags & kReadingNoMeasurement) return HealthReason::no_measurement;
   if (flags & kReadingSelfTestFailed) return HealthReason::node_self_test_failed;
@@ -41,7 +68,7 @@ HealthReason invalid_reason(std::uint8_t flags) {
 EpsaSettings core_settings(const HealthEngineSettings& s) {
   EpsaSettings core = s.epsa;
   // The sequential detector needs the core's residuals and groups, not its DSD.
-  core.method = s.detector == DetectorKind::modified_epsa ? Method::modified_epsa : Method::epsa;
+  core.method = parity_method_of(s.detector);
   return core;
 }
 
@@ -88,13 +115,14 @@ struct HealthEngine::State {
     status.sensor_count = n;
   }
 
-  void latch(int k, HealthReason reason, double estimate, std::int64_t time_ns) {
+  // `confidence` is the belief of the isolating decision; it stays with the latch.
+  void latch(int k, HealthReason reason, double estimate, double confidence, std::int64_t time_ns) {
     SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
     h.state = SensorState::faulty;
     h.reason = reason;
     h.since_ns = time_ns;
     h.fault_estimate_mps2 = estimate;
-    h.confidence = 0.0;
+    h.confidence = confidence;
     ++h.isolations;
     ++status.isolations_total;
     status.isolated_this_epoch = status.isolated_this_epoch.with(k);
@@ -144,6 +172,7 @@ struct HealthEngine::State {
   struct LoneBias {
     int sensor = -1;
     double bias_mps2 = 0.0;
+    double confidence = 0.0;  // that it is this sensor's bias, not the next best one's
   };
 
   // A tracked bias past the bound is a fault: of the sensor a lone bias explains best (for a
@@ -156,16 +185,21 @@ struct HealthEngine::State {
     if (!beyond || !invert_gram(sensors, inverse)) return std::nullopt;
     LoneBias worst;
     double worst_score = -1.0;
+    double runner_up_score = 0.0;
     for (int k : sensors) {
       const auto i = static_cast<std::size_t>(k);
       const double own = 1.0 - weight[i] * axes[i].dot(inverse.times(axes[i]));  // 1 - leverage
       const double b = bias.estimate_mps2(k);
       const double score = own > 1e-9 ? weight[i] * b * b / own : 0.0;
       if (score > worst_score) {
+        runner_up_score = std::max(runner_up_score, worst_score);
         worst_score = score;
         worst.sensor = k;
+      } else {
+        runner_up_score = std::max(runner_up_score, score);
       }
     }
+    worst.confidence = bias_drift_belief(worst_score - runner_up_score);
     // Column `worst` of the residual projector: the residual pattern of a unit bias on it.
     const auto w = static_cast<std::size_t>(worst.sensor);
     const Eigen::Vector3d spread = weight[w] * inverse.times(axes[w]);
@@ -177,6 +211,13 @@ struct HealthEngine::State {
     worst.bias_mps2 = bias.estimate_mps2(worst.sensor) / pattern[w];
     bias.remove(std::span<const double>(pattern.data(), static_cast<std::size_t>(n)), sensors, worst.bias_mps2);
     return worst;
+  }
+
+  // The tracked biases average the residual over about 2 tau epochs, so a score difference in
+  // reference-variance units, times 2 tau, is the log-likelihood margin of the lone-bias fit.
+  double bias_drift_belief(double score_margin) const {
+    const double epochs = 2.0 * settings.bias_time_constant_epochs;
+    return belief_from_margin(std::max(0.0, score_margin) * epochs / reference_variance);
   }
 
   // Weighted least squares over the sensors finally in use this epoch.
@@ -210,6 +251,8 @@ struct HealthEngine::State {
     epoch.detected = false;
     epoch.not_isolable = false;
     epoch.trust.fill(1.0);
+    epoch.belief = 1.0;
+    epoch.settling = 0;
     epoch.drift.reset();
     for (int k = 0; k < n; ++k) {
       const SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
@@ -237,10 +280,17 @@ struct HealthEngine::State {
         case ReadingStatus::stale: ++h.epochs_stale; break;
         case ReadingStatus::invalid: ++h.epochs_invalid; break;
         case ReadingStatus::missing: ++h.epochs_missing; break;
-        case ReadingStatus::fresh: break;
+        case ReadingStatus::fresh:
+        case ReadingStatus::settling: break;
       }
       if (h.state == SensorState::faulty) {
         if (fresh) track_fault_estimate(k);
+        continue;
+      }
+      if (r.status == ReadingStatus::settling) {
+        enter(h, SensorState::settling, HealthReason::clock_settling, time_ns);
+        flat_count[i] = 0;
+        ++epoch.settling;
         continue;
       }
       if (r.status == ReadingStatus::stale) {
@@ -256,12 +306,16 @@ struct HealthEngine::State {
         enter(h, SensorState::invalid, HealthReason::non_finite, time_ns);
         continue;
       }
-      if (r.status == ReadingStatus::missing) continue;  // keeps its state: nothing to say this epoch
-      if (h.state == SensorState::stale || h.state == SensorState::invalid)
+      if (r.status == ReadingStatus::missing) {  // keeps its state: nothing to say this epoch
+        if (h.state == SensorState::settling) ++epoch.settling;
+        continue;
+      }
+      if (h.state == SensorState::stale || h.state == SensorState::invalid || h.state == SensorState::settling)
         enter(h, SensorState::ok, HealthReason::none, time_ns);
       if (flat_lined(k, r.value_mps2)) {
-        latch(k, HealthReason::flat_line, 0.0, time_ns);
-        status.last_fault_class = FaultClass::fault1;
+        // Identical values for this many epochs are not noise: no doubt left to weigh.
+        latch(k, HealthReason::flat_line, 0.0, 1.0, time_ns);
+        status.last_isolation = IsolationClass::flat_line;
         continue;
       }
       epoch.candidates = epoch.candidates.with(k);
@@ -306,6 +360,7 @@ struct HealthEngine::State {
     epoch.kind = d.kind;
     epoch.not_isolable = d.not_isolable;
     epoch.estimates = d.fault_estimate_mps2;
+    epoch.belief = d.confidence;
     // A sensor that no parity relation among the candidates involves has evidence 0/0: FDI
     // cannot check it, so it earns no confidence (and NaN would pass std::clamp).
     for (int k : epoch.candidates) {
@@ -325,6 +380,7 @@ struct HealthEngine::State {
     epoch.detected = c.fault_class != FaultClass::none;
     epoch.not_isolable = c.fault_class == FaultClass::not_isolable;
     epoch.estimates = c.fault_estimate_mps2;
+    epoch.belief = persistence_belief(settings.persistence_k, settings.persistence_n, settings.epsa.false_alarm_probability);
     for (int k : epoch.candidates) {
       epoch.trust[static_cast<std::size_t>(k)] =
           1.0 - static_cast<double>(persistence_count[static_cast<std::size_t>(k)]) / settings.persistence_k;
@@ -356,30 +412,33 @@ struct HealthEngine::State {
   // A bias drift, else the detector's isolation, is latched and leaves the candidates.
   void latch_isolated(std::int64_t time_ns) {
     if (epoch.drift) {
-      latch(epoch.drift->sensor, HealthReason::bias_drift, epoch.drift->bias_mps2, time_ns);
-      status.last_fault_class = FaultClass::fault1;
+      latch(epoch.drift->sensor, HealthReason::bias_drift, epoch.drift->bias_mps2, epoch.drift->confidence, time_ns);
+      status.last_isolation = IsolationClass::bias_drift;
       epoch.candidates = epoch.candidates.without(epoch.drift->sensor);
     } else if (!epoch.isolate.empty()) {
       const HealthReason reason = epoch.isolate.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
-      for (int k : epoch.isolate) latch(k, reason, epoch.estimates[static_cast<std::size_t>(k)], time_ns);
-      status.last_fault_class = epoch.kind;
+      for (int k : epoch.isolate) latch(k, reason, epoch.estimates[static_cast<std::size_t>(k)], epoch.belief, time_ns);
+      status.last_isolation = isolation_class(settings.detector, epoch.kind);
       epoch.candidates = epoch.candidates.without(epoch.isolate);
     }
   }
 
   // The candidates left are the sensors in use: their state, confidence and what FDI can do.
+  // A suspect's reason is the hypothesis the evidence points at: one sensor or a pair.
   void publish_in_use(std::int64_t time_ns) {
     const SensorSet in_use = epoch.candidates;
     status.in_use = in_use;
-    status.capability = capability_for(in_use.size());
+    status.capability = capability_for(in_use.size(), epoch.settling);
     status.fault_present_not_isolable = epoch.not_isolable;
+    const SensorSet suspected = epoch.suspects & in_use;
+    const HealthReason suspected_as = suspected.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
     for (int k : in_use) {
       const auto i = static_cast<std::size_t>(k);
       SensorHealth& h = status.sensors[i];
       h.in_use = true;
       ++h.epochs_in_use;
-      if (epoch.suspects.contains(k)) {
-        enter(h, SensorState::suspect, HealthReason::none, time_ns);
+      if (suspected.contains(k)) {
+        enter(h, SensorState::suspect, suspected_as, time_ns);
         ++h.epochs_suspect;
       } else {
         enter(h, SensorState::ok, HealthReason::none, time_ns);
@@ -389,8 +448,8 @@ struct HealthEngine::State {
     for (int k = 0; k < n; ++k) {
       SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
       h.bias_estimate_mps2 = bias.estimate_mps2(k);
-      if (h.state == SensorState::faulty || h.state == SensorState::stale || h.state == SensorState::invalid)
-        h.confidence = 0.0;
+      if (h.state == SensorState::stale || h.state == SensorState::invalid) h.confidence = 1.0;
+      if (h.state == SensorState::settling) h.confidence = 0.0;
     }
   }
 
@@ -462,6 +521,8 @@ struct HealthEngine::State {
     bool not_isolable = false;
     std::array<double, kMaxSensors> estimates{};  // fault magnitude of each isolated sensor
     std::array<double, kMaxSensors> trust{};      // confidence of each candidate
+    double belief = 1.0;                          // confidence of this epoch's isolation
+    int settling = 0;                             // sensors settling this epoch
     std::optional<LoneBias> drift;
   } epoch;
 };
@@ -534,7 +595,7 @@ bool HealthEngine::carry_over(const HealthStatus& previous) {
   s.status.time_ns = previous.time_ns;
   s.status.epoch = previous.epoch;
   s.status.isolations_total = previous.isolations_total;
-  s.status.last_fault_class = previous.last_fault_class;
+  s.status.last_isolation = previous.last_isolation;
   s.status.in_use = previous.in_use;
   s.status.capability = previous.capability;
   s.status.fault_present_not_isolable = previous.fault_present_not_isolable;

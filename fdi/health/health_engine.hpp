@@ -23,6 +23,7 @@ enum class ReadingStatus : std::uint8_t {
   missing,  // no value this epoch (late or lost), but the sensor is not stale
   stale,    // no data for longer than the stale timeout
   invalid,  // the node flagged the sample (see node_flags / no_measurement)
+  settling,  // the node sends, but its timing is not trusted yet (clock model settling)
 };
 
 // Same bit values as the node protocol's byte 7 bits 4-6, shifted down (drivers' NodeStatusFlag).

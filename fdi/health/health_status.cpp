@@ -9,6 +9,7 @@ std::string_view to_string(SensorState s) {
     case SensorState::faulty: return "faulty";
     case SensorState::stale: return "stale";
     case SensorState::invalid: return "invalid";
+    case SensorState::settling: return "settling";
   }
   return "unknown";
 }
@@ -26,6 +27,8 @@ std::string_view to_string(HealthReason r) {
     case HealthReason::node_over_temperature: return "node_over_temperature";
     case HealthReason::non_finite: return "non_finite";
     case HealthReason::bias_drift: return "bias_drift";
+    case HealthReason::not_judged: return "not_judged";
+    case HealthReason::clock_settling: return "clock_settling";
   }
   return "unknown";
 }
@@ -36,6 +39,7 @@ std::string_view to_string(FdiCapability c) {
     case FdiCapability::single_only: return "single_only";
     case FdiCapability::detection_only: return "detection_only";
     case FdiCapability::none: return "none";
+    case FdiCapability::settling: return "settling";
   }
   return "unknown";
 }
@@ -47,6 +51,24 @@ std::string_view to_string(DetectorKind k) {
     case DetectorKind::sequential: return "sequential";
   }
   return "unknown";
+}
+
+std::string_view to_string(IsolationClass c) {
+  switch (c) {
+    case IsolationClass::none: return "none";
+    case IsolationClass::fault1: return "fault1";
+    case IsolationClass::fault2: return "fault2";
+    case IsolationClass::fault3: return "fault3";
+    case IsolationClass::sequential_single: return "sequential_single";
+    case IsolationClass::sequential_pair: return "sequential_pair";
+    case IsolationClass::bias_drift: return "bias_drift";
+    case IsolationClass::flat_line: return "flat_line";
+  }
+  return "unknown";
+}
+
+Method parity_method_of(DetectorKind k) {
+  return k == DetectorKind::modified_epsa ? Method::modified_epsa : Method::epsa;
 }
 
 bool parse_detector_kind(std::string_view name, DetectorKind& out) {

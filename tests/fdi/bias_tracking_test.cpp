@@ -155,6 +155,10 @@ TEST(BiasTracking, ADriftPastTheBoundBecomesAFaultOfItsOwn) {
   EXPECT_GT(seconds, 680.0) << "within the bound the drift is a bias, not a fault";
   EXPECT_LT(seconds, 780.0);
   EXPECT_NEAR(rig.sensor(1).fault_estimate_mps2, rig.bias[1], 0.003) << "the lone bias it implies";
+  // Its own kind of decision (not EPSA's fault1), and a confident one: a lone bias on sensor 2
+  // explains the tracked biases far better than one on any other sensor.
+  EXPECT_EQ(rig.engine().status().last_isolation, IsolationClass::bias_drift);
+  EXPECT_GT(rig.sensor(1).confidence, 0.99);
   EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{}.with(1));
   // Its pattern left the others' estimates: what they carried of it was its, not theirs.
   for (int k : {0, 2, 3, 4, 5, 6}) EXPECT_LT(std::abs(rig.sensor(k).bias_estimate_mps2), 0.002) << "sensor " << k + 1;

@@ -40,7 +40,7 @@ TEST(HealthEngine, StaleSensorIsExcludedNotBlamedAndRecovers) {
   EXPECT_EQ(rig.sensor(2).state, SensorState::stale);
   EXPECT_EQ(rig.sensor(2).reason, HealthReason::no_data);
   EXPECT_EQ(rig.sensor(2).since_ns, rig.time_ns());
-  EXPECT_EQ(rig.sensor(2).confidence, 0.0);
+  EXPECT_EQ(rig.sensor(2).confidence, 1.0) << "stale is observed, not inferred";
   EXPECT_FALSE(s.in_use.contains(2));
   EXPECT_EQ(s.capability, FdiCapability::single_and_double);  // six left
   rig.run(100);
