@@ -52,8 +52,10 @@ fdi::SensorReading reading_of(const NodeEpoch& n) {
       // Until a node's clock model has settled (2 s after start or a reboot) its samples'
       // instants are uncertain by more than the interpolation can afford: at 1 kHz under
       // motion that was enough for parity to isolate a healthy node in the first epochs.
-      // Such a value is missing for FDI, not wrong.
-      if (!n.has_value || (n.flags & drivers::alignment::kEpochClockSettling) != 0) {
+      // Such a value is not judged by FDI (the sensor is settling), not wrong.
+      if ((n.flags & drivers::alignment::kEpochClockSettling) != 0) {
+        r.status = fdi::ReadingStatus::settling;
+      } else if (!n.has_value) {
         r.status = fdi::ReadingStatus::missing;
       } else {
         r.status = fdi::ReadingStatus::fresh;
@@ -62,7 +64,11 @@ fdi::SensorReading reading_of(const NodeEpoch& n) {
       }
       break;
     case NodeEpochState::kMissing: r.status = fdi::ReadingStatus::missing; break;
-    case NodeEpochState::kStale: r.status = fdi::ReadingStatus::stale; break;
+    case NodeEpochState::kStale:
+      // Frames arrive but no clock model maps them to epochs yet: settling, not stale.
+      r.status = (n.flags & drivers::alignment::kEpochClockSettling) != 0 ? fdi::ReadingStatus::settling
+                                                                          : fdi::ReadingStatus::stale;
+      break;
     case NodeEpochState::kInvalid: r.status = fdi::ReadingStatus::invalid; break;
   }
   return r;

@@ -22,10 +22,12 @@ enum NodeEpochFlag : std::uint8_t {
   kEpochSaturated = kNodeSaturated,
   kEpochSelfTestFailed = kNodeSelfTestFailed,
   kEpochOverTemperature = kNodeOverTemperature,
-  kEpochNoValue = 1U << 3,        // a bracketing sample had no valid measurement (INT32_MIN)
-  kEpochLate = 1U << 4,           // missing: the next sample had not arrived by the deadline
-  kEpochLostSamples = 1U << 5,    // missing: samples were lost between the bracketing ones
-  kEpochClockSettling = 1U << 6,  // the node's clock model is younger than its settle time
+  kEpochNoValue = 1U << 3,      // a bracketing sample had no valid measurement (INT32_MIN)
+  kEpochLate = 1U << 4,         // missing: the next sample had not arrived by the deadline
+  kEpochLostSamples = 1U << 5,  // missing: samples were lost between the bracketing ones
+  // The node's clock model is younger than its settle time; also on a stale epoch of a node whose
+  // samples are in but not yet fitted (start-up: settling, not silent).
+  kEpochClockSettling = 1U << 6,
 };
 
 inline constexpr std::uint8_t kEpochStatusFlags = kEpochSaturated | kEpochSelfTestFailed | kEpochOverTemperature;

@@ -156,8 +156,9 @@ bool EpochAligner::prepare_next_epoch(std::int64_t now_host_ns) {
 NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
   NodeEpoch out;
   const SampleHistory& h = track.history;
-  if (h.empty() || !track.clock.has_estimate()) return out;  // stale
+  if (h.empty()) return out;  // stale
   if (!track.clock.settled()) out.flags |= kEpochClockSettling;
+  if (!track.clock.has_estimate()) return out;  // stale, but samples are in: settling
 
   const NodeClock& clock = track.clock;
   const auto instant = [&](std::uint64_t pos) { return clock.host_time_ns(h.at(pos).node_time_us); };
@@ -180,7 +181,10 @@ NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
     out.specific_force_mps2 = left.specific_force_mps2;
   } else if (cursor == h.end()) {
     // Nothing after the epoch yet, and the deadline has passed.
-    if (saturating_sub(epoch_ns, left_ns) > stale_window_ns_) return out;  // stale
+    if (saturating_sub(epoch_ns, left_ns) > stale_window_ns_) {
+      out.flags = 0;  // stale: the node fell silent, whether or not its clock had settled
+      return out;
+    }
     out.state = NodeEpochState::kMissing;
     out.flags |= kEpochLate;
     return out;

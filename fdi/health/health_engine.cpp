@@ -380,7 +380,8 @@ struct HealthEngine::State {
     epoch.detected = c.fault_class != FaultClass::none;
     epoch.not_isolable = c.fault_class == FaultClass::not_isolable;
     epoch.estimates = c.fault_estimate_mps2;
-    epoch.belief = persistence_belief(settings.persistence_k, settings.persistence_n, settings.epsa.false_alarm_probability);
+    epoch.belief =
+        persistence_belief(settings.persistence_k, settings.persistence_n, settings.epsa.false_alarm_probability);
     for (int k : epoch.candidates) {
       epoch.trust[static_cast<std::size_t>(k)] =
           1.0 - static_cast<double>(persistence_count[static_cast<std::size_t>(k)]) / settings.persistence_k;

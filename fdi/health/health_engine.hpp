@@ -19,10 +19,10 @@ namespace rimu::fdi {
 
 // One sensor's input for one epoch, as the timestamp alignment delivers it.
 enum class ReadingStatus : std::uint8_t {
-  fresh,    // a value for this epoch
-  missing,  // no value this epoch (late or lost), but the sensor is not stale
-  stale,    // no data for longer than the stale timeout
-  invalid,  // the node flagged the sample (see node_flags / no_measurement)
+  fresh,     // a value for this epoch
+  missing,   // no value this epoch (late or lost), but the sensor is not stale
+  stale,     // no data for longer than the stale timeout
+  invalid,   // the node flagged the sample (see node_flags / no_measurement)
   settling,  // the node sends, but its timing is not trusted yet (clock model settling)
 };
 

@@ -98,7 +98,7 @@ struct SensorHealth {
   // the faulty one (from the isolating decision's margin over the next explanation); stale /
   // invalid, 1 (observed, not inferred); settling, 0 (no verdict yet). docs/protocol.md.
   double confidence = 0.0;
-  bool in_use = false;               // took part in this epoch's FDI
+  bool in_use = false;  // took part in this epoch's FDI
   std::uint64_t epochs_in_use = 0;
   std::uint64_t epochs_suspect = 0;
   std::uint64_t epochs_missing = 0;  // no value this epoch (late, lost) while not stale
@@ -119,7 +119,7 @@ struct HealthStatus {
   // A fault is detected but the sensors in use cannot say which (4 in use, or a double fault
   // with 5): the integrator must know the estimate is suspect.
   bool fault_present_not_isolable = false;
-  SensorSet isolated_this_epoch;                   // newly latched faulty this epoch
+  SensorSet isolated_this_epoch;                         // newly latched faulty this epoch
   IsolationClass last_isolation = IsolationClass::none;  // of the decision that isolated last
   std::uint64_t isolations_total = 0;
 
