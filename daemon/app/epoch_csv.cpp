@@ -22,7 +22,7 @@ EpochCsv::EpochCsv(const std::string& path, int sensor_count) : path_(path), sen
   if (file_ == nullptr) {
     throw std::runtime_error("cannot create the epoch CSV " + path + ": " + std::generic_category().message(errno));
   }
-  std::fprintf(file_, "# rimud epoch CSV; s<k>_state: 0 ok, 1 suspect, 2 faulty, 3 stale, 4 invalid\n");
+  std::fprintf(file_, "# rimud epoch CSV; s<k>_state: 0 ok, 1 suspect, 2 faulty, 3 stale, 4 invalid, 5 settling\n");
   std::fprintf(file_, "t_s,epoch,in_use,parity_d,parity_threshold,sequential_evidence");
   for (int k = 1; k <= sensor_count; ++k) {
     std::fprintf(file_, ",s%d_state,s%d_fault_mps2,s%d_bias_mps2,s%d_evidence", k, k, k, k);

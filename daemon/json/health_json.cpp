@@ -92,10 +92,10 @@ json health_object(const Pipeline& p) {
   json sensors = json::array();
   for (int k = 0; k < n; ++k) {
     const fdi::SensorHealth& s = h.sensors[static_cast<std::size_t>(k)];
-    if (!known) {
+    if (!known) {  // no epoch yet: not judged, as the engine's own first state
       sensors.push_back(json{{"id", k + 1},
-                             {"state", "stale"},
-                             {"reason", "no_data"},
+                             {"state", fdi::to_string(fdi::SensorState::settling)},
+                             {"reason", fdi::to_string(fdi::HealthReason::not_judged)},
                              {"since", nullptr},
                              {"fault_estimate", 0.0},
                              {"bias_estimate", 0.0},
@@ -127,12 +127,13 @@ json health_object(const Pipeline& p) {
       {protocol::kClassKey, protocol::kClassHealth},
       {"time", known ? json(replay::iso_time_string(p.wall_time_ns(h.time_ns))) : json(nullptr)},
       {"epoch", known ? h.epoch : 0},
-      {"method", fdi::to_string(p.config().fdi.detector)},
+      {"detector", fdi::to_string(p.config().fdi.detector)},
+      {"method", fdi::to_string(fdi::parity_method_of(p.config().fdi.detector))},
       {"sensors", std::move(sensors)},
       {"fault",
-       {{"capability", known ? fdi::to_string(h.capability) : "none"},
+       {{"capability", fdi::to_string(known ? h.capability : fdi::FdiCapability::settling)},
         {"not_isolable", h.fault_present_not_isolable},
-        {"last_class", fdi::to_string(h.last_fault_class)},
+        {"last_class", fdi::to_string(h.last_isolation)},
         {"isolated_now", std::move(isolated_now)},
         {"isolations", h.isolations_total}}},
       {"specific_force", std::move(force)},

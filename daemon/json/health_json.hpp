@@ -9,9 +9,9 @@
 
 namespace rimu::daemon {
 
-// {"class":"HEALTH","time":..., "epoch":N, "method":..., "sensors":[...], "fault":{...},
+// {"class":"HEALTH","time":..., "epoch":N, "detector":..., "method":..., "sensors":[...], "fault":{...},
 //  "specific_force":[x,y,z]|null, "bus":{...}}. Before the first epoch every sensor is
-// "stale"/"no_data" and time is null: nothing is known yet.
+// "settling"/"not_judged" (capability "settling") and time is null: nothing is judged yet.
 nlohmann::json health_object(const Pipeline& pipeline);
 
 // {"class":"STATS", "time":..., "epochs":..., "frames":{...}, "drops":{...}, "bus":[...],

@@ -54,7 +54,7 @@ constexpr std::array<MetricFamily, kFamilyCount> kFamilies{{
     {"rimud_fault_not_isolable", MetricType::gauge, "", "",
      "1 while a fault is detected that the sensors in use cannot locate."},
     {"rimud_sensor_state", MetricType::gauge, "", "sensor, node, state",
-     "1 for the sensor's health state (ok, suspect, faulty, stale, invalid), 0 for the others."},
+     "1 for the sensor's health state (ok, suspect, faulty, stale, invalid, settling), 0 for the others."},
     {"rimud_sensor_confidence", MetricType::gauge, "", "sensor, node",
      "How sure the engine is of the sensor's state, 0 to 1."},
     {"rimud_sensor_fault_estimate_meters_per_second_squared", MetricType::gauge, "meters_per_second_squared",
@@ -201,12 +201,12 @@ class PageWriter {
   std::string& out_;
 };
 
-constexpr std::array<fdi::SensorState, 5> kStates{fdi::SensorState::ok, fdi::SensorState::suspect,
-                                                  fdi::SensorState::faulty, fdi::SensorState::stale,
-                                                  fdi::SensorState::invalid};
-constexpr std::array<fdi::FdiCapability, 4> kCapabilities{fdi::FdiCapability::single_and_double,
-                                                          fdi::FdiCapability::single_only,
-                                                          fdi::FdiCapability::detection_only, fdi::FdiCapability::none};
+constexpr std::array<fdi::SensorState, 6> kStates{fdi::SensorState::ok,      fdi::SensorState::suspect,
+                                                  fdi::SensorState::faulty,  fdi::SensorState::stale,
+                                                  fdi::SensorState::invalid, fdi::SensorState::settling};
+constexpr std::array<fdi::FdiCapability, 5> kCapabilities{
+    fdi::FdiCapability::single_and_double, fdi::FdiCapability::single_only, fdi::FdiCapability::detection_only,
+    fdi::FdiCapability::none, fdi::FdiCapability::settling};
 constexpr std::array<BusLevel, 5> kBusLevels{BusLevel::ok, BusLevel::error_warning, BusLevel::error_passive,
                                              BusLevel::bus_off, BusLevel::down};
 
@@ -265,7 +265,7 @@ void render(const Pipeline& p, const BuildInfo& build, const EndpointCounters& e
   w.sample(Family::isolations, "_total", {}, h.isolations_total);
   w.family(Family::fdi_capability);
   // Before the first epoch nothing is known: no capability, as HEALTH says.
-  const fdi::FdiCapability capability = known ? h.capability : fdi::FdiCapability::none;
+  const fdi::FdiCapability capability = known ? h.capability : fdi::FdiCapability::settling;
   for (const fdi::FdiCapability c : kCapabilities) {
     w.sample(Family::fdi_capability, "", {{"capability", fdi::to_string(c)}}, c == capability);
   }
@@ -288,7 +288,7 @@ void render(const Pipeline& p, const BuildInfo& build, const EndpointCounters& e
     }
   };
   per_sensor(Family::sensor_state, [&](std::size_t i, Label s, Label nd) {
-    const fdi::SensorState state = known ? h.sensors[i].state : fdi::SensorState::stale;
+    const fdi::SensorState state = known ? h.sensors[i].state : fdi::SensorState::settling;
     for (const fdi::SensorState st : kStates) {
       w.sample(Family::sensor_state, "", {s, nd, {"state", fdi::to_string(st)}}, st == state);
     }

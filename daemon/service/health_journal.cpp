@@ -41,13 +41,15 @@ std::string_view journal_message_id(fdi::SensorState state) {
     case fdi::SensorState::faulty: return "ada6f6e9335143f58cf4fc0c5f6b32c6";
     case fdi::SensorState::stale: return "44ca101850934e74bbe6ee826838ac1b";
     case fdi::SensorState::invalid: return "0d4027f035c5453c953d459096b1bfdd";
+    case fdi::SensorState::settling: return "d869d44baaa748a59e21a460013f5d09";
   }
   return "00000000000000000000000000000000";
 }
 
 int journal_priority(fdi::SensorState state) {
   switch (state) {
-    case fdi::SensorState::ok: return LOG_INFO;
+    case fdi::SensorState::ok:
+    case fdi::SensorState::settling: return LOG_INFO;  // not judged yet: a start, not a failure
     case fdi::SensorState::suspect: return LOG_NOTICE;
     // Latched out of FDI until a reset: the hardware needs attention.
     case fdi::SensorState::faulty: return LOG_ERR;

@@ -42,15 +42,15 @@ class HealthJournal {
   explicit HealthJournal(std::vector<JournalNode> nodes, Sink sink = {});
 
   // One entry per sensor whose state or reason differs from the last one seen. Before the
-  // first, every sensor is what HEALTH says before data: stale, no_data.
+  // first, every sensor is what HEALTH says before data: settling, not_judged.
   void on_health(const fdi::HealthStatus& health);
 
   std::uint64_t entries_sent() const { return entries_; }
 
  private:
   struct Seen {
-    fdi::SensorState state = fdi::SensorState::stale;
-    fdi::HealthReason reason = fdi::HealthReason::no_data;
+    fdi::SensorState state = fdi::SensorState::settling;
+    fdi::HealthReason reason = fdi::HealthReason::not_judged;
   };
 
   std::vector<JournalNode> nodes_;

@@ -14,7 +14,7 @@ target_compile_definitions(rimu_daemon_test_support PRIVATE RIMUD_BINARY="$<TARG
 rimud_add_gtest(daemon_test
   SOURCES config_test.cpp strict_toml_test.cpp setting_keys_test.cpp recorder_test.cpp playback_pacer_test.cpp
           stderr_writer_test.cpp rimud_cli_test.cpp rimud_live_test.cpp schema_enums_test.cpp real_logs_test.cpp
-          health_journal_test.cpp config_reload_test.cpp
+          health_journal_test.cpp config_reload_test.cpp health_semantics_replay_test.cpp
   LIBS rimu_daemon_config rimu_strict_toml rimu_daemon_pipeline rimu_daemon_test_support rimu_candump
        rimu_transport rimu_replay rimu_service rimu_daemon_app
   LABELS daemon)
@@ -23,7 +23,7 @@ set(RIMU_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/real-data" CACHE PATH
     "the real-data folder of shared/ (candump/ logs the replay tests read)")
 target_compile_definitions(daemon_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMUD_SAMPLE_LOG="${PROJECT_SOURCE_DIR}/daemon/samples/sample.log"
-  RIMU_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema"
+  RIMU_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema" RIMU_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
   RIMU_REAL_DATA_DIR="${RIMU_REAL_DATA_DIR}"
   RIMUD_CATALOG="${PROJECT_SOURCE_DIR}/systemd/rimud.catalog")
 add_dependencies(daemon_test rimud)

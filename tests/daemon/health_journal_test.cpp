@@ -59,11 +59,8 @@ TEST(HealthJournalFields, FaultyTransitionCarriesEveryField) {
 }
 
 TEST(HealthJournalFields, PriorityAndIdFollowTheState) {
-  const std::map<SensorState, int> want{{SensorState::ok, 6},
-                                        {SensorState::suspect, 5},
-                                        {SensorState::faulty, 3},
-                                        {SensorState::stale, 4},
-                                        {SensorState::invalid, 4}};
+  const std::map<SensorState, int> want{{SensorState::ok, 6},    {SensorState::suspect, 5}, {SensorState::faulty, 3},
+                                        {SensorState::stale, 4}, {SensorState::invalid, 4}, {SensorState::settling, 6}};
   std::set<std::string> ids;
   for (const auto& [state, priority] : want) {
     EXPECT_EQ(journal_priority(state), priority) << fdi::to_string(state);
@@ -76,7 +73,9 @@ TEST(HealthJournalFields, PriorityAndIdFollowTheState) {
 }
 
 TEST(HealthJournalFields, OkMessageNamesNoReason) {
-  fdi::SensorHealth now;  // ok, none
+  fdi::SensorHealth now;
+  now.state = SensorState::ok;
+  now.reason = HealthReason::none;
   const auto m =
       as_map(transition_fields(7, JournalNode{0x107, "vcan0"}, SensorState::stale, HealthReason::no_data, now));
   EXPECT_EQ(m.at("MESSAGE"), "sensor 7 (node 0x107 on vcan0): ok, was stale (no_data)");
@@ -90,11 +89,17 @@ TEST(HealthJournal, OneEntryPerSensorChange) {
                         [&](const std::vector<std::string>& f) { sent.push_back(as_map(f)); });
   fdi::HealthStatus h;
   h.sensor_count = 3;
-  journal.on_health(h);  // all ok: each leaves the before-data stale state
+  journal.on_health(h);  // all settling, not judged: what the journal assumes before data
+  EXPECT_TRUE(sent.empty());
+  for (int k = 0; k < 3; ++k) {
+    h.sensors[static_cast<std::size_t>(k)].state = SensorState::ok;
+    h.sensors[static_cast<std::size_t>(k)].reason = HealthReason::none;
+  }
+  journal.on_health(h);  // all ok: each leaves the before-data settling state
   ASSERT_EQ(sent.size(), 3U);
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(sent[static_cast<std::size_t>(k)].at("RIMU_SENSOR"), std::to_string(k + 1));
-    EXPECT_EQ(sent[static_cast<std::size_t>(k)].at("RIMU_PREVIOUS_STATE"), "stale");
+    EXPECT_EQ(sent[static_cast<std::size_t>(k)].at("RIMU_PREVIOUS_STATE"), "settling");
   }
   EXPECT_EQ(sent[2].at("RIMU_SOURCE"), "can1");
 
@@ -147,11 +152,11 @@ TEST(HealthJournal, EveryMessageIdIsInTheCatalog) {
   for (std::string line; std::getline(in, line);) {
     if (line.rfind("-- ", 0) == 0) headers.insert(line.substr(3));
   }
-  for (SensorState s :
-       {SensorState::ok, SensorState::suspect, SensorState::faulty, SensorState::stale, SensorState::invalid}) {
+  for (SensorState s : {SensorState::ok, SensorState::suspect, SensorState::faulty, SensorState::stale,
+                        SensorState::invalid, SensorState::settling}) {
     EXPECT_EQ(headers.count(std::string(journal_message_id(s))), 1U) << fdi::to_string(s);
   }
-  EXPECT_EQ(headers.size(), 5U);
+  EXPECT_EQ(headers.size(), 6U);
 }
 
 }  // namespace

@@ -31,10 +31,11 @@ inline void expect_health_shape(const nlohmann::json& h, int node_count, const s
   EXPECT_EQ(h.value("class", ""), "HEALTH");
   EXPECT_TRUE(is_iso_time(h["time"]) || (h["time"].is_null() && h["epoch"] == 0)) << h["time"];
   EXPECT_TRUE(h["epoch"].is_number_unsigned());
+  EXPECT_TRUE(h["detector"].is_string());
   EXPECT_TRUE(h["method"].is_string());
   ASSERT_TRUE(h["sensors"].is_array());
   ASSERT_EQ(h["sensors"].size(), static_cast<std::size_t>(node_count));
-  static const std::set<std::string> states{"ok", "suspect", "faulty", "stale", "invalid"};
+  static const std::set<std::string> states{"ok", "suspect", "faulty", "stale", "invalid", "settling"};
   for (std::size_t i = 0; i < h["sensors"].size(); ++i) {
     const nlohmann::json& s = h["sensors"][i];
     EXPECT_EQ(s["id"], i + 1);

@@ -160,7 +160,8 @@ TEST_F(RimudCli, EmptyLogGivesOneFinalLineWithNothingKnown) {
   ASSERT_EQ(lines.size(), 1U);
   rimu::test::expect_health_shape(lines[0], 7, "empty");
   EXPECT_EQ(lines[0]["epoch"], 0);
-  EXPECT_EQ(lines[0]["sensors"][0]["state"], "stale");
+  EXPECT_EQ(lines[0]["sensors"][0]["state"], "settling");
+  EXPECT_EQ(lines[0]["sensors"][0]["reason"], "not_judged");
 }
 
 TEST_F(RimudCli, AFileWithoutACandumpLineExits65SayingWhatItLooksLike) {

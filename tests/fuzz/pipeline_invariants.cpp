@@ -23,8 +23,9 @@ fdi::FdiCapability capability_for(int in_use) {
 
 bool reason_fits(SensorState s, HealthReason r) {
   switch (s) {
-    case SensorState::ok:
-    case SensorState::suspect: return r == HealthReason::none;
+    case SensorState::ok: return r == HealthReason::none;
+    // The hypothesis the evidence points at.
+    case SensorState::suspect: return r == HealthReason::parity_single || r == HealthReason::parity_double;
     case SensorState::faulty:
       return r == HealthReason::parity_single || r == HealthReason::parity_double || r == HealthReason::flat_line ||
              r == HealthReason::bias_drift;
@@ -33,6 +34,7 @@ bool reason_fits(SensorState s, HealthReason r) {
       return r == HealthReason::no_measurement || r == HealthReason::node_saturated ||
              r == HealthReason::node_self_test_failed || r == HealthReason::node_over_temperature ||
              r == HealthReason::non_finite;
+    case SensorState::settling: return r == HealthReason::not_judged || r == HealthReason::clock_settling;
   }
   return false;
 }
@@ -107,8 +109,12 @@ void PipelineInvariants::on_epoch(const drivers::alignment::AlignedEpoch& epoch,
     RIMU_FUZZ_CHECK(std::isfinite(s.fault_estimate_mps2), "sensor %d: fault estimate %g", k + 1, s.fault_estimate_mps2);
     RIMU_FUZZ_CHECK(std::isfinite(s.confidence) && s.confidence >= 0.0 && s.confidence <= 1.0,
                     "sensor %d: confidence %g", k + 1, s.confidence);
-    if (s.state == SensorState::faulty || s.state == SensorState::stale || s.state == SensorState::invalid) {
-      RIMU_FUZZ_CHECK(s.confidence == 0.0, "sensor %d excluded with confidence %g", k + 1, s.confidence);
+    // Observed states are certain; a sensor not judged yet has no verdict to be sure of.
+    if (s.state == SensorState::stale || s.state == SensorState::invalid) {
+      RIMU_FUZZ_CHECK(s.confidence == 1.0, "sensor %d observed excluded with confidence %g", k + 1, s.confidence);
+    }
+    if (s.state == SensorState::settling) {
+      RIMU_FUZZ_CHECK(s.confidence == 0.0, "sensor %d settling with confidence %g", k + 1, s.confidence);
     }
     // Latched: faulty stays faulty until a reset.
     if (before.state == SensorState::faulty && !reset_pending_[i]) {

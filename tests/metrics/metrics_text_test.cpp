@@ -68,7 +68,7 @@ TEST(MetricsText, TheSampleLogsFaultySensorIsOnThePage) {
     // Exactly one state per sensor.
     for (int k = 1; k <= 7; ++k) {
       int ones = 0;
-      for (const char* st : {"ok", "suspect", "faulty", "stale", "invalid"}) {
+      for (const char* st : {"ok", "suspect", "faulty", "stale", "invalid", "settling"}) {
         ones += s.at("rimud_sensor_state{sensor=\"" + std::to_string(k) + "\",node=\"0x10" + std::to_string(k) +
                      "\",state=\"" + st + "\"}") == "1";
       }
@@ -77,11 +77,12 @@ TEST(MetricsText, TheSampleLogsFaultySensorIsOnThePage) {
   }
 }
 
-TEST(MetricsText, BeforeTheFirstEpochEverySensorIsStale) {
+TEST(MetricsText, BeforeTheFirstEpochEverySensorIsSettling) {
   const Pipeline fresh(embedded_default_config());
   const auto s = samples_of(page(fresh, TextFormat::openmetrics));
-  EXPECT_EQ(s.at(R"(rimud_sensor_state{sensor="5",node="0x105",state="stale"})"), "1");
-  EXPECT_EQ(s.at(R"(rimud_fdi_capability{capability="none"})"), "1");
+  EXPECT_EQ(s.at(R"(rimud_sensor_state{sensor="5",node="0x105",state="settling"})"), "1");
+  EXPECT_EQ(s.at(R"(rimud_sensor_state{sensor="5",node="0x105",state="stale"})"), "0");
+  EXPECT_EQ(s.at(R"(rimud_fdi_capability{capability="settling"})"), "1");
   EXPECT_EQ(s.at("rimud_epochs_total"), "0");
 }
 

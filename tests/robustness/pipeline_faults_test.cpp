@@ -78,7 +78,7 @@ TEST(AllNodesSilent, EverySensorGoesStaleNotFaultyEpochsKeepComingAndAllComeBack
     EXPECT_EQ(s.reason, fdi::HealthReason::no_data) << "sensor " << k + 1;
     EXPECT_FALSE(s.in_use);
     EXPECT_EQ(s.isolations, 0U);
-    EXPECT_EQ(s.confidence, 0.0);
+    EXPECT_EQ(s.confidence, 1.0) << "stale is observed, not inferred";
   }
   EXPECT_EQ(silent.capability, fdi::FdiCapability::none);
   EXPECT_FALSE(silent.specific_force_valid);

@@ -238,6 +238,7 @@ TEST(RimudSignals, SighupReloadsTheConfigurationWhereItCanAndSaysWhy) {
   EXPECT_EQ(config["fdi"]["persistence_k"], 4) << config.dump();
   EXPECT_EQ(config["fdi"]["detector"], "modified-epsa") << config.dump();
   const json health = test::LiveRimud::ask(client, "?HEALTH;", "HEALTH");
+  EXPECT_EQ(health["detector"], "modified-epsa") << health.dump();
   EXPECT_EQ(health["method"], "modified-epsa") << health.dump();
   for (const json& sensor : health["sensors"]) EXPECT_EQ(sensor["state"], "ok") << health.dump();
 

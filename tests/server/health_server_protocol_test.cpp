@@ -18,7 +18,7 @@ TEST_F(Protocol, VersionOnConnectAndOnRequest) {
   LineClient client = LineClient::connect_unix(socket_path());
   const auto greeting = client.read_json();
   EXPECT_EQ(greeting,
-            (nlohmann::json{{"class", "VERSION"}, {"release", "9.9.9-test"}, {"proto_major", 1}, {"proto_minor", 0}}));
+            (nlohmann::json{{"class", "VERSION"}, {"release", "9.9.9-test"}, {"proto_major", 1}, {"proto_minor", 1}}));
   client.send("?VERSION;\n");
   EXPECT_EQ(client.read_json(), greeting);
 }

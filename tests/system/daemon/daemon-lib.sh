@@ -103,10 +103,11 @@ stats_at_least() {
   rimuctl --socket "$RIMUD_SOCKET" --timeout 2 stats --json >.stats-now.json 2>/dev/null &&
     [ "$(json_value .stats-now.json "$1")" -ge "$2" ] 2>/dev/null
 }
-# `all_silent`: every sensor stale or faulty (latched faults stay faulty without data).
+# `all_silent`: every sensor stale or faulty (latched faults stay faulty without data); settling
+# is not silence (its frames arrive, or nothing has been judged yet).
 all_silent() {
   rimuctl --socket "$RIMUD_SOCKET" --timeout 2 health --json >.health-now.json 2>/dev/null &&
-    ! rimu-health-verdict summary .health-now.json | grep -q -E 'states=([a-z]+,)*(ok|suspect|invalid)(,|[ ])'
+    ! rimu-health-verdict summary .health-now.json | grep -q -E 'states=([a-z]+,)*(ok|suspect|invalid|settling)(,|[ ])'
 }
 
 # `keep_artifact FILE [NAME]`: the file goes back to the host (run-guest.py --artifacts).

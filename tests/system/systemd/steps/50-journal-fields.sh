@@ -42,15 +42,15 @@ check sensor5_message "MESSAGE: $message" -- grep -q "^sensor 5 (node 0x105 on v
 expect sensor5_ends_faulty faulty "$(jq -r .RIMU_STATE sensor5.json 2>/dev/null | tail -n 1)" \
   "sensor 5's last entry (latched: it does not go stale)"
 
-expect sensor3_story "ok/6/stale stale/4/no_data" \
-  "$(jq -r '"\(.RIMU_STATE)/\(.PRIORITY)/\(.RIMU_PREVIOUS_STATE)"' sensor3.json 2>/dev/null | head -n 1) $(jq -r '"\(.RIMU_STATE)/\(.PRIORITY)/\(.RIMU_REASON)"' sensor3.json 2>/dev/null | tail -n 1)" \
+expect sensor3_story "settling/6 stale/4/no_data" \
+  "$(jq -r '"\(.RIMU_PREVIOUS_STATE)/\(.PRIORITY)"' sensor3.json 2>/dev/null | head -n 1) $(jq -r '"\(.RIMU_STATE)/\(.PRIORITY)/\(.RIMU_REASON)"' sensor3.json 2>/dev/null | tail -n 1)" \
   "journalctl RIMU_SENSOR=3 -o json: first and last entry (state/priority/...), $(grep -c . sensor3.json) in all"
 # The recorder's HEALTH changes, flushed within its 1 s interval: sensor 3's states in them,
-# repeats collapsed, less the before-data stale the journal starts from.
+# repeats collapsed, less the before-data settling the journal starts from.
 recorded_stale() { [ "$(jq -r 'select(.class == "HEALTH") | .sensors[2].state' "$journal_file" 2>/dev/null | tail -n 1)" = stale ]; }
 check recorder_flushed "$journal_file has sensor 3 stale at the end" -- wait_for 10 recorded_stale
 want="$(jq -r 'select(.class == "HEALTH") | "\(.sensors[2].state)/\(.sensors[2].reason)"' "$journal_file" 2>/dev/null |
-  uniq | awk 'NR == 1 && $0 == "stale/no_data" { next } { printf "%s ", $0 }')"
+  uniq | awk 'NR == 1 && $0 == "settling/not_judged" { next } { printf "%s ", $0 }')"
 got="$(jq -r '"\(.RIMU_STATE)/\(.RIMU_REASON)"' sensor3.json 2>/dev/null | awk '{ printf "%s ", $0 }')"
 expect sensor3_one_per_transition "$want" "$got" \
   "sensor 3's journal entries ($(grep -c . sensor3.json)) against its transitions in the HEALTH changes of $journal_file"

@@ -26,7 +26,7 @@ systemctl reload rimud.service; rc=$?
 expect valid_reload_rc 0 "$rc" "systemctl reload with a changed valid configuration"
 check valid_applied "rimuctl config: fdi.persistence_k 4" -- wait_for 10 persistence_k_is 4
 rimuctl --timeout 5 health --json >after.json 2>&1
-expect method_applied modified-epsa "$(jq -r .method after.json 2>/dev/null)" "HEALTH method after the reload"
+expect detector_applied modified-epsa "$(jq -r .detector after.json 2>/dev/null)" "HEALTH detector after the reload"
 expect fault_carried "faulty parity_single 1" \
   "$(jq -r '.sensors[4] | "\(.state) \(.reason) \(.isolations)"' after.json 2>/dev/null)" "node 5 after the reload (latched fault carried over)"
 check valid_logged "journal: rimud: reload: $conf: applied fdi.detector, fdi.persistence_k" -- \
