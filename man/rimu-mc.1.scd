@@ -126,7 +126,7 @@ by epoch. Trials run on every core; a seed gives the same output on any thread c
 	other (default 13.8).
 
 *--pair-penalty* _P_
-	Sequential detector: extra unexplained parity charged to a pair (default 6).
+	Sequential detector: extra unexplained parity charged to a pair (default 10).
 
 *--manoeuvre* _A_
 	Amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest).

@@ -87,9 +87,8 @@ as another, or a node no parity relation involves. Array indices in messages (*s
 	How per-epoch evidence becomes a latched fault: *sequential* (the default), *epsa* or
 	*modified-epsa*.
 
-*method* = _string_
-	The per-epoch core the epsa detectors use: *psa*, *epsa* or *modified-epsa* (the
-	default).
+The former key method is refused (its value was overwritten by *detector*, which fixes
+the parity method: *sequential* and *epsa* run EPSA, *modified-epsa* runs Modified-EPSA).
 
 *false_alarm_probability* = _number_
 	Per parity group, per epoch, of the per-epoch core; above 0 and at most 0.5 (default

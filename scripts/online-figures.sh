@@ -35,6 +35,19 @@ mkdir -p "$figures"
   "$mc" online --csv --pair 1 --fn 10 --trials 2000 --horizon 2 | tail -n +2
 } >"$figures/online_targets.csv"
 
+# Within 2 epochs a 3-of-5 persistence cannot latch at all (three namings take three epochs),
+# so the 2-epoch row also gives epsa and modified-epsa with 2 of 2, the strictest rule that can
+# latch in 2 epochs (1 of 1 latches healthy sensors in a few per cent of epochs), and what it
+# costs on fault-free data.
+{
+  "$mc" online --csv --pair 1 --fn 10 --trials 2000 --horizon 2 --method epsa --persistence 2/2
+  "$mc" online --csv --pair 1 --fn 10 --trials 2000 --horizon 2 --method modified-epsa --persistence 2/2 | tail -n +2
+} >"$figures/online_two_epochs.csv"
+{
+  "$mc" online --csv --healthy --epochs 100000 --method epsa --persistence 2/2
+  "$mc" online --csv --healthy --epochs 100000 --method modified-epsa --persistence 2/2 | tail -n +2
+} >"$figures/online_two_epochs_healthy.csv"
+
 "$mc" online --csv --healthy --epochs "$healthy_epochs" >"$figures/online_healthy.csv"
 
 for pair in 1-2 1-4 1; do

@@ -48,15 +48,12 @@ std::string effective_config_toml(const DaemonConfig& c) {
   root.insert("noise", toml::table{{"sigma_mps2", c.sigma_mps2}});
   const fdi::HealthEngineSettings& f = c.fdi;
   root.insert("fdi", toml::table{{"detector", std::string(fdi::to_string(f.detector))},
-                                 {"method", std::string(fdi::to_string(f.epsa.method))},
                                  {"false_alarm_probability", f.epsa.false_alarm_probability},
                                  {"dsd_threshold_sigma", f.epsa.dsd_threshold_sigma},
                                  {"persistence_k", f.persistence_k},
                                  {"persistence_n", f.persistence_n},
                                  {"flat_line_epochs", f.flat_line_epochs},
                                  {"estimate_noise_online", f.estimate_noise_online},
-                                 {"bias_time_constant_epochs", f.bias_time_constant_epochs},
-                                 {"bias_limit_mps2", f.bias_limit_mps2},
                                  {"bias_time_constant_epochs", f.bias_time_constant_epochs},
                                  {"bias_limit_mps2", f.bias_limit_mps2},
                                  {"sequential",
@@ -157,7 +154,6 @@ nlohmann::json config_object(const DaemonConfig& c) {
       {"noise", {{"sigma_mps2", c.sigma_mps2}}},
       {"fdi",
        {{"detector", fdi::to_string(f.detector)},
-        {"method", fdi::to_string(f.epsa.method)},
         {"false_alarm_probability", f.epsa.false_alarm_probability},
         {"dsd_threshold_sigma", f.epsa.dsd_threshold_sigma},
         {"persistence_k", f.persistence_k},

@@ -57,10 +57,12 @@ void read_fdi_names(const StrictTable& t, fdi::HealthEngineSettings& s) {
                        "'" + *name + "' is not a detector (sequential, epsa, modified-epsa)");
     }
   }
-  if (const std::optional<std::string> name = t.string("method")) {
-    if (!fdi::parse_method(*name, s.epsa.method)) {
-      t.complain_about(*t.get("method"), "method", "'" + *name + "' is not a method (psa, epsa, modified-epsa)");
-    }
+  // fdi.method was read and then overwritten by fdi.detector (the detector fixes its parity
+  // method): a key that changes nothing must not pass silently.
+  if (t.get("method") != nullptr) {
+    t.complain("method",
+               "removed: the parity method follows fdi.detector (sequential and epsa run EPSA, "
+               "modified-epsa runs Modified-EPSA); set fdi.detector instead");
   }
 }
 

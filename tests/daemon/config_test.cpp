@@ -88,7 +88,6 @@ sigma_mps2 = 0.02
 
 [fdi]
 detector = "modified-epsa"
-method = "epsa"
 false_alarm_probability = 0.01
 persistence_k = 2
 persistence_n = 4
@@ -146,7 +145,7 @@ TEST(ConfigFile, EveryTableIsRead) {
   EXPECT_EQ(c.latency_budget_us, 5000);
   EXPECT_EQ(c.stale_after_periods, 5);
   EXPECT_EQ(c.fdi.detector, fdi::DetectorKind::modified_epsa);
-  EXPECT_EQ(c.fdi.epsa.method, fdi::Method::epsa);
+  EXPECT_EQ(c.fdi.epsa.method, fdi::Method::modified_epsa);  // the detector's (fdi.method is gone)
   EXPECT_DOUBLE_EQ(c.fdi.epsa.false_alarm_probability, 0.01);
   EXPECT_EQ(c.fdi.persistence_k, 2);
   EXPECT_EQ(c.fdi.flat_line_epochs, 0);
@@ -363,7 +362,9 @@ TEST(ConfigErrors, BadSources) {
                  "not for kind");
   expect_problem("[[source]]\ninterface = \"can0\"\npath = \"/tmp/f\"\n", 3, "source[0].path", "virtual");
   expect_problem("[fdi]\ndetector = \"magic\"\n", 2, "fdi.detector", "not a detector");
-  expect_problem("[fdi]\nmethod = \"magic\"\n", 2, "fdi.method", "not a method");
+  // fdi.method was parsed and then overwritten by fdi.detector; now refused, naming what to set.
+  expect_problem("[fdi]\nmethod = \"epsa\"\n", 2, "fdi.method", "removed: the parity method follows fdi.detector");
+  expect_problem("[fdi]\nmethod = \"psa\"\n", 2, "fdi.method", "set fdi.detector instead");
 }
 
 TEST(ConfigErrors, DegenerateAxesNameTheNode) {

@@ -228,10 +228,19 @@ void add_online_options(CLI::App& sub, OptionText& o) {
   sub.add_option("--sigma", o.sigma, "white noise of every sensor, m/s^2");
   sub.add_option("--manoeuvre", o.manoeuvre,
                  "amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest)");
+  // The defaults printed are the detector's own, so the help cannot drift from them.
+  const fdi::SequentialSettings defaults;
+  const auto number = [](double x) {
+    std::ostringstream s;
+    s << x;
+    return s.str();
+  };
   sub.add_option("--margin", o.margin,
-                 "sequential: unexplained parity by which the isolated set must beat every other (default 13.8)");
-  sub.add_option("--pair-penalty", o.pair_penalty,
-                 "sequential: extra unexplained parity charged to a pair (default 6)");
+                 "sequential: unexplained parity by which the isolated set must beat every other (default " +
+                     number(defaults.decision_margin) + ")");
+  sub.add_option(
+      "--pair-penalty", o.pair_penalty,
+      "sequential: extra unexplained parity charged to a pair (default " + number(defaults.pair_penalty) + ")");
   sub.add_option("--signs", o.signs, "fault signs: same, opposite (first sensor high, other low) or random");
   sub.add_option("--seed", o.seed, "random seed; a seed gives the same output on any thread count");
   sub.add_option("--threads", o.threads, "worker threads (default: every core)");
