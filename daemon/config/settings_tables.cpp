@@ -57,13 +57,6 @@ void read_fdi_names(const StrictTable& t, fdi::HealthEngineSettings& s) {
                        "'" + *name + "' is not a detector (sequential, epsa, modified-epsa)");
     }
   }
-  // fdi.method was read and then overwritten by fdi.detector (the detector fixes its parity
-  // method): a key that changes nothing must not pass silently.
-  if (t.get("method") != nullptr) {
-    t.complain("method",
-               "removed: the parity method follows fdi.detector (sequential and epsa run EPSA, "
-               "modified-epsa runs Modified-EPSA); set fdi.detector instead");
-  }
 }
 
 void read_sequential(const StrictTable& fdi_table, fdi::SequentialSettings& seq) {
@@ -79,9 +72,14 @@ void read_sequential(const StrictTable& fdi_table, fdi::SequentialSettings& seq)
 void read_fdi(const StrictTable& root, DaemonConfig& c) {
   const std::optional<StrictTable> t = child_table(root, "fdi");
   if (!t) return;
-  t->allow_only({"detector", "method", "false_alarm_probability", "dsd_threshold_sigma", "persistence_k",
-                 "persistence_n", "flat_line_epochs", "estimate_noise_online", "bias_time_constant_epochs",
-                 "bias_limit_mps2", "sequential"});
+  // fdi.method was read and then overwritten by fdi.detector (the detector fixes its parity
+  // method): a key that changes nothing must not pass silently, nor be listed as known.
+  t->allow_only(
+      {"detector", "false_alarm_probability", "dsd_threshold_sigma", "persistence_k", "persistence_n",
+       "flat_line_epochs", "estimate_noise_online", "bias_time_constant_epochs", "bias_limit_mps2", "sequential"},
+      {{"method",
+        "the parity method follows fdi.detector (sequential and epsa run EPSA, modified-epsa "
+        "runs Modified-EPSA); set fdi.detector instead"}});
   fdi::HealthEngineSettings& s = c.fdi;
   read_fdi_names(*t, s);
   assign_if(s.epsa.false_alarm_probability, t->number("false_alarm_probability", above(0.0, 0.5)));

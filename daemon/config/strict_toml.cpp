@@ -90,9 +90,15 @@ void StrictTable::complain_about(const toml::node& value, std::string_view key, 
 
 // Unknown keys are refused: a misspelt key silently falling back to its default is the
 // configuration bug that is hardest to see.
-void StrictTable::allow_only(std::initializer_list<std::string_view> known) const {
+void StrictTable::allow_only(std::initializer_list<std::string_view> known,
+                             std::initializer_list<std::pair<std::string_view, std::string_view>> removed) const {
   for (auto&& [k, v] : *table_) {
     if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
+    const auto gone = std::find_if(removed.begin(), removed.end(), [&](const auto& r) { return r.first == k.str(); });
+    if (gone != removed.end()) {
+      complain(k.str(), "removed: " + std::string(gone->second));
+      continue;
+    }
     std::string list;
     for (const std::string_view name : known) {
       if (!list.empty()) list += ", ";

@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -79,8 +80,10 @@ class StrictTable {
   bool has(std::string_view key) const { return table_->contains(key); }
   const toml::node* get(std::string_view key) const { return table_->get(key); }
 
-  // Complains of every key not in `known`, listing the known ones.
-  void allow_only(std::initializer_list<std::string_view> known) const;
+  // Complains of every key not in `known`, listing the known ones; a key in `removed` gets
+  // its own message instead (what replaced it), and is not listed as known.
+  void allow_only(std::initializer_list<std::string_view> known,
+                  std::initializer_list<std::pair<std::string_view, std::string_view>> removed = {}) const;
 
   // Integers are accepted where a real number is expected.
   std::optional<double> number(std::string_view key, const NumberRange& range) const;

@@ -93,7 +93,13 @@ void PipelineInvariants::on_epoch(const drivers::alignment::AlignedEpoch& epoch,
   RIMU_FUZZ_CHECK(h.epoch == last_health_.epoch + 1, "health epoch %llu after %llu",
                   static_cast<unsigned long long>(h.epoch), static_cast<unsigned long long>(last_health_.epoch));
   RIMU_FUZZ_CHECK(h.time_ns == epoch.host_time_ns, "health time is not the epoch's");
-  RIMU_FUZZ_CHECK(h.capability == capability_for(h.in_use.size()), "capability for %d sensors in use", h.in_use.size());
+  // `settling` stands in for the count's capability only while settling sensors keep it down.
+  int settling = 0;
+  for (int k = 0; k < n_; ++k) settling += h.sensors[static_cast<std::size_t>(k)].state == SensorState::settling;
+  const fdi::FdiCapability by_count = capability_for(h.in_use.size());
+  const bool settling_lowers = settling > 0 && capability_for(h.in_use.size() + settling) != by_count;
+  RIMU_FUZZ_CHECK(h.capability == (settling_lowers ? fdi::FdiCapability::settling : by_count),
+                  "capability for %d sensors in use, %d settling", h.in_use.size(), settling);
   RIMU_FUZZ_CHECK(h.in_use.is_subset_of(fdi::SensorSet::first(n_)), "in-use set past the sensor count");
   RIMU_FUZZ_MONOTONE(h, last_health_, isolations_total);
   std::uint64_t isolations = 0;

@@ -105,8 +105,8 @@ TEST_F(FlightReport, DrawsTheSampleLogInFourPanels) {
     for (int i = 1; i < column; ++i) start = row.find(',', start) + 1;
     return row.substr(start, row.find(',', start) - start);
   };
-  EXPECT_EQ(field(rows.front(), layout.column("s3_state")), "0");
-  EXPECT_EQ(field(rows.back(), layout.column("s3_state")), "2");  // faulty
+  EXPECT_EQ(field(rows.front(), layout.column("s3_state")), "5");  // settling: the clocks settle first
+  EXPECT_EQ(field(rows.back(), layout.column("s3_state")), "2");   // faulty
   EXPECT_EQ(field(rows.back(), layout.column("s1_state")), "0");
   EXPECT_GT(std::stod(field(rows.back(), layout.column("s3_fault_mps2"))), 0.02);
 }

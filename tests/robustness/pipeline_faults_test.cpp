@@ -142,7 +142,8 @@ TEST(NodeClockDrift, PastTheProtocolsBoundIsFollowedToTheModelsLimitAndNeverBlam
   for (const fdi::HealthStatus& h : run.statuses) {
     for (int k = 0; k < kNodes; ++k) {
       const SensorState st = h.sensors[static_cast<std::size_t>(k)].state;
-      ASSERT_TRUE(st == SensorState::ok || st == SensorState::stale)
+      // settling while its clock model settles at the start: not judged, not blamed.
+      ASSERT_TRUE(st == SensorState::ok || st == SensorState::stale || st == SensorState::settling)
           << "sensor " << k + 1 << " state " << static_cast<int>(st);
     }
   }

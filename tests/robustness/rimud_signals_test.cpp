@@ -240,7 +240,9 @@ TEST(RimudSignals, SighupReloadsTheConfigurationWhereItCanAndSaysWhy) {
   const json health = test::LiveRimud::ask(client, "?HEALTH;", "HEALTH");
   EXPECT_EQ(health["detector"], "modified-epsa") << health.dump();
   EXPECT_EQ(health["method"], "modified-epsa") << health.dump();
-  for (const json& sensor : health["sensors"]) EXPECT_EQ(sensor["state"], "ok") << health.dump();
+  // A few epochs in, the clocks may still be settling: not judged is fine, blamed is not.
+  for (const json& sensor : health["sensors"])
+    EXPECT_TRUE(sensor["state"] == "ok" || sensor["state"] == "settling") << health.dump();
 
   // 4. Not valid, in a way only the health engine used to see: refused, naming the key and
   // its line; the applied configuration of step 3 stays.
