@@ -23,8 +23,9 @@ fdi::FdiCapability capability_for(int in_use) {
 
 bool reason_fits(SensorState s, HealthReason r) {
   switch (s) {
-    case SensorState::ok:
-    case SensorState::suspect: return r == HealthReason::none;
+    case SensorState::ok: return r == HealthReason::none;
+    // The hypothesis the evidence points at.
+    case SensorState::suspect: return r == HealthReason::parity_single || r == HealthReason::parity_double;
     case SensorState::faulty:
       return r == HealthReason::parity_single || r == HealthReason::parity_double || r == HealthReason::flat_line ||
              r == HealthReason::bias_drift;
@@ -33,6 +34,7 @@ bool reason_fits(SensorState s, HealthReason r) {
       return r == HealthReason::no_measurement || r == HealthReason::node_saturated ||
              r == HealthReason::node_self_test_failed || r == HealthReason::node_over_temperature ||
              r == HealthReason::non_finite;
+    case SensorState::settling: return r == HealthReason::not_judged || r == HealthReason::clock_settling;
   }
   return false;
 }
@@ -91,7 +93,13 @@ void PipelineInvariants::on_epoch(const drivers::alignment::AlignedEpoch& epoch,
   RIMU_FUZZ_CHECK(h.epoch == last_health_.epoch + 1, "health epoch %llu after %llu",
                   static_cast<unsigned long long>(h.epoch), static_cast<unsigned long long>(last_health_.epoch));
   RIMU_FUZZ_CHECK(h.time_ns == epoch.host_time_ns, "health time is not the epoch's");
-  RIMU_FUZZ_CHECK(h.capability == capability_for(h.in_use.size()), "capability for %d sensors in use", h.in_use.size());
+  // `settling` stands in for the count's capability only while settling sensors keep it down.
+  int settling = 0;
+  for (int k = 0; k < n_; ++k) settling += h.sensors[static_cast<std::size_t>(k)].state == SensorState::settling;
+  const fdi::FdiCapability by_count = capability_for(h.in_use.size());
+  const bool settling_lowers = settling > 0 && capability_for(h.in_use.size() + settling) != by_count;
+  RIMU_FUZZ_CHECK(h.capability == (settling_lowers ? fdi::FdiCapability::settling : by_count),
+                  "capability for %d sensors in use, %d settling", h.in_use.size(), settling);
   RIMU_FUZZ_CHECK(h.in_use.is_subset_of(fdi::SensorSet::first(n_)), "in-use set past the sensor count");
   RIMU_FUZZ_MONOTONE(h, last_health_, isolations_total);
   std::uint64_t isolations = 0;
@@ -107,8 +115,12 @@ void PipelineInvariants::on_epoch(const drivers::alignment::AlignedEpoch& epoch,
     RIMU_FUZZ_CHECK(std::isfinite(s.fault_estimate_mps2), "sensor %d: fault estimate %g", k + 1, s.fault_estimate_mps2);
     RIMU_FUZZ_CHECK(std::isfinite(s.confidence) && s.confidence >= 0.0 && s.confidence <= 1.0,
                     "sensor %d: confidence %g", k + 1, s.confidence);
-    if (s.state == SensorState::faulty || s.state == SensorState::stale || s.state == SensorState::invalid) {
-      RIMU_FUZZ_CHECK(s.confidence == 0.0, "sensor %d excluded with confidence %g", k + 1, s.confidence);
+    // Observed states are certain; a sensor not judged yet has no verdict to be sure of.
+    if (s.state == SensorState::stale || s.state == SensorState::invalid) {
+      RIMU_FUZZ_CHECK(s.confidence == 1.0, "sensor %d observed excluded with confidence %g", k + 1, s.confidence);
+    }
+    if (s.state == SensorState::settling) {
+      RIMU_FUZZ_CHECK(s.confidence == 0.0, "sensor %d settling with confidence %g", k + 1, s.confidence);
     }
     // Latched: faulty stays faulty until a reset.
     if (before.state == SensorState::faulty && !reset_pending_[i]) {

@@ -78,7 +78,7 @@ TEST(AllNodesSilent, EverySensorGoesStaleNotFaultyEpochsKeepComingAndAllComeBack
     EXPECT_EQ(s.reason, fdi::HealthReason::no_data) << "sensor " << k + 1;
     EXPECT_FALSE(s.in_use);
     EXPECT_EQ(s.isolations, 0U);
-    EXPECT_EQ(s.confidence, 0.0);
+    EXPECT_EQ(s.confidence, 1.0) << "stale is observed, not inferred";
   }
   EXPECT_EQ(silent.capability, fdi::FdiCapability::none);
   EXPECT_FALSE(silent.specific_force_valid);
@@ -142,7 +142,8 @@ TEST(NodeClockDrift, PastTheProtocolsBoundIsFollowedToTheModelsLimitAndNeverBlam
   for (const fdi::HealthStatus& h : run.statuses) {
     for (int k = 0; k < kNodes; ++k) {
       const SensorState st = h.sensors[static_cast<std::size_t>(k)].state;
-      ASSERT_TRUE(st == SensorState::ok || st == SensorState::stale)
+      // settling while its clock model settles at the start: not judged, not blamed.
+      ASSERT_TRUE(st == SensorState::ok || st == SensorState::stale || st == SensorState::settling)
           << "sensor " << k + 1 << " state " << static_cast<int>(st);
     }
   }
