@@ -22,7 +22,7 @@ std::vector<std::array<SensorReading, 7>> healthy_recording(const Geometry& g) {
   for (auto& epoch : rec) {
     const Eigen::Vector3d x(0.2 * normal(rng), 0.2 * normal(rng), 9.81);
     for (int k = 0; k < 7; ++k)
-      epoch[static_cast<std::size_t>(k)] = {g.axis(k).dot(x) + kSigma * normal(rng), ReadingStatus::fresh, 0};
+      epoch[static_cast<std::size_t>(k)] = {g.axis(k).dot(x) + kSigma * normal(rng), 0.0, ReadingStatus::fresh, 0};
   }
   return rec;
 }

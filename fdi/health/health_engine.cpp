@@ -14,9 +14,15 @@ namespace rimu::fdi {
 namespace {
 
 constexpr int kMaxPersistenceWindow = 64;
-// Smoothing of a latched sensor's reported fault magnitude: its residual against the healthy
-// sensors is as noisy as one sample, and the estimate is for people and logs.
-constexpr double kFaultEstimateSmoothing = 0.1;
+// A latched sensor's reported fault magnitude is an inverse-variance weighted mean of its
+// residuals against the healthy sensors' estimate, older epochs forgotten by this factor per
+// epoch (about 10 epochs' memory): one residual is as noisy as one sample, and a fault may
+// still change (a ramp, a stuck value under motion).
+constexpr double kFaultEstimateForgetting = 0.9;
+// The alignment's uncertainty dominates a sensor's variance above this share of it ("dynamics"),
+// and stops dominating below the lower share (hysteresis, so the reason does not flap).
+constexpr double kDynamicsEnterShare = 0.5;
+constexpr double kDynamicsLeaveShare = 0.2;
 // Online noise scale: slow EWMA of healthy parity energy, bounded so a fault that hides in the
 // noise cannot talk the detector into ignoring it.
 constexpr double kNoiseScaleSmoothing = 1e-3;
@@ -84,16 +90,29 @@ struct HealthEngine::State {
       weight[static_cast<std::size_t>(k)] = noise.whitening(k) * noise.whitening(k);
     }
     reference_variance = noise.reference_sigma_mps2() * noise.reference_sigma_mps2();
+    for (int k = 0; k < n; ++k) sigma[static_cast<std::size_t>(k)] = noise.sigma_mps2(k);
     status.detector = s.detector;
     status.sensor_count = n;
   }
 
-  void latch(int k, HealthReason reason, double estimate, std::int64_t time_ns) {
-    SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
+  // estimate_sigma > 0: the detector's own estimate from its window, the prior of the tracking
+  // that follows; 0: none (the tracking starts from this epoch's residual).
+  void latch(int k, HealthReason reason, double estimate, double estimate_sigma, std::int64_t onset_ns,
+             std::int64_t time_ns) {
+    const auto i = static_cast<std::size_t>(k);
+    SensorHealth& h = status.sensors[i];
     h.state = SensorState::faulty;
     h.reason = reason;
     h.since_ns = time_ns;
+    h.onset_ns = onset_ns;
     h.fault_estimate_mps2 = estimate;
+    h.fault_sigma_mps2 = estimate_sigma;
+    fault_track[i] = {};
+    if (estimate_sigma > 0.0) {
+      const double information = 1.0 / (estimate_sigma * estimate_sigma);
+      fault_track[i] = {estimate * information, information, information};
+      epoch.primed = epoch.primed.with(k);
+    }
     h.confidence = 0.0;
     ++h.isolations;
     ++status.isolations_total;
@@ -132,11 +151,12 @@ struct HealthEngine::State {
   }
 
   // The weighted Gram matrix of `sensors`' axes, inverted; false when they do not span 3-D.
-  bool invert_gram(SensorSet sensors, Symmetric3& inverse) const {
+  bool invert_gram(SensorSet sensors, Symmetric3& inverse) const { return invert_gram(sensors, weight, inverse); }
+  bool invert_gram(SensorSet sensors, const std::array<double, kMaxSensors>& by, Symmetric3& inverse) const {
     Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
     for (int k : sensors) {
       const auto i = static_cast<std::size_t>(k);
-      gram += weight[i] * axes[i] * axes[i].transpose();
+      gram += by[i] * axes[i] * axes[i].transpose();
     }
     return invert_symmetric(gram, inverse);
   }
@@ -144,6 +164,7 @@ struct HealthEngine::State {
   struct LoneBias {
     int sensor = -1;
     double bias_mps2 = 0.0;
+    double sigma_mps2 = 0.0;
   };
 
   // A tracked bias past the bound is a fault: of the sensor a lone bias explains best (for a
@@ -175,19 +196,24 @@ struct HealthEngine::State {
       pattern[i] = (j == worst.sensor ? 1.0 : 0.0) - axes[i].dot(spread);
     }
     worst.bias_mps2 = bias.estimate_mps2(worst.sensor) / pattern[w];
+    // The tracked estimate averages about 2T epochs of the sensor's visible residual
+    // (variance sigma^2 (1 - leverage) each), then divided by (1 - leverage).
+    const double epochs = 2.0 * std::max(1, settings.bias_time_constant_epochs);
+    worst.sigma_mps2 = sigma[w] / std::sqrt(epochs * std::max(pattern[w], 1e-9));
     bias.remove(std::span<const double>(pattern.data(), static_cast<std::size_t>(n)), sensors, worst.bias_mps2);
     return worst;
   }
 
-  // Weighted least squares over the sensors finally in use this epoch.
+  // Weighted least squares over the sensors finally in use this epoch, each weighed by this
+  // epoch's variance (its own and the alignment's).
   void estimate_specific_force() {
     Eigen::Vector3d moment = Eigen::Vector3d::Zero();
     for (int k : status.in_use) {
       const auto i = static_cast<std::size_t>(k);
-      moment += weight[i] * values[i] * axes[i];
+      moment += epoch_weight[i] * values[i] * axes[i];
     }
     Symmetric3 inverse;
-    status.specific_force_valid = status.in_use.size() >= 3 && invert_gram(status.in_use, inverse);
+    status.specific_force_valid = status.in_use.size() >= 3 && invert_gram(status.in_use, epoch_weight, inverse);
     if (!status.specific_force_valid) {
       status.specific_force_mps2.setZero();
       status.specific_force_covariance.setZero();
@@ -211,6 +237,8 @@ struct HealthEngine::State {
     epoch.not_isolable = false;
     epoch.trust.fill(1.0);
     epoch.drift.reset();
+    epoch.primed = {};
+    epoch.uniform = true;
     for (int k = 0; k < n; ++k) {
       const SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
       epoch.before[static_cast<std::size_t>(k)] = {h.state, h.reason};
@@ -233,16 +261,15 @@ struct HealthEngine::State {
       const bool fresh = r.status == ReadingStatus::fresh && std::isfinite(r.value_mps2);
       // FDI and the specific force see the values less the tracked bias.
       if (fresh) values[i] = r.value_mps2 - bias.estimate_mps2(k);
+      weigh(k, fresh ? r.alignment_sigma_mps2 : 0.0);
+      fresh_now[i] = fresh;
       switch (r.status) {
         case ReadingStatus::stale: ++h.epochs_stale; break;
         case ReadingStatus::invalid: ++h.epochs_invalid; break;
         case ReadingStatus::missing: ++h.epochs_missing; break;
         case ReadingStatus::fresh: break;
       }
-      if (h.state == SensorState::faulty) {
-        if (fresh) track_fault_estimate(k);
-        continue;
-      }
+      if (h.state == SensorState::faulty) continue;
       if (r.status == ReadingStatus::stale) {
         enter(h, SensorState::stale, HealthReason::no_data, time_ns);
         flat_count[i] = 0;
@@ -259,8 +286,8 @@ struct HealthEngine::State {
       if (r.status == ReadingStatus::missing) continue;  // keeps its state: nothing to say this epoch
       if (h.state == SensorState::stale || h.state == SensorState::invalid)
         enter(h, SensorState::ok, HealthReason::none, time_ns);
-      if (flat_lined(k, r.value_mps2)) {
-        latch(k, HealthReason::flat_line, 0.0, time_ns);
+      if (flat_lined(k, r.value_mps2, time_ns)) {
+        latch(k, HealthReason::flat_line, 0.0, 0.0, flat_since_ns[i], time_ns);
         status.last_fault_class = FaultClass::fault1;
         continue;
       }
@@ -268,17 +295,42 @@ struct HealthEngine::State {
     }
   }
 
-  // A latched sensor's latest magnitude: its residual against the healthy sensors' estimate.
-  void track_fault_estimate(int k) {
+  // This epoch's variance of sensor k relative to sigma_ref^2: its own and the alignment's. A
+  // non-finite or negative alignment uncertainty says nothing: the sensor's own alone.
+  void weigh(int k, double alignment_sigma_mps2) {
     const auto i = static_cast<std::size_t>(k);
-    SensorHealth& h = status.sensors[i];
-    const double residual = values[i] - axes[i].dot(status.specific_force_mps2);
-    if (status.specific_force_valid)
-      h.fault_estimate_mps2 += kFaultEstimateSmoothing * (residual - h.fault_estimate_mps2);
+    const double a = std::isfinite(alignment_sigma_mps2) && alignment_sigma_mps2 > 0.0 ? alignment_sigma_mps2 : 0.0;
+    alignment[i] = a;
+    const double own = sigma[i] * sigma[i];
+    epoch_variance[i] = own + a * a;
+    epoch_weight[i] = reference_variance / epoch_variance[i];
+    if (a > 0.0) epoch.uniform = false;
+  }
+
+  // A latched sensor's magnitude: its residuals against this epoch's specific force from the
+  // sensors in use, each weighed by its variance (the sensor's, the alignment's, the estimate's),
+  // averaged with a short memory. The spread of that mean is reported beside it.
+  void track_fault_estimates() {
+    if (!status.specific_force_valid) return;
+    for (int k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      SensorHealth& h = status.sensors[i];
+      if (h.state != SensorState::faulty || !fresh_now[i] || epoch.primed.contains(k)) continue;
+      const double residual = values[i] - axes[i].dot(status.specific_force_mps2);
+      const double variance = epoch_variance[i] + axes[i].dot(status.specific_force_covariance * axes[i]);
+      FaultTrack& t = fault_track[i];
+      const double information = 1.0 / variance;
+      t.weighted_sum = kFaultEstimateForgetting * t.weighted_sum + information * residual;
+      t.information = kFaultEstimateForgetting * t.information + information;
+      t.squared_weights =
+          kFaultEstimateForgetting * kFaultEstimateForgetting * t.squared_weights + information;
+      h.fault_estimate_mps2 = t.weighted_sum / t.information;
+      h.fault_sigma_mps2 = std::sqrt(t.squared_weights) / t.information;
+    }
   }
 
   // Flat line (PX4's "value equal" check): a live sensor's noise never repeats exactly.
-  bool flat_lined(int k, double value_mps2) {
+  bool flat_lined(int k, double value_mps2, std::int64_t time_ns) {
     if (settings.flat_line_epochs <= 0) return false;
     const auto i = static_cast<std::size_t>(k);
     if (flat_count[i] > 0 && value_mps2 == flat_value[i]) {
@@ -286,6 +338,7 @@ struct HealthEngine::State {
     } else {
       flat_count[i] = 1;
       flat_value[i] = value_mps2;
+      flat_since_ns[i] = time_ns;
     }
     return flat_count[i] >= settings.flat_line_epochs;
   }
@@ -298,8 +351,14 @@ struct HealthEngine::State {
     core.evaluate(input, core_result);
   }
 
-  void decide_sequentially() {
-    const SequentialDecision& d = sequential.update(epoch.candidates, core.whitened_residuals(), noise_scale);
+  void decide_sequentially(std::int64_t time_ns) {
+    const SequentialDecision& d =
+        sequential.update(epoch.candidates, core.whitened_residuals(), noise_scale,
+                          std::span<const double>(alignment.data(), static_cast<std::size_t>(n)));
+    detector_times[static_cast<std::size_t>(detector_head)] = time_ns;
+    epoch.onset_ns = d.window_epochs > 0 ? detector_time(d.window_epochs - 1) : 0;
+    detector_head = (detector_head + 1) % kDetectorTimes;
+    epoch.sigmas = d.fault_sigma_mps2;
     epoch.isolate = d.isolate;
     epoch.detected = d.detected;
     epoch.suspects = d.suspects;
@@ -325,6 +384,8 @@ struct HealthEngine::State {
     epoch.detected = c.fault_class != FaultClass::none;
     epoch.not_isolable = c.fault_class == FaultClass::not_isolable;
     epoch.estimates = c.fault_estimate_mps2;
+    epoch.sigmas.fill(0.0);
+    epoch.onset_ns = 0;
     for (int k : epoch.candidates) {
       epoch.trust[static_cast<std::size_t>(k)] =
           1.0 - static_cast<double>(persistence_count[static_cast<std::size_t>(k)]) / settings.persistence_k;
@@ -356,12 +417,15 @@ struct HealthEngine::State {
   // A bias drift, else the detector's isolation, is latched and leaves the candidates.
   void latch_isolated(std::int64_t time_ns) {
     if (epoch.drift) {
-      latch(epoch.drift->sensor, HealthReason::bias_drift, epoch.drift->bias_mps2, time_ns);
+      latch(epoch.drift->sensor, HealthReason::bias_drift, epoch.drift->bias_mps2, epoch.drift->sigma_mps2, 0, time_ns);
       status.last_fault_class = FaultClass::fault1;
       epoch.candidates = epoch.candidates.without(epoch.drift->sensor);
     } else if (!epoch.isolate.empty()) {
       const HealthReason reason = epoch.isolate.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single;
-      for (int k : epoch.isolate) latch(k, reason, epoch.estimates[static_cast<std::size_t>(k)], time_ns);
+      for (int k : epoch.isolate) {
+        const auto i = static_cast<std::size_t>(k);
+        latch(k, reason, epoch.estimates[i], epoch.sigmas[i], epoch.onset_ns, time_ns);
+      }
       status.last_fault_class = epoch.kind;
       epoch.candidates = epoch.candidates.without(epoch.isolate);
     }
@@ -378,11 +442,12 @@ struct HealthEngine::State {
       SensorHealth& h = status.sensors[i];
       h.in_use = true;
       ++h.epochs_in_use;
+      const HealthReason reason = dominated_by_alignment(k) ? HealthReason::dynamics : HealthReason::none;
       if (epoch.suspects.contains(k)) {
-        enter(h, SensorState::suspect, HealthReason::none, time_ns);
+        enter(h, SensorState::suspect, reason, time_ns);
         ++h.epochs_suspect;
       } else {
-        enter(h, SensorState::ok, HealthReason::none, time_ns);
+        enter(h, SensorState::ok, reason, time_ns);
       }
       h.confidence = epoch.trust[i];
     }
@@ -394,10 +459,24 @@ struct HealthEngine::State {
     }
   }
 
-  // The core already fitted the candidates; reuse its estimate when it used the same set.
+  // Whether the alignment's share of sensor k's variance dominates (with hysteresis): its evidence
+  // is weak this epoch, which HEALTH says rather than flipping the state.
+  bool dominated_by_alignment(int k) {
+    const auto i = static_cast<std::size_t>(k);
+    const double share = 1.0 - sigma[i] * sigma[i] / epoch_variance[i];
+    dynamics[i] = dynamics[i] ? share > kDynamicsLeaveShare : share > kDynamicsEnterShare;
+    return dynamics[i];
+  }
+
+  std::int64_t detector_time(int epochs_ago) const {
+    return detector_times[static_cast<std::size_t>((detector_head - epochs_ago + kDetectorTimes) % kDetectorTimes)];
+  }
+
+  // The core already fitted the candidates with the configured weights; reuse its estimate
+  // when it used the same set and no alignment uncertainty reweighs this epoch.
   void update_specific_force() {
     const EpochResult& c = core_result;
-    if (c.isolated.empty() && c.available == status.in_use && c.specific_force_valid) {
+    if (epoch.uniform && c.isolated.empty() && c.available == status.in_use && c.specific_force_valid) {
       status.specific_force_valid = true;
       status.specific_force_mps2 = c.specific_force_mps2;
       status.specific_force_covariance = c.specific_force_covariance;
@@ -435,11 +514,33 @@ struct HealthEngine::State {
   double reference_variance = 0.0;
   double noise_scale = 1.0;
 
+  std::array<double, kMaxSensors> sigma{};           // the sensors' own sigma
+  std::array<double, kMaxSensors> alignment{};       // this epoch's alignment sigma (0: none)
+  std::array<double, kMaxSensors> epoch_variance{};  // sigma^2 + alignment^2
+  std::array<double, kMaxSensors> epoch_weight{};    // sigma_ref^2 / epoch_variance
+  std::array<bool, kMaxSensors> dynamics{};
+  std::array<bool, kMaxSensors> fresh_now{};  // a finite value this epoch
+
+  // A latched sensor's fault magnitude: forgetting-weighted sums of residual / variance,
+  // 1 / variance and (for its spread) the weights squared times the variance.
+  struct FaultTrack {
+    double weighted_sum = 0.0;
+    double information = 0.0;
+    double squared_weights = 0.0;
+  };
+  std::array<FaultTrack, kMaxSensors> fault_track{};
+
+  // Epoch times of the sequential detector's updates, so its window says when the fault began.
+  static constexpr int kDetectorTimes = 64;
+  std::array<std::int64_t, kDetectorTimes> detector_times{};
+  int detector_head = 0;
+
   std::array<double, kMaxSensors> values{};
   std::array<double, kMaxSensors> previous_values{};
   SensorSet previous_in_use;
 
   std::array<double, kMaxSensors> flat_value{};
+  std::array<std::int64_t, kMaxSensors> flat_since_ns{};
   std::array<int, kMaxSensors> flat_count{};
 
   std::array<SensorSet, kMaxPersistenceWindow> persistence_ring{};
@@ -461,6 +562,10 @@ struct HealthEngine::State {
     bool detected = false;
     bool not_isolable = false;
     std::array<double, kMaxSensors> estimates{};  // fault magnitude of each isolated sensor
+    std::array<double, kMaxSensors> sigmas{};     // and its standard uncertainty (0: none)
+    std::int64_t onset_ns = 0;                    // the isolating window's first epoch (0: none)
+    SensorSet primed;                             // latched with the detector's estimate this epoch
+    bool uniform = true;                          // no alignment uncertainty on any candidate
     std::array<double, kMaxSensors> trust{};      // confidence of each candidate
     std::optional<LoneBias> drift;
   } epoch;
@@ -487,7 +592,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
   s.exclude(readings, time_ns);
   s.evaluate_core();
   if (s.settings.detector == DetectorKind::sequential) {
-    s.decide_sequentially();
+    s.decide_sequentially(time_ns);
     s.learn_noise_scale();
   } else {
     s.decide_by_persistence();
@@ -496,6 +601,7 @@ const HealthStatus& HealthEngine::update(std::int64_t time_ns, std::span<const S
   s.latch_isolated(time_ns);
   s.publish_in_use(time_ns);
   s.update_specific_force();
+  s.track_fault_estimates();
   s.remember_epoch();
   s.detect_change();
   return s.status;
@@ -509,6 +615,9 @@ bool HealthEngine::reset(int sensor, std::int64_t time_ns) {
   if (h.state == SensorState::faulty) {
     s.enter(h, SensorState::ok, HealthReason::none, time_ns);
     h.fault_estimate_mps2 = 0.0;
+    h.fault_sigma_mps2 = 0.0;
+    h.onset_ns = 0;
+    s.fault_track[static_cast<std::size_t>(sensor)] = {};
     h.confidence = 1.0;
   }
   return true;

@@ -26,6 +26,7 @@ std::string_view to_string(HealthReason r) {
     case HealthReason::node_over_temperature: return "node_over_temperature";
     case HealthReason::non_finite: return "non_finite";
     case HealthReason::bias_drift: return "bias_drift";
+    case HealthReason::dynamics: return "dynamics";
   }
   return "unknown";
 }

@@ -35,6 +35,7 @@ enum class HealthReason : std::uint8_t {
   node_over_temperature,  // node flag: over-temperature
   non_finite,             // a value that is NaN or infinite reached the engine
   bias_drift,             // its tracked bias walked past the configured bound
+  dynamics,               // ok or suspect, but the alignment's uncertainty dominates its variance: weak evidence
 };
 
 // How much fault detection and isolation the sensors in use still allow.
@@ -62,6 +63,8 @@ struct SensorHealth {
   HealthReason reason = HealthReason::none;
   std::int64_t since_ns = 0;         // epoch time at which the state was entered
   double fault_estimate_mps2 = 0.0;  // latest least-squares fault magnitude (0 when none)
+  double fault_sigma_mps2 = 0.0;     // its standard uncertainty, 1 sigma (0 when none)
+  std::int64_t onset_ns = 0;         // estimated onset of the fault (0: none, or not estimable)
   double bias_estimate_mps2 = 0.0;   // tracked slow bias, subtracted before FDI (0: tracking off)
   double confidence = 1.0;           // in [0, 1]: how sure the engine is of `state`
   bool in_use = false;               // took part in this epoch's FDI

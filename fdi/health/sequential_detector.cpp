@@ -59,12 +59,15 @@ SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseMode
         chi_square_threshold(settings.false_detection_per_epoch / kWindowCount, dof);
     consistent_threshold_[static_cast<std::size_t>(dof)] = chi_square_threshold(settings.consistency_probability, dof);
   }
+  spread_threshold_[0] = std::numeric_limits<double>::infinity();
+  for (std::size_t dof = 1; dof < spread_threshold_.size(); ++dof)
+    spread_threshold_[dof] = chi_square_threshold(settings.consistency_probability, static_cast<int>(dof));
   restart();
 }
 
 void SequentialDetector::restart() {
   run_length_ = 0;
-  cumulative_[static_cast<std::size_t>(head_)].fill(0.0);
+  cumulative_[static_cast<std::size_t>(head_)] = Accumulated{};
 }
 
 const SequentialDetector::ResidualGeometry& SequentialDetector::geometry_for(SensorSet available) {
@@ -80,42 +83,133 @@ const SequentialDetector::ResidualGeometry& SequentialDetector::geometry_for(Sen
   ResidualGeometry& g = *oldest;
   g.available = available;
   g.last_used = clock_;
+  g.parity_dimension = 0;
   Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
   for (int k : available)
     gram += weighted_axes_[static_cast<std::size_t>(k)] * weighted_axes_[static_cast<std::size_t>(k)].transpose();
   Symmetric3 inverse;
-  if (!invert_symmetric(gram, inverse)) {
-    g.w_diag.fill(0.0);
-    return g;
+  if (!invert_symmetric(gram, inverse)) return g;
+  // W = I - H (H^T H)^-1 H^T on the whitened axes; Gram-Schmidt on its columns gives an
+  // orthonormal basis of its range, the rows of V (any such basis gives the same statistics).
+  std::array<std::array<double, kMaxSensors>, kMaxSensors> w{};
+  for (int i : available) {
+    for (int j : available) {
+      const auto& hi = weighted_axes_[static_cast<std::size_t>(i)];
+      const auto& hj = weighted_axes_[static_cast<std::size_t>(j)];
+      w[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = (i == j ? 1.0 : 0.0) - hi.dot(inverse.times(hj));
+    }
   }
-  // W = I - H (H^T H)^-1 H^T on the whitened axes.
+  std::array<std::array<double, kMaxSensors>, kMaxParityDimension> basis{};
+  const int wanted = available.size() - 3;
   for (int k : available) {
-    const auto& h = weighted_axes_[static_cast<std::size_t>(k)];
-    g.w_diag[static_cast<std::size_t>(k)] = 1.0 - inverse.quadratic(h);
-    g.inverse_w_diag[static_cast<std::size_t>(k)] = 1.0 / g.w_diag[static_cast<std::size_t>(k)];
-  }
-  for (int j : available) {
-    for (int i : available) {
-      if (i >= j) break;
-      const double wij =
-          -weighted_axes_[static_cast<std::size_t>(i)].dot(inverse.times(weighted_axes_[static_cast<std::size_t>(j)]));
-      const double a = g.w_diag[static_cast<std::size_t>(i)];
-      const double c = g.w_diag[static_cast<std::size_t>(j)];
-      const double det = a * c - wij * wij;
-      auto& inv = g.pair_inverse[static_cast<std::size_t>(pair_index(i, j))];
-      // A pair whose fault directions are parallel cannot be told apart from one sensor.
-      if (det > 1e-12 * a * c) {
-        inv = {c / det, -wij / det, a / det};
-      } else {
-        inv = {0.0, 0.0, 0.0};
+    if (g.parity_dimension == wanted) break;
+    std::array<double, kMaxSensors> u = w[static_cast<std::size_t>(k)];
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int r = 0; r < g.parity_dimension; ++r) {
+        const auto& b = basis[static_cast<std::size_t>(r)];
+        double projection = 0.0;
+        for (int i : available) projection += b[static_cast<std::size_t>(i)] * u[static_cast<std::size_t>(i)];
+        for (int i : available) u[static_cast<std::size_t>(i)] -= projection * b[static_cast<std::size_t>(i)];
       }
     }
+    double norm_sq = 0.0;
+    for (int i : available) norm_sq += u[static_cast<std::size_t>(i)] * u[static_cast<std::size_t>(i)];
+    if (norm_sq < 1e-6) continue;
+    const double scale = 1.0 / std::sqrt(norm_sq);
+    for (int i : available) u[static_cast<std::size_t>(i)] *= scale;
+    basis[static_cast<std::size_t>(g.parity_dimension++)] = u;
+  }
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    g.parity_column[i].fill(0.0);
+    double norm_sq = 0.0;
+    for (int r = 0; r < g.parity_dimension; ++r) {
+      const double v = basis[static_cast<std::size_t>(r)][i];
+      g.parity_column[i][static_cast<std::size_t>(r)] = v;
+      norm_sq += v * v;
+    }
+    g.w_diag[i] = norm_sq;
+    g.inverse_w_diag[i] = 1.0 / norm_sq;
   }
   return g;
 }
 
+// This epoch's S_t^-1 p_t (as z = V^T S_t^-1 p_t) and S_t^-1 added to the running sums. With
+// no alignment uncertainty S_t = sigma^2 I, and the sums are the plain residual sums / sigma^2.
+void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const double> residuals, double noise_scale,
+                                    std::span<const double> alignment_sigma_mps2, Accumulated& now,
+                                    const Accumulated& previous) const {
+  const int m = g.parity_dimension;
+  const int packed = m * (m + 1) / 2;
+  const double base = reference_variance_ * noise_scale;
+  std::array<double, kMaxSensors> variance{};
+  double largest = base;
+  bool uniform = true;
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    const double a = i < alignment_sigma_mps2.size() ? alignment_sigma_mps2[i] * whitening_[i] : 0.0;
+    // A non-finite or negative uncertainty is no information about the alignment: the sensor's own.
+    const double extra = std::isfinite(a) ? a * a : 0.0;
+    variance[i] = base + extra;
+    largest = std::max(largest, variance[i]);
+    uniform = uniform && extra == 0.0;
+  }
+  now.q = previous.q;
+  PackedCholesky s_factor;
+  if (!uniform) {
+    PackedSymmetric s{};
+    ParityArray p{};
+    for (int k : g.available) {
+      const auto i = static_cast<std::size_t>(k);
+      const auto& v = g.parity_column[i];
+      for (int a = 0; a < m; ++a) {
+        p[static_cast<std::size_t>(a)] += residuals[i] * v[static_cast<std::size_t>(a)];
+        for (int b = 0; b <= a; ++b)
+          s[static_cast<std::size_t>(packed_index(a, b))] +=
+              variance[i] * v[static_cast<std::size_t>(a)] * v[static_cast<std::size_t>(b)];
+      }
+    }
+    uniform = !s_factor.factor(s, m);  // cannot fail for positive variances; if it does, weigh uniformly
+    if (!uniform) {
+      s_factor.solve(p);
+      PackedSymmetric s_inverse{};
+      s_factor.inverse(s_inverse);
+      for (int e = 0; e < packed; ++e) now.q[static_cast<std::size_t>(e)] += s_inverse[static_cast<std::size_t>(e)];
+      for (int k : g.available) {
+        const auto i = static_cast<std::size_t>(k);
+        double z = 0.0;
+        for (int a = 0; a < m; ++a) z += g.parity_column[i][static_cast<std::size_t>(a)] * p[static_cast<std::size_t>(a)];
+        now.z[i] = previous.z[i] + z;
+      }
+      now.c = previous.c + 1.0 / largest;
+      now.nonuniform = previous.nonuniform + 1;
+      return;
+    }
+  }
+  const double inverse = 1.0 / base;
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    now.z[i] = previous.z[i] + residuals[i] * inverse;
+  }
+  for (int a = 0; a < m; ++a) now.q[static_cast<std::size_t>(packed_index(a, a))] += inverse;
+  now.c = previous.c + inverse;
+  now.nonuniform = previous.nonuniform;
+}
+
+double SequentialDetector::exact_statistic(const ResidualGeometry& g, const Window& w) const {
+  const int m = g.parity_dimension;
+  ParityArray y{};
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    for (int a = 0; a < m; ++a) y[static_cast<std::size_t>(a)] += w.z[i] * g.parity_column[i][static_cast<std::size_t>(a)];
+  }
+  PackedCholesky q;
+  if (!q.factor(w.q, m)) return 0.0;
+  return q.inverse_quadratic(y);
+}
+
 const SequentialDecision& SequentialDetector::update(SensorSet available, std::span<const double> residuals,
-                                                     double noise_scale) {
+                                                     double noise_scale, std::span<const double> alignment_sigma_mps2) {
   if (available != current_) {
     current_ = available;
     restart();
@@ -124,89 +218,173 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
   d = SequentialDecision{};
   const int size = available.size();
   if (size < 4) return d;
+  const ResidualGeometry& g = geometry_for(available);
+  const int m = g.parity_dimension;
+  if (m < 1) return d;
 
-  // Append this epoch's residual to the cumulative sums.
+  // Append this epoch to the running sums.
   const auto previous = static_cast<std::size_t>(head_);
   head_ = (head_ + 1) % kRingSize;
-  auto& now = cumulative_[static_cast<std::size_t>(head_)];
-  for (int k : available)
-    now[static_cast<std::size_t>(k)] =
-        cumulative_[previous][static_cast<std::size_t>(k)] + residuals[static_cast<std::size_t>(k)];
+  Accumulated& now = cumulative_[static_cast<std::size_t>(head_)];
+  accumulate(g, residuals, noise_scale, alignment_sigma_mps2, now, cumulative_[previous]);
   ++run_length_;
+  const int packed = m * (m + 1) / 2;
   if (run_length_ % kRebaseEpochs == 0) {
-    const auto base = cumulative_[static_cast<std::size_t>((head_ + 1) % kRingSize)];
-    for (auto& entry : cumulative_) {
-      for (int k : available) entry[static_cast<std::size_t>(k)] -= base[static_cast<std::size_t>(k)];
+    const Accumulated base = entry(kRingSize - 1);
+    for (auto& e : cumulative_) {
+      for (int k : available) e.z[static_cast<std::size_t>(k)] -= base.z[static_cast<std::size_t>(k)];
+      for (int i = 0; i < packed; ++i) e.q[static_cast<std::size_t>(i)] -= base.q[static_cast<std::size_t>(i)];
+      e.c -= base.c;
+      e.nonuniform -= base.nonuniform;
     }
   }
 
-  const ResidualGeometry& g = geometry_for(available);
-  const double variance = reference_variance_ * noise_scale;
+  // |z|^2 / c bounds D from above (exact when every epoch of the window had uniform R), so
+  // only the windows past the threshold on the bound need the Cholesky solve.
   const double detect = detect_threshold_[static_cast<std::size_t>(size - 3)];
-  // The window with the largest parity energy is the maximum-likelihood onset (an older
-  // window dilutes the fault with healthy epochs, a newer one throws evidence away); isolation
-  // is judged there alone, so one epoch makes one decision, not one per window.
-  std::array<double, kMaxSensors> sum{};
-  std::array<double, kMaxSensors> strongest{};  // max over windows of delta^2 / L, per sensor
-  double best_statistic = 0.0;
-  int best_window = 0;
-  const double detect_energy = detect * variance;  // compare energy / L against this: no division
+  std::array<double, kMaxSensors> strongest{};  // max over windows of z_k^2 / c, per sensor
+  int detected = 0;
   for (int w = 0; w < kWindowCount; ++w) {
     const int window = kWindowsEpochs[static_cast<std::size_t>(w)];
     if (run_length_ < window) break;
-    const auto& base = cumulative_[static_cast<std::size_t>((head_ - window + kRingSize) % kRingSize)];
-    const double per_epoch = kInverseWindows[static_cast<std::size_t>(w)];
+    const Accumulated& base = entry(window);
+    const double c = now.c - base.c;
+    const double inverse_c = 1.0 / c;
     double energy = 0.0;
     for (int k : available) {
       const auto i = static_cast<std::size_t>(k);
-      const double delta = now[i] - base[i];
+      const double delta = now.z[i] - base.z[i];
       const double delta_sq = delta * delta;
       energy += delta_sq;
-      strongest[i] = std::max(strongest[i], delta_sq * per_epoch);
+      strongest[i] = std::max(strongest[i], delta_sq * inverse_c);
     }
-    const double statistic = energy * per_epoch;
-    if (statistic > detect_energy && statistic > best_statistic) {
-      best_statistic = statistic;
-      best_window = window;
-    }
+    if (!(energy > detect * c)) continue;
+    Window& candidate = detected_[static_cast<std::size_t>(detected)];
+    candidate.epochs = window;
+    for (int k : available)
+      candidate.z[static_cast<std::size_t>(k)] = now.z[static_cast<std::size_t>(k)] - base.z[static_cast<std::size_t>(k)];
+    for (int i = 0; i < packed; ++i)
+      candidate.q[static_cast<std::size_t>(i)] = now.q[static_cast<std::size_t>(i)] - base.q[static_cast<std::size_t>(i)];
+    candidate.d = now.nonuniform == base.nonuniform ? energy * inverse_c : exact_statistic(g, candidate);
+    if (candidate.d > detect) ++detected;
   }
-  const double evidence_scale = 1.0 / detect_energy;
+  const double evidence_scale = 1.0 / detect;
   for (int k : available) {
     const auto i = static_cast<std::size_t>(k);
     d.evidence[i] = strongest[i] * g.inverse_w_diag[i] * evidence_scale;
   }
-  if (best_window > 0) {
+  if (detected > 0) {
     d.detected = true;
-    const auto& base = cumulative_[static_cast<std::size_t>((head_ - best_window + kRingSize) % kRingSize)];
-    for (int k : available)
-      sum[static_cast<std::size_t>(k)] = now[static_cast<std::size_t>(k)] - base[static_cast<std::size_t>(k)];
-    isolate(g, best_window, sum, variance, d);
+    decide(g, detected, d);
   }
   if (d.detected && d.isolate.empty() && size == 4) d.not_isolable = true;
   return d;
 }
 
-// EPSA's group structure on the window sum. R(F), the parity the group without F still
-// shows, is the evidence against "F is the faulty set". The best-scoring hypothesis is
+// The window with the largest D is the maximum-likelihood onset (an older window dilutes the
+// fault with healthy epochs, a newer one throws evidence away); its verdict names the suspects.
+// It may isolate only if the fault persists in it; if it does not (too short, or magnitudes
+// that jump within it), the next-best windows are asked in turn, so a ramp, whose longest
+// window is not constant, is still isolated on a shorter one.
+void SequentialDetector::decide(const ResidualGeometry& g, int detected, SequentialDecision& d) {
+  std::array<int, kWindowCount> order{};
+  for (int i = 0; i < detected; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::sort(order.begin(), order.begin() + detected, [this](int a, int b) {
+    return detected_[static_cast<std::size_t>(a)].d > detected_[static_cast<std::size_t>(b)].d;
+  });
+  SensorSet suspects;
+  for (int rank = 0; rank < detected; ++rank) {
+    const Window& w = detected_[static_cast<std::size_t>(order[static_cast<std::size_t>(rank)])];
+    const Verdict verdict = judge(g, w, d);
+    if (rank == 0) {
+      suspects = d.suspects;
+      d.not_isolable = verdict == Verdict::not_isolable;
+    }
+    if (verdict != Verdict::isolate) break;
+    if (w.epochs >= kMinimumIsolationWindow && persists(g, w, d.isolate)) {
+      d.window_epochs = w.epochs;
+      break;
+    }
+    d.isolate = {};
+    d.kind = FaultClass::none;
+    d.confidence = 0.0;
+    d.fault_estimate_mps2.fill(0.0);
+    d.fault_sigma_mps2.fill(0.0);
+  }
+  d.suspects = suspects;
+}
+
+namespace {
+
+// The GLR of a constant fault on one sensor (j < 0) or a pair, from z_F and M_FF = V_F^T Q V_F,
+// with the magnitudes and their variances (whitened units).
+struct FaultFit {
+  double glr = 0.0;
+  std::array<double, 2> magnitude{};
+  std::array<double, 2> variance{};
+  bool valid = false;
+};
+
+FaultFit fit_fault(double zi, double zj, double mii, double mij, double mjj, bool pair) {
+  FaultFit f;
+  if (!pair) {
+    if (!(mii > 0.0)) return f;
+    f.glr = zi * zi / mii;
+    f.magnitude[0] = zi / mii;
+    f.variance[0] = 1.0 / mii;
+    f.valid = true;
+    return f;
+  }
+  const double det = mii * mjj - mij * mij;
+  // A pair whose fault directions are parallel cannot be told apart from one sensor.
+  if (!(det > 1e-12 * mii * mjj)) return f;
+  const double a = mjj / det, b = -mij / det, c = mii / det;
+  f.magnitude = {a * zi + b * zj, b * zi + c * zj};
+  f.glr = zi * f.magnitude[0] + zj * f.magnitude[1];
+  f.variance = {a, c};
+  f.valid = true;
+  return f;
+}
+
+double dot(const ParityArray& a, const ParityArray& b, int m) {
+  double s = 0.0;
+  for (int i = 0; i < m; ++i) s += a[static_cast<std::size_t>(i)] * b[static_cast<std::size_t>(i)];
+  return s;
+}
+
+}  // namespace
+
+// EPSA's group structure on the window. R(F) = D - GLR(F), the parity the group without F
+// still shows, is the evidence against "F is the faulty set". The best-scoring hypothesis is
 // isolated when it fits (R below its chi-square bound) and every competitor scores worse by
 // the decision margin; competitors are all other singles and pairs, except the pairs that
 // contain an isolated single (they fit trivially). Margins, not absolute rejections, because
 // some explanations are close: on the cone a double fault of neighbours 1-2 leaves only 6.7 %
 // of its parity unexplained by the pair 3-7 (docs/fdi.md).
-void SequentialDetector::isolate(const ResidualGeometry& g, int window, const std::array<double, kMaxSensors>& sum,
-                                 double variance, SequentialDecision& d) const {
+SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g, const Window& w,
+                                                      SequentialDecision& d) const {
   const int size = g.available.size();
-  if (size < 5) return;
-  const double scale = 1.0 / (window * variance);
-  double energy = 0.0;
-  for (int k : g.available) energy += sum[static_cast<std::size_t>(k)] * sum[static_cast<std::size_t>(k)];
-  energy *= scale;
-
+  if (size < 5) return Verdict::inconclusive;
+  const int m = g.parity_dimension;
+  // M = V^T Q V on the sensors: Q v_k per sensor, then the products needed.
+  std::array<ParityArray, kMaxSensors> qv{};
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    for (int a = 0; a < m; ++a) {
+      double s = 0.0;
+      for (int b = 0; b < m; ++b)
+        s += w.q[static_cast<std::size_t>(packed_index(a, b))] * g.parity_column[i][static_cast<std::size_t>(b)];
+      qv[i][static_cast<std::size_t>(a)] = s;
+    }
+  }
+  std::array<double, kMaxSensors> m_diag{};
   std::array<double, kMaxSensors> single{};
   int best_single = -1;
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
-    single[i] = energy - scale * sum[i] * sum[i] * g.inverse_w_diag[i];
+    m_diag[i] = dot(g.parity_column[i], qv[i], m);
+    const FaultFit fit = fit_fault(w.z[i], 0.0, m_diag[i], 0.0, 0.0, false);
+    single[i] = fit.valid ? w.d - fit.glr : std::numeric_limits<double>::infinity();
     if (best_single < 0 || single[i] < single[static_cast<std::size_t>(best_single)]) best_single = k;
   }
   const bool pairs_possible = size >= 6;
@@ -220,10 +398,9 @@ void SequentialDetector::isolate(const ResidualGeometry& g, int window, const st
         if (i >= j) break;
         const auto ui = static_cast<std::size_t>(i);
         const auto p = static_cast<std::size_t>(pair_index(i, j));
-        const auto& inv = g.pair_inverse[p];
-        pair[p] = inv[0] == 0.0 ? std::numeric_limits<double>::infinity()
-                                : energy - scale * (inv[0] * sum[ui] * sum[ui] + 2.0 * inv[1] * sum[ui] * sum[uj] +
-                                                    inv[2] * sum[uj] * sum[uj]);
+        const FaultFit fit =
+            fit_fault(w.z[ui], w.z[uj], m_diag[ui], dot(g.parity_column[ui], qv[uj], m), m_diag[uj], true);
+        pair[p] = fit.valid ? w.d - fit.glr : std::numeric_limits<double>::infinity();
         if (pair[p] < best_pair) {
           best_pair = pair[p];
           best_pair_set = SensorSet{i, j};
@@ -265,26 +442,66 @@ void SequentialDetector::isolate(const ResidualGeometry& g, int window, const st
   if (!fits) {
     // Nothing the sensors in use can isolate explains it (a double fault with five sensors, or
     // more than two faults).
-    if (!pairs_possible) d.not_isolable = true;
-    return;
+    return pairs_possible ? Verdict::inconclusive : Verdict::not_isolable;
   }
-  if (runner_up - chosen_score < settings_.decision_margin) return;
+  if (runner_up - chosen_score < settings_.decision_margin) return Verdict::inconclusive;
   d.isolate = chosen;
   d.kind = choose_single ? FaultClass::fault1 : FaultClass::fault2;
-  d.window_epochs = window;
   d.confidence = std::isinf(runner_up) ? 1.0 : 1.0 - std::exp(-0.5 * (runner_up - chosen_score));
-  if (choose_single) {
-    const auto i = static_cast<std::size_t>(best_single);
-    d.fault_estimate_mps2[i] = sum[i] / (window * g.w_diag[i]) / whitening_[i];
-    return;
-  }
   const int bi = chosen.lowest();
-  const int bj = chosen.without(bi).lowest();
-  const auto& inv = g.pair_inverse[static_cast<std::size_t>(pair_index(bi, bj))];
+  const int bj = choose_single ? bi : chosen.without(bi).lowest();
   const auto ui = static_cast<std::size_t>(bi);
   const auto uj = static_cast<std::size_t>(bj);
-  d.fault_estimate_mps2[ui] = (inv[0] * sum[ui] + inv[1] * sum[uj]) / window / whitening_[ui];
-  d.fault_estimate_mps2[uj] = (inv[1] * sum[ui] + inv[2] * sum[uj]) / window / whitening_[uj];
+  const FaultFit fit =
+      fit_fault(w.z[ui], w.z[uj], m_diag[ui], dot(g.parity_column[ui], qv[uj], m), m_diag[uj], !choose_single);
+  d.fault_estimate_mps2[ui] = fit.magnitude[0] / whitening_[ui];
+  d.fault_sigma_mps2[ui] = std::sqrt(fit.variance[0]) / whitening_[ui];
+  if (!choose_single) {
+    d.fault_estimate_mps2[uj] = fit.magnitude[1] / whitening_[uj];
+    d.fault_sigma_mps2[uj] = std::sqrt(fit.variance[1]) / whitening_[uj];
+  }
+  return Verdict::isolate;
+}
+
+// A persistent fault has one magnitude over the window: the per-epoch GLRs of `chosen` (each
+// epoch's magnitude free) exceed the window's (one magnitude) by a chi-square with
+// |F| (L - 1) degrees of freedom when that holds. One or two large epochs inside an otherwise
+// quiet window (an artefact), or a window that began before the onset, exceed it.
+bool SequentialDetector::persists(const ResidualGeometry& g, const Window& w, SensorSet chosen) const {
+  const int m = g.parity_dimension;
+  const bool pair = chosen.size() == 2;
+  const int bi = chosen.lowest();
+  const int bj = pair ? chosen.without(bi).lowest() : bi;
+  const auto ui = static_cast<std::size_t>(bi);
+  const auto uj = static_cast<std::size_t>(bj);
+  const ParityArray& vi = g.parity_column[ui];
+  const ParityArray& vj = g.parity_column[uj];
+  const double wij = dot(vi, vj, m);
+  const int packed = m * (m + 1) / 2;
+  double per_epoch = 0.0;
+  for (int t = 0; t < w.epochs; ++t) {
+    const Accumulated& cur = entry(t);
+    const Accumulated& before = entry(t + 1);
+    double mii = 0.0, mij = 0.0, mjj = 0.0;
+    if (cur.nonuniform == before.nonuniform) {
+      const double c = cur.c - before.c;
+      mii = c * g.w_diag[ui];
+      mij = c * wij;
+      mjj = c * g.w_diag[uj];
+    } else {
+      PackedSymmetric q{};
+      for (int e = 0; e < packed; ++e) q[static_cast<std::size_t>(e)] = cur.q[static_cast<std::size_t>(e)] - before.q[static_cast<std::size_t>(e)];
+      mii = packed_bilinear(q, m, vi, vi);
+      mij = packed_bilinear(q, m, vi, vj);
+      mjj = packed_bilinear(q, m, vj, vj);
+    }
+    per_epoch += fit_fault(cur.z[ui] - before.z[ui], cur.z[uj] - before.z[uj], mii, mij, mjj, pair).glr;
+  }
+  const double whole = fit_fault(w.z[ui], w.z[uj], packed_bilinear(w.q, m, vi, vi), packed_bilinear(w.q, m, vi, vj),
+                                 packed_bilinear(w.q, m, vj, vj), pair)
+                           .glr;
+  const int dof = chosen.size() * (w.epochs - 1);
+  return per_epoch - whole < spread_threshold_[static_cast<std::size_t>(dof)];
 }
 
 }  // namespace rimu::fdi

@@ -3,11 +3,17 @@
 // the parity vector") done by averaging the residual over the last L epochs, for L = 1, 2,
 // 4 ... 64 at once. A persistent fault keeps its full size in the average while the noise
 // shrinks as 1/sqrt(L), so small faults are isolated in tens of epochs; L = 1 still catches
-// abrupt large faults at once. The statistics are EPSA's groups on the averaged residual:
-//   D      = L |r|^2 / sigma^2                     (FD of all sensors, chi-square n-3)
-//   R(F)   = D - L r_F^T (W_FF)^-1 r_F / sigma^2    (FD of the group without F, chi-square n-3-|F|)
-// A set F is isolated when D says "fault", R(F) says "F explains it" and every other
-// candidate of the smallest consistent size does not (docs/fdi.md argues the bounds).
+// abrupt large faults within a few. Each epoch is weighed by its own covariance
+// R_t = diag(sigma_k^2 + a_k,t^2) (a: the timestamp alignment's uncertainty), so an epoch whose
+// alignment error swamps what it could tell adds little evidence. In the parity space
+// (p_t = V m_t, S_t = V R_t V^T) the window accumulates y = sum S_t^-1 p_t and Q = sum S_t^-1:
+//   D      = y^T Q^-1 y                                  (FD of all sensors, chi-square n-3)
+//   R(F)   = D - y^T V_F (V_F^T Q V_F)^-1 V_F^T y        (the group without F, chi-square n-3-|F|)
+// With R constant these are the plain windowed means' statistics. A set F is isolated when D
+// says "fault", R(F) says "F explains it", every other candidate scores worse by a margin,
+// and the fault persists: the window is at least 3 epochs long and its per-epoch magnitudes
+// agree with one constant (a chi-square test of their spread), so one or two large epochs
+// (a landing shock the alignment under-reports) cannot latch anything (docs/fdi.md).
 // Pure, no allocation after construction; windows restart whenever the sensor set changes,
 // because an average over epochs with different sensors would let motion into the parity.
 
@@ -18,6 +24,7 @@
 
 #include "fdi/epoch_result.hpp"
 #include "fdi/geometry.hpp"
+#include "fdi/health/packed_symmetric.hpp"
 #include "fdi/noise_model.hpp"
 #include "fdi/sensor_set.hpp"
 
@@ -50,6 +57,8 @@ struct SequentialDecision {
   // threshold (0 healthy, >= 1 strong evidence), and the fault estimate of `isolate`.
   std::array<double, kMaxSensors> evidence{};
   std::array<double, kMaxSensors> fault_estimate_mps2{};
+  // Standard uncertainty of each fault estimate (1 sigma, m/s^2), from the window's covariances.
+  std::array<double, kMaxSensors> fault_sigma_mps2{};
 };
 
 class SequentialDetector {
@@ -59,40 +68,74 @@ class SequentialDetector {
   static constexpr int kWindowCount = 16;
   static constexpr std::array<int, kWindowCount> kWindowsEpochs = {1,  2,  3,  4,  5,  6,  8,  10,
                                                                    12, 16, 20, 24, 32, 40, 48, 64};
+  // Shorter windows detect (and make suspects) but never isolate: a fault persists, an
+  // artefact of one or two epochs does not.
+  static constexpr int kMinimumIsolationWindow = 3;
   // Throws ConfigurationError for probabilities outside (0, 1) or negative margins.
   SequentialDetector(const Geometry& geometry, const NoiseModel& noise, const SequentialSettings& settings);
 
   void restart();
   // Residuals are whitened (ExtendedParitySpace::whitened_residuals), defined on `available`.
   // noise_scale multiplies sigma^2 (1 unless the noise is estimated online).
+  // alignment_sigma_mps2: per sensor, the alignment's 1-sigma uncertainty this epoch, added in
+  // quadrature to the sensor's own (empty: none).
   const SequentialDecision& update(SensorSet available, std::span<const double> whitened_residuals,
-                                   double noise_scale = 1.0);
+                                   double noise_scale = 1.0, std::span<const double> alignment_sigma_mps2 = {});
   // What the last update() decided (all zero before the first).
   const SequentialDecision& last_decision() const { return decision_; }
 
  private:
+  static constexpr int kRingSize = 65;  // largest window + the baseline
   struct ResidualGeometry {
     SensorSet available;
-    std::array<double, kMaxSensors> w_diag{};
+    int parity_dimension = 0;
+    // v_k: sensor k's column of an orthonormal parity matrix V (V H = 0, V V^T = I, whitened).
+    std::array<ParityArray, kMaxSensors> parity_column{};
+    std::array<double, kMaxSensors> w_diag{};  // |v_k|^2 = W_kk
     std::array<double, kMaxSensors> inverse_w_diag{};
-    // (W_FF)^-1 for each pair, as [a b; b c].
-    std::array<std::array<double, 3>, kMaxPairs> pair_inverse{};
     std::uint64_t last_used = 0;
   };
+  // Running sums over the epochs: z = V^T y (y in sensor coordinates, |z| = |y|), Q packed,
+  // c = sum of 1 / (largest variance) (so |z|^2 / c bounds D from above, equal when R is
+  // uniform), and how many epochs had a non-uniform R (none in a window: Q = c I exactly).
+  struct Accumulated {
+    std::array<double, kMaxSensors> z{};
+    PackedSymmetric q{};
+    double c = 0.0;
+    std::int64_t nonuniform = 0;
+  };
+  // One window's sums and statistic.
+  struct Window {
+    int epochs = 0;
+    double d = 0.0;
+    std::array<double, kMaxSensors> z{};
+    PackedSymmetric q{};
+  };
+  // How one window's scores judged the candidates.
+  enum class Verdict : std::uint8_t { inconclusive, not_isolable, isolate };
+
   const ResidualGeometry& geometry_for(SensorSet available);
-  void isolate(const ResidualGeometry& g, int window, const std::array<double, kMaxSensors>& sum, double variance,
-               SequentialDecision& d) const;
+  void accumulate(const ResidualGeometry& g, std::span<const double> residuals, double noise_scale,
+                  std::span<const double> alignment_sigma_mps2, Accumulated& now, const Accumulated& previous) const;
+  double exact_statistic(const ResidualGeometry& g, const Window& w) const;
+  void decide(const ResidualGeometry& g, int detected, SequentialDecision& d);
+  Verdict judge(const ResidualGeometry& g, const Window& w, SequentialDecision& d) const;
+  bool persists(const ResidualGeometry& g, const Window& w, SensorSet chosen) const;
+  const Accumulated& entry(int epochs_ago) const {
+    return cumulative_[static_cast<std::size_t>((head_ - epochs_ago + kRingSize) % kRingSize)];
+  }
 
   int n_ = 0;
   SequentialSettings settings_;
   double reference_variance_ = 0.0;
   std::array<double, kMaxSensors> whitening_{};
+  std::array<double, 2 * (kRingSize - 1) + 1> spread_threshold_{};  // by dof
   std::array<Eigen::Vector3d, kMaxSensors> weighted_axes_{};
   std::array<double, kMaxSensors + 1> detect_threshold_{};      // by dof
   std::array<double, kMaxSensors + 1> consistent_threshold_{};  // by dof
 
-  static constexpr int kRingSize = 65;  // largest window + the baseline
-  std::array<std::array<double, kMaxSensors>, kRingSize> cumulative_{};
+  std::array<Accumulated, kRingSize> cumulative_{};
+  std::array<Window, kWindowCount> detected_{};  // scratch: this epoch's detecting windows
   int head_ = 0;
   std::int64_t run_length_ = 0;
   SensorSet current_;

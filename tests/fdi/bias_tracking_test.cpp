@@ -101,7 +101,7 @@ TEST(BiasTracking, WithoutTrackingTheSameHourEndsInFalseIsolations) {
   for (int k = 0; k < 7; ++k) EXPECT_EQ(rig.sensor(k).bias_estimate_mps2, 0.0);
 }
 
-TEST(BiasTracking, AStepFaultIsStillIsolatedWithinTwoEpochsAndItsEstimateStaysPut) {
+TEST(BiasTracking, AStepFaultIsStillIsolatedWithinThreeEpochsAndItsEstimateStaysPut) {
   Rig rig;
   BiasWalk walk(12);
   walk_for(rig, walk, 600);
@@ -113,7 +113,7 @@ TEST(BiasTracking, AStepFaultIsStillIsolatedWithinTwoEpochsAndItsEstimateStaysPu
     rig.step();
     ++epochs;
   }
-  EXPECT_LE(epochs, 2);
+  EXPECT_LE(epochs, 3);
   EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{}.with(2));
   walk_for(rig, walk, 120);
   EXPECT_EQ(rig.sensor(2).bias_estimate_mps2, learnt) << "a latched sensor's fault is never learnt";

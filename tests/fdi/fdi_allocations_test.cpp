@@ -61,7 +61,7 @@ class Script {
     for (int k = 0; k < kSensors; ++k) {
       const auto i = static_cast<std::size_t>(k);
       SensorReading& r = readings_[i];
-      r = SensorReading{values_[i], ReadingStatus::fresh, 0};
+      r = SensorReading{values_[i], 0.0, ReadingStatus::fresh, 0};
       if (!available.contains(k)) {
         switch (e % 3) {
           case 0: r.status = ReadingStatus::stale; break;

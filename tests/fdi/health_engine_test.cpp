@@ -100,11 +100,14 @@ TEST(HealthEngine, MissingEpochKeepsStateAndIsCounted) {
   EXPECT_FALSE(s.changed);
 }
 
-TEST(HealthEngine, LargeSingleFaultLatchesWithinTwoEpochsUntilReset) {
+TEST(HealthEngine, LargeSingleFaultLatchesWithinThreeEpochsUntilReset) {
+  // Three, not one: a fault persists, so nothing latches on fewer than three epochs.
   Rig rig;
   rig.run(100);
   rig.bias[3] = 20 * kSigma;
   rig.step();
+  rig.step();
+  EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{}) << "two epochs do not make a persistent fault";
   const HealthStatus& s = rig.step();
   EXPECT_EQ(faulty_set(s), SensorSet{3});
   EXPECT_EQ(rig.sensor(3).reason, HealthReason::parity_single);

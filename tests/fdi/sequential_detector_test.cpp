@@ -104,15 +104,22 @@ TEST(SequentialDetector, ALooserFalseDetectionLevelDetectsHealthyDataAtMostThatO
   EXPECT_LT(detected, static_cast<int>(0.05 * kEpochs));
 }
 
-TEST(SequentialDetector, ALargeStepIsIsolatedToItsSensorAtOnce) {
+TEST(SequentialDetector, ALargeStepIsIsolatedToItsSensorOnItsThirdEpoch) {
+  // The first two epochs detect and name the suspect; the third makes it a persistent fault.
   for (int faulty = 0; faulty < kCone; ++faulty) {
     SequentialRig rig({}, 10 + static_cast<std::uint64_t>(faulty));
     for (int e = 0; e < 100; ++e) ASSERT_TRUE(rig.step().isolate.empty());
     rig.fault_mps2[static_cast<std::size_t>(faulty)] = 50.0 * kSigma;
+    for (int e = 0; e < 2; ++e) {
+      const SequentialDecision& d = rig.step();
+      EXPECT_TRUE(d.detected);
+      EXPECT_TRUE(d.isolate.empty());
+      EXPECT_EQ(d.suspects, SensorSet{faulty});
+    }
     ASSERT_EQ(rig.epochs_to_isolation(1), 1) << "sensor " << faulty + 1;
     EXPECT_EQ(rig.last.isolate, SensorSet{faulty});
     EXPECT_EQ(rig.last.kind, FaultClass::fault1);
-    EXPECT_EQ(rig.last.window_epochs, 1);
+    EXPECT_EQ(rig.last.window_epochs, 3);
     EXPECT_NEAR(rig.last.fault_estimate_mps2[static_cast<std::size_t>(faulty)], 50.0 * kSigma, 5.0 * kSigma);
     EXPECT_GT(rig.last.confidence, 0.99);
   }
