@@ -126,10 +126,23 @@ by epoch. Trials run on every core; a seed gives the same output on any thread c
 	other (default 13.8).
 
 *--pair-penalty* _P_
-	Sequential detector: extra unexplained parity charged to a pair (default 6).
+	Sequential detector: extra unexplained parity charged to a pair (default 10).
 
 *--manoeuvre* _A_
 	Amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest).
+
+*--bias-walk* _Q_
+	Each sensor's bias random walk, m/s^2/sqrt(s) (default 0; rimu-sim's healthy scenarios
+	use 2e-4).
+
+*--timing-error* _S_
+	The timestamp alignment's timing error, seconds rms per sensor and epoch, times the
+	signal's slope: a value error under motion, reported as the reading's alignment sigma
+	(default 0).
+
+*--unreported-alignment*
+	With *--timing-error*: the readings carry no alignment sigma, so the detector takes the
+	error for sensor noise.
 
 *--trials* _N_, *--pfa* _P_, *--t2* _K_, *--sigma* _S_, *--signs* _SIGNS_, *--seed* _N_, *--threads* _N_, *--csv*
 	As above (default 1000 fault trials).

@@ -1,5 +1,6 @@
-// Cost of the online health engine per epoch, beside the per-epoch core it wraps: the
-// sequential detector's budget is <= 200 ns over BM_CoreModifiedEpsa7.
+// Cost of the online health engine per epoch, beside the per-epoch core it wraps: core plus
+// detector within 500 ns per epoch (issue 14). The Aligned case gives every reading an alignment
+// sigma (as under motion), so every epoch takes the detector's weighed path.
 
 #include <random>
 #include <vector>
@@ -15,14 +16,18 @@ using namespace rimu::fdi;
 constexpr int kEpochs = 4096;
 constexpr double kSigma = 0.01;
 
-std::vector<std::array<SensorReading, 7>> healthy_recording(const Geometry& g) {
+std::vector<std::array<SensorReading, 7>> healthy_recording(const Geometry& g, bool aligned = false) {
   std::vector<std::array<SensorReading, 7>> rec(kEpochs);
   std::mt19937_64 rng(2);
   std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> share(0.1, 3.0);
   for (auto& epoch : rec) {
     const Eigen::Vector3d x(0.2 * normal(rng), 0.2 * normal(rng), 9.81);
-    for (int k = 0; k < 7; ++k)
-      epoch[static_cast<std::size_t>(k)] = {g.axis(k).dot(x) + kSigma * normal(rng), 0.0, ReadingStatus::fresh, 0};
+    for (int k = 0; k < 7; ++k) {
+      const double a = aligned ? kSigma * share(rng) : 0.0;
+      epoch[static_cast<std::size_t>(k)] = {g.axis(k).dot(x) + kSigma * normal(rng) + a * normal(rng), a,
+                                            ReadingStatus::fresh, 0};
+    }
   }
   return rec;
 }
@@ -43,13 +48,13 @@ void BM_CoreModifiedEpsa7(benchmark::State& state) {
   }
 }
 
-void run_engine(benchmark::State& state, DetectorKind kind, bool track_bias = true) {
+void run_engine(benchmark::State& state, DetectorKind kind, bool track_bias = true, bool aligned = false) {
   const Geometry g = Geometry::cone();
   HealthEngineSettings settings;
   settings.detector = kind;
   if (!track_bias) settings.bias_time_constant_epochs = 0;
   HealthEngine engine(g, NoiseModel::uniform(7, kSigma), settings);
-  const auto rec = healthy_recording(g);
+  const auto rec = healthy_recording(g, aligned);
   std::size_t e = 0;
   std::int64_t t = 0;
   for (auto _ : state) {
@@ -63,11 +68,13 @@ void BM_HealthEngineSequential7(benchmark::State& s) { run_engine(s, DetectorKin
 void BM_HealthEngineModifiedEpsa7(benchmark::State& s) { run_engine(s, DetectorKind::modified_epsa); }
 // What bias tracking (docs/fdi.md section 6) costs: the same without it.
 void BM_HealthEngineSequential7NoBiasTracking(benchmark::State& s) { run_engine(s, DetectorKind::sequential, false); }
+void BM_HealthEngineSequential7Aligned(benchmark::State& s) { run_engine(s, DetectorKind::sequential, true, true); }
 
 BENCHMARK(BM_CoreModifiedEpsa7);
 BENCHMARK(BM_HealthEngineSequential7);
 BENCHMARK(BM_HealthEngineModifiedEpsa7);
 BENCHMARK(BM_HealthEngineSequential7NoBiasTracking);
+BENCHMARK(BM_HealthEngineSequential7Aligned);
 
 }  // namespace
 

@@ -634,6 +634,12 @@ bool HealthEngine::carry_over(const HealthStatus& previous) {
     const auto i = static_cast<std::size_t>(k);
     SensorHealth& h = s.status.sensors[i];
     h = previous.sensors[i];
+    s.fault_track[i] = {};
+    if (h.state == SensorState::faulty && h.fault_sigma_mps2 > 0.0) {
+      // The reported magnitude goes on from where it was, as the prior of the tracking.
+      const double information = 1.0 / (h.fault_sigma_mps2 * h.fault_sigma_mps2);
+      s.fault_track[i] = {h.fault_estimate_mps2 * information, information, information};
+    }
     if (h.state == SensorState::suspect) {
       h.state = SensorState::ok;
       h.reason = HealthReason::none;

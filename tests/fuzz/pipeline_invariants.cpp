@@ -24,7 +24,7 @@ fdi::FdiCapability capability_for(int in_use) {
 bool reason_fits(SensorState s, HealthReason r) {
   switch (s) {
     case SensorState::ok:
-    case SensorState::suspect: return r == HealthReason::none;
+    case SensorState::suspect: return r == HealthReason::none || r == HealthReason::dynamics;
     case SensorState::faulty:
       return r == HealthReason::parity_single || r == HealthReason::parity_double || r == HealthReason::flat_line ||
              r == HealthReason::bias_drift;

@@ -50,7 +50,7 @@ constexpr std::array<Command, 7> kCommands{{
     {"online", "the online health engine epoch by epoch: isolation within a horizon, latency, false isolations",
      "(--pair I-J|I --fn F [--horizon H] [--warmup W] | --healthy [--epochs N]) [--method "
      "epsa|modified-epsa|sequential] "
-     "[--persistence K/N] [--margin M] [--pair-penalty P] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] "
+     "[--persistence K/N] [--margin M] [--pair-penalty P] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] [--bias-walk Q] [--timing-error S] [--unreported-alignment] "
      "[--signs same|opposite|random] "
      "[--seed N] [--threads N] [--csv]"},
 }};
@@ -73,10 +73,12 @@ std::string usage_text(std::string_view command) {
 // value in the same words, whatever the type.
 struct OptionText {
   std::string trials, seed, threads, pfa, t2, sigma, motion, misalignment, imu_seed, signs, method, fn, pair,
-      template_path, horizon, warmup, epochs, persistence, manoeuvre, margin, pair_penalty;
+      template_path, horizon, warmup, epochs, persistence, manoeuvre, margin, pair_penalty, bias_walk,
+      timing_error;
   bool csv = false;
   bool paper = false;
   bool healthy = false;
+  bool unreported_alignment = false;
 };
 
 struct OptionHandles {
@@ -228,10 +230,16 @@ void add_online_options(CLI::App& sub, OptionText& o) {
   sub.add_option("--sigma", o.sigma, "white noise of every sensor, m/s^2");
   sub.add_option("--manoeuvre", o.manoeuvre,
                  "amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest)");
+  sub.add_option("--bias-walk", o.bias_walk,
+                 "each sensor's bias random walk, m/s^2/sqrt(s) (default 0; rimu-sim's healthy scenarios: 2e-4)");
+  sub.add_option("--timing-error", o.timing_error,
+                 "the alignment's timing error, s rms, times the signal's slope; reported as alignment sigma (default 0)");
+  sub.add_flag("--unreported-alignment", o.unreported_alignment,
+               "with --timing-error: the readings carry no alignment sigma (the detector takes it for sensor noise)");
   sub.add_option("--margin", o.margin,
                  "sequential: unexplained parity by which the isolated set must beat every other (default 13.8)");
   sub.add_option("--pair-penalty", o.pair_penalty,
-                 "sequential: extra unexplained parity charged to a pair (default 6)");
+                 "sequential: extra unexplained parity charged to a pair (default 10)");
   sub.add_option("--signs", o.signs, "fault signs: same, opposite (first sensor high, other low) or random");
   sub.add_option("--seed", o.seed, "random seed; a seed gives the same output on any thread count");
   sub.add_option("--threads", o.threads, "worker threads (default: every core)");
@@ -258,6 +266,17 @@ void run_online_command(const OptionText& o, std::ostream& text) {
     s.manoeuvre_mps2 = parse_number("--manoeuvre", o.manoeuvre);
     if (s.manoeuvre_mps2 < 0.0) throw ArgumentError("--manoeuvre '" + o.manoeuvre + "': must not be negative");
   }
+  if (!o.bias_walk.empty()) {
+    s.bias_walk_mps2_per_sqrt_s = parse_number("--bias-walk", o.bias_walk);
+    if (!(s.bias_walk_mps2_per_sqrt_s >= 0.0))
+      throw ArgumentError("--bias-walk '" + o.bias_walk + "': must not be negative");
+  }
+  if (!o.timing_error.empty()) {
+    s.timing_error_s = parse_number("--timing-error", o.timing_error);
+    if (!(s.timing_error_s >= 0.0 && s.timing_error_s < 1.0))
+      throw ArgumentError("--timing-error '" + o.timing_error + "': seconds, at least 0 and below 1");
+  }
+  s.report_alignment = !o.unreported_alignment;
   if (!o.persistence.empty()) {
     const auto slash = o.persistence.find('/');
     if (slash == std::string::npos)

@@ -33,10 +33,53 @@ class Vehicle {
     }
     return x;
   }
+  // d/dt of specific_force, m/s^3: what a timing error turns into a value error.
+  Eigen::Vector3d jerk(std::int64_t epoch) const {
+    const double t = static_cast<double>(epoch) / OnlineSettings::kEpochRateHz;
+    Eigen::Vector3d j = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 3; ++a) {
+      const auto i = static_cast<std::size_t>(a);
+      const double w = 2.0 * std::numbers::pi * kManoeuvreHz[i];
+      j(a) = amplitude_ * w * std::cos(w * t + phase_[i]);
+    }
+    return j;
+  }
 
  private:
   double amplitude_;
   std::array<double, 3> phase_{};
+};
+
+// What the sensors read beyond the vehicle's motion and white noise, each drawn only when
+// asked for, so the default runs draw the same numbers as before these existed: a bias random
+// walk per sensor, and the timestamp alignment's error, a timing error of --timing-error rms
+// times the signal's slope, reported as the reading's alignment sigma (as the aligner does).
+class SensorErrors {
+ public:
+  SensorErrors(const OnlineSettings& s, int sensors) : s_(s), n_(sensors) {}
+
+  void add(const fdi::Geometry& geometry, const Vehicle& vehicle, std::int64_t epoch, TrialRandom& random,
+           std::vector<fdi::SensorReading>& readings) {
+    const double walk_step = s_.bias_walk_mps2_per_sqrt_s / std::sqrt(OnlineSettings::kEpochRateHz);
+    const Eigen::Vector3d jerk = s_.timing_error_s > 0.0 ? vehicle.jerk(epoch) : Eigen::Vector3d::Zero();
+    for (int k = 0; k < n_; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      if (walk_step > 0.0) {
+        walk_[i] += walk_step * random.gaussian();
+        readings[i].value_mps2 += walk_[i];
+      }
+      if (s_.timing_error_s > 0.0) {
+        const double slope = geometry.axis(k).dot(jerk);
+        readings[i].value_mps2 += s_.timing_error_s * random.gaussian() * slope;
+        readings[i].alignment_sigma_mps2 = s_.report_alignment ? s_.timing_error_s * std::abs(slope) : 0.0;
+      }
+    }
+  }
+
+ private:
+  const OnlineSettings& s_;
+  int n_;
+  std::array<double, fdi::kMaxSensors> walk_{};
 };
 
 struct TrialOutcome {
@@ -70,6 +113,7 @@ TrialOutcome run_trial(const OnlineSettings& s, const fdi::Geometry& geometry, c
     first = false;
   }
   std::vector<fdi::SensorReading> readings(static_cast<std::size_t>(n));
+  SensorErrors errors(s, n);
   TrialOutcome out;
   const int total = s.warmup_epochs + s.horizon_epochs;
   for (int e = 0; e < total; ++e) {
@@ -79,6 +123,7 @@ TrialOutcome run_trial(const OnlineSettings& s, const fdi::Geometry& geometry, c
       const auto i = static_cast<std::size_t>(k);
       readings[i].value_mps2 = geometry.axis(k).dot(x) + s.sigma_mps2 * random.gaussian() + (faulting ? bias[i] : 0.0);
     }
+    errors.add(geometry, vehicle, e, random, readings);
     const fdi::HealthStatus& st = engine.update(static_cast<std::int64_t>(e) * kNsPerEpoch, readings);
     if (st.isolated_this_epoch.empty()) continue;
     const fdi::SensorSet now = latched(st);
@@ -155,12 +200,14 @@ HealthyRow run_online_healthy(const OnlineSettings& s, std::int64_t epochs) {
     fdi::HealthEngine engine(geometry, noise, s.engine);
     const Vehicle vehicle(s.manoeuvre_mps2, random);
     std::vector<fdi::SensorReading> readings(static_cast<std::size_t>(n));
+    SensorErrors errors(s, n);
     const std::int64_t count = epochs / streams + (stream < epochs % streams ? 1 : 0);
     std::int64_t found = 0;
     for (std::int64_t e = 0; e < count; ++e) {
       const Eigen::Vector3d x = vehicle.specific_force(e);
       for (int k = 0; k < n; ++k)
         readings[static_cast<std::size_t>(k)].value_mps2 = geometry.axis(k).dot(x) + s.sigma_mps2 * random.gaussian();
+      errors.add(geometry, vehicle, e, random, readings);
       const fdi::HealthStatus& st = engine.update(e * kNsPerEpoch, readings);
       if (!st.isolated_this_epoch.empty()) {
         found += st.isolated_this_epoch.size();

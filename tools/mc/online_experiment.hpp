@@ -28,6 +28,12 @@ struct OnlineSettings {
   // Amplitude of a smooth manoeuvre (three sinusoids, 0.2-0.5 Hz, random phases per trial)
   // added to gravity, m/s^2 per axis; 0 = a vehicle at rest.
   double manoeuvre_mps2 = 0.0;
+  // Each sensor's bias walks by this much per sqrt(s) (rimu-sim's healthy scenarios: 2e-4).
+  double bias_walk_mps2_per_sqrt_s = 0.0;
+  // The alignment's timing error, s rms per sensor and epoch, times the signal's slope: a value
+  // error under motion, reported as the reading's alignment sigma unless report_alignment is off.
+  double timing_error_s = 0.0;
+  bool report_alignment = true;
   int horizon_epochs = kDefaultHorizonEpochs;
   int warmup_epochs = kDefaultWarmupEpochs;
   std::uint64_t seed = 20090805;
