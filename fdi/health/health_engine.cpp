@@ -322,8 +322,7 @@ struct HealthEngine::State {
       const double information = 1.0 / variance;
       t.weighted_sum = kFaultEstimateForgetting * t.weighted_sum + information * residual;
       t.information = kFaultEstimateForgetting * t.information + information;
-      t.squared_weights =
-          kFaultEstimateForgetting * kFaultEstimateForgetting * t.squared_weights + information;
+      t.squared_weights = kFaultEstimateForgetting * kFaultEstimateForgetting * t.squared_weights + information;
       h.fault_estimate_mps2 = t.weighted_sum / t.information;
       h.fault_sigma_mps2 = std::sqrt(t.squared_weights) / t.information;
     }

@@ -154,19 +154,19 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
     largest = std::max(largest, variance[i]);
     uniform = uniform && extra == 0.0;
   }
-  now.q = previous.q;
+  std::copy_n(previous.q.begin(), packed, now.q.begin());
   PackedCholesky s_factor;
   if (!uniform) {
-    PackedSymmetric s{};
+    PackedCholesky::Dense s{};
     ParityArray p{};
     for (int k : g.available) {
       const auto i = static_cast<std::size_t>(k);
       const auto& v = g.parity_column[i];
       for (int a = 0; a < m; ++a) {
-        p[static_cast<std::size_t>(a)] += residuals[i] * v[static_cast<std::size_t>(a)];
-        for (int b = 0; b <= a; ++b)
-          s[static_cast<std::size_t>(packed_index(a, b))] +=
-              variance[i] * v[static_cast<std::size_t>(a)] * v[static_cast<std::size_t>(b)];
+        const auto ua = static_cast<std::size_t>(a);
+        p[ua] += residuals[i] * v[ua];
+        const double va = variance[i] * v[ua];
+        for (int b = 0; b <= a; ++b) s[ua][static_cast<std::size_t>(b)] += va * v[static_cast<std::size_t>(b)];
       }
     }
     uniform = !s_factor.factor(s, m);  // cannot fail for positive variances; if it does, weigh uniformly
@@ -178,7 +178,8 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
       for (int k : g.available) {
         const auto i = static_cast<std::size_t>(k);
         double z = 0.0;
-        for (int a = 0; a < m; ++a) z += g.parity_column[i][static_cast<std::size_t>(a)] * p[static_cast<std::size_t>(a)];
+        for (int a = 0; a < m; ++a)
+          z += g.parity_column[i][static_cast<std::size_t>(a)] * p[static_cast<std::size_t>(a)];
         now.z[i] = previous.z[i] + z;
       }
       now.c = previous.c + 1.0 / largest;
@@ -201,7 +202,8 @@ double SequentialDetector::exact_statistic(const ResidualGeometry& g, const Wind
   ParityArray y{};
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
-    for (int a = 0; a < m; ++a) y[static_cast<std::size_t>(a)] += w.z[i] * g.parity_column[i][static_cast<std::size_t>(a)];
+    for (int a = 0; a < m; ++a)
+      y[static_cast<std::size_t>(a)] += w.z[i] * g.parity_column[i][static_cast<std::size_t>(a)];
   }
   PackedCholesky q;
   if (!q.factor(w.q, m)) return 0.0;
@@ -262,9 +264,11 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
     Window& candidate = detected_[static_cast<std::size_t>(detected)];
     candidate.epochs = window;
     for (int k : available)
-      candidate.z[static_cast<std::size_t>(k)] = now.z[static_cast<std::size_t>(k)] - base.z[static_cast<std::size_t>(k)];
+      candidate.z[static_cast<std::size_t>(k)] =
+          now.z[static_cast<std::size_t>(k)] - base.z[static_cast<std::size_t>(k)];
     for (int i = 0; i < packed; ++i)
-      candidate.q[static_cast<std::size_t>(i)] = now.q[static_cast<std::size_t>(i)] - base.q[static_cast<std::size_t>(i)];
+      candidate.q[static_cast<std::size_t>(i)] =
+          now.q[static_cast<std::size_t>(i)] - base.q[static_cast<std::size_t>(i)];
     candidate.d = now.nonuniform == base.nonuniform ? energy * inverse_c : exact_statistic(g, candidate);
     if (candidate.d > detect) ++detected;
   }
@@ -490,7 +494,8 @@ bool SequentialDetector::persists(const ResidualGeometry& g, const Window& w, Se
       mjj = c * g.w_diag[uj];
     } else {
       PackedSymmetric q{};
-      for (int e = 0; e < packed; ++e) q[static_cast<std::size_t>(e)] = cur.q[static_cast<std::size_t>(e)] - before.q[static_cast<std::size_t>(e)];
+      for (int e = 0; e < packed; ++e)
+        q[static_cast<std::size_t>(e)] = cur.q[static_cast<std::size_t>(e)] - before.q[static_cast<std::size_t>(e)];
       mii = packed_bilinear(q, m, vi, vi);
       mij = packed_bilinear(q, m, vi, vj);
       mjj = packed_bilinear(q, m, vj, vj);

@@ -50,8 +50,8 @@ class AlignedRig {
     for (int k = 0; k < kCone; ++k) {
       const auto i = static_cast<std::size_t>(k);
       const double a = timing_error_s * std::abs(geometry_.axis(k).dot(slope)) + extra_alignment_sigma[i];
-      readings_[i].value_mps2 = geometry_.axis(k).dot(x) + kSigma * normal_(rng_) + a * normal_(rng_) + bias[i] +
-                                unreported_error[i];
+      readings_[i].value_mps2 =
+          geometry_.axis(k).dot(x) + kSigma * normal_(rng_) + a * normal_(rng_) + bias[i] + unreported_error[i];
       readings_[i].alignment_sigma_mps2 = report_alignment ? a : 0.0;
     }
     return engine_.update(time_ns(), readings_);
@@ -106,7 +106,7 @@ TEST(AlignmentUncertainty, TheSameAlignmentSigmaOnEverySensorIsExactlyALargerSen
     const Eigen::Vector3d x = circling(e, 1.0);
     for (int k = 0; k < kCone; ++k) {
       double fault = 0.0;
-      if (e >= 100 && e < 300 && k == 2) fault = 3.0 * total;                  // a single fault
+      if (e >= 100 && e < 300 && k == 2) fault = 3.0 * total;                     // a single fault
       if (e >= 350 && (k == 0 || k == 3)) fault = (k == 0 ? 3.0 : -3.0) * total;  // then a pair
       values[static_cast<std::size_t>(k)] = geometry.axis(k).dot(x) + total * normal(rng) + fault;
     }

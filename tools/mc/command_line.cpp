@@ -50,7 +50,8 @@ constexpr std::array<Command, 7> kCommands{{
     {"online", "the online health engine epoch by epoch: isolation within a horizon, latency, false isolations",
      "(--pair I-J|I --fn F [--horizon H] [--warmup W] | --healthy [--epochs N]) [--method "
      "epsa|modified-epsa|sequential] "
-     "[--persistence K/N] [--margin M] [--pair-penalty P] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] [--bias-walk Q] [--timing-error S] [--unreported-alignment] "
+     "[--persistence K/N] [--margin M] [--pair-penalty P] [--trials N] [--pfa P] [--t2 K] [--sigma S] [--manoeuvre A] "
+     "[--bias-walk Q] [--timing-error S] [--unreported-alignment] "
      "[--signs same|opposite|random] "
      "[--seed N] [--threads N] [--csv]"},
 }};
@@ -73,8 +74,7 @@ std::string usage_text(std::string_view command) {
 // value in the same words, whatever the type.
 struct OptionText {
   std::string trials, seed, threads, pfa, t2, sigma, motion, misalignment, imu_seed, signs, method, fn, pair,
-      template_path, horizon, warmup, epochs, persistence, manoeuvre, margin, pair_penalty, bias_walk,
-      timing_error;
+      template_path, horizon, warmup, epochs, persistence, manoeuvre, margin, pair_penalty, bias_walk, timing_error;
   bool csv = false;
   bool paper = false;
   bool healthy = false;
@@ -232,8 +232,9 @@ void add_online_options(CLI::App& sub, OptionText& o) {
                  "amplitude of a smooth manoeuvre on each axis, m/s^2 (default 0: at rest)");
   sub.add_option("--bias-walk", o.bias_walk,
                  "each sensor's bias random walk, m/s^2/sqrt(s) (default 0; rimu-sim's healthy scenarios: 2e-4)");
-  sub.add_option("--timing-error", o.timing_error,
-                 "the alignment's timing error, s rms, times the signal's slope; reported as alignment sigma (default 0)");
+  sub.add_option(
+      "--timing-error", o.timing_error,
+      "the alignment's timing error, s rms, times the signal's slope; reported as alignment sigma (default 0)");
   sub.add_flag("--unreported-alignment", o.unreported_alignment,
                "with --timing-error: the readings carry no alignment sigma (the detector takes it for sensor noise)");
   sub.add_option("--margin", o.margin,
