@@ -32,7 +32,7 @@ mkdir -p "$figures"
   "$mc" online --csv --pair 1-2 --fn 5 --trials 2000 --horizon 50 | tail -n +2
   "$mc" online --csv --pair 1-4 --fn 3 --trials 2000 --horizon 50 | tail -n +2
   "$mc" online --csv --pair 1 --fn 2 --trials 2000 --horizon 50 | tail -n +2
-  "$mc" online --csv --pair 1 --fn 10 --trials 2000 --horizon 2 | tail -n +2
+  "$mc" online --csv --pair 1 --fn 10 --trials 2000 --horizon 3 | tail -n +2
 } >"$figures/online_targets.csv"
 
 "$mc" online --csv --healthy --epochs "$healthy_epochs" >"$figures/online_healthy.csv"
