@@ -29,6 +29,7 @@ std::string_view to_string(HealthReason r) {
     case HealthReason::bias_drift: return "bias_drift";
     case HealthReason::not_judged: return "not_judged";
     case HealthReason::clock_settling: return "clock_settling";
+    case HealthReason::dynamics: return "dynamics";
   }
   return "unknown";
 }

@@ -44,6 +44,7 @@ enum class HealthReason : std::uint8_t {
   bias_drift,             // its tracked bias walked past the configured bound
   not_judged,             // settling: no value has reached FDI yet (start-up, or after a reset)
   clock_settling,         // settling: frames arrive, the node's clock model is not settled yet
+  dynamics,               // ok or suspect, but the alignment's uncertainty dominates its variance: weak evidence
 };
 
 // How much fault detection and isolation the sensors in use still allow.
@@ -92,6 +93,8 @@ struct SensorHealth {
   HealthReason reason = HealthReason::not_judged;
   std::int64_t since_ns = 0;         // epoch time at which the state was entered (the isolation time for faulty)
   double fault_estimate_mps2 = 0.0;  // latest least-squares fault magnitude (0 when none)
+  double fault_sigma_mps2 = 0.0;     // its standard uncertainty, 1 sigma (0 when none)
+  std::int64_t onset_ns = 0;         // estimated onset of the fault (0: none, or not estimable)
   double bias_estimate_mps2 = 0.0;   // tracked slow bias, subtracted before FDI (0: tracking off)
   // In [0, 1], the engine's belief in what `state` says: ok / suspect, that the sensor is
   // healthy (1 - evidence against it relative to the isolation threshold); faulty, that it is

@@ -23,9 +23,10 @@ fdi::FdiCapability capability_for(int in_use) {
 
 bool reason_fits(SensorState s, HealthReason r) {
   switch (s) {
-    case SensorState::ok: return r == HealthReason::none;
-    // The hypothesis the evidence points at.
-    case SensorState::suspect: return r == HealthReason::parity_single || r == HealthReason::parity_double;
+    case SensorState::ok: return r == HealthReason::none || r == HealthReason::dynamics;
+    // The hypothesis the evidence points at, or the alignment's uncertainty that weakens it.
+    case SensorState::suspect:
+      return r == HealthReason::parity_single || r == HealthReason::parity_double || r == HealthReason::dynamics;
     case SensorState::faulty:
       return r == HealthReason::parity_single || r == HealthReason::parity_double || r == HealthReason::flat_line ||
              r == HealthReason::bias_drift;
