@@ -9,9 +9,10 @@ add_library(rimu_replay STATIC
   iso_time.cpp
   virtual_source.cpp
   playback_pacer.cpp
+  log_feed.cpp
   log_replay.cpp
   journal_replay.cpp)
 target_include_directories(rimu_replay PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_replay
   PUBLIC rimu_transport rimu_candump rimu_health_protocol nlohmann_json::nlohmann_json
-  PRIVATE rimud_warnings)
+  PRIVATE rimud_warnings Threads::Threads)

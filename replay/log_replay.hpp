@@ -3,10 +3,13 @@
 // live daemon's path (VirtualSource -> its frame handler -> the pipeline) with the log's
 // receive timestamps as their host times. Paced at --speed (1 = as recorded, N = N times
 // faster, max = as fast as the pipeline goes), in the io_context, in batches, so that a
-// socket served at the same time stays responsive. Constant memory whatever the log length.
+// socket served at the same time stays responsive. The log is read on a thread of its own
+// (LogFeed): a pipe that is slow to fill never holds the io_context. Constant memory
+// whatever the log length.
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,6 +17,7 @@
 #include "drivers/transport/asio.hpp"
 #include "replay/virtual_source.hpp"
 #include "replay/candump/candump_reader.hpp"
+#include "replay/log_feed.hpp"
 #include "replay/playback_pacer.hpp"
 
 namespace rimu::replay {
@@ -42,24 +46,37 @@ class LogReplay {
   void start(std::function<void()> on_end);
   void stop();
 
-  const replay::CandumpReader& reader() const { return reader_; }
+  // What the reader has read so far, in the io_context's thread: lines up to the batch being
+  // replayed; at the end, the whole log's.
+  const CandumpReadCounts& read_counts() const { return read_counts_; }
+  // At the end: the first invalid lines (read_counts().invalid has them all), and why reading
+  // stopped before the end of the input (a read error), empty when it did not.
+  const std::vector<CandumpProblem>& problems() const { return problems_; }
+  std::string problem_report() const;
+  const std::string& read_error() const { return read_error_; }
   const LogReplayCounts& counts() const { return counts_; }
 
  private:
   void run_batch();
+  const FeedRecord* next_record();
   int source_for(std::string_view interface);
 
-  replay::CandumpReader reader_;
+  std::string name_;
   std::vector<VirtualSource*> sources_;
   std::vector<std::vector<std::string>> aliases_;
   PlaybackPacer pacer_;
   std::function<void()> on_end_;
   LogReplayCounts counts_;
   bool running_ = false;
-  bool have_pending_ = false;
-  replay::CandumpRecord pending_;
+  CandumpReadCounts read_counts_;
+  std::vector<CandumpProblem> problems_;
+  std::string read_error_;
+  std::unique_ptr<FeedBatch> batch_;
+  std::size_t next_ = 0;  // batch_->records[next_] is the next to replay
+  // The feed's thread's (source_for):
   std::string last_interface_;
   int last_source_ = -1;
+  LogFeed feed_;  // last: its thread stops before the members it uses go
 };
 
 }  // namespace rimu::replay

@@ -245,11 +245,16 @@ int run_replay(const CommandLine& cl, std::FILE* out, std::ostream& err) {
     // No flush past the last frame: epochs after the nodes' last samples would only say
     // "stale" about a log that merely ended. The final state is the last epoch's.
     outputs.write_final();  // to the watchers too
-    if (const std::optional<std::string> unreadable = unreadable_log_message(path, replay->reader())) {
+    if (const std::optional<std::string> unreadable = unreadable_log_message(path, *replay)) {
       err << *unreadable;
       status = kExitDataError;
     } else {
       err << replay_summary(path, *replay, *pipeline);
+    }
+    if (!replay->read_error().empty()) {
+      err << "rimud: reading " << path << " failed after " << replay->read_counts().lines
+          << " lines: " << replay->read_error() << "\n";
+      if (status == 0) status = kExitIoError;
     }
     if (epoch_csv) {
       try {

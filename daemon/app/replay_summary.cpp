@@ -27,7 +27,7 @@ IgnoredFrames ignored_frames(const Pipeline& pipeline) {
 }
 
 nlohmann::json replay_stats_json(const std::string& path, const replay::LogReplay& replay, const Pipeline& pipeline) {
-  const replay::CandumpReadCounts& c = replay.reader().counts();
+  const replay::CandumpReadCounts& c = replay.read_counts();
   const IgnoredFrames ignored = ignored_frames(pipeline);
   return nlohmann::json{{"log", path},
                         {"finished", replay.counts().finished},
@@ -50,7 +50,7 @@ nlohmann::json replay_stats_json(const std::string& path, const replay::LogRepla
 }
 
 std::string replay_summary(const std::string& path, const replay::LogReplay& replay, const Pipeline& pipeline) {
-  const replay::CandumpReadCounts& c = replay.reader().counts();
+  const replay::CandumpReadCounts& c = replay.read_counts();
   std::string out = "rimud: replayed " + path + ": " + std::to_string(c.lines) + " lines, " + std::to_string(c.frames) +
                     " frames, " + std::to_string(pipeline.epochs()) + " epochs, " +
                     std::to_string(pipeline.health_changes()) + " health changes, " + std::to_string(c.invalid) +
@@ -77,21 +77,22 @@ std::string replay_summary(const std::string& path, const replay::LogReplay& rep
         ", " + std::to_string(replay.counts().unmatched_interface) + " frames on interfaces no source is named after";
   }
   out += "\n";
-  if (c.invalid != 0) out += replay.reader().problem_report();
+  if (c.invalid != 0) out += replay.problem_report();
   return out;
 }
 
-std::optional<std::string> unreadable_log_message(const std::string& path, const replay::CandumpReader& reader) {
-  const replay::CandumpReadCounts& c = reader.counts();
+std::optional<std::string> unreadable_log_message(const std::string& path, const replay::LogReplay& replay) {
+  const replay::CandumpReadCounts& c = replay.read_counts();
+  const std::vector<replay::CandumpProblem>& problems = replay.problems();
   if (c.frames != 0 || c.invalid == 0) return std::nullopt;
   std::vector<std::string_view> refused;
-  refused.reserve(reader.problems().size());
-  for (const replay::CandumpProblem& p : reader.problems()) refused.emplace_back(p.text);
+  refused.reserve(problems.size());
+  for (const replay::CandumpProblem& p : problems) refused.emplace_back(p.text);
   const replay::LogFormatGuess guess = replay::guess_log_format(refused);
   std::string out = "rimud: " + path + ": no candump log line in " + std::to_string(c.lines) +
                     " lines: it looks like " + guess.looks_like + "; " + guess.hint + "\n";
-  for (std::size_t i = 0; i < reader.problems().size() && i < kQuotedLines; ++i) {
-    const replay::CandumpProblem& p = reader.problems()[i];
+  for (std::size_t i = 0; i < problems.size() && i < kQuotedLines; ++i) {
+    const replay::CandumpProblem& p = problems[i];
     out += path + ":" + std::to_string(p.line_number) + ": " + p.reason + ": " + p.text + "\n";
   }
   return out;

@@ -39,6 +39,6 @@ std::string replay_summary(const std::string& path, const replay::LogReplay& rep
 // For a log with lines but not one frame among them, of which some were refused: the message
 // naming the format it looks like and what to do (the replay exits kExitDataError). nullopt
 // for a log with frames, or with nothing but comments and blank lines.
-std::optional<std::string> unreadable_log_message(const std::string& path, const replay::CandumpReader& reader);
+std::optional<std::string> unreadable_log_message(const std::string& path, const replay::LogReplay& replay);
 
 }  // namespace rimu::daemon

@@ -21,6 +21,9 @@ constexpr const char* kCut =
 CandumpReader::CandumpReader(std::istream& in, std::string name, std::size_t problems_kept)
     : in_(&in), name_(std::move(name)), problems_kept_(problems_kept), buffer_(kBufferSize) {}
 
+CandumpReader::CandumpReader(ReadSome read_some, std::string name, std::size_t problems_kept)
+    : read_some_(std::move(read_some)), name_(std::move(name)), problems_kept_(problems_kept), buffer_(kBufferSize) {}
+
 CandumpReader::CandumpReader(const std::string& path, std::size_t problems_kept)
     : owned_(std::make_unique<std::ifstream>(path, std::ios::binary)),
       in_(owned_.get()),
@@ -68,11 +71,16 @@ CandumpReader::LineResult CandumpReader::read_line(std::string_view& line) {
       overlong = true;
       end_ = 0;  // drop what we have; keep dropping up to the next '\n'
     }
-    in_->read(buffer_.data() + end_, static_cast<std::streamsize>(buffer_.size() - end_));
-    const auto got = static_cast<std::size_t>(in_->gcount());
+    const std::size_t got = read_more(buffer_.data() + end_, buffer_.size() - end_);
     end_ += got;
     if (got == 0) eof_ = true;
   }
+}
+
+std::size_t CandumpReader::read_more(char* buffer, std::size_t capacity) {
+  if (read_some_) return read_some_(buffer, capacity);
+  in_->read(buffer, static_cast<std::streamsize>(capacity));
+  return static_cast<std::size_t>(in_->gcount());
 }
 
 bool CandumpReader::next(CandumpRecord& out) {
@@ -119,13 +127,16 @@ void CandumpReader::note_problem(std::string_view line, const char* reason) {
       CandumpProblem{counts_.lines, reason, std::string(line.substr(0, CandumpProblem::kMaxProblemText))});
 }
 
-std::string CandumpReader::problem_report() const {
+std::string CandumpReader::problem_report() const { return problem_report(name_, problems_, counts_.invalid); }
+
+std::string CandumpReader::problem_report(const std::string& name, const std::vector<CandumpProblem>& problems,
+                                          std::uint64_t invalid) {
   std::string out;
-  for (const CandumpProblem& p : problems_) {
-    out += name_ + ":" + std::to_string(p.line_number) + ": " + p.reason + ": " + p.text + "\n";
+  for (const CandumpProblem& p : problems) {
+    out += name + ":" + std::to_string(p.line_number) + ": " + p.reason + ": " + p.text + "\n";
   }
-  if (counts_.invalid > problems_.size()) {
-    out += name_ + ": " + std::to_string(counts_.invalid - problems_.size()) + " more invalid lines not listed\n";
+  if (invalid > problems.size()) {
+    out += name + ": " + std::to_string(invalid - problems.size()) + " more invalid lines not listed\n";
   }
   return out;
 }

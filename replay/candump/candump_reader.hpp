@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <istream>
 #include <memory>
 #include <string>
@@ -56,6 +57,11 @@ class CandumpReader {
                          std::size_t problems_kept = kDefaultProblemsKept);
   // Opens a file; throws std::runtime_error naming it when it cannot be opened.
   explicit CandumpReader(const std::string& path, std::size_t problems_kept = kDefaultProblemsKept);
+  // Reads what read_some gives: up to `capacity` bytes into `buffer`, at least one, or 0 at the
+  // end of the input. For a pipe, whose reader must not wait for a whole buffer to fill
+  // (rimud's LogFeed); std::istream::read would.
+  using ReadSome = std::function<std::size_t(char* buffer, std::size_t capacity)>;
+  CandumpReader(ReadSome read_some, std::string name, std::size_t problems_kept = kDefaultProblemsKept);
 
   // The next frame; false at the end of the input.
   bool next(CandumpRecord& out);
@@ -65,15 +71,19 @@ class CandumpReader {
   const std::vector<CandumpProblem>& problems() const { return problems_; }
   // "log.txt:12: timestamp needs 6 or 9 decimals: (1.5) can0 101#00", one per line.
   std::string problem_report() const;
+  static std::string problem_report(const std::string& name, const std::vector<CandumpProblem>& problems,
+                                    std::uint64_t invalid);
   const std::string& name() const { return name_; }
 
  private:
   enum class LineResult : std::uint8_t { line, overlong, unterminated, end };
   LineResult read_line(std::string_view& line);
   void note_problem(std::string_view line, const char* reason);
+  std::size_t read_more(char* buffer, std::size_t capacity);
 
   std::unique_ptr<std::ifstream> owned_;
-  std::istream* in_;
+  std::istream* in_ = nullptr;
+  ReadSome read_some_;
   std::string name_;
   std::size_t problems_kept_;
   std::vector<char> buffer_;
