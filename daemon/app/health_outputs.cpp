@@ -21,7 +21,7 @@ void HealthOutputs::on_epoch(const EpochReport& report) {
     if (recorder_ != nullptr) recorder_->record_health(health);
     if (server_ != nullptr) server_->publish(health, true, report.health.epoch);
     if (journal_ != nullptr) journal_->on_health(report.health);
-  } else if (server_ != nullptr && server_->client_count() > 0) {
+  } else if (server_ != nullptr && server_->wants_unchanged(report.health.epoch)) {
     server_->publish(health_object(pipeline_), false, report.health.epoch);
   }
 }

@@ -145,6 +145,7 @@ class HealthServer::Impl final : public ClientSessionHost {
   void publish(const nlohmann::json& health_object, bool changed, std::uint64_t epoch);
 
   std::size_t client_count() const { return client_count_.load(std::memory_order_relaxed); }
+  bool wants_unchanged(std::uint64_t epoch) const;
   HealthServerCounters counters() const { return counters_; }
   std::optional<std::uint16_t> bound_tcp_port() const { return bound_tcp_port_; }
   bool adopted() const { return adopted_; }
@@ -487,6 +488,14 @@ void HealthServer::Impl::publish(const nlohmann::json& health_object, bool chang
   }
 }
 
+bool HealthServer::Impl::wants_unchanged(std::uint64_t epoch) const {
+  for (const auto& [key, session] : sessions_) {
+    const WatchState& watch = session->watch();
+    if (watch.enabled && watch.every_epochs != 0 && epoch % watch.every_epochs == 0) return true;
+  }
+  return false;
+}
+
 HealthServer::HealthServer(boost::asio::io_context& io, HealthServerSettings settings, HealthProvider& provider)
     : impl_(std::make_unique<Impl>(io, std::move(settings), provider)) {}
 
@@ -498,6 +507,7 @@ void HealthServer::publish(const nlohmann::json& health_object, bool changed, st
   impl_->publish(health_object, changed, epoch);
 }
 std::size_t HealthServer::client_count() const { return impl_->client_count(); }
+bool HealthServer::wants_unchanged(std::uint64_t epoch) const { return impl_->wants_unchanged(epoch); }
 HealthServerCounters HealthServer::counters() const { return impl_->counters(); }
 std::optional<std::uint16_t> HealthServer::bound_tcp_port() const { return impl_->bound_tcp_port(); }
 bool HealthServer::adopted_activation_fds() const { return impl_->adopted(); }

@@ -109,6 +109,10 @@ class HealthServer {
   void publish(const nlohmann::json& health_object, bool changed, std::uint64_t epoch);
 
   std::size_t client_count() const;  // safe from any thread
+  // Whether a watcher would take an unchanged epoch's object: the caller builds one only
+  // then (a replay at --speed max has a million epochs an hour, idle clients none of them).
+  // io_context thread only.
+  bool wants_unchanged(std::uint64_t epoch) const;
 
   // Additions beyond the agreed interface:
   HealthServerCounters counters() const;  // io_context thread only
