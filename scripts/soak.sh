@@ -15,7 +15,10 @@
 # ASan/UBSan/LeakSanitizer reports are checked). Defaults: 3600 s at 100 Hz, seed 1. The log
 # time is cut into segments of at most a day (SOAK_SEGMENT_S), each a rimu-sim run continuing
 # the last one's timestamps: at every boundary every node's clock steps to a new offset and
-# phase and its counter jumps (a node clock step), besides each segment's reboots. Set
+# phase and its counter jumps (a node clock step), besides each segment's reboots, and the
+# host's clock steps too (the log's receive times jump, as a recorder's do across a `date -s`
+# or an NTP step): SOAK_HOST_STEP_S (default 90) forward at odd boundaries, half of it back
+# at even ones; 0 for none. Set
 # SOAK_REQUIRE_ASAN=1 to refuse a rimud without ASan. SOAK_KEEP=DIR keeps the scenarios,
 # truths, rimud's health lines and stderr, the RSS samples and the client log there.
 set -euo pipefail
@@ -27,6 +30,7 @@ duration=${3:-3600}
 rate=${4:-100}
 seed=${5:-1}
 segment=${SOAK_SEGMENT_S:-86400}
+host_step=${SOAK_HOST_STEP_S:-90}
 for b in "$sim" "$rimuctl" "$rimud"; do [[ -x $b ]] || { echo "soak.sh: $b not built" >&2; exit 2; }; done
 sanitized=0
 [[ $(nm "$rimud" 2>/dev/null | grep -c __asan_init) != 0 ]] && sanitized=1
@@ -50,17 +54,21 @@ trap cleanup EXIT
 # the last segment only, two that FDI must isolate (a bias at 2/3 of it, a ramp at 5/6, on two
 # nodes): passing needs exactly those two faulty at the end, so nothing before them may have
 # latched.
-python3 - "$duration" "$rate" "$seed" "$segment" "$work" <<'PY'
+python3 - "$duration" "$rate" "$seed" "$segment" "$work" "$host_step" <<'PY'
 import random, sys
 duration, rate, seed, segment, work = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
+host_step = float(sys.argv[6])
 rng = random.Random(seed)
 starts = list(range(0, duration, segment))
+host_offset = 0.0  # the host clock's error so far, in the log's receive times
 for index, begin in enumerate(starts):
+    if index > 0:
+        host_offset += host_step if index % 2 == 1 else -host_step / 2
     length = min(segment, duration - begin)
     last = index == len(starts) - 1
     edge = min(60.0, length / 4)
     out = [f"[scenario]\nduration_s = {length}\nrate_hz = {rate}\nseed = {seed * 1000 + index}\n"
-           f"name = \"soak-{index}\"\nstart_time_s = {1700000000 + begin}",
+           f"name = \"soak-{index}\"\nstart_time_s = {1700000000 + begin + host_offset:.6f}",
            "[bus]\nlatency_min_ms = 0.1\nlatency_max_ms = 4.0\ntail_probability = 0.002\ntail_max_ms = 30.0\n"
            "drop_rate = 0.0005",
            "[bus.background]\nstandard_hz = 20.0\nextended_hz = 5.0\nremote_hz = 1.0\nfd_hz = 2.0\nwrong_length_hz = 1.0"]
@@ -104,8 +112,8 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$work/ubsan"
 start=$SECONDS
 printf '[imu]\nsample_rate_hz = %s\n' "$rate" > "$work/rimud.toml"  # the rest at its defaults
 mkfifo "$work/log.fifo" "$work/clients.ready"
-# The flight starts once the clients are on the socket (rimud opens the socket after the
-# FIFO, so the FIFO is open first and written to only then): a short run is over in seconds.
+# The flight starts once the clients are on the socket (rimud serves it before the FIFO has
+# a writer): a short run is over in seconds.
 (read -r _ < "$work/clients.ready"; for s in "${segments[@]}"; do "$sim" "$s" -o - --truth "${s%.toml}.truth.json"; done) > "$work/log.fifo" &
 feeder=$!
 "$rimud" --config "$work/rimud.toml" --replay "$work/log.fifo" --speed max --socket "$work/rimud.sock" \
@@ -114,16 +122,25 @@ pid=$!
 
 # Clients on the health socket while the flight streams (scripts/soak_clients.py): every
 # second 16 connections that never send a byte, each held 1-8 s, and every 5 s an operator's
-# `rimuctl health`, which must be answered within 30 s (a local lockout would refuse it; a
-# replay serves its socket between batches of frames and while the FIFO has data, so on a
-# loaded machine a reply can take seconds).
-python3 scripts/soak_clients.py "$work/rimud.sock" "$rimuctl" "$pid" --seed 1 --timeout 30 \
+# `rimuctl health`, which must be answered within 10 s (a local lockout would refuse it; so
+# would a replay whose reading of the FIFO held the loop that serves the socket).
+python3 scripts/soak_clients.py "$work/rimud.sock" "$rimuctl" "$pid" --seed 1 --timeout 10 \
   --ready "$work/clients.ready" --forgive-end > "$work/clients.log" 2>&1 &
 clients=$!
 
 : > "$work/rss"
+rimud_cpu='?' rimud_switches='?' rimud_queued='?' hz=$(getconf CLK_TCK)
 while kill -0 "$pid" 2>/dev/null; do
   awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null >> "$work/rss" || true
+  # rimud's own CPU time (user + system, s) and its waits (voluntary context switches of all
+  # its threads), last seen.
+  seen=$(awk -v hz="$hz" '{printf "%.1f", ($14 + $15) / hz}' "/proc/$pid/stat" 2>/dev/null || true)
+  [[ -n $seen ]] && rimud_cpu=$seen
+  seen=$(cat /proc/"$pid"/task/*/status 2>/dev/null | awk '/^voluntary_ctxt_switches:/ {n += $2} END {if (n) print n}' || true)
+  [[ -n $seen ]] && rimud_switches=$seen
+  # Time its threads were runnable but waited for a core (schedstat's second field, ns).
+  seen=$(cat /proc/"$pid"/task/*/schedstat 2>/dev/null | awk '{n += $2} END {if (n) printf "%.1f", n / 1e9}' || true)
+  [[ -n $seen ]] && rimud_queued=$seen
   sleep 1
 done
 status=0
@@ -135,6 +152,9 @@ feeder=''
 wait "$clients" || true
 clients=''
 wall=$((SECONDS - start))
+# CPU of every process the run waited for (rimu-sim, rimud, the clients and their rimuctl).
+times > "$work/times"  # not in a pipe: a subshell's children are not the run's
+cpu=$(tail -1 "$work/times" | awk '{split($1, u, "m"); split($2, s, "m"); printf "%.0f", u[1] * 60 + u[2] + s[1] * 60 + s[2]}')
 reports=$(cat "$work"/asan.* "$work"/ubsan.* 2>/dev/null | grep -c 'ERROR: \|runtime error' || true)
 
 n=$(grep -c . "$work/rss" || true)
@@ -146,7 +166,7 @@ flat=$(awk -v n="$n" 'NR <= n/2 {if ($1 > a) a = $1} NR > n/2 {if ($1 > b) b = $
 # What was fed (every line of every segment, from the truths) against what rimud read.
 fed=$(python3 -c 'import json,sys; print(sum(json.load(open(p))["log"]["frames"] for p in sys.argv[1:]))' "$work"/seg*.truth.json 2>/dev/null || echo '?')
 read_lines=$(sed -n 's/^rimud: replayed [^:]*: \([0-9]*\) lines, \([0-9]*\) frames,.*/\1 \2/p' "$work/stderr" | tail -1)
-echo "soak: rimud exit $status in $wall s wall (rimu-sim exit $feeder_status); $(grep '^rimud: replayed' "$work/stderr" | tail -1)"
+echo "soak: rimud exit $status in $wall s wall, $cpu s CPU in all (rimud ${rimud_cpu} s, and $rimud_queued s runnable but waiting for a core; $rimud_switches waits for input or the socket); rimu-sim exit $feeder_status; $(grep '^rimud: replayed' "$work/stderr" | tail -1)"
 echo "soak: frames fed $fed; lines and frames rimud read: ${read_lines:-?}"
 echo "soak: sanitizer reports: $reports; $summary; memory $flat"
 echo "soak: RSS kB at each tenth of the run: $series"
@@ -164,7 +184,7 @@ ok=1
 [[ $flat == flat || $flat == short ]] || { echo "soak: FAIL: memory $flat"; ok=0; }
 [[ "$fed $fed" == "${read_lines:-x}" ]] || { echo "soak: FAIL: frames fed $fed, lines and frames read ${read_lines:-none}"; ok=0; }
 [[ $final == "$expected" ]] || { echo "soak: FAIL: final states"; ok=0; }
-answered=$(sed -n 's/.*, answered \([0-9]*\),.*/\1/p' "$work/clients.log" | head -1)
+answered=$(sed -n 's/.*, answered \([0-9]*\) .*/\1/p' "$work/clients.log" | head -1)
 [[ ${refused:-x} == 0 && ${answered:-0} -ge 1 ]] || { echo "soak: FAIL: health queries refused or none answered"; cat "$work/clients.log"; ok=0; }
 [[ $ok == 1 ]] && echo "soak: PASS"
 [[ $ok == 1 ]]

@@ -3,7 +3,8 @@
 
 Every second 16 connections that never send a byte, each held 1-8 s, and every 5 s an
 operator's `rimuctl health`, which must be answered within --timeout s; until the process
-WATCH_PID ends. Prints one summary line, then up to 20 refusals:
+WATCH_PID ends. Prints one summary line (with the slowest and the median answer's time),
+then up to 20 refusals:
 
     soak_clients.py SOCKET RIMUCTL WATCH_PID --seed N --timeout S [--ready FIFO] [--forgive-end]
 """
@@ -26,7 +27,7 @@ parser.add_argument("--forgive-end", action="store_true",
 args = parser.parse_args()
 path, rimuctl, pid, ready = args.path, args.rimuctl, args.pid, args.ready
 rng = random.Random(args.seed)
-held, opened, queries, answered, failures = [], 0, 0, 0, []
+held, opened, queries, answered, failures, took = [], 0, 0, 0, [], []
 
 
 def alive():  # and not a zombie, which kill(pid, 0) cannot tell from a live process
@@ -59,16 +60,18 @@ while alive():
         except OSError:
             s.close()
     if ready:
-        # A replay reads its FIFO on the loop that serves the socket: nothing is answered
-        # while the FIFO is empty, so the flight starts before the first query.
+        # The flight starts once the first connections are open, so that even a short one
+        # has them.
         release(ready)
         ready = None
     if tick % 5 == 0:
         queries += 1
+        sent = time.monotonic()
         r = subprocess.run([rimuctl, "--socket", path, "--timeout", args.timeout, "health", "--json"],
                            capture_output=True, text=True)
         if r.returncode == 0 and '"HEALTH"' in r.stdout:
             answered += 1
+            took.append(time.monotonic() - sent)
         else:
             if args.forgive_end:
                 # A query cut by the end of a replay (the socket closed, then removed) is not a
@@ -80,6 +83,11 @@ while alive():
     time.sleep(1)
 if ready:  # the watched process went before the first round: let the waiter go, the checks will say why
     release(ready)
-print(f"idle connections opened {opened}, health queries {queries}, answered {answered}, refused {len(failures)}")
+took.sort()
+slowest = f"{took[-1]:.3f}" if took else "-"
+median = f"{took[len(took) // 2]:.3f}" if took else "-"
+# soak.sh and soak-live.sh read the counts from this line: keep "refused N" last.
+print(f"idle connections opened {opened}, health queries {queries}, answered {answered} (slowest {slowest} s, "
+      f"median {median} s, rimuctl's start included), refused {len(failures)}")
 for f in failures[:20]:
     print("refused:", f)
