@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -70,7 +71,8 @@ TEST(FifoReplay, EveryHealthQueryIsAnsweredWhileTheFifoFillsInBurstsAndSilences)
   ASSERT_GT(lines.size(), 1000U);
   std::atomic<bool> fed{false};
   std::atomic<bool> write_failed{false};
-  std::thread feeder([&] {
+  // Joined however the test ends (an ASSERT returns early), before the writer is closed.
+  std::jthread feeder([&] {
     const std::size_t per_burst = (lines.size() + kBursts - 1) / kBursts;
     for (std::size_t first = 0; first < lines.size(); first += per_burst) {
       std::string burst;
@@ -83,17 +85,19 @@ TEST(FifoReplay, EveryHealthQueryIsAnsweredWhileTheFifoFillsInBurstsAndSilences)
 
   ASSERT_TRUE(test::wait_until([&] { return ::access(socket.c_str(), F_OK) == 0; })) << rimud.err();
   Client client = Client::connect_unix(socket);
-  const nlohmann::json greeting = client.read_json(10s);
-  EXPECT_EQ(greeting.value("class", ""), "VERSION");
+  const std::optional<std::string> greeting = client.read_line(30s);
+  ASSERT_TRUE(greeting.has_value()) << "no VERSION within 30 s";
+  EXPECT_EQ(nlohmann::json::parse(*greeting).value("class", ""), "VERSION");
   int asked = 0;
   std::vector<std::chrono::milliseconds> late;
   while (!fed) {
     const auto sent = std::chrono::steady_clock::now();
     client.send("?HEALTH;\n");
-    const nlohmann::json reply = client.read_json(30s);
+    const std::optional<std::string> reply = client.read_line(30s);
     const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - sent);
     ++asked;
-    EXPECT_EQ(reply.value("class", ""), "HEALTH") << reply.dump();
+    ASSERT_TRUE(reply.has_value()) << "no reply within 30 s";
+    EXPECT_EQ(nlohmann::json::parse(*reply).value("class", ""), "HEALTH") << *reply;
     if (took > kAnswerBound) late.push_back(took);
     std::this_thread::sleep_for(100ms);  // the query rate, not a wait for an event
   }
@@ -105,8 +109,8 @@ TEST(FifoReplay, EveryHealthQueryIsAnsweredWhileTheFifoFillsInBurstsAndSilences)
   EXPECT_TRUE(late.empty()) << late.size() << " of " << asked << " queries answered after more than "
                             << kAnswerBound.count() << " ms, the first after " << late.front().count() << " ms";
   ASSERT_EQ(rimud.wait(30'000), 0) << rimud.err();
-  const std::size_t frames = static_cast<std::size_t>(std::count_if(
-      lines.begin(), lines.end(), [](const std::string& l) { return !l.empty() && l.front() == '('; }));
+  const std::size_t frames = static_cast<std::size_t>(
+      std::count_if(lines.begin(), lines.end(), [](const std::string& l) { return !l.empty() && l.front() == '('; }));
   EXPECT_NE(rimud.err().find(std::to_string(lines.size()) + " lines, " + std::to_string(frames) + " frames"),
             std::string::npos)
       << rimud.err();
