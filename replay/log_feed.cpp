@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/eventfd.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -57,7 +59,19 @@ LogFeed::~LogFeed() {
 
 void LogFeed::start(std::function<void()> ready) {
   ready_ = std::move(ready);
-  thread_ = std::thread([this] { run(); });
+  // The thread starts with every signal blocked, so that signals go to the io_context's
+  // thread, where rimud handles them (SIGTERM ends a replay).
+  sigset_t all;
+  sigset_t before;
+  sigfillset(&all);
+  pthread_sigmask(SIG_BLOCK, &all, &before);
+  try {
+    thread_ = std::thread([this] { run(); });
+  } catch (...) {
+    pthread_sigmask(SIG_SETMASK, &before, nullptr);
+    throw;
+  }
+  pthread_sigmask(SIG_SETMASK, &before, nullptr);
 }
 
 void LogFeed::stop() {

@@ -3,10 +3,12 @@
 // silences between them, while a client asks ?HEALTH; every ten times a second. Before,
 // the replay read its input on the loop that serves the socket, in whole 64 KiB buffers:
 // while the pipe held less, nothing was answered (the 12-hour soak saw 48 of 86
-// `rimuctl health` unanswered within 10 s). Now the log is read on a thread of its own.
+// `rimuctl health` unanswered within 10 s). Now the log is read on a thread of its own, and
+// the socket is served before a FIFO's writer comes.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -47,6 +49,20 @@ std::vector<std::string> sample_lines() {
   return lines;
 }
 
+// The socket file exists from bind(); connecting succeeds from listen(), a moment later.
+std::optional<Client> connect_when_listening(const std::string& socket) {
+  std::optional<Client> client;
+  test::wait_until([&] {
+    try {
+      client.emplace(Client::connect_unix(socket));
+      return true;
+    } catch (const std::exception&) {
+      return false;
+    }
+  });
+  return client;
+}
+
 bool write_all(int fd, const std::string& text) {
   std::size_t done = 0;
   while (done < text.size()) {
@@ -83,8 +99,9 @@ TEST(FifoReplay, EveryHealthQueryIsAnsweredWhileTheFifoFillsInBurstsAndSilences)
     fed = true;
   });
 
-  ASSERT_TRUE(test::wait_until([&] { return ::access(socket.c_str(), F_OK) == 0; })) << rimud.err();
-  Client client = Client::connect_unix(socket);
+  std::optional<Client> connected = connect_when_listening(socket);
+  ASSERT_TRUE(connected.has_value()) << rimud.err();
+  Client& client = *connected;
   const std::optional<std::string> greeting = client.read_line(30s);
   ASSERT_TRUE(greeting.has_value()) << "no VERSION within 30 s";
   EXPECT_EQ(nlohmann::json::parse(*greeting).value("class", ""), "VERSION");
@@ -114,6 +131,28 @@ TEST(FifoReplay, EveryHealthQueryIsAnsweredWhileTheFifoFillsInBurstsAndSilences)
   EXPECT_NE(rimud.err().find(std::to_string(lines.size()) + " lines, " + std::to_string(frames) + " frames"),
             std::string::npos)
       << rimud.err();
+}
+
+// The reading thread waits for a writer that never comes (a recorder not started yet):
+// meanwhile the socket answers, and SIGTERM ends the replay at once, as for a file.
+TEST(FifoReplay, TheSocketAnswersBeforeTheFifoHasAWriterAndSigtermEndsTheWait) {
+  const std::string dir = test::make_temp_dir("rimud-fifo-wait");
+  const std::string fifo = dir + "/log.fifo";
+  const std::string socket = dir + "/rimud.sock";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  test::RunningProcess rimud({RIMUD_BINARY, "--replay", fifo, "--speed", "max", "--socket", socket});
+  std::optional<Client> connected = connect_when_listening(socket);
+  ASSERT_TRUE(connected.has_value()) << rimud.err();
+  Client& client = *connected;
+  const std::optional<std::string> greeting = client.read_line(10s);
+  ASSERT_TRUE(greeting.has_value()) << rimud.err();
+  client.send("?HEALTH;\n");
+  const std::optional<std::string> reply = client.read_line(10s);
+  ASSERT_TRUE(reply.has_value()) << rimud.err();
+  EXPECT_EQ(nlohmann::json::parse(*reply).value("class", ""), "HEALTH") << *reply;
+  rimud.signal(SIGTERM);
+  EXPECT_EQ(rimud.wait(10'000), 0) << rimud.err();
+  EXPECT_NE(rimud.err().find(": 0 lines, 0 frames"), std::string::npos) << rimud.err();
 }
 
 }  // namespace
