@@ -73,7 +73,7 @@ class LogFeed {
   std::function<int(std::string_view)> source_for_;
   std::function<void()> ready_;
   int fd_ = -1;
-  int wake_fd_ = -1;  // an eventfd that stop() signals, to end a wait in poll()
+  int wake_fd_ = -1;              // an eventfd that stop() signals, to end a wait in poll()
   bool awaiting_writer_ = false;  // a FIFO not yet read from
   std::thread thread_;
 
