@@ -42,3 +42,13 @@ function(rimud_add_benchmark name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark rimud_warnings)
 endfunction()
+
+# rimud_sanitizer_pch(target HEADER...): under the sanitizers a library's heavy headers
+# (Eigen, nlohmann/json, Asio, toml++) are parsed once per library instead of once per unit
+# that includes them (docs/performance.md, "CI time"). The sanitizer flavour only: the release
+# build keeps compiling each unit from its own includes, so a missing include still fails there.
+function(rimud_sanitizer_pch target)
+  if(RIMUD_SANITIZE)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()

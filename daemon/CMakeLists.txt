@@ -41,6 +41,7 @@ add_library(rimu_daemon_config STATIC
 target_link_libraries(rimu_daemon_config
   PUBLIC rimu_health rimu_alignment rimu_transport_codec rimu_health_protocol nlohmann_json::nlohmann_json
   PRIVATE rimu_strict_toml rimud_warnings)
+rimud_sanitizer_pch(rimu_daemon_config <Eigen/Core> <toml++/toml.h>)
 
 # The pipeline and what it produces: sources -> router -> aligner -> health engine, the
 # HEALTH/STATS objects, the recorder. No I/O of its own except the recorder's files.
@@ -74,6 +75,7 @@ target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERS
 target_link_libraries(rimu_daemon_app
   PUBLIC rimu_replay rimu_daemon_pipeline rimu_health_server rimu_service rimu_metrics
   PRIVATE CLI11::CLI11 rimud_warnings)
+rimud_sanitizer_pch(rimu_daemon_app <Eigen/Core> <nlohmann/json.hpp> <boost/asio/io_context.hpp>)
 
 add_executable(rimud app/main.cpp)
 target_link_libraries(rimud PRIVATE rimu_daemon_app rimud_warnings)

@@ -23,6 +23,9 @@ case "$flavour" in
             target=(--target fuzz_targets) ;;
   *) echo "build.sh: unknown flavour '$flavour' (daemon|release|sanitize|fuzz)" >&2; exit 2 ;;
 esac
+# Precompiled headers (the tests', and the sanitizer flavour's libraries'): without these two
+# ccache compiles every unit that uses one instead of caching it. CI has no ccache.
+export CCACHE_SLOPPINESS=${CCACHE_SLOPPINESS:-pch_defines,time_macros}
 cmake -S . -B "$dir" -G Ninja "${flags[@]}" >/dev/null
 # fuzz: only the fuzz targets and what they link (the rest of the tree is the other flavours');
 # daemon: only rimud.
