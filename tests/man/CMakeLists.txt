@@ -1,6 +1,11 @@
 # The manual pages (man/): each renders without a warning, each program's options and
 # commands (its --help) are in its page, every configuration key rimud accepts is in
 # rimud.toml(5). Labels: man.
+# Text checked against --help: the same under the sanitizers, so release flavour only
+# (docs/performance.md, "CI time").
+if(RIMUD_SANITIZE)
+  return()
+endif()
 set(sources ${PROJECT_SOURCE_DIR}/man)
 foreach(page IN LISTS RIMUD_MAN_PAGES)
   add_test(NAME man.render.${page} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_man.sh ${RIMUD_MAN_DIR}/${page})
