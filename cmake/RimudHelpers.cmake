@@ -43,10 +43,11 @@ function(rimud_add_benchmark name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark rimud_warnings)
 endfunction()
 
-# rimud_sanitizer_pch(target HEADER...): under the sanitizers a library's heavy headers
-# (Eigen, nlohmann/json, Asio, toml++) are parsed once per library instead of once per unit
-# that includes them (docs/performance.md, "CI time"). The sanitizer flavour only: the release
-# build keeps compiling each unit from its own includes, so a missing include still fails there.
+# rimud_sanitizer_pch(target HEADER...): under the sanitizers a library's heavy headers are
+# parsed once per library instead of once per unit. Only where most units include them: making
+# a PCH costs 4-8 s and loading one costs a unit that needs none of it over a second, so for
+# most libraries it is a loss (docs/performance.md, "CI time", has the figures). The sanitizer
+# flavour only: release compiles each unit from its own includes, so a missing include fails.
 function(rimud_sanitizer_pch target)
   if(RIMUD_SANITIZE)
     target_precompile_headers(${target} PRIVATE ${ARGN})

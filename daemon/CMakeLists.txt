@@ -75,7 +75,6 @@ target_compile_definitions(rimu_daemon_app PRIVATE RIMUD_VERSION="${PROJECT_VERS
 target_link_libraries(rimu_daemon_app
   PUBLIC rimu_replay rimu_daemon_pipeline rimu_health_server rimu_service rimu_metrics
   PRIVATE CLI11::CLI11 rimud_warnings)
-rimud_sanitizer_pch(rimu_daemon_app <Eigen/Core> <nlohmann/json.hpp> <boost/asio/io_context.hpp>)
 
 add_executable(rimud app/main.cpp)
 target_link_libraries(rimud PRIVATE rimu_daemon_app rimud_warnings)

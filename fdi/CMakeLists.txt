@@ -8,7 +8,6 @@ add_library(rimu_fdi
   extended_parity_space.cpp)
 target_include_directories(rimu_fdi PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_fdi PUBLIC Eigen3::Eigen Boost::headers PRIVATE rimud_warnings)
-rimud_sanitizer_pch(rimu_fdi <Eigen/Core>)
 
 # The online health engine: per-epoch FDI turned into latched per-sensor health.
 add_library(rimu_health

@@ -14,4 +14,3 @@ target_include_directories(rimu_health_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_health_server
   PUBLIC rimu_health_protocol Boost::headers nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::RIMU_SERVER_SYSTEMD rimud_warnings)
-rimud_sanitizer_pch(rimu_health_server <nlohmann/json.hpp> <boost/asio/io_context.hpp>)

@@ -11,7 +11,6 @@ add_library(rimu_mc
   command_line.cpp)
 target_include_directories(rimu_mc PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rimu_mc PUBLIC rimu_fdi rimu_health rimu_random Threads::Threads PRIVATE rimud_warnings)
-rimud_sanitizer_pch(rimu_mc <Eigen/Core>)
 
 add_executable(rimu-mc main.cpp)
 target_link_libraries(rimu-mc PRIVATE rimu_mc rimud_warnings)
