@@ -2,7 +2,8 @@
 # Sets up a fresh Debian 12 machine and runs every test: first the format check
 # (scripts/check-format.sh), then the scripts/build.sh flavours:
 #   release   g++: every test, the fuzz corpus replays (label fuzz-replay) among them;
-#   sanitize  g++, ASan + UBSan: every test again, the corpus replays included;
+#   sanitize  g++, ASan + UBSan: every test again, the corpus replays included, but those
+#             that only compare text or package the tree (man, completion, python, package);
 #   fuzz      clang + libFuzzer, only the fuzz targets and what they link (a fraction of a
 #             full build): each target for RIMUD_FUZZ_SECONDS (20 s) over its corpus (label
 #             fuzz) and every committed input once (fuzz-replay).
