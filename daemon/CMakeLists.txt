@@ -42,6 +42,7 @@ add_library(rimu_daemon_config STATIC
 target_link_libraries(rimu_daemon_config
   PUBLIC rimu_health rimu_alignment rimu_transport_codec rimu_health_protocol nlohmann_json::nlohmann_json
   PRIVATE rimu_strict_toml rimud_warnings)
+rimud_sanitizer_pch(rimu_daemon_config <Eigen/Core> <toml++/toml.h>)
 
 # The pipeline and what it produces: sources -> router -> aligner -> health engine, the
 # HEALTH/STATS objects, the recorder. No I/O of its own except the recorder's files.
