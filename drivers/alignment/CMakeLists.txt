@@ -3,6 +3,7 @@
 add_library(rimu_alignment STATIC
   aligner_config.cpp
   epoch_aligner.cpp
+  interpolation.cpp
   lower_envelope_fit.cpp
   node_clock.cpp
   node_sequencer.cpp)

@@ -37,9 +37,13 @@ struct NodeEpoch {
   double specific_force_mps2 = 0.0;  // meaningful only when has_value
   // Standard uncertainty (1 sigma) that the alignment itself adds to specific_force_mps2: the
   // clock model's timing uncertainty times the signal's local slope, and the interpolation
-  // error from its local curvature and the sample spacing. The node's own noise is not in it
-  // (the aligner does not know it); 0 where it is not estimated. Meaningful only when has_value.
+  // error from its local curvature and the sample spacing (docs/alignment.md, "Alignment
+  // uncertainty"). The node's own noise is not in it; 0 where it is not estimated (a value
+  // taken as is, with no sample after it). Meaningful only when has_value.
   double alignment_sigma_mps2 = 0.0;
+  // sqrt(sum of squared interpolation weights): the node's white noise reaches
+  // specific_force_mps2 multiplied by this (linear: 0.71-1, cubic: 1-1.04).
+  double noise_gain = 1.0;
 };
 
 struct AlignedEpoch {

@@ -29,7 +29,8 @@ EpochAligner::EpochAligner(const AlignerConfig& config)
       // The grid period is rounded to whole nanoseconds: at most 0.5 ns per epoch off a
       // rate that does not divide 1e9 (0.17 ppm at 300 Hz), and every grid time is exact.
       epoch_period_ns_(std::llround(1e9 / config.epoch_rate_hz)),
-      stale_window_ns_(std::llround(1e9 / config.sample_rate_hz * config.stale_after_periods)) {
+      stale_window_ns_(std::llround(1e9 / config.sample_rate_hz * config.stale_after_periods)),
+      sample_period_s_(1.0 / config.sample_rate_hz) {
   tracks_.reserve(static_cast<std::size_t>(config_.node_count));
   for (int k = 0; k < config_.node_count; ++k) tracks_.emplace_back(config_);
   epoch_.node_count = config_.node_count;
@@ -121,11 +122,19 @@ bool EpochAligner::prepare_next_epoch(std::int64_t now_host_ns) {
     stats_.epochs_skipped += static_cast<std::uint64_t>(resume - next_index_);
     next_index_ = resume;
   } else if (saturating_sub(epoch_ns, now_host_ns) > backlog) {
-    // The host clock went back (CLOCK_REALTIME can be stepped): a grid ahead of it would
-    // hold all output back for as long as the step.
+    // Behind the grid by more than the backlog: either the host clock went back
+    // (CLOCK_REALTIME can be stepped), where a grid ahead of it would hold all output back
+    // for as long as the step, or this "now" is an old frame's receive time (a node whose
+    // frames reach the daemon seconds late, through a serial adapter or a stalled reader)
+    // among current ones. Only the first deserves a move of the grid, which sends epoch and
+    // HEALTH times back: it is believed once "now" has stayed behind for a backlog's length
+    // of its own time, with no current time in between.
+    if (!behind_since_ns_) behind_since_ns_ = now_host_ns;
+    if (saturating_sub(now_host_ns, *behind_since_ns_) < backlog) return false;
     next_index_ = ceil_div(saturating_sub(now_host_ns, budget), epoch_period_ns_);
     ++stats_.grid_resyncs;
   }
+  behind_since_ns_.reset();
   const std::optional<std::int64_t> due_epoch_ns = epoch_time_ns(next_index_);
   if (!due_epoch_ns) return false;  // the grid has reached the end of int64 time
   epoch_ns = *due_epoch_ns;
@@ -167,13 +176,15 @@ NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
   while (cursor < h.end() && instant(cursor) <= epoch_ns) ++cursor;
   while (cursor > h.begin() && instant(cursor - 1) > epoch_ns) --cursor;
   track.cursor = cursor;
-  // Keep one entry before the left bracket: a refit can move instants a little back.
-  if (cursor >= h.begin() + 2) track.history.drop_before(cursor - 2);
+  // Keep what the interpolation looks back at, and one entry more: a refit can move instants
+  // a little back.
+  if (cursor >= h.begin() + kLocalSamples) track.history.drop_before(cursor - kLocalSamples);
 
   if (cursor == h.begin()) return out;  // nothing at or before the epoch: stale
   const HistorySample& left = h.at(cursor - 1);
   const std::int64_t left_ns = instant(cursor - 1);
-  if (left_ns == epoch_ns) {
+  const bool has_right = cursor < h.end() && !h.at(cursor).after_gap;
+  if (left_ns == epoch_ns && !has_right) {
     out.flags |= left.status;
     if (!left.has_value) out.flags |= kEpochNoValue;
     out.has_value = left.has_value;
@@ -184,27 +195,48 @@ NodeEpoch EpochAligner::align_node(NodeTrack& track, std::int64_t epoch_ns) {
     out.state = NodeEpochState::kMissing;
     out.flags |= kEpochLate;
     return out;
+  } else if (!has_right) {
+    // The node is alive (a later sample is in) but the samples around the epoch were lost.
+    out.state = NodeEpochState::kMissing;
+    out.flags |= kEpochLostSamples;
+    return out;
   } else {
     const HistorySample& right = h.at(cursor);
-    if (right.after_gap) {
-      // The node is alive (a later sample is in) but the samples around the epoch were lost.
-      out.state = NodeEpochState::kMissing;
-      out.flags |= kEpochLostSamples;
-      return out;
-    }
     out.flags |= static_cast<std::uint8_t>(left.status | right.status);
     if (!left.has_value || !right.has_value) out.flags |= kEpochNoValue;
     out.has_value = left.has_value && right.has_value;
-    if (out.has_value) {
-      // Saturating: after a host clock step a bracket can span most of the int64 range.
-      const double w = static_cast<double>(saturating_sub(epoch_ns, left_ns)) /
-                       static_cast<double>(saturating_sub(instant(cursor), left_ns));
-      out.specific_force_mps2 = left.specific_force_mps2 + w * (right.specific_force_mps2 - left.specific_force_mps2);
-    }
+    if (out.has_value) interpolate_node(track, cursor, epoch_ns, out);
   }
   out.state = (out.flags & (kEpochStatusFlags | kEpochNoValue)) != 0 ? NodeEpochState::kInvalid
                                                                      : NodeEpochState::kFresh;
   return out;
+}
+
+void EpochAligner::interpolate_node(const NodeTrack& track, std::uint64_t right, std::int64_t epoch_ns,
+                                    NodeEpoch& out) const {
+  const SampleHistory& h = track.history;
+  // The right bracket and the consecutive valid samples before it, no loss in between.
+  std::uint64_t first = right - 1;
+  while (first > h.begin() && right - first < static_cast<std::uint64_t>(kLocalSamples) - 1 && !h.at(first).after_gap &&
+         h.at(first - 1).has_value && h.at(first - 1).status == 0) {
+    --first;
+  }
+  LocalSamples local;
+  for (std::uint64_t p = first; p <= right; ++p) {
+    const auto i = static_cast<std::size_t>(local.count++);
+    // Saturating: after a host clock step a bracket can span most of the int64 range.
+    local.time_s[i] =
+        static_cast<double>(saturating_sub(track.clock.host_time_ns(h.at(p).node_time_us), epoch_ns)) * 1e-9;
+    local.value_mps2[i] = h.at(p).specific_force_mps2;
+  }
+  const double sigma = config_.node_sigma_mps2[static_cast<std::size_t>(&track - tracks_.data())];
+  const Interpolation result = interpolate(local, config_.interpolant, sample_period_s_, sigma);
+  out.specific_force_mps2 = result.value_mps2;
+  out.noise_gain = result.noise_gain;
+  // Every sample of the node shares its clock model's error, so a timing error shifts the
+  // whole window: it costs the slope times that error.
+  const double timing_s = track.clock.timing_sigma_ns(h.at(right - 1).node_time_us) * 1e-9;
+  out.alignment_sigma_mps2 = std::hypot(result.slope_mps3 * timing_s, result.error_sigma_mps2);
 }
 
 NodeAlignmentStats EpochAligner::node_stats(int node) const {

@@ -15,6 +15,7 @@
 
 #include "drivers/alignment/aligned_epoch.hpp"
 #include "drivers/alignment/aligner_config.hpp"
+#include "drivers/alignment/interpolation.hpp"
 #include "drivers/alignment/node_clock.hpp"
 #include "drivers/alignment/node_sequencer.hpp"
 #include "drivers/alignment/sample_history.hpp"
@@ -95,15 +96,22 @@ class EpochAligner {
   std::optional<std::int64_t> epoch_time_ns(std::int64_t index) const;
   bool all_nodes_in(std::int64_t epoch_ns) const;
   NodeEpoch align_node(NodeTrack& track, std::int64_t epoch_ns);
+  // The value, noise gain and alignment uncertainty of a node whose samples at `right` - 1 and
+  // `right` bracket the epoch, both with values.
+  void interpolate_node(const NodeTrack& track, std::uint64_t right, std::int64_t epoch_ns, NodeEpoch& out) const;
   void accept(NodeTrack& track, const NodeSample& sample, const Arrival& arrival);
 
   AlignerConfig config_;
   std::int64_t epoch_period_ns_;
   std::int64_t stale_window_ns_;
+  double sample_period_s_;
   std::vector<NodeTrack> tracks_;  // sized once, in the constructor
   AlignerStats stats_;
   bool started_ = false;
   std::int64_t next_index_ = 0;
+  // The first of the consecutive polls whose "now" was behind the grid by more than the
+  // backlog (a host clock step back, or an old frame's time), none since the last current one.
+  std::optional<std::int64_t> behind_since_ns_;
   AlignedEpoch epoch_;
 };
 

@@ -89,15 +89,23 @@ EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mea
                                          : std::clamp(edge_slope(hull.front(), hull.back()), -max_slope, max_slope);
     double height = std::numeric_limits<double>::infinity();
     for (const EnvelopePoint& v : hull) height = std::min(height, v.y - slope * (v.x - mean_x));
-    return EnvelopeLine{height, slope};
+    // Its uncertainty as the prior's: the slope anywhere in +/-max_slope, the height one
+    // excess scale per sample (no honest smaller figure exists here).
+    EnvelopeLine line{height, slope};
+    line.slope_variance = max_slope * max_slope / 3.0;
+    line.height_variance = (excess_scale / sample_count) * (excess_scale / sample_count);
+    return line;
   };
   if (!std::isfinite(g_max)) return mode();
   // Marginal posterior of b is proportional to exp(N g(b) / scale); integrate it piecewise in
   // closed form (exponents taken relative to the maximum so nothing overflows).
   const double rate = sample_count / excess_scale;
   double mass = 0.0;
-  double first_moment = 0.0;   // integral of b * density
-  double height_moment = 0.0;  // integral of g(b) * density
+  double first_moment = 0.0;          // integral of b * density
+  double second_moment = 0.0;         // integral of b^2 * density
+  double height_moment = 0.0;         // integral of g(b) * density
+  double height_square_moment = 0.0;  // integral of g(b)^2 * density
+  double height_slope_moment = 0.0;   // integral of g(b) b * density
   for (std::size_t j = 0; j < hull.size(); ++j) {
     const double lo = piece_low(j);
     const double hi = piece_high(j);
@@ -117,15 +125,37 @@ EnvelopeLine posterior_mean_line(std::span<const EnvelopePoint> hull, double mea
     const double spread = tau < 1e-12 ? 1.0 : -std::expm1(-tau) / tau;
     const double i0 = std::exp(peak_at_lo ? e_lo : e_hi) * w * spread;
     const double mean_offset = w * (tau < 1e-4 ? 0.5 - tau / 12.0 : 1.0 / tau - 1.0 / std::expm1(tau));
-    const double mean_slope = peak_at_lo ? lo + mean_offset : hi - mean_offset;
+    // The second moment of the distance from the peak end, w^2 E[t^2] with t on [0, 1] of
+    // density ~ exp(-tau t): 1/3 when flat, 2/tau^2 for a spike.
+    const double mean_square_offset =
+        w * w * (tau < 1e-3 ? 1.0 / 3.0 - tau / 12.0 : 2.0 / (tau * tau) - (1.0 + 2.0 / tau) / std::expm1(tau));
+    const double peak = peak_at_lo ? lo : hi;
+    const double sign = peak_at_lo ? 1.0 : -1.0;
+    const double mean_slope = peak + sign * mean_offset;
+    const double mean_square_slope = peak * peak + 2.0 * peak * sign * mean_offset + mean_square_offset;
     const double i1 = i0 * mean_slope;
+    const double i2 = i0 * mean_square_slope;
+    // On this piece g(b) = y_j - d b, so its moments follow from b's.
     mass += i0;
     first_moment += i1;
+    second_moment += i2;
     height_moment += hull[j].y * i0 - d * i1;
+    height_square_moment += hull[j].y * hull[j].y * i0 - 2.0 * hull[j].y * d * i1 + d * d * i2;
+    height_slope_moment += hull[j].y * i1 - d * i2;
   }
-  // Given b, the height's posterior is the envelope less an exponential of mean scale / N.
-  const EnvelopeLine line{height_moment / mass - excess_scale / sample_count, first_moment / mass};
+  // Given b, the height's posterior is the envelope less an exponential of mean scale / N
+  // (whose variance is (scale / N)^2, independent of b).
+  EnvelopeLine line{height_moment / mass - excess_scale / sample_count, first_moment / mass};
   if (!(mass > 0.0) || !std::isfinite(line.height) || !std::isfinite(line.slope)) return mode();
+  const double mean_g = height_moment / mass;
+  const double excess_sd = excess_scale / sample_count;
+  line.slope_variance = std::max(0.0, second_moment / mass - line.slope * line.slope);
+  line.height_variance = std::max(0.0, height_square_moment / mass - mean_g * mean_g) + excess_sd * excess_sd;
+  line.height_slope_covariance = height_slope_moment / mass - mean_g * line.slope;
+  if (!std::isfinite(line.slope_variance) || !std::isfinite(line.height_variance) ||
+      !std::isfinite(line.height_slope_covariance)) {
+    line.slope_variance = line.height_variance = line.height_slope_covariance = 0.0;
+  }
   return line;
 }
 

@@ -18,6 +18,12 @@ struct EnvelopePoint {
 struct EnvelopeLine {
   double height = 0.0;
   double slope = 0.0;
+  // posterior_mean_line only (0 elsewhere): the posterior variances of the slope and of the
+  // height at the anchor, and their covariance, so that the line's standard uncertainty at
+  // any x is sqrt(height_variance + 2 cov (x - anchor) + slope_variance (x - anchor)^2).
+  double slope_variance = 0.0;
+  double height_variance = 0.0;
+  double height_slope_covariance = 0.0;
 };
 
 // `points` sorted by strictly increasing x, at least one; `hull_scratch` at least as long.

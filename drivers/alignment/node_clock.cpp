@@ -59,6 +59,12 @@ double NodeClock::drift_ppm() const {
   return -slope_ / (1000.0 + slope_) * 1e6;
 }
 
+double NodeClock::timing_sigma_ns(std::int64_t node_time_us) const {
+  const double dx = static_cast<double>(node_time_us - anchor_x_us_) - fit_mean_x_us_;
+  const double variance = height_variance_ + 2.0 * height_slope_covariance_ * dx + slope_variance_ * dx * dx;
+  return std::sqrt(std::max(0.0, variance));
+}
+
 bool NodeClock::warming_up() const { return span_us() < 2 * config_.settle_us; }
 
 void NodeClock::start(std::int64_t x_us, std::int64_t y_ns) {
@@ -168,6 +174,10 @@ void NodeClock::refit() {
   anchor_y_ns_ = ref_y;
   height_ns_ = line.height - line.slope * mean_x;
   slope_ = line.slope;
+  fit_mean_x_us_ = mean_x;
+  slope_variance_ = line.slope_variance;
+  height_variance_ = line.height_variance;
+  height_slope_covariance_ = line.height_slope_covariance;
   has_fit_ = true;
   ++fit_version_;
 }

@@ -79,6 +79,11 @@ class NodeClock {
   std::int64_t offset_ns(std::int64_t node_time_us) const;
   // Rate error of the node clock against the host clock; positive: the node clock runs fast.
   double drift_ppm() const;
+  // Standard uncertainty (ns) of host_time_ns(node_time_us): the posterior spread of the
+  // envelope line at that node time (lower_envelope_fit.hpp), so it grows with the distance
+  // from the window's centre of mass and shrinks as the window fills with low latencies.
+  // Only meaningful when has_estimate().
+  double timing_sigma_ns(std::int64_t node_time_us) const;
 
   // Counts fits; changes whenever host_time_ns() may give a different answer.
   std::uint64_t fit_version() const { return fit_version_; }
@@ -118,6 +123,10 @@ class NodeClock {
   std::int64_t anchor_y_ns_ = 0;
   double height_ns_ = 0.0;
   double slope_ = 0.0;
+  double fit_mean_x_us_ = 0.0;  // relative to anchor_x_us_: where the posterior was taken
+  double slope_variance_ = 0.0;
+  double height_variance_ = 0.0;
+  double height_slope_covariance_ = 0.0;
   std::uint64_t fit_version_ = 0;
   std::uint64_t step_resets_ = 0;
 

@@ -14,3 +14,10 @@ target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FI
 # executable of its own, so it counts only its own tests.
 rimud_add_gtest(alignment_allocations_test SOURCES alignment_allocations_test.cpp ../allocation_counter.cpp
   LIBS rimu_alignment rimu_alignment_sim NO_PCH)
+
+# Linear against cubic interpolation on the real flights of shared/real-data/imu (CI has
+# shared/ beside the clone); prints docs/alignment.md's "Interpolants" table.
+set(RIMU_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/real-data" CACHE PATH
+    "the real-data folder of shared/ (candump/ logs the replay tests read)")
+rimud_add_gtest(alignment_interpolant_test SOURCES interpolant_measurement_test.cpp LIBS rimu_alignment)
+target_compile_definitions(alignment_interpolant_test PRIVATE RIMU_REAL_DATA_DIR="${RIMU_REAL_DATA_DIR}")

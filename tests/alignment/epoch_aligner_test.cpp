@@ -432,8 +432,12 @@ TEST(EpochAligner, BacklogIsSkippedAndAClockStepBackResyncsTheGrid) {
   });
   EXPECT_LE(emitted, static_cast<std::size_t>(rig.aligner.config().max_backlog_ns / period) + 1);
   EXPECT_GT(rig.aligner.stats().epochs_skipped, 359'000U);
-  // Now the clock steps back by two hours: the grid follows instead of stalling.
-  const std::int64_t back = at(3.0) - 3600 * kSecond_ns;
+  // Now the clock steps back by two hours: the grid follows instead of stalling, once the
+  // clock has stayed back for the backlog's length (an old frame's time alone does not move it).
+  const std::int64_t step_back = at(3.0) - 3600 * kSecond_ns;
+  EXPECT_EQ(rig.aligner.poll(step_back, [](const AlignedEpoch&) {}), 0U);
+  EXPECT_EQ(rig.aligner.stats().grid_resyncs, 0U);
+  const std::int64_t back = step_back + rig.aligner.config().max_backlog_ns;
   rig.aligner.poll(back, [](const AlignedEpoch&) {});
   EXPECT_EQ(rig.aligner.stats().grid_resyncs, 1U);
   EXPECT_LE(rig.aligner.next_epoch_index() * period, back + period);
