@@ -19,6 +19,7 @@ using rimu::drivers::ReceivedFrame;
 using rimu::drivers::alignment::AlignedEpoch;
 using rimu::drivers::alignment::AlignerConfig;
 using rimu::drivers::alignment::EpochAligner;
+using rimu::drivers::alignment::Interpolant;
 
 constexpr std::int64_t kStart_ns = 1'700'000'000'000'000'000;
 constexpr int kNodes = 7;
@@ -59,24 +60,27 @@ std::vector<NodeSample> bus_samples(double rate_hz, double seconds) {
   return all;
 }
 
-AlignerConfig config_for(double rate_hz) {
+AlignerConfig config_for(double rate_hz, Interpolant interpolant = AlignerConfig{}.interpolant) {
   AlignerConfig c;
+  c.interpolant = interpolant;
   c.node_count = kNodes;
   c.sample_rate_hz = rate_hz;
   c.epoch_rate_hz = rate_hz;
   return c;
 }
 
-// range(0): sample rate in Hz. Each iteration aligns the whole recording with a fresh aligner
+// range(0): sample rate in Hz; range(1): 0 linear, 1 cubic interpolation (both with the
+// alignment uncertainty). Each iteration aligns the whole recording with a fresh aligner
 // (built outside the timing), polling after every sample.
 void BM_Align(benchmark::State& state) {
   const auto rate = static_cast<double>(state.range(0));
+  const Interpolant interpolant = state.range(1) == 0 ? Interpolant::kLinear : Interpolant::kCubic;
   const std::vector<NodeSample> samples = bus_samples(rate, rate >= 1000.0 ? 30.0 : 120.0);
   double sink = 0.0;
   std::size_t epochs = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    EpochAligner aligner(config_for(rate));
+    EpochAligner aligner(config_for(rate, interpolant));
     state.ResumeTiming();
     for (const NodeSample& s : samples) {
       aligner.push(s);
@@ -87,7 +91,13 @@ void BM_Align(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(samples.size()));
   state.counters["epochs_per_iteration"] = static_cast<double>(epochs) / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_Align)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Align)
+    ->ArgNames({"rate_hz", "cubic"})
+    ->Args({100, 0})
+    ->Args({100, 1})
+    ->Args({1000, 0})
+    ->Args({1000, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // The same recording as encoded CAN frames: SampleDecoder::decode, then push + poll.
 void BM_DecodeAlign(benchmark::State& state) {

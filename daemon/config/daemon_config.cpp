@@ -18,6 +18,11 @@ drivers::alignment::AlignerConfig DaemonConfig::aligner_config() const {
   a.epoch_rate_hz = epoch_rate_hz;
   a.latency_budget_ns = latency_budget_us * 1000;
   a.stale_after_periods = stale_after_periods;
+  // The alignment uncertainty takes each node's own noise out of its slope and curvature.
+  for (const NodeConfig& n : nodes) {
+    if (n.id >= 1 && n.id <= static_cast<int>(a.node_sigma_mps2.size()))
+      a.node_sigma_mps2[static_cast<std::size_t>(n.id - 1)] = n.sigma_mps2;
+  }
   return a;
 }
 

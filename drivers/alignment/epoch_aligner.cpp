@@ -224,9 +224,12 @@ void EpochAligner::interpolate_node(const NodeTrack& track, std::uint64_t right,
   LocalSamples local;
   for (std::uint64_t p = first; p <= right; ++p) {
     const auto i = static_cast<std::size_t>(local.count++);
-    // Saturating: after a host clock step a bracket can span most of the int64 range.
-    local.time_s[i] =
-        static_cast<double>(saturating_sub(track.clock.host_time_ns(h.at(p).node_time_us), epoch_ns)) * 1e-9;
+    // Only the samples an interpolant goes through need their instants.
+    if (right - p < static_cast<std::uint64_t>(kInterpolationSamples)) {
+      // Saturating: after a host clock step a bracket can span most of the int64 range.
+      local.time_s[i] =
+          static_cast<double>(saturating_sub(track.clock.host_time_ns(h.at(p).node_time_us), epoch_ns)) * 1e-9;
+    }
     local.value_mps2[i] = h.at(p).specific_force_mps2;
   }
   const double sigma = config_.node_sigma_mps2[static_cast<std::size_t>(&track - tracks_.data())];
@@ -236,7 +239,8 @@ void EpochAligner::interpolate_node(const NodeTrack& track, std::uint64_t right,
   // Every sample of the node shares its clock model's error, so a timing error shifts the
   // whole window: it costs the slope times that error.
   const double timing_s = track.clock.timing_sigma_ns(h.at(right - 1).node_time_us) * 1e-9;
-  out.alignment_sigma_mps2 = std::hypot(result.slope_mps3 * timing_s, result.error_sigma_mps2);
+  const double timing_term = result.slope_mps3 * timing_s;
+  out.alignment_sigma_mps2 = std::sqrt(timing_term * timing_term + result.error_sigma_mps2 * result.error_sigma_mps2);
 }
 
 NodeAlignmentStats EpochAligner::node_stats(int node) const {

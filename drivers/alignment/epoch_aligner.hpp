@@ -1,7 +1,9 @@
 #pragma once
 // EpochAligner: samples from free-running node clocks in, epochs on a common host-time grid
-// out. Each node's value is interpolated linearly to the epoch instant between its two
-// samples that bracket it, by estimated sampling instant (NodeClock). An epoch waits at most
+// out. Each node's value is interpolated to the epoch instant through its samples around it
+// (a cubic through three at or before it and the one after, or linearly between the two
+// that bracket it), by estimated sampling instant (NodeClock), with the uncertainty the
+// alignment adds (interpolation.hpp, NodeClock::timing_sigma_ns). An epoch waits at most
 // the latency budget for late nodes; it goes out earlier when every node is in.
 //
 // Pure and deterministic: time is an argument (replay passes a log's own receive timestamps

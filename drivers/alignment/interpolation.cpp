@@ -32,7 +32,8 @@ double signal_mean_square(const LocalSamples& s, const Difference& d, double noi
   double sum = 0.0;
   for (int i = s.count - 1 - d.order - (m - 1); i <= s.count - 1 - d.order; ++i) {
     double diff = 0.0;
-    for (int j = 0; j <= d.order; ++j) diff += d.weights[static_cast<std::size_t>(j)] * s.value_mps2[static_cast<std::size_t>(i + j)];
+    for (int j = 0; j <= d.order; ++j)
+      diff += d.weights[static_cast<std::size_t>(j)] * s.value_mps2[static_cast<std::size_t>(i + j)];
     sum += diff * diff;
   }
   const double noise = noise_variance * d.white_power;

@@ -19,11 +19,15 @@ enum class Interpolant : std::uint8_t {
 inline constexpr int kCurvatureDifferences = 8;
 // The samples an interpolation may look at: the right bracket and up to this many before it.
 inline constexpr int kLocalSamples = kCurvatureDifferences + 4;
+// The most samples an interpolant goes through (the cubic's four).
+inline constexpr int kInterpolationSamples = 4;
 
 // Consecutive samples of one node (no loss between them), oldest first; the last is the right
 // bracket (after the epoch), the one before it the left (at or before it).
 struct LocalSamples {
-  std::array<double, kLocalSamples> time_s{};  // relative to the epoch instant
+  // Relative to the epoch instant; read for the last kInterpolationSamples only (the
+  // curvature estimates take the samples as evenly spaced by the nominal period).
+  std::array<double, kLocalSamples> time_s{};
   std::array<double, kLocalSamples> value_mps2{};
   int count = 0;  // 2..kLocalSamples
 };

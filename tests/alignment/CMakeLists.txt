@@ -5,7 +5,7 @@ target_link_libraries(rimu_alignment_sim PUBLIC rimu_driver_types PRIVATE rimud_
 # shell runs it and its library in process.
 rimud_add_gtest(alignment_test
   SOURCES node_clock_test.cpp lower_envelope_fit_test.cpp node_sequencer_test.cpp epoch_aligner_test.cpp
-          rimu_align_test.cpp
+          rimu_align_test.cpp alignment_uncertainty_test.cpp
   LIBS rimu_alignment rimu_alignment_sim rimu_align rimu_candump rimu_transport_codec)
 add_dependencies(alignment_test rimu-align)
 target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")

@@ -88,7 +88,8 @@ std::vector<double> filtered_axis(const Flight& f, int axis, double bandwidth_hz
     const double pos = static_cast<double>(i) * step;
     const auto r = static_cast<std::size_t>(pos);
     const double w = pos - static_cast<double>(r);
-    out[i] = apply((1.0 - w) * f.rows[r][static_cast<std::size_t>(axis)] + w * f.rows[r + 1][static_cast<std::size_t>(axis)]);
+    out[i] = apply((1.0 - w) * f.rows[r][static_cast<std::size_t>(axis)] +
+                   w * f.rows[r + 1][static_cast<std::size_t>(axis)]);
   }
   return out;
 }
@@ -128,8 +129,9 @@ double cubic_two_two(const LocalSamples& s, double& gain) {
   for (int i = 0; i < 4; ++i) {
     double w = 1.0;
     for (int j = 0; j < 4; ++j) {
-      if (j != i) w *= -s.time_s[static_cast<std::size_t>(first + j)] /
-                       (s.time_s[static_cast<std::size_t>(first + i)] - s.time_s[static_cast<std::size_t>(first + j)]);
+      if (j != i)
+        w *= -s.time_s[static_cast<std::size_t>(first + j)] /
+             (s.time_s[static_cast<std::size_t>(first + i)] - s.time_s[static_cast<std::size_t>(first + j)]);
     }
     value += w * s.value_mps2[static_cast<std::size_t>(first + i)];
     power += w * w;
@@ -149,9 +151,10 @@ TEST(Interpolants, CubicBeatsLinearOnRealFlightsAtEveryRate) {
     ASSERT_GT(f.rows.size(), 10'000U) << RIMU_REAL_DATA_DIR << "/imu/" << f.name
                                       << " is missing or short (shared/real-data beside the clone)";
   }
-  std::printf("| rate / bandwidth | linear rms | linear p99 | cubic 3+1 rms | cubic 3+1 p99 | cubic 2+2 rms | "
-              "cubic 2+2 p99 | noise gain linear / 3+1 / 2+2 | reported / measured rms, linear / 3+1 |\n"
-              "|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| rate / bandwidth | linear rms | linear p99 | cubic 3+1 rms | cubic 3+1 p99 | cubic 2+2 rms | "
+      "cubic 2+2 p99 | noise gain linear / 3+1 / 2+2 | reported / measured rms, linear / 3+1 |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   for (const Case c : {Case{100.0, 10.0}, Case{100.0, 25.0}, Case{200.0, 40.0}, Case{1000.0, 80.0}}) {
     const auto period = static_cast<std::size_t>(kFineRate_hz / c.rate_hz);
     const double period_s = 1.0 / c.rate_hz;

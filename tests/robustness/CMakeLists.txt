@@ -8,7 +8,7 @@
 rimud_add_gtest(robustness_test
   SOURCES pipeline_faults_test.cpp recorder_full_disk_test.cpp connect_close_test.cpp fuzz_findings_test.cpp
           end_of_time_test.cpp rimud_signals_test.cpp rimud_lockout_test.cpp
-          config_layer_checks_test.cpp clock_step_test.cpp
+          config_layer_checks_test.cpp clock_step_test.cpp lagging_node_test.cpp
   LIBS rimu_daemon_pipeline rimu_candump rimu_server_test_support rimu_transport_codec rimu_transport rimu_replay
        rimu_daemon_test_support rimu_alignment rimu_fdi
   LABELS robustness)

@@ -130,8 +130,13 @@ TEST(EndOfTime, AGridThatRunsOffTheEndStopsAndAClockStepBackStillResynchronises)
   // The grid has run off the end: nothing is ever due again...
   EXPECT_FALSE(aligner.next_deadline_ns().has_value());
   // ...until the host clock is stepped back to 2026, which resynchronises the grid there.
-  const std::int64_t now_2026_ns = 1'780'000'000'000'000'000;
+  // The grid moves once the clock has stayed back for the backlog (1 s), not on one old time.
+  const std::int64_t stepped_ns = 1'780'000'000'000'000'000;
   const std::size_t before = poll.epochs.size();
+  ASSERT_NO_THROW(poll(aligner, stepped_ns));
+  EXPECT_EQ(aligner.stats().grid_resyncs, 0U);
+  EXPECT_EQ(poll.epochs.size(), before);
+  const std::int64_t now_2026_ns = stepped_ns + 1'000'000'000;
   ASSERT_NO_THROW(poll(aligner, now_2026_ns));
   EXPECT_EQ(aligner.stats().grid_resyncs, 1U);
   ASSERT_TRUE(aligner.next_deadline_ns().has_value());
