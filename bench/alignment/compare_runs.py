@@ -38,11 +38,12 @@ def main():
     med = {b: {n: statistics.median(v) for n, v in s.items()} for b, s in samples.items()}
     print("| case | before (ms) | after (ms) | after / before |\n|---|---|---|---|")
     for name, t_after in sorted(med[after].items()):
-        rate = name.split()[0]
+        rate, _, kind = name.partition(" ")
         t_before = med[before].get(rate)
         if t_before is None:
             continue
-        print(f"| {name} Hz | {t_before:.2f} | {t_after:.2f} | {t_after / t_before:.2f} |")
+        label = f"{rate} Hz, {kind}" if kind else f"{rate} Hz"
+        print(f"| {label} | {t_before:.2f} | {t_after:.2f} | {t_after / t_before:.2f} |")
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ struct NodeEpoch {
   // taken as is, with no sample after it). Meaningful only when has_value.
   double alignment_sigma_mps2 = 0.0;
   // sqrt(sum of squared interpolation weights): the node's white noise reaches
-  // specific_force_mps2 multiplied by this (linear: 0.71-1, cubic: 1-1.04).
+  // specific_force_mps2 multiplied by this (linear: 0.71-1, cubic: 1-1.085).
   double noise_gain = 1.0;
 };
 
