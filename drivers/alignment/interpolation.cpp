@@ -65,13 +65,16 @@ template <std::size_t N>
 Interpolation through_last(const LocalSamples& s, const Difference& d, double period_s, double noise_variance) {
   const std::array<double, N> w = lagrange_weights_at_epoch<N>(s);
   Interpolation out;
-  out.value_mps2 = 0.0;
   double power = 0.0;
   double node_product = 1.0;
   double factorial = 1.0;
   const int first = s.count - static_cast<int>(N);
+  // Taken relative to the left bracket (the weights sum to 1): samples that are all equal give
+  // exactly their value, as a stuck node's do, and the flat-line check compares for equality.
+  const double left = s.value_mps2[static_cast<std::size_t>(s.count - 2)];
+  out.value_mps2 = left;
   for (std::size_t i = 0; i < N; ++i) {
-    out.value_mps2 += w[i] * s.value_mps2[static_cast<std::size_t>(first) + i];
+    out.value_mps2 += w[i] * (s.value_mps2[static_cast<std::size_t>(first) + i] - left);
     power += w[i] * w[i];
     node_product *= std::abs(s.time_s[static_cast<std::size_t>(first) + i]) / period_s;
     factorial *= static_cast<double>(i + 1);

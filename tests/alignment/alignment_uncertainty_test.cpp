@@ -135,6 +135,23 @@ TEST(AlignmentUncertainty, IsCalibratedInAFastManoeuvreAt1kHz) {
   EXPECT_LT(c.z_rms, kHighestZRms);
 }
 
+// A stuck node repeats one value; the health engine's flat-line check compares values for
+// equality, so the cubic's weights (which sum to 1 only to rounding) must not blur it.
+TEST(AlignmentUncertainty, EqualSamplesInterpolateToExactlyTheirValue) {
+  LocalSamples s;
+  s.count = kLocalSamples;
+  for (int i = 0; i < s.count; ++i) {
+    s.time_s[static_cast<std::size_t>(i)] = (static_cast<double>(i - (s.count - 2)) - 0.37) * 0.01;
+    s.value_mps2[static_cast<std::size_t>(i)] = 5.663781;
+  }
+  for (const Interpolant kind : {Interpolant::kLinear, Interpolant::kCubic}) {
+    const Interpolation r = interpolate(s, kind, 0.01, kNodeSigma_mps2);
+    EXPECT_EQ(r.value_mps2, 5.663781);
+    EXPECT_EQ(r.error_sigma_mps2, 0.0);
+    EXPECT_EQ(r.slope_mps3, 0.0);
+  }
+}
+
 // Issue 14.7: a node whose frames reach the daemon seconds after the others (a serial node
 // behind a buffering adapter, a reader that stalled) carries receive times seconds in the
 // past. Driven as the pipeline drives the aligner (poll just before and at each frame's own
