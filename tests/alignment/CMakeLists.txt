@@ -5,7 +5,7 @@ target_link_libraries(rimu_alignment_sim PUBLIC rimu_driver_types PRIVATE rimud_
 # shell runs it and its library in process.
 rimud_add_gtest(alignment_test
   SOURCES node_clock_test.cpp lower_envelope_fit_test.cpp node_sequencer_test.cpp epoch_aligner_test.cpp
-          rimu_align_test.cpp
+          rimu_align_test.cpp alignment_uncertainty_test.cpp
   LIBS rimu_alignment rimu_alignment_sim rimu_align rimu_candump rimu_transport_codec)
 add_dependencies(alignment_test rimu-align)
 target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FILE:rimu-align>")
@@ -14,3 +14,10 @@ target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FI
 # executable of its own, so it counts only its own tests.
 rimud_add_gtest(alignment_allocations_test SOURCES alignment_allocations_test.cpp ../allocation_counter.cpp
   LIBS rimu_alignment rimu_alignment_sim NO_PCH)
+
+# Linear against cubic interpolation on the real flights of shared/real-data/imu (CI has
+# shared/ beside the clone); prints docs/alignment.md's "Interpolants" table.
+set(RIMU_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/real-data" CACHE PATH
+    "the real-data folder of shared/ (candump/ logs the replay tests read)")
+rimud_add_gtest(alignment_interpolant_test SOURCES interpolant_measurement_test.cpp LIBS rimu_alignment)
+target_compile_definitions(alignment_interpolant_test PRIVATE RIMU_REAL_DATA_DIR="${RIMU_REAL_DATA_DIR}")
