@@ -11,6 +11,10 @@
 namespace rimu::daemon {
 namespace {
 
+std::string interpolant_name(drivers::alignment::Interpolant interpolant) {
+  return interpolant == drivers::alignment::Interpolant::kLinear ? "linear" : "cubic";
+}
+
 constexpr std::uint8_t kCounterMask = 0x0F;
 
 std::string hex_id(std::uint32_t id) {
@@ -202,7 +206,7 @@ std::optional<double> SetupCheck::parity_median_ratio() const {
 std::optional<double> SetupCheck::sigma_ratio_squared() const {
   const std::optional<double> r = parity_median_ratio();
   if (!r) return std::nullopt;
-  return *r / kInterpolationVarianceFactor;
+  return *r / interpolation_variance_factor(config_.aligner_config().interpolant);
 }
 
 SetupWarning SetupCheck::node_block_warning(std::uint32_t first, std::uint32_t last) const {
@@ -343,8 +347,8 @@ void SetupCheck::judge_parity(std::vector<SetupWarning>& out) const {
   const std::string measured = number(config_.sigma_mps2 * scale, 2);
   w.suggestion = uniform ? measured : "";
   w.message = "the parity of the first " + grouped(parity_fd_.size()) + " epochs is " + number(ratio, 3) +
-              " times what the configured sigma gives (median of chi-square(" + std::to_string(parity_dof_) +
-              "), linear interpolation): " +
+              " times what the configured sigma gives (median of chi-square(" + std::to_string(parity_dof_) + "), " +
+              interpolant_name(config_.aligner_config().interpolant) + " interpolation): " +
               (large ? "if the nodes are healthy and the geometry right" : "unless the nodes are quieter than that") +
               ", their noise is about " +
               (uniform ? measured + " m/s^2, not " + number(config_.sigma_mps2, 3) +

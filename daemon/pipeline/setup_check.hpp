@@ -81,12 +81,17 @@ class SetupCheck {
   static constexpr std::int64_t kParityWindow_ns = 3'000'000'000;
   static constexpr std::uint64_t kMinParityEpochs = 100;
   static constexpr std::size_t kMaxParityEpochs = 4096;  // 3 s at 1 kHz fit
-  // The aligner interpolates linearly between a node's two samples around the epoch, at a
-  // fraction a of the way: the reading's noise variance is ((1-a)^2 + a^2) sigma^2, between
-  // 1/2 and 1, 2/3 for a phase spread evenly (free-running clocks). The measured ratio is
-  // divided by 2/3 so that the sigma suggested is the sensor's own, noise.sigma_mps2's meaning;
-  // for a right sigma the result lies in [0.75, 1.5] whatever the phases.
-  static constexpr double kInterpolationVarianceFactor = 2.0 / 3.0;
+  // The aligner's interpolant weighs the node's samples around the epoch, and the reading's
+  // noise variance is the sum of the squared weights times sigma^2. Over a phase spread evenly
+  // (free-running clocks) that averages 2/3 for linear interpolation (between 1/2 and 1) and
+  // 0.998 for the cubic through three samples before and one after (between 0.748 and 1.178;
+  // docs/alignment.md, "Interpolants"). The measured ratio is divided by it so that the sigma
+  // suggested is the sensor's own, noise.sigma_mps2's meaning.
+  static constexpr double kLinearVarianceFactor = 2.0 / 3.0;
+  static constexpr double kCubicVarianceFactor = 0.998;
+  static double interpolation_variance_factor(drivers::alignment::Interpolant interpolant) {
+    return interpolant == drivers::alignment::Interpolant::kLinear ? kLinearVarianceFactor : kCubicVarianceFactor;
+  }
   static constexpr double kParityTooLarge = 4.0;
   static constexpr double kParityTooSmall = 0.25;
 
@@ -117,7 +122,7 @@ class SetupCheck {
   std::optional<double> measured_rate_hz(std::uint32_t can_id) const;
   bool is_configured(std::uint32_t can_id) const { return node_of_id_.at(can_id) != 0; }
   // Parity: epochs counted; once the window is closed, the median whitened FD over chi-square's
-  // median, and that over kInterpolationVarianceFactor: the sensors' (sigma_true / sigma_configured)^2.
+  // median, and that over interpolation_variance_factor(): the sensors' (sigma_true / sigma_configured)^2.
   std::uint64_t parity_epochs() const { return parity_fd_.size(); }
   std::optional<double> parity_median_ratio() const;
   std::optional<double> sigma_ratio_squared() const;

@@ -13,7 +13,8 @@ namespace rimu::protocol {
 // VERSION's proto_major and proto_minor (protocol.md "On connect"): a client refuses a major
 // it does not know; a minor only adds.
 inline constexpr int kProtoMajor = 1;
-inline constexpr int kProtoMinor = 1;  // 1.1: HEALTH `detector`, `settling`; `method` is the parity method
+inline constexpr int kProtoMinor = 1;  // 1.1: HEALTH `detector`, `settling`, `warnings`, `fault_sigma`, `onset`, reason
+                                       // `dynamics`; `method` is the parity method
 
 // Where rimud listens and rimuctl connects unless told otherwise (protocol.md "Transport").
 inline constexpr char kDefaultSocketPath[] = "/run/rimud/rimud.sock";

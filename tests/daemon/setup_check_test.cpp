@@ -4,6 +4,7 @@
 // of the configuration loader too.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -237,8 +238,13 @@ void feed_readings(SetupCheck& check, const DaemonConfig& c, double true_sigma, 
   std::vector<rimu::fdi::SensorReading> r(static_cast<std::size_t>(c.node_count));
   for (int i = 0; i < epochs; ++i) {
     for (int k = 0; k < c.node_count; ++k) {
-      const double a = static_cast<double>(k) / c.node_count;
-      r[static_cast<std::size_t>(k)].value_mps2 = g.axis(k).dot(f) + (1.0 - a) * noise(rng) + a * noise(rng);
+      // The aligner's cubic through three samples before the epoch and one after, at phase x.
+      const double x = static_cast<double>(k) / c.node_count;
+      const std::array<double, 4> weights = {(x + 1) * x * (x - 1) / -6.0, (x + 2) * x * (x - 1) / 2.0,
+                                             -(x + 2) * (x + 1) * (x - 1) / 2.0, (x + 2) * (x + 1) * x / 6.0};
+      double value = g.axis(k).dot(f);
+      for (double w : weights) value += w * noise(rng);
+      r[static_cast<std::size_t>(k)].value_mps2 = value;
     }
     check.observe_readings(r, at(2.0 + i / rate_hz));
   }
@@ -255,7 +261,7 @@ TEST(SetupCheck, ParityFarAboveChiSquareSuggestsTheMeasuredSigma) {
   ASSERT_NE(w, nullptr) << all_messages(check);
   EXPECT_EQ(w->key, "noise.sigma_mps2");
   EXPECT_NEAR(suggested(*w), 0.03, 0.003) << w->message;
-  EXPECT_NE(w->message.find(" times what the configured sigma gives (median of chi-square(4), linear interpolation)"),
+  EXPECT_NE(w->message.find(" times what the configured sigma gives (median of chi-square(4), cubic interpolation)"),
             std::string::npos)
       << w->message;
   EXPECT_EQ(check.parity_epochs(), 301U) << "the window closes after 3 s";
@@ -267,7 +273,8 @@ TEST(SetupCheck, ParityOfTheConfiguredNoiseRaisesNothing) {
   feed_readings(check, c, 0.01, 400);
   check.evaluate(at(6.0));
   EXPECT_TRUE(check.warnings().empty()) << all_messages(check);
-  EXPECT_NEAR(*check.parity_median_ratio(), 2.0 / 3.0, 0.1) << "linear interpolation averages the noise down";
+  EXPECT_NEAR(*check.parity_median_ratio(), SetupCheck::kCubicVarianceFactor, 0.15)
+      << "the cubic's weights keep the noise's variance on average";
   EXPECT_NEAR(*check.sigma_ratio_squared(), 1.0, 0.15);
 }
 

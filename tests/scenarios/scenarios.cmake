@@ -79,35 +79,20 @@ set(RIMU_FLIGHT_SCENARIOS
   flight_mh03_200hz_40hz_ramp
   flight_mh03_200hz_40hz_noise
   flight_mh03_200hz_40hz_landing_bias)
-# Flights whose expected end state is the truth but that rimud on main does not reach yet
-# (issue 14's table: healthy nodes latched on real motion; at 13d6633 even 100 Hz / 10 Hz
-# latches one healthy node in each whole flight). All but five of the flights. Their CTests carry the label
-# pending-detector, which scripts/test.sh leaves out until the detector of issue 14 lands;
-# then this list shrinks to nothing (docs/sim.md, "Real flights").
+# Flights whose expected end state is the truth but that rimud does not reach yet. At 13d6633
+# all but five latched healthy nodes (issue 14's table); with the aligner's uncertainty and the
+# detector that weighs it (issue 14) these six are left: healthy at 100 Hz / 25 Hz and
+# 1000 Hz / 80 Hz (both flights) and V1_03 at 100 Hz / 10 Hz still latch healthy nodes, and the
+# 100 Hz / 10 Hz bias during the landing isolates a healthy one too. Their CTests carry the label
+# pending-detector, which scripts/test.sh leaves out; the list is to shrink to nothing
+# (docs/sim.md, "Real flights"; docs/fdi.md section 8).
 set(RIMU_FLIGHT_SCENARIOS_PENDING_DETECTOR
-  flight_mh03_100hz_10hz
   flight_v103_100hz_10hz
   flight_mh03_100hz_25hz
   flight_v103_100hz_25hz
-  flight_mh03_200hz_40hz
-  flight_v103_200hz_40hz
   flight_mh03_1000hz_80hz
   flight_v103_1000hz_80hz
-  flight_mh03_100hz_10hz_bias_5sigma
-  flight_mh03_100hz_10hz_bias_8sigma
-  flight_mh03_100hz_10hz_double_124_same_sign
-  flight_mh03_100hz_10hz_double_78_opposite_sign
-  flight_mh03_100hz_10hz_landing_bias
-  flight_mh03_200hz_40hz_bias_5sigma
-  flight_mh03_200hz_40hz_bias_8sigma
-  flight_mh03_200hz_40hz_double_124_same_sign
-  flight_mh03_200hz_40hz_double_124_opposite_sign
-  flight_mh03_200hz_40hz_double_78_same_sign
-  flight_mh03_200hz_40hz_double_78_opposite_sign
-  flight_mh03_200hz_40hz_stuck
-  flight_mh03_200hz_40hz_ramp
-  flight_mh03_200hz_40hz_noise
-  flight_mh03_200hz_40hz_landing_bias)
+  flight_mh03_100hz_10hz_landing_bias)
 
 # rimu_scenario_outputs(<name> <log_var> <truth_var> <slcan_var>): where the fixture writes.
 function(rimu_scenario_outputs name log_var truth_var slcan_var)
