@@ -67,13 +67,13 @@ else
   fail node7_back_ok "no final HEALTH: $(cat final.err)"
 fi
 # The outage as the watcher saw it (JSON keys are sorted: a source is error, level, name,
-# state; a sensor ... id, in_use, isolations, reason, since, state).
+# state; a sensor ... id, in_use, isolations, onset, reason, since, state).
 gone_line=$(grep -n -m1 '"name":"ttyUSB0","state":"retrying"' watch.jsonl | cut -d: -f1)
 back_line=$(awk -v g="${gone_line:-0}" 'NR > g && g > 0 && /"name":"ttyUSB0","state":"up"/ { print NR; exit }' watch.jsonl)
 check reported_gone "HEALTH bus: $(grep -m1 -o '"error":"[^"]*","level":"[a-z_]*","name":"ttyUSB0","state":"retrying"' watch.jsonl)" -- \
   [ -n "$gone_line" ]
 check node7_stale "HEALTH sensor 7 stale while its adapter was away" -- \
-  grep -q -E '"id":7,"in_use":false,"isolations":0,"reason":"no_data","since":"[^"]*","state":"stale"' watch.jsonl
+  grep -q -E '"id":7,"in_use":false,"isolations":0,"onset":null,"reason":"no_data","since":"[^"]*","state":"stale"' watch.jsonl
 check reported_back "HEALTH bus: ttyUSB0 up again (object $back_line after $gone_line)" -- [ -n "$back_line" ]
 keep_artifact watch.jsonl usb-replug.watch.jsonl
 keep_artifact rimud-usb.err usb-replug.rimud.err
