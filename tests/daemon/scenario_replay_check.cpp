@@ -144,6 +144,32 @@ TEST(ScenarioReplay, IsolationTimesWithinTargets) {
   }
 }
 
+// Issue 18: a latched sensor's fault magnitude is this epoch's estimate, and its own
+// uncertainty is reported beside it: for a constant bias (one fault of kind bias that never
+// ends) the last HEALTH's fault_estimate lies within 2 fault_sigma of the injected magnitude,
+// at rest and under motion (scenarios differ in motion; each has its own seed).
+TEST(ScenarioReplay, AConstantBiasIsEstimatedWithinTwoOfItsSigmas) {
+  const Replay& r = replay();
+  ASSERT_FALSE(r.lines.empty());
+  const json& last = r.lines.back();
+  for (const json& node : r.truth["nodes"]) {
+    const json& faults = node["faults"];
+    if (faults.size() != 1 || faults[0]["kind"] != "bias" || !faults[0]["end_s"].is_null()) continue;
+    const int k = node["node"].get<int>();
+    const json& sensor = last["sensors"][static_cast<std::size_t>(k - 1)];
+    if (sensor["state"] != "faulty") continue;  // IsolationTimesWithinTargets judges that
+    const double truth = faults[0]["magnitude"].get<double>();
+    const double estimate = sensor["fault_estimate"].get<double>();
+    const double sigma = sensor["fault_sigma"].get<double>();
+    EXPECT_GT(sigma, 0.0) << "node " << k << ": no uncertainty beside the estimate";
+    EXPECT_LE(std::abs(estimate - truth), 2.0 * sigma)
+        << "node " << k << ": fault_estimate " << estimate << " +- " << sigma << ", injected " << truth << " ("
+        << r.truth["scenario"]["motion"] << " motion)";
+    RecordProperty("node_" + std::to_string(k) + "_fault_estimate_z",
+                   std::to_string(sigma > 0.0 ? (estimate - truth) / sigma : 0.0));
+  }
+}
+
 TEST(ScenarioReplay, BusEventsReachHealth) {
   const Replay& r = replay();
   bool truth_bus_off = false;
