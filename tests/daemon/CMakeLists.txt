@@ -31,8 +31,8 @@ add_dependencies(daemon_test rimud)
 # The setup check (issue 18 item 3): SetupCheck on frames made here, the unit hints, and the
 # issue's setup mistakes end to end on rimu-sim logs replayed by the real binary.
 rimud_add_gtest(daemon_setup_test
-  SOURCES setup_check_test.cpp setup_replay_test.cpp
-  LIBS rimu_daemon_config rimu_daemon_pipeline rimu_daemon_test_support rimu_transport
+  SOURCES setup_check_test.cpp setup_replay_test.cpp setup_live_test.cpp
+  LIBS rimu_daemon_config rimu_daemon_pipeline rimu_daemon_test_support rimu_transport rimu_replay
   LABELS daemon)
 target_compile_definitions(daemon_setup_test PRIVATE
   RIMUD_BINARY="$<TARGET_FILE:rimud>" RIMU_SIM_BINARY="$<TARGET_FILE:rimu-sim>"
