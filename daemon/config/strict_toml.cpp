@@ -94,7 +94,9 @@ void StrictTable::allow_only(std::initializer_list<std::string_view> known,
                              std::initializer_list<std::pair<std::string_view, std::string_view>> removed) const {
   for (auto&& [k, v] : *table_) {
     if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
-    const auto gone = std::find_if(removed.begin(), removed.end(), [&](const auto& r) { return r.first == k.str(); });
+    // A copy, not the binding: clang 14 cannot capture a structured binding in a lambda.
+    const std::string_view key = k.str();
+    const auto gone = std::find_if(removed.begin(), removed.end(), [key](const auto& r) { return r.first == key; });
     if (gone != removed.end()) {
       complain(k.str(), "removed: " + std::string(gone->second));
       continue;
