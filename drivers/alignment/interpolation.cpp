@@ -79,6 +79,11 @@ Interpolation through_last(const LocalSamples& s, const Difference& d, double pe
     node_product *= std::abs(s.time_s[static_cast<std::size_t>(first) + i]) / period_s;
     factorial *= static_cast<double>(i + 1);
   }
+  // A cubic through wild samples (full-scale swings, uneven stamps) can overshoot what any
+  // sample can hold: the value handed on stays within the protocol's range (INT32 in units of
+  // 1e-6 m/s^2), as the fuzz target's invariant demands.
+  constexpr double kFullScale_mps2 = 2147.483647;
+  out.value_mps2 = std::clamp(out.value_mps2, -kFullScale_mps2, kFullScale_mps2);
   out.noise_gain = std::sqrt(power);
   out.error_sigma_mps2 = std::sqrt(signal_mean_square(s, d, noise_variance)) * node_product / factorial;
   return out;
