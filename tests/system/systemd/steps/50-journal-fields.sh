@@ -28,9 +28,18 @@ journalctl --no-pager _PID="$pid" RIMU_SENSOR=3 -o json >sensor3.json 2>&1
 faulty="$(jq -c 'select(.RIMU_STATE == "faulty")' sensor5.json 2>/dev/null)"
 expect sensor5_one_isolation 1 "$(grep -c . <<<"$faulty")" "entries of sensor 5 going faulty"
 field() { jq -r ".$1" <<<"$faulty" 2>/dev/null | head -n 1; }
-expect sensor5_fields "5 0x105 vcan0 faulty parity_single ok" \
-  "$(field RIMU_SENSOR) $(field RIMU_NODE) $(field RIMU_SOURCE) $(field RIMU_STATE) $(field RIMU_REASON) $(field RIMU_PREVIOUS_STATE)" \
-  "RIMU_SENSOR RIMU_NODE RIMU_SOURCE RIMU_STATE RIMU_REASON RIMU_PREVIOUS_STATE"
+expect sensor5_fields "5 0x105 vcan0 faulty parity_single" \
+  "$(field RIMU_SENSOR) $(field RIMU_NODE) $(field RIMU_SOURCE) $(field RIMU_STATE) $(field RIMU_REASON)" \
+  "RIMU_SENSOR RIMU_NODE RIMU_SOURCE RIMU_STATE RIMU_REASON"
+# Whether the bias shows as suspect for an epoch before the isolation depends on where the live
+# epochs fall on the frames (a stalled guest moves them): ok or suspect, and always the state of
+# sensor 5's entry before.
+previous="$(field RIMU_PREVIOUS_STATE)"
+expect sensor5_previous_state yes "$(case $previous in ok | suspect) echo yes ;; *) echo no ;; esac)" \
+  "RIMU_PREVIOUS_STATE of the isolation: '$previous' (ok or suspect)"
+before="$(jq -r '.RIMU_STATE' sensor5.json 2>/dev/null | awk '$0 == "faulty" { print last; exit } { last = $0 }')"
+expect sensor5_previous_is_entry_before "$before" "$previous" \
+  "the isolation's RIMU_PREVIOUS_STATE against the state of sensor 5's entry before it"
 expect sensor5_priority_id "3 ada6f6e9335143f58cf4fc0c5f6b32c6 rimud.service" \
   "$(field PRIORITY) $(field MESSAGE_ID) $(field _SYSTEMD_UNIT)" "PRIORITY (err), MESSAGE_ID, _SYSTEMD_UNIT"
 # The scenario's bias is 0.08 m/s^2: the estimate must be of that size.
