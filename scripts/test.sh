@@ -7,8 +7,10 @@
 #   fuzz      clang + libFuzzer, only the fuzz targets and what they link (a fraction of a
 #             full build): each target for RIMUD_FUZZ_SECONDS (20 s) over its corpus (label
 #             fuzz) and every committed input once (fuzz-replay).
-# Prints each phase's wall time at the end (docs/performance.md, "CI time"). Exits non-zero
-# on any failure.
+# Ends with the summary, often the only part of a CI log that comes back: each phase's wall
+# time (docs/performance.md, "CI time"), each ctest phase's slowest 3 tests, and last every
+# test of every ctest phase that did not pass, by name (scripts/ctest-summary.sh). Exits
+# non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -18,6 +20,8 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 
 status=0
 times=()
+slowest=()
+not_passed=()
 # timed NAME COMMAND...: runs it and records its wall time; a failure fails the run at the end.
 timed() {
   local name=$1 start=$SECONDS rc=0
@@ -30,11 +34,22 @@ timed() {
 # CTest counts a GoogleTest skip (gtest_discover_tests' SKIP_REGULAR_EXPRESSION "[  SKIPPED ]")
 # as "not run" and still exits 0, so a run as a non-root user would pass without the tests
 # that need root (a second user, useradd): any skip fails the run, naming the tests.
+# The phase's slowest tests and those that did not pass go to the closing summary.
 run_ctest() {
-  local log rc=0 skipped
+  local log rc=0 skipped kind rest
   log=$(mktemp)
   ctest --test-dir "$1" --output-on-failure -j "$(nproc)" --timeout 600 "${@:2}" | tee "$log" || rc=$?
   skipped=$(grep -E '^[[:space:]]+[0-9]+ - .+ \(Skipped\)$' "$log" || true)
+  while read -r kind rest; do
+    case $kind in
+      slowest) slowest+=("$(printf '%-16s %7s s  %s' "$phase" "${rest%% *}" "${rest#* }")") ;;
+      not-passed) not_passed+=("$(printf '%-16s %s' "$phase" "$rest")") ;;
+    esac
+  done < <(bash scripts/ctest-summary.sh "$log" 3)
+  # A run that failed with no test named (ctest's own error, a crash, a kill) says so.
+  if [[ $rc != 0 ]] && ! grep -q "^$phase " <(printf '%s\n' "${not_passed[@]}"); then
+    not_passed+=("$(printf '%-16s %s' "$phase" "(ctest exited with status $rc and named no test: see the log above)")")
+  fi
   rm -f "$log"
   if [[ -n $skipped ]]; then
     echo "rimud tests: $(wc -l <<<"$skipped") test(s) skipped in $1, which fails the run; they need root" \
@@ -57,14 +72,20 @@ for flavour in release sanitize fuzz; do
   if [[ $flavour == fuzz ]]; then
     # A crash or a broken invariant fails its entry and leaves the input in
     # build-fuzz/tests/fuzz/artifacts/.
-    timed "fuzz ctest" run_ctest "$dir" -L '^fuzz(-replay)?$' || status=1
+    phase="fuzz ctest"
+    timed "$phase" run_ctest "$dir" -L '^fuzz(-replay)?$' || status=1
   else
     # pending-detector: real-flight scenarios with their true expectation that rimud does not
     # meet yet (issue 14; tests/scenarios/scenarios.cmake lists them): off until the detector lands.
-    timed "$flavour ctest" run_ctest "$dir" -LE '^pending-detector$' || status=1
+    phase="$flavour ctest"
+    timed "$phase" run_ctest "$dir" -LE '^pending-detector$' || status=1
   fi
 done
 
 echo "=== rimud tests: phase times"
 printf '%s\n' "${times[@]}"
+echo "=== rimud tests: slowest tests of each ctest phase"
+((${#slowest[@]})) && printf '%s\n' "${slowest[@]}"
+echo "=== rimud tests: tests that did not pass: ${#not_passed[@]}"
+((${#not_passed[@]})) && printf '%s\n' "${not_passed[@]}"
 exit $status

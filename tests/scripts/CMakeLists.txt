@@ -1,0 +1,9 @@
+# The CI scripts' own pieces (scripts/), checked against the real programs they read. Labels:
+# scripts. Release flavour only: no code of ours runs, so the sanitizers change nothing.
+if(RIMUD_SANITIZE OR RIMUD_FUZZ)
+  return()
+endif()
+add_test(NAME scripts.ctest_summary
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctest_summary_test.sh ${PROJECT_SOURCE_DIR}/scripts/ctest-summary.sh
+          ${CMAKE_CURRENT_BINARY_DIR}/ctest_summary)
+set_tests_properties(scripts.ctest_summary PROPERTIES LABELS scripts TIMEOUT 60)
