@@ -38,6 +38,8 @@ timed() {
 run_ctest() {
   local log rc=0 skipped kind rest
   log=$(mktemp)
+  # A clean tree has no cost data: the minutes-long tests (these labels) start first anyway.
+  python3 scripts/ctest-seed-costs.py "$1" --labels system,stat
   ctest --test-dir "$1" --output-on-failure -j "$(nproc)" --timeout 600 "${@:2}" | tee "$log" || rc=$?
   skipped=$(grep -E '^[[:space:]]+[0-9]+ - .+ \(Skipped\)$' "$log" || true)
   while read -r kind rest; do

@@ -38,7 +38,9 @@ add_test(NAME system_drivers
           --steps ${CMAKE_CURRENT_SOURCE_DIR}/drivers/steps
           --bin $<TARGET_FILE:rimu-frame-capture>
           ${system_drivers_files})
-set_tests_properties(system_drivers PROPERTIES LABELS system TIMEOUT 600 PROCESSORS 1)
+# COST: its seconds in CI on a quiet 2-core machine, so that it starts before the unit tests
+# (a clean tree has no cost data; docs/performance.md, "CI time").
+set_tests_properties(system_drivers PROPERTIES LABELS system TIMEOUT 600 PROCESSORS 1 COST 25)
 
 # rimud itself in the guest (uses system_guest_cache), and under systemd.
 add_subdirectory(daemon)

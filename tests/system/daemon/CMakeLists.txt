@@ -78,8 +78,10 @@ add_test(NAME system_daemon
           --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
           --bin $<TARGET_FILE:rimu-paced-can-send> ${system_daemon_files})
 # RUN_SERIAL: the guest plays logs at real time on one emulated CPU; next to other tests
-# (CI runs ctest -j) rimud fell behind and the kernel dropped frames for it.
-set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE
+# (CI runs ctest -j) rimud fell behind and the kernel dropped frames for it. Worth ~100 s of
+# CI without it, if a quiet machine shows the guest keeps real time beside another
+# (docs/performance.md, "CI time"). COST: its seconds in CI on a quiet 2-core machine.
+set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE COST 141
                      FIXTURES_SETUP system_daemon_vcan)
 
 # system_power_cut (issue 17): rimud records onto an ext4 disk in the guest, the host cuts
@@ -106,7 +108,7 @@ add_test(NAME system_power_cut
           --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
           --file ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml)
 # RUN_SERIAL: it plays a log at real time on the guest's one emulated CPU (as system_daemon).
-set_tests_properties(system_power_cut PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(system_power_cut PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE COST 62)
 endif()
 
 add_test(NAME system_daemon_replay_agreement
