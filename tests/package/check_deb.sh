@@ -5,13 +5,16 @@
 # maintainer scripts, no lintian error; debian/control's Build-Depends cover
 # scripts/install-deps.sh's build list.
 #
-#   check_deb.sh REPO BUILD_DIR OUT_DIR
+#   check_deb.sh REPO BUILD_DIR OUT_DIR [--prebuilt]
+#
+# --prebuilt: OUT_DIR holds the packages already (CTest's package.build fixture, which makes
+# them once for this entry and the systemd guest); without it they are made here first.
 set -euo pipefail
-repo=$1 build_dir=$2 out_dir=$3
+repo=$1 build_dir=$2 out_dir=$3 prebuilt=${4:-}
 fail=0
 problem() { echo "check_deb: $*" >&2; fail=1; }
 
-bash "$repo/scripts/package-deb.sh" "$build_dir" "$out_dir"
+[[ $prebuilt == --prebuilt ]] || bash "$repo/scripts/package-deb.sh" "$build_dir" "$out_dir"
 version="$(dpkg-parsechangelog -l "$repo/debian/changelog" -S Version)"
 arch="$(dpkg-architecture -qDEB_HOST_ARCH)"
 rimud="$out_dir/rimud_${version}_${arch}.deb"

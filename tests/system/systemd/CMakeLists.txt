@@ -28,6 +28,12 @@ if(RIMUD_SANITIZE)
   return()
 endif()
 
+# The package package.deb checks, made once (tests/package: package.build) where that is
+# registered; any other build packages the tree itself.
+set(systemd_guest_package)
+if(NOT RIMUD_FUZZ)
+  set(systemd_guest_package --deb-dir ${CMAKE_BINARY_DIR}/tests/package/deb)
+endif()
 add_test(NAME system_systemd
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/systemd-test.sh
           --name system_systemd
@@ -36,8 +42,11 @@ add_test(NAME system_systemd
           --guest-cache ${CMAKE_BINARY_DIR}/tests/system/guest-cache
           --rootfs-cache ${CMAKE_CURRENT_BINARY_DIR}/rootfs-cache
           --steps ${CMAKE_CURRENT_SOURCE_DIR}/steps
-          --timeout 540
+          --timeout 540 ${systemd_guest_package}
           ${systemd_guest_files})
-# A cold run bootstraps Debian (about 2.5 min here) and packages the built tree before it
-# boots; the guest's seven steps then take 2-5 min under TCG (more on a loaded host).
-set_tests_properties(system_systemd PROPERTIES LABELS "system;systemd-guest" TIMEOUT 900 PROCESSORS 1)
+# A cold run bootstraps Debian (about 2.5 min here) before it boots; the guest's seven steps
+# then take 2-5 min under TCG (more on a loaded host). COST: its seconds in CI on a quiet
+# 2-core machine, so that it starts first (a clean tree has no cost data; docs/performance.md,
+# "CI time").
+set_tests_properties(system_systemd PROPERTIES LABELS "system;systemd-guest" TIMEOUT 900 PROCESSORS 1
+                     FIXTURES_REQUIRED rimud_package COST 167)

@@ -7,8 +7,11 @@
 # kernel unpacks concatenated archives in order), booted with /init -> /sbin/init (systemd).
 #
 #   build-systemd-guest.sh --out-dir DIR --build-dir BUILD --steps DIR
-#       [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--dropin FILE]
+#       [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--dropin FILE] [--deb-dir DIR]
 #
+# --deb-dir: where scripts/package-deb.sh wrote BUILD's packages already (CTest's package.build
+# fixture, whose packages package.deb checks too): its rimud_*.deb is installed, BUILD is not
+# packaged a second time.
 # --dropin installs FILE as a drop-in for rimud.service (/etc/systemd/system/rimud.service.d/),
 # to try the checks against a changed unit (docs/system-test.md shows one).
 # Writes DIR/kernel, DIR/initramfs.cpio and DIR/manifest.txt.
@@ -18,9 +21,10 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 out_dir=""; build_dir=""; steps_dir=""; guest_cache=""; rootfs_cache=""
 files=()
 dropin=""
+prebuilt_dir=""
 
 die() { echo "build-systemd-guest: error: $*" >&2; exit 1; }
-usage="usage: build-systemd-guest.sh --out-dir DIR --build-dir BUILD --steps DIR [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--dropin FILE]"
+usage="usage: build-systemd-guest.sh --out-dir DIR --build-dir BUILD --steps DIR [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--dropin FILE] [--deb-dir DIR]"
 log() { echo "build-systemd-guest: $*" >&2; }
 
 while (($#)); do
@@ -32,7 +36,8 @@ while (($#)); do
     --rootfs-cache) rootfs_cache="$2"; shift 2 ;;
     --file) files+=("$2"); shift 2 ;;
     --dropin) dropin="$2"; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    --deb-dir) prebuilt_dir="$2"; shift 2 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
@@ -73,13 +78,24 @@ kernel_release="$(sed -n 's/^kernel_release=//p' "$kernel_guest/manifest.txt")"
 stage_done kernel
 
 # 2. The Debian package of this build tree, as scripts/package-deb.sh makes it from a built
-# tree (nothing is compiled again): rimud's alone, the guest has no Python.
-deb_dir="$out_dir/deb"
-bash "$here/../../../scripts/package-deb.sh" --arch-only "$build_dir" "$deb_dir" >"$out_dir/package-deb.log" 2>&1 ||
-  { tail -n 20 "$out_dir/package-deb.log" >&2; die "scripts/package-deb.sh $build_dir failed (log: $out_dir/package-deb.log)"; }
-debs=("$deb_dir"/rimud_*.deb)
-((${#debs[@]} == 1)) && [[ -f ${debs[0]} ]] || die "scripts/package-deb.sh wrote no single rimud_*.deb in $deb_dir"
-deb="${debs[0]}"
+# tree (nothing is compiled again): rimud's alone, the guest has no Python. Made once per
+# CI run when given (--deb-dir).
+if [[ -n $prebuilt_dir ]]; then
+  debs=("$prebuilt_dir"/rimud_*.deb)
+  ((${#debs[@]} == 1)) && [[ -f ${debs[0]} ]] || die "no single rimud_*.deb in $prebuilt_dir (--deb-dir)"
+  deb="${debs[0]}"
+  # A package older than a binary of the tree would test what was built before.
+  for binary in "$build_dir"/daemon/rimud "$build_dir"/tools/rimuctl/rimuctl; do
+    [[ ! $binary -nt $deb ]] || die "$deb is older than $binary: package the tree again (ctest -R '^package\\.' or scripts/package-deb.sh)"
+  done
+else
+  deb_dir="$out_dir/deb"
+  bash "$here/../../../scripts/package-deb.sh" --arch-only "$build_dir" "$deb_dir" >"$out_dir/package-deb.log" 2>&1 ||
+    { tail -n 20 "$out_dir/package-deb.log" >&2; die "scripts/package-deb.sh $build_dir failed (log: $out_dir/package-deb.log)"; }
+  debs=("$deb_dir"/rimud_*.deb)
+  ((${#debs[@]} == 1)) && [[ -f ${debs[0]} ]] || die "scripts/package-deb.sh wrote no single rimud_*.deb in $deb_dir"
+  deb="${debs[0]}"
+fi
 unpacked="$out_dir/deb-contents"
 rm -rf "$unpacked"
 dpkg-deb -x "$deb" "$unpacked"

@@ -6,6 +6,10 @@
 #
 #   systemd-test.sh --name NAME --work-dir DIR --build-dir BUILD --steps DIR
 #       [--guest-cache DIR] [--rootfs-cache DIR] [--file FILE]... [--timeout S] [--step-timeout S]
+#       [--deb-dir DIR]
+#
+# --deb-dir: where the tree's packages were made already (build-systemd-guest.sh packages the
+# tree itself otherwise).
 #
 # $RIMUD_GUEST_CACHE, when set, holds both caches (the rootfs in its systemd-rootfs/), so
 # several build trees share one download. $RIMUD_SYSTEMD_TEST_DROPIN names a drop-in for
@@ -14,7 +18,7 @@ set -uo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 name=""; work_dir=""; build_dir=""; steps=""; guest_cache=""; rootfs_cache=""
-timeout_s=300; step_timeout_s=120
+timeout_s=300; step_timeout_s=120; deb_dir=""
 files=()
 while (($#)); do
   case "$1" in
@@ -27,6 +31,7 @@ while (($#)); do
     --file) files+=(--file "$2"); shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
     --step-timeout) step_timeout_s="$2"; shift 2 ;;
+    --deb-dir) deb_dir="$2"; shift 2 ;;
     *) echo "systemd-test: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -45,7 +50,7 @@ mkdir -p "$work_dir"
 started=$(date +%s.%N)
 if ! bash "$here/build-systemd-guest.sh" --out-dir "$work_dir/guest" --build-dir "$build_dir" --steps "$steps" \
       --guest-cache "$guest_cache" --rootfs-cache "$rootfs_cache" "${files[@]}" \
-      ${RIMUD_SYSTEMD_TEST_DROPIN:+--dropin "$RIMUD_SYSTEMD_TEST_DROPIN"} >"$work_dir/build-guest.log" 2>&1; then
+      ${RIMUD_SYSTEMD_TEST_DROPIN:+--dropin "$RIMUD_SYSTEMD_TEST_DROPIN"} ${deb_dir:+--deb-dir "$deb_dir"} >"$work_dir/build-guest.log" 2>&1; then
   tail -n 20 "$work_dir/build-guest.log"
   echo "RESULT host:build-guest FAIL see $work_dir/build-guest.log"
   echo "$name: 0 passed, 1 failed"
