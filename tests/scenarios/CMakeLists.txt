@@ -11,6 +11,15 @@ endforeach()
 
 # The real flights: generated from shared/real-data, then replayed through rimud and checked
 # against their truth like the library's (tests/daemon/scenario_replay_check.cpp).
+# Release flavour only: under the sanitizers they replay 45-135 s of flight each at ASan's
+# pace and reach no code the rest do not. rimud replays them with the configuration every
+# scenario above gets (node count, rate, CAN base), and those, replayed under ASan + UBSan,
+# cover the rates (100, 200, 1,000 Hz) and the faults (bias, double, stuck, ramp, dropout);
+# rimu-sim's real-flight input (axes, loops, output filter, cubic) is sim_test's RealFlight
+# suite, sanitized too (docs/performance.md, "CI time").
+if(RIMUD_SANITIZE)
+  return()
+endif()
 set(flight_configs ${CMAKE_CURRENT_BINARY_DIR}/flight_configs)
 file(MAKE_DIRECTORY ${flight_configs})
 foreach(name IN LISTS RIMU_FLIGHT_SCENARIOS)
