@@ -7,3 +7,7 @@ add_test(NAME scripts.ctest_summary
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctest_summary_test.sh ${PROJECT_SOURCE_DIR}/scripts/ctest-summary.sh
           ${CMAKE_CURRENT_BINARY_DIR}/ctest_summary)
 set_tests_properties(scripts.ctest_summary PROPERTIES LABELS scripts TIMEOUT 60)
+add_test(NAME scripts.ctest_seed_costs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctest_seed_costs_test.sh ${PROJECT_SOURCE_DIR}/scripts/ctest-seed-costs.py
+          ${CMAKE_CURRENT_BINARY_DIR}/ctest_seed_costs)
+set_tests_properties(scripts.ctest_seed_costs PROPERTIES LABELS scripts TIMEOUT 60)
