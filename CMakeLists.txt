@@ -45,6 +45,11 @@ add_subdirectory(schema)
 add_subdirectory(man)
 add_subdirectory(completion)
 
+# The command lines at -O0 under the sanitizers (cmake/RimudHelpers.cmake).
+rimud_sanitizer_cold_units(rimu_daemon_app=daemon/app/command_line.cpp rimuctl=tools/rimuctl/main.cpp
+  rimu_sim=tools/sim/command_line.cpp rimu_mc=tools/mc/command_line.cpp rimu-cal=tools/cal/main.cpp
+  rimu-align=tools/align/main.cpp)
+
 if(RIMUD_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -53,3 +53,21 @@ function(rimud_sanitizer_pch target)
     target_precompile_headers(${target} PRIVATE ${ARGN})
   endif()
 endfunction()
+
+# rimud_sanitizer_cold_units(TARGET=SOURCE...): under the sanitizers these units compile at -O0.
+# They are the command lines (CLI11), parsed once per process: the slowest units of the
+# sanitizer build at -O2 (20-29 s each), and no test or guest spends measurable time in them
+# (docs/performance.md, "CI time"). SOURCE is relative to the project; TARGET is one that
+# builds it (the property applies in that target's directory).
+function(rimud_sanitizer_cold_units)
+  if(NOT RIMUD_SANITIZE)
+    return()
+  endif()
+  foreach(entry IN LISTS ARGN)
+    string(REPLACE "=" ";" pair "${entry}")
+    list(GET pair 0 target)
+    list(GET pair 1 source)
+    set_source_files_properties(${PROJECT_SOURCE_DIR}/${source} TARGET_DIRECTORY ${target}
+                                PROPERTIES COMPILE_OPTIONS -O0)
+  endforeach()
+endfunction()
