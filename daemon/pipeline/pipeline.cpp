@@ -211,7 +211,7 @@ bool Pipeline::reset_sensor(int sensor_1based, std::string& message) {
     message = name + ": the health engine refused the reset";
     return false;
   }
-  message = name + " reset: faulty -> ok";
+  message = name + " reset: faulty -> settling (judged again at its next fresh epoch)";
   return true;
 }
 

@@ -677,12 +677,14 @@ bool HealthEngine::reset(int sensor, std::int64_t time_ns) {
   SensorHealth& h = s.status.sensors[static_cast<std::size_t>(sensor)];
   s.flat_count[static_cast<std::size_t>(sensor)] = 0;
   if (h.state == SensorState::faulty) {
-    s.enter(h, SensorState::ok, HealthReason::none, time_ns);
+    // Released, not yet judged: no epoch has checked it since, so it reads as a start does
+    // until its next fresh value reaches FDI (not `ok` 1.0, which no evidence backs).
+    s.enter(h, SensorState::settling, HealthReason::not_judged, time_ns);
     h.fault_estimate_mps2 = 0.0;
     h.fault_sigma_mps2 = 0.0;
     h.onset_ns = 0;
     s.fault_track[static_cast<std::size_t>(sensor)] = {};
-    h.confidence = 1.0;
+    h.confidence = 0.0;
   }
   return true;
 }

@@ -84,7 +84,7 @@ class HealthEngine {
   const SequentialDecision& last_sequential_decision() const;
 
   // Clears a latched fault (0-based sensor); false if the index is out of range. The sensor
-  // rejoins FDI at the next epoch as ok.
+  // is settling/not_judged (confidence 0) until its next fresh epoch rejoins it to FDI.
   bool reset(int sensor, std::int64_t time_ns);
   void reset_all(std::int64_t time_ns);
 

@@ -120,7 +120,15 @@ TEST(HealthEngine, LargeSingleFaultLatchesWithinThreeEpochsUntilReset) {
   EXPECT_EQ(rig.sensor(3).state, SensorState::faulty) << "a latched fault must not clear itself";
   EXPECT_NEAR(rig.sensor(3).fault_estimate_mps2, 0.0, 3 * kSigma) << "the latest magnitude follows the sensor";
   ASSERT_TRUE(rig.engine().reset(3, rig.time_ns()));
-  EXPECT_EQ(rig.sensor(3).state, SensorState::ok);
+  // Released but not judged until an epoch has checked it: no `ok` 1.0 without evidence.
+  EXPECT_EQ(rig.sensor(3).state, SensorState::settling);
+  EXPECT_EQ(rig.sensor(3).reason, HealthReason::not_judged);
+  EXPECT_EQ(rig.sensor(3).confidence, 0.0);
+  EXPECT_EQ(rig.sensor(3).fault_estimate_mps2, 0.0);
+  rig.step();
+  EXPECT_EQ(rig.sensor(3).state, SensorState::ok) << "judged again at its next fresh epoch";
+  EXPECT_GT(rig.sensor(3).confidence, 0.0);
+  EXPECT_TRUE(rig.engine().status().in_use.contains(3));
   rig.run(200);
   EXPECT_EQ(rig.sensor(3).state, SensorState::ok);
   rig.bias[3] = 20 * kSigma;
