@@ -16,11 +16,18 @@ def main() -> int:
     except rimu.RimuError as e:
         print(f"health_once: {e}", file=sys.stderr)
         return 2
-    print(f"rimud {rimud.version.release}, epoch {health.epoch} at {health.time}, method {health.method}")
+    print(f"rimud {rimud.version.release}, epoch {health.epoch} at {health.time}, detector {health.detector}")
     for s in health.sensors:
-        print(f"  sensor {s.id}: {s.state:8} {s.reason:22} fault {s.fault_estimate:+.4f} m/s^2  "
-              f"confidence {s.confidence:.2f}")
+        print(f"  sensor {s.id}: {s.state:8} {s.reason:22} fault {signed(s.fault_estimate)} +/- {s.fault_sigma:.4f} "
+              f"m/s^2  confidence {s.confidence:.2f}")
+    for w in health.warnings:
+        print(f"  warning {w.code}: {w.message}")
     return 0
+
+
+def signed(value: float) -> str:
+    """+.4f without a "-0.0000": a value that rounds to zero is 0."""
+    return f"{round(value, 4) + 0.0:+.4f}"
 
 
 if __name__ == "__main__":

@@ -15,6 +15,12 @@ from .client import DEFAULT_SOCKET, KNOWN_PROTO_MAJORS, Client, connect
 from .errors import ConnectError, ProtocolError, ReplyTimeout, RimuError, ServerError, UnsupportedProtocol
 from .decoding import decode, parse_time
 from .messages import (
+    DETECTORS,
+    FDI_CAPABILITIES,
+    HEALTH_REASONS,
+    ISOLATION_CLASSES,
+    SENSOR_STATES,
+    SETUP_WARNING_CODES,
     BusSource,
     BusSummary,
     Config,
@@ -22,7 +28,12 @@ from .messages import (
     Health,
     ResetResult,
     SensorHealth,
+    SetupCheck,
+    SetupNode,
+    SetupParity,
+    SetupWarning,
     Stats,
+    UnknownId,
     Version,
     WatchSettings,
 )
@@ -31,7 +42,13 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_SOCKET",
+    "DETECTORS",
+    "FDI_CAPABILITIES",
+    "HEALTH_REASONS",
+    "ISOLATION_CLASSES",
     "KNOWN_PROTO_MAJORS",
+    "SENSOR_STATES",
+    "SETUP_WARNING_CODES",
     "BusSource",
     "BusSummary",
     "Client",
@@ -45,7 +62,12 @@ __all__ = [
     "RimuError",
     "SensorHealth",
     "ServerError",
+    "SetupCheck",
+    "SetupNode",
+    "SetupParity",
+    "SetupWarning",
     "Stats",
+    "UnknownId",
     "UnsupportedProtocol",
     "Version",
     "WatchSettings",

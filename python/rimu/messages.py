@@ -6,8 +6,13 @@ them from parsed JSON, checking every field they declare. A field a newer rimud 
 protocol minor) is not declared here and stays readable in the top-level object's ``raw``.
 
 String values that come from a fixed set (sensor state, reason, detector, ...) stay plain
-strings: the set is schema/enums.schema.json's, and a client that compares against a few of
-them keeps working when a later protocol minor adds one.
+strings: the set is schema/enums.schema.json's (the ones this client knows are below, e.g.
+SENSOR_STATES), and a client that compares against a few of them keeps working when a later
+protocol minor adds one.
+
+Fields protocol 1.1 added have defaults (what a 1.0 rimud meant by their absence), so this
+client still reads a 1.0 rimud: SensorHealth.fault_sigma 0.0 and onset None, Health.detector
+None and warnings [], Stats.setup None.
 """
 
 from __future__ import annotations
@@ -17,6 +22,33 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .decoding import parse_time
+
+
+# The fixed sets of schema/enums.schema.json as of protocol 1.1 (tests/python checks them
+# against the schema). A newer rimud may send others: compare, do not assume exhaustiveness.
+SENSOR_STATES = ("ok", "suspect", "faulty", "stale", "invalid", "settling")
+HEALTH_REASONS = (
+    "none",
+    "parity_single",
+    "parity_double",
+    "flat_line",
+    "no_data",
+    "no_measurement",
+    "node_saturated",
+    "node_self_test_failed",
+    "node_over_temperature",
+    "non_finite",
+    "bias_drift",
+    "not_judged",
+    "clock_settling",
+    "dynamics",
+)
+DETECTORS = ("epsa", "modified-epsa", "sequential")
+ISOLATION_CLASSES = ("none", "fault1", "fault2", "fault3", "sequential_single", "sequential_pair", "bias_drift",
+                     "flat_line")
+FDI_CAPABILITIES = ("single_and_double", "single_only", "detection_only", "none", "settling")
+SETUP_WARNING_CODES = ("config_unit", "unknown_node_ids", "node_not_configured", "node_never_heard",
+                       "sample_rate_mismatch", "parity_too_large", "parity_too_small")
 
 
 def _raw() -> Any:
@@ -33,6 +65,9 @@ class Version:
 
 @dataclass(frozen=True)
 class SensorHealth:
+    """One sensor's health. `state` ``settling`` (reason ``not_judged`` or ``clock_settling``)
+    means no verdict yet, at a start or after a ?RESET: not healthy, not blamed (`judged`)."""
+
     id: int
     state: str
     reason: str
@@ -42,6 +77,22 @@ class SensorHealth:
     confidence: float
     in_use: bool
     isolations: int
+    fault_sigma: float = 0.0
+    onset: str | None = None
+
+    @property
+    def judged(self) -> bool:
+        """Whether the engine has a verdict on it (any state but ``settling``)."""
+        return self.state != "settling"
+
+    @property
+    def since_time(self) -> datetime.datetime | None:
+        return parse_time(self.since)
+
+    @property
+    def onset_time(self) -> datetime.datetime | None:
+        """The estimated start of the fault, at or before `since`; None when not estimated."""
+        return parse_time(self.onset)
 
 
 @dataclass(frozen=True)
@@ -51,6 +102,23 @@ class FaultSummary:
     last_class: str
     isolated_now: list[int]
     isolations: int
+
+
+@dataclass(frozen=True)
+class SetupWarning:
+    """A setup that does not match the data (docs/daemon.md, "Setup check"): `key` the
+    configuration key to look at and `suggestion` its likely value, None when there is none."""
+
+    code: str
+    message: str
+    key: str | None
+    suggestion: str | None
+    nodes: list[int]
+    since: str | None
+
+    @property
+    def since_time(self) -> datetime.datetime | None:
+        return parse_time(self.since)
 
 
 @dataclass(frozen=True)
@@ -69,17 +137,20 @@ class BusSummary:
 
 @dataclass(frozen=True)
 class Health:
-    """A HEALTH object. `method`, `fault` and `bus` are None only from a rimud playing back a
-    health journal that has not reached its first recorded object yet."""
+    """A HEALTH object. `detector`, `method`, `fault` and `bus` are None only from a rimud
+    playing back a health journal that has not reached its first recorded object yet
+    (`detector` also from a 1.0 rimud, whose `method` held the detector's name)."""
 
     time: str | None
     epoch: int
     sensors: list[SensorHealth]
+    detector: str | None = None
     method: str | None = None
     fault: FaultSummary | None = None
     specific_force: list[float] | None = None
     specific_force_sigma: list[float] | None = None
     bus: BusSummary | None = None
+    warnings: list[SetupWarning] = field(default_factory=list)
     raw: dict[str, Any] = _raw()
 
     @property
@@ -96,6 +167,10 @@ class Health:
     def in_state(self, state: str) -> list[int]:
         """The ids of the sensors in `state` (``"faulty"``, ``"suspect"``, ...)."""
         return [s.id for s in self.sensors if s.state == state]
+
+    def warning(self, code: str) -> SetupWarning | None:
+        """The setup warning with this code in force, or None."""
+        return next((w for w in self.warnings if w.code == code), None)
 
 
 @dataclass(frozen=True)
@@ -165,13 +240,56 @@ class ServerCounters:
     timed_out_requests: int
     malformed_requests: int
     resets_refused: int
+    # Absent from an older rimud's STATS.
+    max_clients_per_user: int | None = None
+    admin_reserve: int | None = None
+    refused_per_user: int | None = None
+    closed_idle: int | None = None
+
+
+@dataclass(frozen=True)
+class SetupNode:
+    """A configured node as the setup check saw it: `rate_hz` None until measured."""
+
+    id: int
+    can_id: str
+    frames: int
+    rate_hz: float | None
+
+
+@dataclass(frozen=True)
+class UnknownId:
+    """A CAN ID no configured node has; `looks_like_node` when its frames have the sample layout."""
+
+    can_id: str
+    frames: int
+    looks_like_node: bool
+    rate_hz: float | None
+
+
+@dataclass(frozen=True)
+class SetupParity:
+    """The healthy-start parity check: `median_ratio` None until its window closes."""
+
+    epochs: int
+    median_ratio: float | None
+
+
+@dataclass(frozen=True)
+class SetupCheck:
+    """STATS `setup`: the setup check's warnings (as HEALTH's) and what it measured."""
+
+    warnings: list[SetupWarning]
+    nodes: list[SetupNode]
+    unknown_ids: list[UnknownId]
+    parity: SetupParity
 
 
 @dataclass(frozen=True)
 class Stats:
     """A STATS object. The pipeline's counters are None when rimud plays back a health
     journal (it has no pipeline then; `replay` holds the journal's counts). `frames`,
-    `sources`, `replay` and `recorder` stay plain JSON: nested counters whose detail is for
+    `sources`, `replay`, `recorder` and `log` stay plain JSON: nested counters whose detail is for
     people (schema/stats.schema.json describes every one)."""
 
     time: str | None = None
@@ -189,6 +307,8 @@ class Stats:
     server: ServerCounters | None = None
     replay: dict[str, Any] | None = None
     recorder: dict[str, Any] | None = None
+    setup: SetupCheck | None = None
+    log: dict[str, Any] | None = None
     raw: dict[str, Any] = _raw()
 
 

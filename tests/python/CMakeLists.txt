@@ -7,7 +7,7 @@
 set(rimu_python_env
   "PYTHONPATH=${PROJECT_SOURCE_DIR}/python" "PYTHONDONTWRITEBYTECODE=1" "RIMUD_BINARY=$<TARGET_FILE:rimud>"
   "RIMU_SAMPLE_LOG=${PROJECT_SOURCE_DIR}/daemon/samples/sample.log" "RIMUD_VERSION=${PROJECT_VERSION}"
-  "RIMU_PYTHON_DIR=${PROJECT_SOURCE_DIR}/python")
+  "RIMU_PYTHON_DIR=${PROJECT_SOURCE_DIR}/python" "RIMU_SCHEMA_DIR=${PROJECT_SOURCE_DIR}/schema")
 # The wheel does not depend on how rimud was built: once, in the release tree, not again under
 # the sanitizers.
 set(suites client)

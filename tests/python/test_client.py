@@ -7,7 +7,9 @@ FIFO bus for the loopback TCP listener), and against scripted peers for what rim
 
 from __future__ import annotations
 
+import dataclasses
 import errno
+import json
 import os
 import signal
 import socket
@@ -24,6 +26,8 @@ from rimud_process import Rimud, LiveRimud, free_tcp_port
 
 RIMUD_VERSION = os.environ.get("RIMUD_VERSION", "")
 EXAMPLES = os.path.join(os.environ.get("RIMU_PYTHON_DIR", ""), "examples")
+SCHEMA_DIR = os.environ.get("RIMU_SCHEMA_DIR", "")
+SAMPLE_LOG_PATH = os.environ.get("RIMU_SAMPLE_LOG", "")
 
 # The sample log (daemon/samples/sample.toml): node 3 takes a bias step at 4 s and is isolated.
 FAULTY_SENSOR = 3
@@ -78,6 +82,41 @@ class HeldReplay(HeldReplayRig):
         self.assertEqual(h.timestamp.year, 2023)  # the log's 1700000000 s
         with self.assertRaises(KeyError):
             h.sensor(SENSORS + 1)
+
+    def test_health_carries_the_protocol_1_1_fields(self) -> None:
+        c = self.connect()
+        self.assertEqual((c.version.proto_major, c.version.proto_minor), (1, 1))
+        h = c.health()
+        self.assertIn(h.detector, rimu.DETECTORS)
+        self.assertEqual(h.detector, c.config().settings["fdi"]["detector"])
+        self.assertEqual(h.warnings, [], "the sample's own configuration matches its data")
+        self.assertIn(h.fault.last_class, ("sequential_single", "fault1"))
+        for s in h.sensors:
+            self.assertIn(s.state, rimu.SENSOR_STATES)
+            self.assertIn(s.reason, rimu.HEALTH_REASONS)
+            self.assertTrue(s.judged, "12 s in, every sensor has a verdict")
+        faulty = h.sensor(FAULTY_SENSOR)
+        self.assertGreater(faulty.fault_sigma, 0.0)
+        # rimu-sim's truth (daemon/samples/sample.truth.json): a 0.08 m/s^2 step at 4 s.
+        self.assertLess(abs(faulty.fault_estimate - 0.08), 3 * faulty.fault_sigma + 0.005)
+        self.assertIsNotNone(faulty.onset)
+        self.assertLessEqual(faulty.onset_time, faulty.since_time, "onset at or before the isolation")
+        self.assertEqual(faulty.onset_time.year, 2023)
+        healthy = h.sensor(1)
+        self.assertEqual((healthy.fault_estimate, healthy.fault_sigma, healthy.onset), (0.0, 0.0, None))
+
+    def test_stats_setup_is_typed(self) -> None:
+        setup = self.connect().stats().setup
+        self.assertIsInstance(setup, rimu.SetupCheck)
+        self.assertEqual(setup.warnings, [])
+        self.assertEqual([n.id for n in setup.nodes], list(range(1, SENSORS + 1)))
+        self.assertEqual(setup.nodes[2].can_id, "0x103", "node 3 on base 0x100, in hex")
+        self.assertAlmostEqual(setup.nodes[0].rate_hz, 100.0, delta=1.0)
+        self.assertGreater(setup.nodes[0].frames, 1000)
+        self.assertEqual(setup.unknown_ids, [])
+        self.assertIsInstance(setup.parity, rimu.SetupParity)
+        self.assertGreaterEqual(setup.parity.epochs, 100)
+        self.assertIsInstance(setup.parity.median_ratio, float)
 
     def test_stats_are_typed(self) -> None:
         s = self.connect().stats()
@@ -155,8 +194,17 @@ class ResetOnAHeldReplay(HeldReplayRig):
         if os.geteuid() == 0:
             # Root may reset (protocol.md "?RESET authorisation").
             result = c.reset(FAULTY_SENSOR)
-            self.assertEqual(result, rimu.ResetResult(FAULTY_SENSOR, f"sensor {FAULTY_SENSOR} reset: faulty -> ok"))
-            self.assertNotEqual(c.health().sensor(FAULTY_SENSOR).state, "faulty")
+            self.assertEqual(result.sensor, FAULTY_SENSOR)
+            self.assertTrue(result.message.startswith(f"sensor {FAULTY_SENSOR} reset: faulty -> settling"),
+                            result.message)
+            # The held replay runs no further epoch: released, and not judged since.
+            released = c.health().sensor(FAULTY_SENSOR)
+            self.assertEqual((released.state, released.reason), ("settling", "not_judged"))
+            self.assertEqual(released.confidence, 0.0, "no verdict, so no belief in one")
+            self.assertFalse(released.in_use)
+            self.assertFalse(released.judged)
+            self.assertEqual((released.fault_estimate, released.fault_sigma, released.onset), (0.0, 0.0, None))
+            self.assertEqual(released.isolations, 1)
             with self.assertRaises(rimu.ServerError) as caught:
                 c.reset(FAULTY_SENSOR)
             self.assertIn("has no latched fault", caught.exception.message)
@@ -167,6 +215,79 @@ class ResetOnAHeldReplay(HeldReplayRig):
         with self.assertRaises(TypeError):
             c.reset("3")  # type: ignore[arg-type]
 
+
+
+class MisconfiguredReplay(unittest.TestCase):
+    """The sample's 7 nodes replayed with `imu.node_count = 6`: node 7's frames are heard on an
+    ID no configured node has, and HEALTH and STATS say so as SetupWarning objects."""
+
+    def test_setup_warnings_are_typed_in_health_and_stats(self) -> None:
+        directory = tempfile.mkdtemp(prefix="rimu-py-setup-")
+        config = os.path.join(directory, "six.toml")
+        with open(config, "w", encoding="utf-8") as f:
+            f.write("[imu]\nnode_count = 6\n")
+        with Rimud(["--replay", SAMPLE_LOG_PATH, "--speed", "max", "--socket", "{socket}", "--hold", "--config", config],
+                   directory=directory) as rimud:
+            rimud.wait_listening()
+            rimud.wait_stderr("rimud: replayed")
+            with rimu.connect(rimud.socket, timeout=10) as c:
+                h = c.health()
+                setup = c.stats().setup
+        self.assertEqual(len(h.sensors), 6)
+        self.assertTrue(h.warnings, "a seventh node on the bus is worth a warning")
+        for w in h.warnings:
+            self.assertIsInstance(w, rimu.SetupWarning)
+            self.assertIn(w.code, rimu.SETUP_WARNING_CODES)
+            self.assertTrue(w.message)
+            self.assertIsNotNone(w.since_time, "raised from the data, not at load")
+        heard = h.warning("node_not_configured")
+        self.assertIsNotNone(heard, [w.code for w in h.warnings])
+        self.assertEqual(heard.nodes, [7])
+        self.assertEqual(heard.key, "imu.node_count")
+        self.assertEqual(heard.suggestion, "7")
+        self.assertEqual(setup.warnings, h.warnings, "STATS carries HEALTH's warnings")
+        self.assertIn("0x107", [u.can_id for u in setup.unknown_ids])
+        seventh = next(u for u in setup.unknown_ids if u.can_id == "0x107")
+        self.assertTrue(seventh.looks_like_node)
+        self.assertAlmostEqual(seventh.rate_hz, 100.0, delta=1.0)
+
+
+class ResetOnAPacedReplay(unittest.TestCase):
+    """?RESET while epochs run: the released sensor is settling/not_judged until an epoch has
+    judged it, then what that epoch says (the sample's bias persists, so it is isolated again)."""
+
+    def test_released_sensor_is_settling_until_its_next_epoch_judges_it(self) -> None:
+        if os.geteuid() != 0:
+            self.skipTest("?RESET needs root or an admin group (ResetOnAHeldReplay covers the refusal)")
+        with Rimud.replay(speed="1", hold=True) as rimud:
+            rimud.wait_listening()
+            with rimu.connect(rimud.socket, timeout=10) as c:
+                for h in c.watch(timeout=20):  # changes only: until the isolation
+                    if h.sensor(FAULTY_SENSOR).state == "faulty":
+                        break
+                result = c.reset(FAULTY_SENSOR)
+                self.assertIn("faulty -> settling", result.message)
+                after = self._states_after_reset(c)
+        settling = [(e, s) for e, s in after if s.state == "settling"]
+        judged = [(e, s) for e, s in after if s.judged]
+        self.assertTrue(judged, f"never judged again after the reset: {after}")
+        first_judged_epoch = judged[0][0]
+        for epoch, s in settling:
+            self.assertLess(epoch, first_judged_epoch, "settling only until the first verdict")
+            self.assertEqual((s.reason, s.confidence, s.in_use), ("not_judged", 0.0, False))
+        self.assertIn(judged[0][1].state, ("ok", "suspect", "faulty"))
+
+    @staticmethod
+    def _states_after_reset(c: rimu.Client) -> list[tuple[int, rimu.SensorHealth]]:
+        """Sensor FAULTY_SENSOR in the pushes after a reset, epoch by epoch, until it is judged
+        and one more epoch has passed."""
+        seen: list[tuple[int, rimu.SensorHealth]] = []
+        for h in c.watch(epochs=1, timeout=20):
+            s = h.sensor(FAULTY_SENSOR)
+            seen.append((h.epoch, s))
+            if s.judged and seen[0][0] < h.epoch:
+                break
+        return seen
 
 
 class PacedReplay(unittest.TestCase):
@@ -206,6 +327,11 @@ class LiveDaemonOverTcp(unittest.TestCase):
                 self.assertEqual(c.version.proto_major, 1)
                 h = c.health()
                 self.assertEqual(len(h.sensors), SENSORS)
+                # No frame yet: nothing judged, and said so (not `ok` 1.0).
+                self.assertEqual({(s.state, s.reason) for s in h.sensors}, {("settling", "not_judged")})
+                self.assertEqual({s.confidence for s in h.sensors}, {0.0})
+                self.assertEqual(h.fault.capability, "settling")
+                self.assertIsInstance(c.stats().setup, rimu.SetupCheck)
                 self.assertEqual(c.stats().sources[0]["name"], "vbus0")
                 self.assertEqual(c.config().settings["socket"]["tcp_port"], port)
                 # TCP peers have no credentials and are always refused (protocol.md).
@@ -213,6 +339,56 @@ class LiveDaemonOverTcp(unittest.TestCase):
                     c.reset(1)
                 self.assertIn("?RESET refused", caught.exception.message)
             self.assertEqual(rimud.stop(), 0, rimud.stderr())
+
+
+def _schema(name: str) -> dict:
+    with open(os.path.join(SCHEMA_DIR, name), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def _declared(cls: type) -> set[str]:
+    return {f.name for f in dataclasses.fields(cls)} - {"raw"}
+
+
+class DataclassesAgainstTheSchema(unittest.TestCase):
+    """Every field the schema gives HEALTH, its sensors, its fault summary, a setup warning and
+    STATS' setup check is declared (so parsed and type-checked), and the client's fixed sets are
+    the schema's: a field or state rimud adds without the client fails here, not in a user's code."""
+
+    def test_health_objects_declare_every_schema_field(self) -> None:
+        health = _schema("health.schema.json")["$defs"]
+        common = _schema("common.schema.json")["$defs"]
+        setup = _schema("stats.schema.json")["$defs"]["stats"]["properties"]["setup"]
+        for cls, properties in (
+            (rimu.Health, set(health["health"]["properties"]) - {"class"}),
+            (rimu.SensorHealth, set(health["sensor"]["properties"])),
+            (rimu.FaultSummary, set(health["health"]["properties"]["fault"]["properties"])),
+            (rimu.SetupWarning, set(common["setup_warning"]["properties"])),
+            (rimu.SetupCheck, set(setup["properties"])),
+            (rimu.SetupNode, set(setup["properties"]["nodes"]["items"]["properties"])),
+            (rimu.UnknownId, set(setup["properties"]["unknown_ids"]["items"]["properties"])),
+            (rimu.SetupParity, set(setup["properties"]["parity"]["properties"])),
+        ):
+            with self.subTest(cls=cls.__name__):
+                self.assertEqual(_declared(cls), properties)
+
+    def test_stats_declares_every_schema_field(self) -> None:
+        stats = _schema("stats.schema.json")["$defs"]
+        self.assertEqual(_declared(rimu.Stats), set(stats["stats"]["properties"]) - {"class"})
+        self.assertEqual(_declared(rimu.messages.ServerCounters), set(stats["server"]["properties"]))
+
+    def test_fixed_sets_are_the_schemas(self) -> None:
+        enums = _schema("enums.schema.json")["$defs"]
+        for name, values in (
+            ("sensor_state", rimu.SENSOR_STATES),
+            ("health_reason", rimu.HEALTH_REASONS),
+            ("detector", rimu.DETECTORS),
+            ("isolation_class", rimu.ISOLATION_CLASSES),
+            ("fdi_capability", rimu.FDI_CAPABILITIES),
+            ("setup_warning_code", rimu.SETUP_WARNING_CODES),
+        ):
+            with self.subTest(enum=name):
+                self.assertEqual(list(values), enums[name]["enum"])
 
 
 class ConnectionFailures(unittest.TestCase):
@@ -333,6 +509,42 @@ class GarbageFromThePeer(unittest.TestCase):
         with ScriptedPeer(greeting) as peer:
             with rimu.connect(peer.path, timeout=1) as c:
                 self.assertEqual(c.version, rimu.Version("0.2.0", 1, 7))
+
+    def test_a_1_0_rimud_still_decodes_with_the_defaults_of_absence(self) -> None:
+        sensor = (b'{"id":1,"state":"ok","reason":"none","since":null,"fault_estimate":0.5,"bias_estimate":0,'
+                  b'"confidence":1,"in_use":true,"isolations":0}')
+        health = b'{"class":"HEALTH","time":null,"epoch":3,"method":"sequential","sensors":[' + sensor + b"]}\n"
+        with ScriptedPeer(VERSION_1 + health) as peer:
+            with rimu.connect(peer.path, timeout=1) as c:
+                h = c.health()
+        s = h.sensor(1)
+        self.assertEqual((s.fault_sigma, s.onset, s.onset_time), (0.0, None, None))
+        self.assertEqual((h.detector, h.method, h.warnings), (None, "sequential", []))
+
+    def test_unknown_fields_of_a_newer_minor_are_tolerated_at_every_level(self) -> None:
+        sensor = (b'{"id":1,"state":"settling","reason":"not_judged","since":null,"fault_estimate":0,'
+                  b'"fault_sigma":0,"onset":null,"bias_estimate":0,"confidence":0,"in_use":false,"isolations":0,'
+                  b'"temperature_c":41.5}')
+        warning = (b'{"code":"a_future_code","message":"m","key":null,"suggestion":null,"nodes":[],'
+                   b'"since":null,"severity":"low"}')
+        health = (b'{"class":"HEALTH","time":null,"epoch":0,"detector":"sequential","method":"epsa","sensors":['
+                  + sensor + b'],"warnings":[' + warning + b'],"new_top_level":{"x":1}}\n')
+        greeting = b'{"class":"VERSION","release":"0.3.0","proto_major":1,"proto_minor":9}\n'
+        with ScriptedPeer(greeting + health) as peer:
+            with rimu.connect(peer.path, timeout=1) as c:
+                h = c.health()
+        self.assertFalse(h.sensor(1).judged)
+        self.assertEqual(h.warnings[0].code, "a_future_code", "a code this client does not know stays a string")
+        self.assertEqual(h.raw["new_top_level"], {"x": 1})
+        self.assertEqual(h.raw["sensors"][0]["temperature_c"], 41.5)
+
+    def test_wrongly_typed_1_1_field_is_named(self) -> None:
+        sensor = (b'{"id":1,"state":"ok","reason":"none","since":null,"fault_estimate":0,"fault_sigma":"small",'
+                  b'"bias_estimate":0,"confidence":1,"in_use":true,"isolations":0}')
+        self.assert_health_fails(b'{"class":"HEALTH","time":null,"epoch":0,"sensors":[' + sensor + b"]}\n",
+                                 rimu.ProtocolError, "HEALTH.sensors[0].fault_sigma is 'small', expected a number")
+        self.assert_health_fails(b'{"class":"HEALTH","time":null,"epoch":0,"sensors":[],"warnings":[{"code":1}]}\n',
+                                 rimu.ProtocolError, "HEALTH.warnings[0].code is 1, expected a string")
 
     def test_wrongly_typed_version_field(self) -> None:
         self.assert_connect_fails(
