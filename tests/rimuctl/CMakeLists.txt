@@ -1,7 +1,7 @@
-# The renderings directly, and the rimuctl executable against a running HealthServer (scripted
-# provider) on a real socket.
+# The renderings directly (and the gnuplot quoting they share with rimu-cal), and the rimuctl
+# executable against a running HealthServer (scripted provider) on a real socket.
 rimud_add_gtest(rimuctl_test
-  SOURCES health_report_test.cpp rimuctl_cli_test.cpp flight_report_test.cpp
+  SOURCES health_report_test.cpp rimuctl_cli_test.cpp flight_report_test.cpp gnuplot_quoted_test.cpp
   LIBS rimu_rimuctl rimu_server_test_support rimu_daemon_test_support
   LABELS rimuctl)
 # rimuctl report runs the real rimud and gnuplot (gnuplot-nox, scripts/install-deps.sh).

@@ -6,7 +6,9 @@
 #include <array>
 #include <cstdint>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/daemon/rimud_process.hpp"
@@ -51,6 +53,24 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
+// The epoch CSV's legend of s<k>_state ("# ... s<k>_state: 0 ok, 1 suspect, ..."), as
+// number-name pairs: what rimud can write, for the report to have a colour for each.
+std::vector<std::pair<int, std::string>> state_legend(const std::string& csv_text) {
+  const std::string marker = "s<k>_state: ";
+  std::vector<std::pair<int, std::string>> states;
+  const std::size_t at = csv_text.find(marker);
+  if (at == std::string::npos) return states;
+  std::istringstream legend(csv_text.substr(at + marker.size(), csv_text.find('\n', at) - at - marker.size()));
+  std::string entry;
+  while (std::getline(legend, entry, ',')) {
+    std::istringstream words(entry);
+    int number = -1;
+    std::string name;
+    if (words >> number >> name) states.emplace_back(number, name);
+  }
+  return states;
+}
+
 class FlightReport : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = rimu::test::make_temp_dir("rimuctl-report"); }
@@ -85,6 +105,15 @@ TEST_F(FlightReport, DrawsTheSampleLogInFourPanels) {
   EXPECT_NE(script.find("column('parity_d')/column('parity_threshold')"), std::string::npos);
   EXPECT_NE(script.find("'sequential_evidence'"), std::string::npos);
   EXPECT_NE(script.find("title 'threshold'"), std::string::npos);
+  // Every state rimud writes has its own colour and key entry (linetype 101 + its number);
+  // `settling` is the first state of every sensor in the sample.
+  const auto legend = state_legend(read_file(path("flight.csv")));
+  ASSERT_EQ(legend.size(), 6U) << "ok, suspect, faulty, stale, invalid, settling";
+  for (const auto& [number, name] : legend) {
+    const std::string linetype = std::to_string(101 + number);
+    EXPECT_EQ(count(script, "set linetype " + linetype + " lc rgb '#"), 1U) << name;
+    EXPECT_EQ(count(script, "keyentry with lines lw 10 lc " + linetype + " title '" + name + "'"), 1U) << name;
+  }
 
   // The data: every epoch rimud replayed, and the sample's fault (node 3 faulty from 4 s).
   std::ifstream csv(path("flight.csv"));

@@ -73,6 +73,26 @@ TEST(HealthReport, EachSensorsRowCarriesConfidenceUseSigmaAndMagnitude) {
   EXPECT_TRUE(has_line(table, " 5  0x314   SETTLING +clock_settling +0.200  NO +0.0200 .*")) << table;
 }
 
+// A value that rounds to zero has no sign: -0.0, -0.00003 and -0.00004999 print 0.0000, in
+// the table, the watch line and the specific force; -0.00005 rounds away from zero and keeps it.
+TEST(HealthReport, EstimatesThatRoundToZeroPrintWithoutASign) {
+  const auto health = nlohmann::json::parse(R"({"class":"HEALTH","epoch":7,
+    "sensors":[
+      {"id":1,"state":"ok","reason":"none","fault_estimate":-0.0,"fault_sigma":0.0,"bias_estimate":-0.00003},
+      {"id":2,"state":"faulty","reason":"parity_single","fault_estimate":-0.00004999,"fault_sigma":-0.0,
+       "bias_estimate":-0.0},
+      {"id":3,"state":"ok","reason":"none","fault_estimate":0.0,"bias_estimate":-0.00006}],
+    "specific_force":[-0.00001,-0.0,9.81],"specific_force_sigma":[0.001,0.001,0.001]})");
+  const std::string table = render_health_table(health);
+  EXPECT_EQ(table.find("-0.0000"), std::string::npos) << table;
+  EXPECT_TRUE(has_line(table, " 1  -       ok +none .* 0.0000 \\+/- 0.0000 +0.0000 .*")) << table;
+  EXPECT_TRUE(has_line(table, " 2  -       FAULTY +parity_single .* 0.0000 \\+/- 0.0000 +0.0000 .*")) << table;
+  EXPECT_TRUE(has_line(table, " 3  -       ok +none .* -0.0001 .*")) << table;
+  EXPECT_NE(table.find("[0.0000 +/- 0.0010, 0.0000 +/- 0.0010, 9.8100 +/- 0.0010]"), std::string::npos) << table;
+  const std::string line = render_health_line(health);
+  EXPECT_NE(line.find("2:FAULTY(parity_single 0.0000 +/- 0.0000)"), std::string::npos) << line;
+}
+
 TEST(HealthReport, WithoutConfigurationTheIdentifiersAndSigmasAreDashes) {
   const std::string table = render_health_table(sample_health());
   EXPECT_TRUE(has_line(table, " 1  -       ok +none +0.954  yes +- +0.0000 +- +- +-")) << table;

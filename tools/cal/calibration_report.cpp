@@ -7,8 +7,12 @@
 #include <numeric>
 #include <sstream>
 
+#include "tools/gnuplot_quoted.hpp"
+
 namespace rimu::cal {
 namespace {
+
+using tools::gnuplot_quoted;
 
 std::string format(const char* pattern, double v) {
   char text[64];
@@ -28,16 +32,6 @@ std::string id_text(const ChannelCalibration& c) {
   char text[16];
   std::snprintf(text, sizeof text, "0x%03X", *c.can_id);
   return text;
-}
-
-// A gnuplot single-quoted string: '' is its only escape.
-std::string quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) {
-    out += c;
-    if (c == '\'') out += '\'';
-  }
-  return out + "'";
 }
 
 }  // namespace
@@ -155,16 +149,16 @@ std::string render_gnuplot_script(const std::string& data_path, const std::strin
                                   const std::vector<ChannelCalibration>& channels) {
   std::ostringstream out;
   out << "set terminal pngcairo size 1000,700 noenhanced\n"
-      << "set output " << quoted(png_path) << "\n"
-      << "set title " << quoted(title) << "\n"
+      << "set output " << gnuplot_quoted(png_path) << "\n"
+      << "set title " << gnuplot_quoted(title) << "\n"
       << "set logscale xy\nset format y '%.0e'\nset format x '%g'\nset grid xtics ytics mxtics mytics\nset datafile "
          "missing '-'\nset key outside right\n"
       << "set xlabel 'tau (s)'\nset ylabel 'overlapping Allan deviation (m/s^2)'\n"
       << "plot ";
   for (std::size_t i = 0; i < channels.size(); ++i) {
     const std::size_t column = 2 + 2 * i;
-    out << (i ? ", \\\n     " : "") << quoted(data_path) << " using 1:" << column << ":" << column + 1
-        << " with yerrorlines lc " << i + 1 << " pt 7 ps 0.5 title " << quoted(channels[i].name);
+    out << (i ? ", \\\n     " : "") << gnuplot_quoted(data_path) << " using 1:" << column << ":" << column + 1
+        << " with yerrorlines lc " << i + 1 << " pt 7 ps 0.5 title " << gnuplot_quoted(channels[i].name);
   }
   out << "\n";
   return out.str();

@@ -15,34 +15,33 @@
 #include <sstream>
 #include <system_error>
 
+#include "tools/gnuplot_quoted.hpp"
+
 extern char** environ;
 
 namespace rimu::rimuctl {
 namespace {
+
+using tools::gnuplot_quoted;
 
 // Exit statuses, as rimuctl's others: 1 the work was refused or failed, 2 a program could not
 // be run at all.
 constexpr int kFailed = 1;
 constexpr int kCannotRun = 2;
 
-// The states' colours, in SensorState order (gnuplot linetypes 101..105).
+// The states' colours, in SensorState order (the epoch CSV's numbers; gnuplot linetypes 101..106).
+// `settling` (not judged yet: a start, a node reboot, a ?RESET) is pale: no verdict, no alarm.
 struct StateStyle {
   const char* name;
   const char* colour;
 };
-constexpr std::array<StateStyle, 5> kStates = {
-    {{"ok", "#2ca02c"}, {"suspect", "#ff7f0e"}, {"faulty", "#d62728"}, {"stale", "#7f7f7f"}, {"invalid", "#9467bd"}}};
+constexpr std::array<StateStyle, 6> kStates = {{{"ok", "#2ca02c"},
+                                                {"suspect", "#ff7f0e"},
+                                                {"faulty", "#d62728"},
+                                                {"stale", "#7f7f7f"},
+                                                {"invalid", "#9467bd"},
+                                                {"settling", "#aec7e8"}}};
 constexpr int kStateLinetype = 101;
-
-// A gnuplot single-quoted string: '' is its only escape.
-std::string quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) {
-    out += c;
-    if (c == '\'') out += '\'';
-  }
-  return out + "'";
-}
 
 std::string sensor_column(int k, const char* what) {
   // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "s" + to_string(k).
@@ -162,17 +161,17 @@ EpochCsvLayout parse_epoch_csv_header(const std::string& header_line) {
 std::string flight_report_script(const EpochCsvLayout& layout, const std::string& csv_path, const std::string& png_path,
                                  const std::string& title, int width_px, int height_px) {
   const int n = layout.sensor_count;
-  const std::string data = quoted(csv_path);
+  const std::string data = gnuplot_quoted(csv_path);
   std::ostringstream s;
   s << "# rimuctl report: the post-flight report of a replayed log, from rimud's epoch CSV.\n"
     << "set terminal pngcairo size " << width_px << "," << height_px << " font 'sans,10'\n"
-    << "set output " << quoted(png_path) << "\n"
+    << "set output " << gnuplot_quoted(png_path) << "\n"
     << "set datafile separator comma\n"
     << "set datafile columnheaders\n";
   for (std::size_t i = 0; i < kStates.size(); ++i) {
     s << "set linetype " << kStateLinetype + static_cast<int>(i) << " lc rgb '" << kStates[i].colour << "' lw 1\n";
   }
-  s << "set multiplot layout 4,1 title " << quoted(title) << "\n"
+  s << "set multiplot layout 4,1 title " << gnuplot_quoted(title) << "\n"
     << "set lmargin 12\nset rmargin 30\nset key outside right top\nset grid\n"
     << "set xlabel 'time since the first epoch (s)'\n";
 

@@ -3,7 +3,7 @@
 // replays the log (`rimud --replay LOG --speed max --epoch-csv FILE`, a child process: tools/
 // may not link the daemon, and so the report is exactly what rimud computes), then gnuplot
 // (pngcairo) draws one panel per concern from the epoch CSV:
-//   1. each sensor's state over time (ok, suspect, faulty, stale, invalid),
+//   1. each sensor's state over time (ok, suspect, faulty, stale, invalid, settling),
 //   2. the fault estimates, 3. the tracked bias estimates,
 //   4. the detection statistics over their thresholds (parity D per epoch, the sequential
 //      detector's evidence) against the threshold line at 1.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -78,13 +79,16 @@ std::string upper(std::string s) {
 }
 
 // Healthy states in lower case, the others in capitals: they are what the eye should catch.
-// States rimuctl does not know (a newer daemon's `settling`) are unhealthy until proven not.
+// `settling` too (not judged is not healthy), and states a newer daemon adds, until proven not.
 std::string state_text(const std::string& state) { return state == "ok" || state == "-" ? state : upper(state); }
 
+// A value that rounds to zero at these decimals prints as 0.0000, never -0.0000: a sign on
+// nothing reads as a direction that is not there (a tracked bias of -0.00003, a -0.0).
 std::string fixed(double v, int decimals) {
   char text[48];
   std::snprintf(text, sizeof(text), "%.*f", decimals, v);
-  return text;
+  const bool rounds_to_zero = text[0] == '-' && std::strspn(text + 1, "0.") == std::strlen(text + 1);
+  return rounds_to_zero ? text + 1 : text;
 }
 
 bool has_number(const Json& o, const char* key) { return o.is_object() && o.contains(key) && o[key].is_number(); }
