@@ -6,24 +6,14 @@
 #
 #   bash scripts/calibration-figures.sh [--build-dir DIR] [--real-data DIR]
 set -euo pipefail
-cd "$(dirname "$0")/.."
+source "$(dirname "$0")/tool-preamble.sh"
 
 build_dir=build
 real_data=../shared/real-data/imu
-while (($#)); do
-  case "$1" in
-    --build-dir) build_dir=${2:?--build-dir needs a directory}; shift 2 ;;
-    --real-data) real_data=${2:?--real-data needs a directory}; shift 2 ;;
-    *) echo "calibration-figures.sh: unknown argument '$1' (--build-dir DIR, --real-data DIR)" >&2; exit 2 ;;
-  esac
-done
-
+parse_options calibration-figures.sh "--build-dir build_dir DIR" "--real-data real_data DIR" -- "$@"
+require_tools "$build_dir" tools/cal/rimu-cal tools/sim/rimu-sim
 cal=$build_dir/tools/cal/rimu-cal
 sim=$build_dir/tools/sim/rimu-sim
-if [[ ! -x $cal || ! -x $sim ]]; then
-  [[ -f $build_dir/build.ninja ]] || cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$build_dir" --target rimu-cal rimu-sim
-fi
 figures=docs/figures
 mkdir -p "$figures"
 work=$(mktemp -d)

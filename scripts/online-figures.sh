@@ -6,23 +6,13 @@
 #
 #   bash scripts/online-figures.sh [--build-dir DIR] [--healthy-epochs N]
 set -euo pipefail
-cd "$(dirname "$0")/.."
+source "$(dirname "$0")/tool-preamble.sh"
 
 build_dir=build
 healthy_epochs=10000000
-while (($#)); do
-  case "$1" in
-    --build-dir) build_dir=${2:?--build-dir needs a directory}; shift 2 ;;
-    --healthy-epochs) healthy_epochs=${2:?--healthy-epochs needs a number}; shift 2 ;;
-    *) echo "online-figures.sh: unknown argument '$1' (--build-dir DIR, --healthy-epochs N)" >&2; exit 2 ;;
-  esac
-done
-
+parse_options online-figures.sh "--build-dir build_dir DIR" "--healthy-epochs healthy_epochs N" -- "$@"
+require_tools "$build_dir" tools/mc/rimu-mc
 mc=$build_dir/tools/mc/rimu-mc
-if [[ ! -x $mc ]]; then
-  [[ -f $build_dir/build.ninja ]] || cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$build_dir" --target rimu-mc
-fi
 figures=docs/figures
 mkdir -p "$figures"
 

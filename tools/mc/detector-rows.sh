@@ -7,19 +7,13 @@
 #
 #   bash tools/mc/detector-rows.sh [--build-dir DIR] [--trials N]
 set -euo pipefail
-cd "$(dirname "$0")/../.."
+source "$(dirname "$0")/../../scripts/tool-preamble.sh"
 
 build_dir=build
 trials=4000
-while (($#)); do
-  case "$1" in
-    --build-dir) build_dir=${2:?--build-dir needs a directory}; shift 2 ;;
-    --trials) trials=${2:?--trials needs a number}; shift 2 ;;
-    *) echo "detector-rows.sh: unknown argument '$1' (--build-dir DIR, --trials N)" >&2; exit 2 ;;
-  esac
-done
+parse_options detector-rows.sh "--build-dir build_dir DIR" "--trials trials N" -- "$@"
+require_tools "$build_dir" tools/mc/rimu-mc
 mc=$build_dir/tools/mc/rimu-mc
-[[ -x $mc ]] || cmake --build "$build_dir" --target rimu-mc
 
 conditions=(
   "rest|"
