@@ -63,7 +63,8 @@ command. *report* needs no running *rimud*: it replays a recorded log itself.
 
 *reset* _N_
 	Clear the latched fault of sensor _N_ (from 1). Only root and the members of
-	*socket.admin_groups* (*rimud.toml*(5)) may.
+	*socket.admin_groups* (*rimud.toml*(5)) may. The sensor is then *settling*
+	(*not_judged*, confidence 0) until its next epoch judges it.
 
 *report* _LOG_ *-o* _PNG_ [*-c* _CONFIG_] [*--rimud* _PATH_] [*--size* _WxH_] [*--keep*]
 	A post-flight report of the candump log _LOG_ as a PNG image: *rimuctl* runs
