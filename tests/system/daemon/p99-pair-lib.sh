@@ -1,0 +1,124 @@
+# Two rimuds at once on one vcan0 (issue 17 item 2), sourced after daemon-lib.sh. One paced
+# sender feeds both, so they receive the same frames and share every stall of the guest's one
+# emulated CPU; only their recorders' disks differ. Run one after another, two tmpfs runs' p99
+# differed by a factor 1.7 to 5.2 (docs/performance.md); side by side the emulator's noise
+# falls on both, and the ratio of their p99 measures the disk.
+#
+# `pair_round TAG DIR_A DIR_B`: rimud A records into DIR_A, rimud B into DIR_B while
+# rimu-paced-can-send plays healthy_static_572hz.log (4,004 frames/s) onto vcan0. Leaves
+# TAG.a.stats.json, TAG.b.stats.json (STATS once each has received what was sent), TAG.sent,
+# TAG.idle, and PAIR_SENT, PAIR_RATE, PAIR_IDLE set; non-zero (after a failed check) when a
+# rimud did not start or the sender failed.
+
+PAIR_LOG="$SYSTEM_FILES/healthy_static_572hz.log"
+
+# `pair_config TAG SIDE DIR`: rimud-vcan.toml at 572 Hz samples, 100 Hz epochs (at 572 Hz
+# epochs the emulated CPU saturates and late epochs feed more work, docs/performance.md), its
+# own socket, the recorder into DIR flushing every second.
+pair_config() {
+  RIMUD_SOCKET="$PWD/$1.$2.sock"
+  write_rimud_config rimud-vcan.toml "$1.$2.toml"
+  sed -i 's/^sample_rate_hz = 100.0$/sample_rate_hz = 572.0/' "$1.$2.toml"
+  grep -q '^sample_rate_hz = 572.0$' "$1.$2.toml" || { fail "$1:config" "no sample_rate_hz = 100.0 in rimud-vcan.toml to raise"; return 1; }
+  printf '\n[alignment]\nepoch_rate_hz = 100.0\n' >>"$1.$2.toml"
+  printf '\n[recorder]\nenabled = true\nframes_path = "%s"\njournal_path = "%s"\nflush_interval_ms = 1000\n' \
+    "$3/frames.log" "$3/health.jsonl" >>"$1.$2.toml"
+}
+
+# `pair_start TAG SIDE DIR`: that rimud, with its own notify socket; sets PAIR_PID_<SIDE> and
+# PAIR_NOTIFY_<SIDE>.
+pair_start() {
+  pair_config "$1" "$2" "$3" || return 1
+  rm -f "$3/frames.log" "$3/health.jsonl"
+  NOTIFY_PATH="$PWD/$1.$2.notify.sock"
+  if ! start_rimud "$1.$2.toml" "$1.$2"; then
+    rimud_failed_to_start "$1.$2"
+    return 1
+  fi
+  eval "PAIR_PID_$2=\$RIMUD_PID PAIR_NOTIFY_$2=\$NOTIFY_PID"
+}
+
+# `pair_stats TAG SIDE`: waits until that rimud has received what was sent, then its STATS.
+pair_stats() {
+  RIMUD_SOCKET="$PWD/$1.$2.sock"
+  # rimud may still be reading what the kernel queued for it; 20 s is far beyond that.
+  wait_for 20 stats_at_least /sources/0/received "$PAIR_SENT" || true
+  rimuctl --socket "$RIMUD_SOCKET" --timeout 5 stats --json >"$1.$2.stats.json" 2>"$1.$2.stats.err"
+  keep_artifact "$1.$2.stats.json"
+  echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: rimud $2 received $(json_value "$1.$2.stats.json" /sources/0/received), kernel drops $(json_value "$1.$2.stats.json" /drops/kernel)"
+}
+
+pair_stop() {
+  eval "RIMUD_PID=\$PAIR_PID_$1 NOTIFY_PID=\$PAIR_NOTIFY_$1"
+  stop_rimud
+}
+
+pair_round() {
+  echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: starting rimud a ($2) and b ($3)"
+  pair_start "$1" a "$2" || return 1
+  pair_start "$1" b "$3" || { pair_stop a; return 1; }
+  wait_for 10 receivers_at_least "$VCAN" 2 || fail "$1:listeners" "not both rimuds on $VCAN"
+  echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: both ready, sending"
+  _cpu_before=$(head -n 1 /proc/stat)
+  rimu-paced-can-send "$VCAN" "$PAIR_LOG" >"$1.sent" 2>"$1.sent.err" &
+  _sender=$!; track "$_sender"
+  if ! background_wait "$_sender" 30; then
+    fail "$1:sender" "rimu-paced-can-send: $(cat "$1.sent" "$1.sent.err" | tr '\n' ' ')"
+    pair_stop a; pair_stop b
+    return 1
+  fi
+  # The emulated CPU's idle share (idle + iowait) while sending.
+  printf '%s\n%s\n' "$_cpu_before" "$(head -n 1 /proc/stat)" |
+    awk 'NR == 1 { for (i = 2; i <= NF; i++) a[i] = $i } NR == 2 { for (i = 2; i <= NF; i++) t += $i - a[i]; printf "%.0f\n", 100 * ($5 + $6 - a[5] - a[6]) / t }' >"$1.idle"
+  PAIR_SENT=$(awk '$1 == "sent" { print $2 }' "$1.sent")
+  PAIR_RATE=$(awk '$1 == "sent" { print $12 }' "$1.sent")
+  PAIR_IDLE=$(cat "$1.idle")
+  echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: sent $(cat "$1.sent"), guest idle $PAIR_IDLE %"
+  pair_stats "$1" a
+  pair_stats "$1" b
+  pair_stop a
+  pair_stop b
+  echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: both stopped"
+  keep_artifact "$1.sent"
+  keep_artifact "rimud-$1.a.err"
+  keep_artifact "rimud-$1.b.err"
+  return 0
+}
+
+# `pair_p99 TAG SIDE`: that rimud's epoch latency p99 (receipt_to_push, us).
+pair_p99() { json_value "$1.$2.stats.json" /latency/receipt_to_push/p99_us; }
+
+# `pair_ratio TAG`: p99 of B over p99 of A, or "?" when either is missing or zero.
+pair_ratio() {
+  awk -v a="$(pair_p99 "$1" a)" -v b="$(pair_p99 "$1" b)" 'BEGIN {
+    if (a !~ /^[0-9.]+$/ || b !~ /^[0-9.]+$/ || a + 0 == 0 || b + 0 == 0) { print "?"; exit }
+    printf "%.3f\n", b / a }'
+}
+
+# `pair_checks TAG`: every frame sent received by both, no kernel drops, nothing dropped by
+# either recorder; sent at 4 kHz.
+pair_checks() {
+  check "$1:sent_at_4khz" "sent $PAIR_SENT of the log's $(count_lines "$PAIR_LOG") frames at $PAIR_RATE frames/s (at least 3,900)" -- \
+    awk -v n="$PAIR_SENT" -v all="$(count_lines "$PAIR_LOG")" -v r="$PAIR_RATE" 'BEGIN { exit !(n == all && r >= 3900) }'
+  for _side in a b; do
+    _s="$1.$_side.stats.json"
+    _received=$(json_value "$_s" /sources/0/received)
+    _drops=$(json_value "$_s" /drops/kernel)
+    _recorded=$(json_value "$_s" /recorder/frames)
+    _lost=$(json_value "$_s" /recorder/frames_dropped)
+    check "$1:$_side:received_all" "rimud $_side received $_received of $PAIR_SENT frames sent" -- [ "$_received" = "$PAIR_SENT" ]
+    check "$1:$_side:no_kernel_drops" "rimud $_side: STATS drops.kernel $_drops" -- [ "$_drops" = 0 ]
+    check "$1:$_side:nothing_dropped_by_the_recorder" "rimud $_side: recorder wrote $_recorded of $PAIR_SENT frames, dropped $_lost" -- \
+      [ "$_recorded" = "$PAIR_SENT" -a "$_lost" = 0 ]
+  done
+}
+
+# `pair_figures TAG`: one line of what the round measured.
+pair_figures() {
+  _f=""
+  for _side in a b; do
+    _s="$1.$_side.stats.json"
+    _f="$_f $_side: p50 $(json_value "$_s" /latency/receipt_to_push/p50_us) us p99 $(pair_p99 "$1" "$_side") us, $(json_value "$_s" /epochs) epochs, slowest sync $(json_value "$_s" /recorder/queue/sync_max_ms) ms, queue high water $(json_value "$_s" /recorder/queue/queued_high_water);"
+  done
+  pass "$1:figures" "sent $PAIR_SENT at $PAIR_RATE/s, guest CPU idle $PAIR_IDLE %;$_f p99 b/a $(pair_ratio "$1")"
+}
