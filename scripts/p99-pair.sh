@@ -33,7 +33,7 @@ rounds=$(grep -c . "$work/p99-pair-rounds")
 bash tests/system/system-test.sh --name p99_pair --work-dir "$work" \
   --cache-dir "${RIMUD_GUEST_CACHE:-$build/tests/system/guest-cache}" --steps "$src/p99-pair-steps" \
   --module virtio_pci --module virtio_blk --module ext4 --module crc32c_generic \
-  --artifacts "$work/artifacts" --slow-disk 64 --timeout $((120 + 100 * rounds)) --step-timeout $((60 + 100 * rounds)) \
+  --artifacts "$work/artifacts" --slow-disk 64 --timeout $((120 + 160 * rounds)) --step-timeout $((60 + 160 * rounds)) \
   --bin "$build/daemon/rimud" --bin "$build/tools/rimuctl/rimuctl" \
   --bin "$build/tests/system/daemon/rimu-notify-listen" --bin "$build/tests/system/daemon/rimu-health-verdict" \
   --bin "$build/tests/system/daemon/rimu-paced-can-send" \

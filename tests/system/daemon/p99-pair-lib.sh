@@ -38,11 +38,31 @@ pair_start() {
   eval "PAIR_PID_$2=\$RIMUD_PID PAIR_NOTIFY_$2=\$NOTIFY_PID"
 }
 
-# `pair_stats TAG SIDE`: waits until that rimud has received what was sent, then its STATS.
+# `pair_accounted`: what rimud's STATS account for right now: frames received plus those the
+# kernel dropped for it; empty when it did not answer.
+pair_accounted() {
+  rimuctl --socket "$RIMUD_SOCKET" --timeout 2 stats --json >.stats-now.json 2>/dev/null &&
+    awk -v r="$(json_value .stats-now.json /sources/0/received)" -v d="$(json_value .stats-now.json /drops/kernel)" \
+      'BEGIN { if (r ~ /^[0-9]+$/ && d ~ /^[0-9]+$/) print r + d }'
+}
+
+# `pair_stats TAG SIDE`: waits until that rimud has accounted for every frame sent, or for 5
+# s has accounted for no more (frames lost before they reached either rimud never come; at
+# host load 16 both rimuds missed the same 290 of 40,039), at most 60 s of the guest's clock;
+# then its STATS. One query a second: wait_for's ten a second would each start a rimuctl,
+# which on a saturated emulated CPU is what delays rimud.
 pair_stats() {
   RIMUD_SOCKET="$PWD/$1.$2.sock"
-  # rimud may still be reading what the kernel queued for it; 20 s is far beyond that.
-  wait_for 20 stats_at_least /sources/0/received "$PAIR_SENT" || true
+  _until=$(awk '{ printf "%d", $1 + 60 }' /proc/uptime)
+  _last=-1 _same=0
+  while [ "$(awk '{ printf "%d", $1 }' /proc/uptime)" -lt "$_until" ]; do
+    _now=$(pair_accounted)
+    [ "$_now" = "$PAIR_SENT" ] && break
+    if [ "$_now" = "$_last" ]; then _same=$((_same + 1)); else _same=0; fi
+    [ "$_same" -ge 5 ] && break
+    _last=$_now
+    sleep 1
+  done
   rimuctl --socket "$RIMUD_SOCKET" --timeout 5 stats --json >"$1.$2.stats.json" 2>"$1.$2.stats.err"
   keep_artifact "$1.$2.stats.json"
   echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: rimud $2 received $(json_value "$1.$2.stats.json" /sources/0/received), kernel drops $(json_value "$1.$2.stats.json" /drops/kernel)"
