@@ -46,12 +46,12 @@ pair_accounted() {
       'BEGIN { if (r ~ /^[0-9]+$/ && d ~ /^[0-9]+$/) print r + d }'
 }
 
-# `pair_stats TAG SIDE`: waits until that rimud has accounted for every frame sent, or for 5
-# s has accounted for no more (frames lost before they reached either rimud never come; at
-# host load 16 both rimuds missed the same 290 of 40,039), at most 60 s of the guest's clock;
-# then its STATS. One query a second: wait_for's ten a second would each start a rimuctl,
-# which on a saturated emulated CPU is what delays rimud.
-pair_stats() {
+# `pair_wait SIDE`: waits until that rimud has accounted for every frame sent, or for 5 s has
+# accounted for no more (frames lost before they reached either rimud never come: at host
+# load 16 both rimuds missed the same 290 of 40,039), at most 60 s of the guest's clock. One
+# query a second: wait_for's ten a second would each start a rimuctl, which on a saturated
+# emulated CPU is what delays rimud.
+pair_wait() {
   RIMUD_SOCKET="$PWD/$1.$2.sock"
   _until=$(awk '{ printf "%d", $1 + 60 }' /proc/uptime)
   _last=-1 _same=0
@@ -63,6 +63,15 @@ pair_stats() {
     _last=$_now
     sleep 1
   done
+}
+
+# `pair_stats TAG SIDE`: that rimud's STATS now. The latency histogram counts every epoch
+# since rimud started, the silent ones after the log too (their latency is the deadline
+# timer's lateness, small), so the two STATS are taken back to back once both rimuds are
+# done: taken a minute apart, the later one's p99 was diluted by 6,000 more quiet epochs (B/A
+# 0.24 and 0.55 in two null rounds).
+pair_stats() {
+  RIMUD_SOCKET="$PWD/$1.$2.sock"
   rimuctl --socket "$RIMUD_SOCKET" --timeout 5 stats --json >"$1.$2.stats.json" 2>"$1.$2.stats.err"
   keep_artifact "$1.$2.stats.json"
   echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: rimud $2 received $(json_value "$1.$2.stats.json" /sources/0/received), kernel drops $(json_value "$1.$2.stats.json" /drops/kernel)"
@@ -94,6 +103,8 @@ pair_round() {
   PAIR_RATE=$(awk '$1 == "sent" { print $12 }' "$1.sent")
   PAIR_IDLE=$(cat "$1.idle")
   echo "p99-pair: $(cut -d" " -f1 /proc/uptime) s: $1: sent $(cat "$1.sent"), guest idle $PAIR_IDLE %"
+  pair_wait "$1" a
+  pair_wait "$1" b
   pair_stats "$1" a
   pair_stats "$1" b
   pair_stop a
@@ -138,7 +149,7 @@ pair_figures() {
   _f=""
   for _side in a b; do
     _s="$1.$_side.stats.json"
-    _f="$_f $_side: p50 $(json_value "$_s" /latency/receipt_to_push/p50_us) us p99 $(pair_p99 "$1" "$_side") us, $(json_value "$_s" /epochs) epochs, slowest sync $(json_value "$_s" /recorder/queue/sync_max_ms) ms, queue high water $(json_value "$_s" /recorder/queue/queued_high_water);"
+    _f="$_f $_side: p50 $(json_value "$_s" /latency/receipt_to_push/p50_us) us p99 $(pair_p99 "$1" "$_side") us, $(json_value "$_s" /epochs) epochs ($(json_value "$_s" /latency/receipt_to_push/count) in the histogram), slowest sync $(json_value "$_s" /recorder/queue/sync_max_ms) ms, queue high water $(json_value "$_s" /recorder/queue/queued_high_water);"
   done
   pass "$1:figures" "sent $PAIR_SENT at $PAIR_RATE/s, guest CPU idle $PAIR_IDLE %;$_f p99 b/a $(pair_ratio "$1")"
 }
