@@ -43,5 +43,6 @@ grep -h 'RESULT .*:figures\|FAIL' "$work/run/console.log" | sed 's/\r$//' || tru
 tail -n 1 "$work/system-test.out"
 # slow over tmpfs for slow rounds, b over a for null ones
 sed -n 's/^RESULT 10-p99-pair:r[0-9]*-\([a-z-]*\):figures PASS .* p99 b\/a \([0-9.]*\)\r\{0,1\}$/\1 \2/p' "$work/run/console.log" >"$work/ratios"
+echo "p99-pair: rounds in $work/ratios (pool boots: python3 $src/p99-pair-null.py RATIOS...)"
 python3 "$src/p99-pair-null.py" "$work/ratios"
 exit "${status:-0}"

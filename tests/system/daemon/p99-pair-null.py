@@ -2,9 +2,9 @@
 """The spread of two simultaneous rimuds' epoch latency p99 by chance, and the bound it allows
 (scripts/p99-pair.sh; docs/robustness.md, "The loop never waits: two rimuds at once").
 
-    p99-pair-null.py RATIOS
+    p99-pair-null.py RATIOS [RATIOS ...]
 
-RATIOS has one round a line: `KIND RATIO`, KIND null, slow-a or slow-b, RATIO rimud B's p99
+Each RATIOS file (scripts/p99-pair.sh leaves one per boot) has one round a line: `KIND RATIO`, KIND null, slow-a or slow-b, RATIO rimud B's p99
 over rimud A's. Null rounds (both on tmpfs) give ln(B/A)'s mean (what favours one side) and
 spread; the bound on slow-b's B/A with 1 % false failures is the one-sided 99 % prediction
 bound of one more null round (Student's t, so that few rounds give a wider bound, not a
@@ -24,22 +24,31 @@ def t99(df):
     return T99[max(k for k in T99 if k <= df)]
 
 
-def main(argv):
-    if len(argv) != 2:
-        sys.exit(__doc__)
+def read_rounds(path):
     rounds = []
-    with open(argv[1]) as f:
+    try:
+        f = open(path)
+    except OSError as e:
+        sys.exit(f"p99-pair-null: cannot read {path}: {e.strerror}")
+    with f:
         for number, line in enumerate(f, 1):
             words = line.split()
             if len(words) != 2 or words[0] not in ("null", "slow-a", "slow-b"):
-                sys.exit(f"p99-pair-null: {argv[1]}:{number}: not `null|slow-a|slow-b RATIO`: {line.strip()}")
+                sys.exit(f"p99-pair-null: {path}:{number}: not `null|slow-a|slow-b RATIO`: {line.strip()}")
             try:
                 ratio = float(words[1])
             except ValueError:
-                sys.exit(f"p99-pair-null: {argv[1]}:{number}: ratio is not a number: {words[1]}")
+                sys.exit(f"p99-pair-null: {path}:{number}: ratio is not a number: {words[1]}")
             if ratio <= 0:
-                sys.exit(f"p99-pair-null: {argv[1]}:{number}: ratio must be positive: {words[1]}")
+                sys.exit(f"p99-pair-null: {path}:{number}: ratio must be positive: {words[1]}")
             rounds.append((words[0], ratio))
+    return rounds
+
+
+def main(argv):
+    if len(argv) < 2:
+        sys.exit(__doc__)
+    rounds = [r for path in argv[1:] for r in read_rounds(path)]
     nulls = [math.log(r) for k, r in rounds if k == "null"]
     slow = [(k, r if k == "slow-b" else 1 / r) for k, r in rounds if k != "null"]
     print(f"null rounds {len(nulls)}: B/A " + ", ".join(f"{math.exp(x):.2f}" for x in nulls))
