@@ -117,3 +117,9 @@ add_test(NAME system_daemon_replay_agreement
           ${system_daemon_mixed} ${system_daemon_scenarios})
 set_tests_properties(system_daemon_replay_agreement PROPERTIES LABELS system TIMEOUT 120
                      FIXTURES_REQUIRED system_daemon_vcan)
+
+# The bound scripts/p99-pair.sh states from its null rounds (docs/robustness.md), on rounds
+# worked by hand; no guest.
+add_test(NAME system_p99_pair_null
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-null-test.sh ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-null.py)
+set_tests_properties(system_p99_pair_null PROPERTIES LABELS unit)
