@@ -6,9 +6,9 @@
 #
 # `pair_round TAG DIR_A DIR_B`: rimud A records into DIR_A, rimud B into DIR_B while
 # rimu-paced-can-send plays healthy_static_572hz.log (4,004 frames/s) onto vcan0. Leaves
-# TAG.a.stats.json, TAG.b.stats.json (STATS once each has received what was sent), TAG.sent,
-# TAG.idle, and PAIR_SENT, PAIR_RATE, PAIR_IDLE set; non-zero (after a failed check) when a
-# rimud did not start or the sender failed.
+# TAG.a.stats.json, TAG.b.stats.json (both STATS, back to back, once both rimuds are done),
+# TAG.sent, TAG.idle, and PAIR_SENT, PAIR_RATE, PAIR_IDLE set; non-zero (after a failed check)
+# when a rimud did not start or the sender failed.
 
 PAIR_LOG="$SYSTEM_FILES/healthy_static_572hz.log"
 
