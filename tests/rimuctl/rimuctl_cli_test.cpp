@@ -133,7 +133,7 @@ TEST_F(Rimuctl, ResetAllowedAndRefusedByTheDaemon) {
   start_server(settings);
   CommandResult r = rimuctl({"reset", "3"});
   EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(r.out, "sensor 3 reset: faulty -> ok\n");
+  EXPECT_EQ(r.out, "sensor 3 reset: faulty -> settling (judged again at its next fresh epoch)\n");
   EXPECT_EQ(io_.run([&] { return provider_.resets.size(); }), 1u);
   r = rimuctl({"reset", "9"});
   EXPECT_EQ(r.status, 1);

@@ -38,7 +38,10 @@ int reset_as(IoThread& io, uid_t uid, const std::string& path) {
   return wait_exit_status(child);
 }
 
-const nlohmann::json kResetThree{{"class", "RESET"}, {"sensor", 3}, {"message", "sensor 3 reset: faulty -> ok"}};
+const nlohmann::json kResetThree{
+    {"class", "RESET"},
+    {"sensor", 3},
+    {"message", "sensor 3 reset: faulty -> settling (judged again at its next fresh epoch)"}};
 
 // RootMayReset's checks for a non-root run, in a child that is root in a user namespace of its
 // own, with a server of its own in there (SO_PEERCRED gives ids as the reading server's

@@ -65,7 +65,8 @@ ResetOutcome ScriptedHealthProvider::reset(int sensor_id_1based, const PeerCrede
     return {false, "no sensor " + std::to_string(sensor_id_1based) + " (there are " + std::to_string(count) + ")"};
   }
   resets.push_back({sensor_id_1based, peer});
-  return {true, "sensor " + std::to_string(sensor_id_1based) + " reset: faulty -> ok"};
+  return {true, "sensor " + std::to_string(sensor_id_1based) +
+                    " reset: faulty -> settling (judged again at its next fresh epoch)"};
 }
 
 IoThread::IoThread() : work_(boost::asio::make_work_guard(io_)) { launch(); }
