@@ -25,9 +25,10 @@ constexpr Difference kFourthDifference{
 // the node's noise contributes, less two standard errors of that, so that noise alone gives 0
 // and not a small positive figure on every epoch (the price: a signal term below that margin,
 // at most about a third of a sigma of interpolation error, is not reported).
-double signal_mean_square(const LocalSamples& s, const Difference& d, double noise_variance) {
+double signal_mean_square(const LocalSamples& s, const Difference& d, double noise_variance,
+                          int differences = kCurvatureDifferences) {
   const int available = s.count - d.order;
-  const int m = std::min(available, kCurvatureDifferences);
+  const int m = std::min(available, differences);
   if (m <= 0) return 0.0;
   double sum = 0.0;
   for (int i = s.count - 1 - d.order - (m - 1); i <= s.count - 1 - d.order; ++i) {
@@ -115,7 +116,10 @@ Interpolation through_last(const LocalSamples& s, const Difference& d, double pe
   constexpr double kFullScale_mps2 = 2147.483647;
   out.value_mps2 = std::clamp(out.value_mps2, -kFullScale_mps2, kFullScale_mps2);
   out.noise_gain = std::sqrt(power);
-  const double ms_own = signal_mean_square(s, d, noise_variance);
+  // The newest differences alone as well: a shock that has just begun is a fraction of the
+  // longer window's mean but all of what the epoch meets.
+  const double ms_own =
+      std::max(signal_mean_square(s, d, noise_variance), signal_mean_square(s, d, noise_variance, kRecentDifferences));
   if (ms_own <= 0.0) return out;
   const double ms2 = d.order == 2 ? ms_own : signal_mean_square(s, kSecondDifference, noise_variance);
   const double ms4 = d.order == 4 ? ms_own : signal_mean_square(s, kFourthDifference, noise_variance);

@@ -30,20 +30,24 @@ namespace {
 
 constexpr int kNodes = 7;
 constexpr double kSettle_s = 3.0;
+constexpr int kBlock = 32;
 
 struct Whitening {
   std::size_t epochs = 0;
-  double interp_rms = 0.0;  // the cubic through the noise-free values at the true instants
-  double timing_rms = 0.0;  // the same values at the estimated instants, less the above
+  double interp_rms = 0.0;           // the cubic through the noise-free values at the true instants
+  double timing_rms = 0.0;           // the same values at the estimated instants, less the above
   double reported_interp_rms = 0.0;  // interpolation's own sigma, same noise-free samples
   double z_rms = 0.0;
   double unweighted_fd_mean = 0.0;  // FD / sigma^2, noise alone
   double whitened_fd_mean = 0.0;
   double whitened_fd_p99 = 0.0;
-  double share_above_13 = 0.0;  // chi-square(4)'s 99 % point is 13.3
-  double error_rms = 0.0;       // m/s^2
-  double sigma_rms = 0.0;       // reported total, m/s^2
+  double share_above_13 = 0.0;    // chi-square(4)'s 99 % point is 13.3
+  double error_rms = 0.0;         // m/s^2
+  double sigma_rms = 0.0;         // reported total, m/s^2
   double lag1_correlation = 0.0;  // of the whitened errors, epoch to the next
+  // The rms of z summed over blocks of kBlock consecutive epochs, over sqrt(kBlock): 1 when the
+  // errors are independent between epochs, as a detector that accumulates over windows assumes.
+  double block_z_rms = 0.0;
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -89,10 +93,17 @@ Whitening measure(const std::string& scenario_name, std::uint64_t seed, double d
   std::vector<sim::AxisProjection> sample_projection;
   for (int k = 0; k < kNodes; ++k)
     sample_projection.emplace_back(scenario.motion, nodes[static_cast<std::size_t>(k)].axis);
-  for (int k = 0; k < kNodes; ++k) sample_truth[static_cast<std::size_t>(k)] = &sample_projection[static_cast<std::size_t>(k)];
-  double replica2 = 0.0;
-  std::FILE* dump = std::getenv("FLIGHT_DUMP") != nullptr && scenario_name == std::getenv("FLIGHT_DUMP") ? std::fopen("/tmp/ffa_dump.txt", "w") : nullptr;
+  for (int k = 0; k < kNodes; ++k)
+    sample_truth[static_cast<std::size_t>(k)] = &sample_projection[static_cast<std::size_t>(k)];
+  double replica2 = 0.0, delta2 = 0.0, tau2 = 0.0, ztau2 = 0.0;
+  std::FILE* dump = std::getenv("FLIGHT_DUMP") != nullptr && scenario_name == std::getenv("FLIGHT_DUMP")
+                        ? std::fopen("/tmp/ffa_dump.txt", "w")
+                        : nullptr;
   double interp2 = 0.0, timing2 = 0.0, rep_interp2 = 0.0;
+  std::array<double, kNodes> block_sum{};
+  int block_count = 0;
+  double block2 = 0.0;
+  std::size_t blocks = 0;
   std::array<double, kNodes> previous_z{};
   bool have_previous = false;
   const auto on_epoch = [&](const AlignedEpoch& epoch) {
@@ -132,10 +143,20 @@ Whitening measure(const std::string& scenario_name, std::uint64_t seed, double d
       exact.count = estimated.count = kLocalSamples;
       LocalSamples noisy = estimated;
       for (int j = 0; j < kLocalSamples; ++j)
-        noisy.value_mps2[static_cast<std::size_t>(j)] = hk[right + 1 - kLocalSamples + static_cast<std::size_t>(j)].measured;
+        noisy.value_mps2[static_cast<std::size_t>(j)] =
+            hk[right + 1 - kLocalSamples + static_cast<std::size_t>(j)].measured;
       const Interpolation c = interpolate(noisy, Interpolant::kCubic, 1.0 / scenario.rate_hz, 0.01);
       const double dd = c.value_mps2 - epoch.nodes[static_cast<std::size_t>(k)].specific_force_mps2;
       replica2 += dd * dd;
+      {
+        const TrueSample& left = hk[right - 1];
+        const double delta_ns =
+            static_cast<double>(clock.host_time_ns(left.node_time_us) - start_ns) - left.time_s * 1e9;
+        const double tau_ns = clock.timing_sigma_ns(left.node_time_us);
+        delta2 += delta_ns * delta_ns;
+        tau2 += tau_ns * tau_ns;
+        ztau2 += tau_ns > 0.0 ? delta_ns * delta_ns / (tau_ns * tau_ns) : 0.0;
+      }
       const double period = 1.0 / scenario.rate_hz;
       const Interpolation a = interpolate(exact, Interpolant::kCubic, period, 0.0);
       const Interpolation b = interpolate(estimated, Interpolant::kCubic, period, 0.0);
@@ -144,8 +165,10 @@ Whitening measure(const std::string& scenario_name, std::uint64_t seed, double d
       timing2 += (b.value_mps2 - a.value_mps2) * (b.value_mps2 - a.value_mps2);
       rep_interp2 += a.error_sigma_mps2 * a.error_sigma_mps2;
       if (dump != nullptr)
-        std::fprintf(dump, "%.6f %d %.6e %.6e %.6e %.6e %.6e\n", t_s, k, epoch.nodes[static_cast<std::size_t>(k)].specific_force_mps2 - truth_k,
-                     epoch.nodes[static_cast<std::size_t>(k)].alignment_sigma_mps2, a.value_mps2 - truth_k, b.value_mps2 - a.value_mps2, c.value_mps2 - b.value_mps2);
+        std::fprintf(dump, "%.6f %d %.6e %.6e %.6e %.6e %.6e\n", t_s, k,
+                     epoch.nodes[static_cast<std::size_t>(k)].specific_force_mps2 - truth_k,
+                     epoch.nodes[static_cast<std::size_t>(k)].alignment_sigma_mps2, a.value_mps2 - truth_k,
+                     b.value_mps2 - a.value_mps2, c.value_mps2 - b.value_mps2);
     }
     for (int k = 0; k < kNodes; ++k) {
       z[static_cast<std::size_t>(k)] = e(k) * std::sqrt(w(k));
@@ -156,6 +179,17 @@ Whitening measure(const std::string& scenario_name, std::uint64_t seed, double d
         lag_num += z[static_cast<std::size_t>(k)] * previous_z[static_cast<std::size_t>(k)];
         lag_den += z[static_cast<std::size_t>(k)] * z[static_cast<std::size_t>(k)];
       }
+    }
+    if (!have_previous) {
+      block_sum = {};
+      block_count = 0;
+    }
+    for (int k = 0; k < kNodes; ++k) block_sum[static_cast<std::size_t>(k)] += z[static_cast<std::size_t>(k)];
+    if (++block_count == kBlock) {
+      for (double b : block_sum) block2 += b * b / kBlock;
+      blocks += kNodes;
+      block_sum = {};
+      block_count = 0;
     }
     previous_z = z;
     have_previous = true;
@@ -182,7 +216,8 @@ Whitening measure(const std::string& scenario_name, std::uint64_t seed, double d
       unwrapped = hk.back().node_time_us + step;
     }
     hk.push_back({unwrapped, frame.sample_time_s,
-                  sample_truth[static_cast<std::size_t>(s.node - 1)]->specific_force_mps2(frame.sample_time_s), s.specific_force_mps2});
+                  sample_truth[static_cast<std::size_t>(s.node - 1)]->specific_force_mps2(frame.sample_time_s),
+                  s.specific_force_mps2});
     {
       const double d = s.specific_force_mps2 - hk.back().value;
       sample_dev2 += d * d;
@@ -191,8 +226,13 @@ Whitening measure(const std::string& scenario_name, std::uint64_t seed, double d
     if (hk.size() > 4096) hk.erase(hk.begin(), hk.begin() + 2048);
     aligner.poll(s.host_time_ns, on_epoch);
   }
-  std::printf("sample deviation rms %.3e over %zu\n", std::sqrt(sample_dev2 / static_cast<double>(sample_count)), sample_count);
+  std::printf("sample deviation rms %.3e over %zu\n", std::sqrt(sample_dev2 / static_cast<double>(sample_count)),
+              sample_count);
   if (dump != nullptr) std::fclose(dump);
+  std::printf("timing error rms %.1f us, reported tau rms %.1f us, rms of their ratio %.2f\n",
+              std::sqrt(delta2 / static_cast<double>(node_epochs + 1)) * 1e-3,
+              std::sqrt(tau2 / static_cast<double>(node_epochs + 1)) * 1e-3,
+              std::sqrt(ztau2 / static_cast<double>(node_epochs + 1)));
   std::printf("replica vs aligner rms %.3e\n", std::sqrt(replica2 / static_cast<double>(node_epochs + 1)));
   Whitening m;
   m.epochs = fd_white.size();
@@ -213,6 +253,7 @@ Whitening measure(const std::string& scenario_name, std::uint64_t seed, double d
   m.interp_rms = std::sqrt(interp2 / static_cast<double>(node_epochs));
   m.timing_rms = std::sqrt(timing2 / static_cast<double>(node_epochs));
   m.reported_interp_rms = std::sqrt(rep_interp2 / static_cast<double>(node_epochs));
+  m.block_z_rms = blocks > 0 ? std::sqrt(block2 / static_cast<double>(blocks)) : 0.0;
   m.lag1_correlation = lag_den > 0.0 ? lag_num / lag_den : 0.0;
   return m;
 }
@@ -226,16 +267,21 @@ struct Case {
 TEST(FlightWhitening, TheAlignersUncertaintyWhitensTheRealFlightsResiduals) {
   const Case cases[] = {{"mh03", 100, 10}, {"mh03", 100, 25}, {"mh03", 200, 40}, {"mh03", 1000, 80},
                         {"v103", 100, 10}, {"v103", 100, 25}, {"v103", 200, 40}, {"v103", 1000, 80}};
-  std::printf("| flight | rate / bandwidth | epochs | error rms | reported rms | z rms | unweighted FD/sigma^2 mean |"
-              " whitened FD mean | whitened FD p99 | share > 13.3 | lag-1 corr of z | interp rms | timing rms | reported interp rms |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| flight | rate / bandwidth | epochs | error rms | reported rms | z rms | unweighted FD/sigma^2 mean |"
+      " whitened FD mean | whitened FD p99 | share > 13.3 | lag-1 corr of z | interp rms | timing rms | reported "
+      "interp rms | z rms over 32 epochs |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const std::string name = std::string("flight_") + c.flight + "_" + std::to_string(c.rate_hz) + "hz_" +
                              std::to_string(c.bandwidth_hz) + "hz";
     const Whitening m = measure(name, 1, 0.0);
-    std::printf("| %s | %d Hz / %d Hz | %zu | %.2e | %.2e | %.3f | %.1f | %.2f | %.1f | %.4f | %.2f | %.2e | %.2e | %.2e |\n", c.flight,
-                c.rate_hz, c.bandwidth_hz, m.epochs, m.error_rms, m.sigma_rms, m.z_rms, m.unweighted_fd_mean,
-                m.whitened_fd_mean, m.whitened_fd_p99, m.share_above_13, m.lag1_correlation, m.interp_rms, m.timing_rms, m.reported_interp_rms);
+    std::printf(
+        "| %s | %d Hz / %d Hz | %zu | %.2e | %.2e | %.3f | %.1f | %.2f | %.1f | %.4f | %.2f | %.2e | %.2e | %.2e | "
+        "%.2f |\n",
+        c.flight, c.rate_hz, c.bandwidth_hz, m.epochs, m.error_rms, m.sigma_rms, m.z_rms, m.unweighted_fd_mean,
+        m.whitened_fd_mean, m.whitened_fd_p99, m.share_above_13, m.lag1_correlation, m.interp_rms, m.timing_rms,
+        m.reported_interp_rms, m.block_z_rms);
     std::fflush(stdout);
     EXPECT_GT(m.epochs, 1000U) << name;
     EXPECT_GT(m.z_rms, 0.85) << name;
