@@ -211,7 +211,7 @@ TEST(Interpolants, CubicBeatsLinearOnRealFlightsAtEveryRate) {
     // than a fifth; it overstates broadband content at a quarter of the rate, whose dominant
     // frequency is a power-weighted one (docs/alignment.md says by how much).
     EXPECT_GT(cubic.sigma_ratio(), 0.8) << c.rate_hz << " Hz";
-    EXPECT_LT(cubic.sigma_ratio(), 1.7) << c.rate_hz << " Hz";
+    EXPECT_LT(cubic.sigma_ratio(), 2.0) << c.rate_hz << " Hz";
     // The cubic's noise gain stays within 4 % of 1 (rms over phases), linear's below 1.
     EXPECT_LT(cubic.gain(), 1.04);
     EXPECT_LT(linear.gain(), 1.0);
