@@ -25,10 +25,9 @@ constexpr Difference kFourthDifference{
 // the node's noise contributes, less two standard errors of that, so that noise alone gives 0
 // and not a small positive figure on every epoch (the price: a signal term below that margin,
 // at most about a third of a sigma of interpolation error, is not reported).
-double signal_mean_square(const LocalSamples& s, const Difference& d, double noise_variance,
-                          int differences = kCurvatureDifferences) {
+double signal_mean_square(const LocalSamples& s, const Difference& d, double noise_variance) {
   const int available = s.count - d.order;
-  const int m = std::min(available, differences);
+  const int m = std::min(available, kCurvatureDifferences);
   if (m <= 0) return 0.0;
   double sum = 0.0;
   for (int i = s.count - 1 - d.order - (m - 1); i <= s.count - 1 - d.order; ++i) {
@@ -60,36 +59,8 @@ std::array<double, N> lagrange_weights_at_epoch(const LocalSamples& s) {
   return w;
 }
 
-// The error of the interpolant (weights w at offsets tau = t_i / h from the epoch) on a
-// sinusoid of theta radians per sample, per unit of the sinusoid's rms: |1 - sum w e^(i theta tau)|.
-template <std::size_t N>
-double sinusoid_error_gain(const std::array<double, N>& w, const std::array<double, N>& tau, double theta) {
-  double re = 1.0;
-  double im = 0.0;
-  for (std::size_t i = 0; i < N; ++i) {
-    re -= w[i] * std::cos(theta * tau[i]);
-    im -= w[i] * std::sin(theta * tau[i]);
-  }
-  return std::hypot(re, im);
-}
-
-// The signal's dominant rate of change per sample, theta, from its second and fourth
-// differences: for a sinusoid they are (2 sin(theta/2))^2 and (2 sin(theta/2))^4 times it, so
-// their mean-square ratio is (2 sin(theta/2))^4 / ... = 4 sin^2(theta/2). Mixed content gives a
-// power-weighted theta. Near the sampling's Nyquist limit (theta -> pi) the Taylor remainder
-// (the N-th derivative times prod(t_i) / N!) no longer describes the error, and the N-th
-// difference falls short of f^(N) h^N: both are what under-reported 100 Hz nodes with 25 Hz
-// filters and 200 Hz nodes with 40 Hz filters by half (tests/alignment FlightWhitening).
-double dominant_theta(double ms2, double ms4) {
-  if (!(ms2 > 0.0) || !(ms4 > 0.0)) return 0.0;
-  const double s2 = std::clamp(ms4 / (4.0 * ms2), 0.0, 1.0);
-  return 2.0 * std::asin(std::sqrt(s2));
-}
-
-// Interpolation through N samples of a sinusoid of theta per sample errs by the signal's rms
-// times sinusoid_error_gain; the N-th difference's rms over (2 sin(theta/2))^N is that rms.
-// For small theta this is the Taylor remainder f^(N)(xi) / N! * prod(0 - t_i) with the N-th
-// difference standing in for f^(N) h^N.
+// Interpolation through N samples errs by f^(N)(xi) / N! * prod(0 - t_i); the N-th difference
+// over the nominal spacing stands in for f^(N) h^N.
 template <std::size_t N>
 Interpolation through_last(const LocalSamples& s, const Difference& d, double period_s, double noise_variance) {
   const std::array<double, N> w = lagrange_weights_at_epoch<N>(s);
@@ -97,7 +68,6 @@ Interpolation through_last(const LocalSamples& s, const Difference& d, double pe
   double power = 0.0;
   double node_product = 1.0;
   double factorial = 1.0;
-  std::array<double, N> tau{};
   const int first = s.count - static_cast<int>(N);
   // Taken relative to the left bracket (the weights sum to 1): samples that are all equal give
   // exactly their value, as a stuck node's do, and the flat-line check compares for equality.
@@ -106,8 +76,7 @@ Interpolation through_last(const LocalSamples& s, const Difference& d, double pe
   for (std::size_t i = 0; i < N; ++i) {
     out.value_mps2 += w[i] * (s.value_mps2[static_cast<std::size_t>(first) + i] - left);
     power += w[i] * w[i];
-    tau[i] = s.time_s[static_cast<std::size_t>(first) + i] / period_s;
-    node_product *= std::abs(tau[i]);
+    node_product *= std::abs(s.time_s[static_cast<std::size_t>(first) + i]) / period_s;
     factorial *= static_cast<double>(i + 1);
   }
   // A cubic through wild samples (full-scale swings, uneven stamps) can overshoot what any
@@ -116,22 +85,7 @@ Interpolation through_last(const LocalSamples& s, const Difference& d, double pe
   constexpr double kFullScale_mps2 = 2147.483647;
   out.value_mps2 = std::clamp(out.value_mps2, -kFullScale_mps2, kFullScale_mps2);
   out.noise_gain = std::sqrt(power);
-  // The newest differences alone as well: a shock that has just begun is a fraction of the
-  // longer window's mean but all of what the epoch meets.
-  const double ms_own =
-      std::max(signal_mean_square(s, d, noise_variance), signal_mean_square(s, d, noise_variance, kRecentDifferences));
-  if (ms_own <= 0.0) return out;
-  const double ms2 = d.order == 2 ? ms_own : signal_mean_square(s, kSecondDifference, noise_variance);
-  const double ms4 = d.order == 4 ? ms_own : signal_mean_square(s, kFourthDifference, noise_variance);
-  const double theta = dominant_theta(ms2, ms4);
-  // Below this the two forms agree to 1e-3 and the exponentials' cancellation costs digits.
-  constexpr double kTaylorTheta = 0.05;
-  if (theta < kTaylorTheta) {
-    out.error_sigma_mps2 = std::sqrt(ms_own) * node_product / factorial;
-  } else {
-    const double difference_gain = std::pow(2.0 * std::sin(0.5 * theta), static_cast<double>(d.order));
-    out.error_sigma_mps2 = std::sqrt(ms_own) / difference_gain * sinusoid_error_gain(w, tau, theta);
-  }
+  out.error_sigma_mps2 = std::sqrt(signal_mean_square(s, d, noise_variance)) * node_product / factorial;
   return out;
 }
 

@@ -17,8 +17,6 @@ enum class Interpolant : std::uint8_t {
 // Differences over this many consecutive samples (ending at the right bracket) estimate the
 // local curvature: enough that the node's noise averages down, few enough to follow a shock.
 inline constexpr int kCurvatureDifferences = 8;
-// ... and over the newest few alone, whichever is larger: a shock that has just begun.
-inline constexpr int kRecentDifferences = 3;
 // The samples an interpolation may look at: the right bracket and up to this many before it.
 inline constexpr int kLocalSamples = kCurvatureDifferences + 4;
 // The most samples an interpolant goes through (the cubic's four).

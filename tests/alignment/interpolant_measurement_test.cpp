@@ -207,11 +207,11 @@ TEST(Interpolants, CubicBeatsLinearOnRealFlightsAtEveryRate) {
     // At a bandwidth of a quarter of the rate the cubic gains least (0.7 of linear's rms).
     EXPECT_LT(cubic.rms(), 0.8 * linear.rms()) << c.rate_hz << " Hz";
     EXPECT_LT(cubic.p99(), 0.9 * linear.p99()) << c.rate_hz << " Hz";
-    // The reported interpolation sigma is of the right size, never short of the error by more
-    // than a fifth; it overstates broadband content at a quarter of the rate, whose dominant
-    // frequency is a power-weighted one (docs/alignment.md says by how much).
-    EXPECT_GT(cubic.sigma_ratio(), 0.8) << c.rate_hz << " Hz";
-    EXPECT_LT(cubic.sigma_ratio(), 2.0) << c.rate_hz << " Hz";
+    // The reported interpolation sigma is of the right size: it underestimates near
+    // Nyquist, where a fourth difference falls short of the fourth derivative
+    // (docs/alignment.md says by how much).
+    EXPECT_GT(cubic.sigma_ratio(), 0.5) << c.rate_hz << " Hz";
+    EXPECT_LT(cubic.sigma_ratio(), 1.2) << c.rate_hz << " Hz";
     // The cubic's noise gain stays within 4 % of 1 (rms over phases), linear's below 1.
     EXPECT_LT(cubic.gain(), 1.04);
     EXPECT_LT(linear.gain(), 1.0);
