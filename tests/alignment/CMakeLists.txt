@@ -25,7 +25,6 @@ target_compile_definitions(alignment_interpolant_test PRIVATE RIMU_REAL_DATA_DIR
 # The aligner's uncertainty against the truth on the healthy real-flight scenarios
 # (tests/scenarios/flights/, rimu-sim in process): prints docs/alignment.md's "On the real
 # flights" table (the test's header says what it asserts).
-rimud_add_gtest(alignment_flight_whitening_test SOURCES flight_whitening_test.cpp LIBS rimu_alignment rimu_sim
-  LABELS "unit;flight")
+rimud_add_gtest(alignment_flight_whitening_test SOURCES flight_whitening_test.cpp LIBS rimu_alignment rimu_sim)
 target_compile_definitions(alignment_flight_whitening_test PRIVATE RIMU_REAL_DATA_DIR="${RIMU_REAL_DATA_DIR}"
   RIMU_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/tests/scenarios")
