@@ -11,6 +11,6 @@ target_precompile_headers(rimud_test_pch PRIVATE
 
 # GoogleTest suites and CTest scripts, one folder per area (tests/README.md).
 foreach(area alignment cal candump completion daemon fdi fuzz layers man mc metrics package python rimuctl robustness
-             scenarios schema server sim system systemd transport)
+             scenarios schema server sim stat system systemd transport)
   add_subdirectory(${area})
 endforeach()

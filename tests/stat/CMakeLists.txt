@@ -1,0 +1,23 @@
+# The CI guards of the headline claims (issue 15 item 3), label `stat`: the online targets of
+# docs/fdi.md section 4 at reduced trial counts, judged by one-sided Clopper-Pearson bounds
+# (online_targets.csv; rows today's detector does not meet carry `stat-pending` instead), and
+# the healthy false-isolation rate. Release flavour only: under the sanitizers the Monte Carlo
+# runs ten times slower and checks nothing the release run does not, so they are not
+# registered there at all (RIMUD_SANITIZE).
+if(RIMUD_SANITIZE)
+  return()
+endif()
+
+add_executable(online_targets_check online_targets_check.cpp binomial_bound.cpp)
+target_link_libraries(online_targets_check PRIVATE rimu_mc Boost::headers rimud_warnings)
+
+file(STRINGS online_targets.csv target_rows REGEX "^[a-z]")
+foreach(row IN LISTS target_rows)
+  string(REPLACE "," ";" fields "${row}")
+  list(GET fields 0 name)
+  list(GET fields 1 label)
+  list(GET fields 2 arguments)
+  separate_arguments(arguments UNIX_COMMAND "${arguments}")
+  add_test(NAME stat.online.${name} COMMAND online_targets_check ${arguments})
+  set_tests_properties(stat.online.${name} PROPERTIES LABELS ${label} TIMEOUT 300)
+endforeach()
