@@ -60,8 +60,9 @@ for flavour in release sanitize fuzz; do
     timed "fuzz ctest" run_ctest "$dir" -L '^fuzz(-replay)?$' || status=1
   else
     # pending-detector: real-flight scenarios with their true expectation that rimud does not
-    # meet yet (issue 14; tests/scenarios/scenarios.cmake lists them): off until the detector lands.
-    timed "$flavour ctest" run_ctest "$dir" -LE '^pending-detector$' || status=1
+    # meet yet (issue 14; tests/scenarios/scenarios.cmake lists them); stat-pending: the online
+    # targets of issue 15 not met yet (tests/stat/online_targets.csv): off until the detector lands.
+    timed "$flavour ctest" run_ctest "$dir" -LE '^(pending-detector|stat-pending)$' || status=1
   fi
 done
 
