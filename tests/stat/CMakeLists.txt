@@ -21,3 +21,11 @@ foreach(row IN LISTS target_rows)
   add_test(NAME stat.online.${name} COMMAND online_targets_check ${arguments})
   set_tests_properties(stat.online.${name} PROPERTIES LABELS ${label} TIMEOUT 300)
 endforeach()
+
+# The reproduction against the paper's printed numbers (paper_numbers.csv, its known misfits in
+# paper_deviations.csv).
+add_executable(paper_numbers_check paper_numbers_check.cpp)
+target_link_libraries(paper_numbers_check PRIVATE rimu_mc rimud_warnings)
+add_test(NAME stat.paper
+  COMMAND paper_numbers_check ${CMAKE_CURRENT_SOURCE_DIR}/paper_numbers.csv ${CMAKE_CURRENT_SOURCE_DIR}/paper_deviations.csv)
+set_tests_properties(stat.paper PROPERTIES LABELS stat TIMEOUT 300)

@@ -96,11 +96,11 @@ std::string conditions(const rimu::mc::OnlineSettings& s) {
 
 // One line per goal: the verdict, the bound, and what the test can and cannot see.
 bool report(const std::string& goal, const rimu::stat::BinomialVerdict& v, std::int64_t trials, bool at_least) {
-  std::cout << "  " << goal << ": Clopper-Pearson " << (at_least ? "upper" : "lower")
-            << " bound " << (v.alternative < 1e-3 ? general(v.bound) : percent(v.bound)) << (v.passes ? " -> pass" : " -> FAIL") << " (fails at "
-            << (at_least ? "<= " : ">= ") << v.failing_count << " of " << trials << "; false-fail probability "
-            << general(v.false_fail_probability) << " at the goal; power " << general(v.power) << " at "
-            << general(v.alternative) << ")\n";
+  std::cout << "  " << goal << ": Clopper-Pearson " << (at_least ? "upper" : "lower") << " bound "
+            << (v.alternative < 1e-3 ? general(v.bound) : percent(v.bound)) << (v.passes ? " -> pass" : " -> FAIL")
+            << " (fails at " << (at_least ? "<= " : ">= ") << v.failing_count << " of " << trials
+            << "; false-fail probability " << general(v.false_fail_probability) << " at the goal; power "
+            << general(v.power) << " at " << general(v.alternative) << ")\n";
   return v.passes;
 }
 
@@ -136,8 +136,8 @@ bool check_healthy(const std::map<std::string, std::string>& o, double alpha) {
   const double rate = parse_number("--rate-at-most", required(o, "--rate-at-most"));
   const rimu::mc::HealthyRow row = rimu::mc::run_online_healthy(s, epochs);
   std::cout << "sequential, healthy, " << conditions(s) << ": " << row.false_isolations << " false isolations in "
-            << epochs << " epochs; 95 % upper bound " << general(rimu::stat::upper_bound(row.false_isolations, epochs, 0.95))
-            << " per epoch\n";
+            << epochs << " epochs; 95 % upper bound "
+            << general(rimu::stat::upper_bound(row.false_isolations, epochs, 0.95)) << " per epoch\n";
   return report("false isolations <= " + general(rate) + " per epoch",
                 rimu::stat::judge(rimu::stat::AtMostTest{rate, alpha}, row.false_isolations, epochs,
                                   kHealthyAlternativeFactor * rate),
