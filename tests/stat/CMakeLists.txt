@@ -29,3 +29,11 @@ target_link_libraries(paper_numbers_check PRIVATE rimu_mc rimud_warnings)
 add_test(NAME stat.paper
   COMMAND paper_numbers_check ${CMAKE_CURRENT_SOURCE_DIR}/paper_numbers.csv ${CMAKE_CURRENT_SOURCE_DIR}/paper_deviations.csv)
 set_tests_properties(stat.paper PROPERTIES LABELS stat TIMEOUT 300)
+
+# The generated documents against what their generators make now (issue 15 item 3).
+# docs/reproduction.md: `rimu-mc report` over its template, about a second of CPU.
+add_test(NAME stat.docs.reproduction
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_doc_check.sh ${PROJECT_SOURCE_DIR}/docs/reproduction.md
+          "bash scripts/reproduce-paper.sh" -- $<TARGET_FILE:rimu-mc> report --template
+          ${PROJECT_SOURCE_DIR}/tools/mc/reproduction.md.in --threads 1)
+set_tests_properties(stat.docs.reproduction PROPERTIES LABELS stat TIMEOUT 300)
