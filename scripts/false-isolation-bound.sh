@@ -66,23 +66,8 @@ done
 
 echo "seed,method,epochs,false_isolations"
 cat "$out"/seed_*.csv | sort -n
-cat "$out"/seed_*.csv | python3 -c '
-import math, sys
-epochs = events = 0
-for line in sys.stdin:
-    fields = line.strip().split(",")
-    epochs += int(fields[2]); events += int(fields[3])
-
-def cdf(k, n, p):  # P(X <= k), X ~ Binomial(n, p), summed in logs (k is small)
-    return sum(math.exp(math.lgamma(n + 1) - math.lgamma(i + 1) - math.lgamma(n - i + 1)
-                        + i * math.log(p) + (n - i) * math.log1p(-p)) for i in range(k + 1))
-
-# One-sided Clopper-Pearson: the p at which k or fewer events have probability 0.05.
-low, high = 0.0, 1.0
-for _ in range(200):
-    mid = (low + high) / 2
-    low, high = (mid, high) if cdf(events, epochs, mid) > 0.05 else (low, mid)
-verdict = "shown" if high <= 1e-7 else "not shown"
-print(f"total: {events} false isolations in {epochs} healthy epochs ({sys.argv[1]} seeds x 8 streams); "
-      f"95 % upper bound (Clopper-Pearson) {high:.3g} per epoch; goal <= 1e-07 per epoch: {verdict}")
-' "$seeds"
+read -r events total < <(cat "$out"/seed_*.csv | awk -F, '{ e += $4; n += $3 } END { print e, n }')
+bound=$(python3 scripts/clopper_pearson.py "$events" "$total")
+verdict=$(awk -v b="$bound" 'BEGIN { print (b <= 1e-7 ? "shown" : "not shown") }')
+echo "# total: $events false isolations in $total healthy epochs ($seeds seeds x 8 streams); 95 % upper bound" \
+  "(Clopper-Pearson) $bound per epoch; goal <= 1e-07 per epoch: $verdict"

@@ -37,3 +37,13 @@ add_test(NAME stat.docs.reproduction
           "bash scripts/reproduce-paper.sh" -- $<TARGET_FILE:rimu-mc> report --template
           ${PROJECT_SOURCE_DIR}/tools/mc/reproduction.md.in --threads 1)
 set_tests_properties(stat.docs.reproduction PROPERTIES LABELS stat TIMEOUT 300)
+# docs/fdi.md section 4: its generated parts against the committed CSVs (scripts/doc_tables.py),
+# and the CSV of the detector rows against tools/mc/detector-rows.sh run now (100,000 online
+# trials, about half a minute of CPU).
+add_test(NAME stat.docs.fdi COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/doc_tables.py --check)
+add_test(NAME stat.docs.detector_rows
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_doc_check.sh ${PROJECT_SOURCE_DIR}/docs/figures/detector_rows.csv
+          "bash tools/mc/detector-rows.sh > docs/figures/detector_rows.csv, then python3 scripts/doc_tables.py" --
+          bash ${PROJECT_SOURCE_DIR}/tools/mc/detector-rows.sh --build-dir ${CMAKE_BINARY_DIR})
+set_tests_properties(stat.docs.fdi stat.docs.detector_rows PROPERTIES LABELS stat TIMEOUT 600)
+
