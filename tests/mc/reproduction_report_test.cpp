@@ -51,6 +51,20 @@ TEST(ReproductionReport, NamesTheFileLineAndPlaceholderOfATypo) {
   std::remove(open.c_str());
 }
 
+// A prose number is a value placeholder: inline, computed from the same settings as the
+// tables, and a misspelt one fails before anything is written.
+TEST(ReproductionReport, FillsValuePlaceholdersInline) {
+  const std::string path =
+      write_template("values.md.in", "at {{v:pfa_pct}}% per group, T2 = 3: {{v:t2_healthy_flag_pct}}%\n");
+  std::ostringstream out;
+  write_reproduction_report(out, path, 1);
+  EXPECT_EQ(out.str(), "at 8% per group, T2 = 3: 3.4%\n");
+  const std::string typo = write_template("value_typo.md.in", "{{v:pfa_pct}}\n{{v:pfa_percent}}\n");
+  EXPECT_EQ(error_of(typo), typo + ":2: unknown value {{v:pfa_percent}}");
+  std::remove(path.c_str());
+  std::remove(typo.c_str());
+}
+
 // The transcription of the paper's tables obeys the paper's own invariants: every column of
 // Table 3 sums to fault1 + 2 x fault2 of Table 2, and Table 2's columns to at most 10,000.
 TEST(PaperReference, Table3ColumnsSumToTable2Isolations) {

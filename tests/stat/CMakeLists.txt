@@ -47,3 +47,9 @@ add_test(NAME stat.docs.detector_rows
           bash ${PROJECT_SOURCE_DIR}/tools/mc/detector-rows.sh --build-dir ${CMAKE_BINARY_DIR})
 set_tests_properties(stat.docs.fdi stat.docs.detector_rows PROPERTIES LABELS stat TIMEOUT 600)
 
+# No typed measurement in the reproduction template's prose: every number a placeholder, one
+# of the paper's, or a constant listed with its reason (typed_numbers_allowed.csv).
+add_test(NAME stat.docs.typed_numbers
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/typed_numbers_check.py ${PROJECT_SOURCE_DIR}/tools/mc/reproduction.md.in
+          ${CMAKE_CURRENT_SOURCE_DIR}/paper_numbers.csv ${CMAKE_CURRENT_SOURCE_DIR}/typed_numbers_allowed.csv)
+set_tests_properties(stat.docs.typed_numbers PROPERTIES LABELS stat)

@@ -52,7 +52,8 @@ std::vector<std::string> split(const std::string& line, std::size_t fields, cons
   std::size_t pos = 0;
   while (out.size() + 1 < fields) {
     const std::size_t comma = line.find(',', pos);
-    if (comma == std::string::npos) throw std::runtime_error(where + ": expected " + std::to_string(fields) + " fields");
+    if (comma == std::string::npos)
+      throw std::runtime_error(where + ": expected " + std::to_string(fields) + " fields");
     out.push_back(line.substr(pos, comma - pos));
     pos = comma + 1;
   }
@@ -214,8 +215,10 @@ Verdict judge(const Cell& c, OurRuns& runs, double z_max) {
   const double theirs = is_count ? c.value / static_cast<double>(c.paper_trials) : c.value / 100.0;
   if (c.quantity == "count_isolated_s1_or_s7") {
     // The one 1-7 count the extraction kept may be either row: the nearer one is compared.
-    const double z1 = z_of(static_cast<double>(t.isolated_by_sensor[0]) / static_cast<double>(t.trials), t.trials, theirs, c.paper_trials);
-    const double z7 = z_of(static_cast<double>(t.isolated_by_sensor[6]) / static_cast<double>(t.trials), t.trials, theirs, c.paper_trials);
+    const double z1 = z_of(static_cast<double>(t.isolated_by_sensor[0]) / static_cast<double>(t.trials), t.trials,
+                           theirs, c.paper_trials);
+    const double z7 = z_of(static_cast<double>(t.isolated_by_sensor[6]) / static_cast<double>(t.trials), t.trials,
+                           theirs, c.paper_trials);
     const double z = std::abs(z1) < std::abs(z7) ? z1 : z7;
     return {std::to_string(t.isolated_by_sensor[0]) + " / " + std::to_string(t.isolated_by_sensor[6]), z,
             std::abs(z) <= z_max};
@@ -282,8 +285,8 @@ int run(const std::string& numbers_path, const std::string& deviations_path, dou
                          ") BUT NOW FITS OR CHANGED SIDE: the list is stale";
     }
     failures += ok ? 0 : 1;
-    std::cout << c.id << " | " << c.seed_line << " | " << (c.bound == "equal" ? "" : c.bound + " ") << c.value
-              << " | " << v.ours << " | " << fixed(v.z, 2) << " | " << verdict << "\n";
+    std::cout << c.id << " | " << c.seed_line << " | " << (c.bound == "equal" ? "" : c.bound + " ") << c.value << " | "
+              << v.ours << " | " << fixed(v.z, 2) << " | " << verdict << "\n";
   }
   for (const auto& [id, d] : deviations) {
     if (!seen.contains(id)) {
@@ -295,8 +298,8 @@ int run(const std::string& numbers_path, const std::string& deviations_path, dou
     std::cout << "transcription mismatch: " << m << "\n";
     ++failures;
   }
-  std::cout << cells.size() << " cells, " << deviations.size() << " expected deviations, |z| <= " << z_max
-            << " fits; " << failures << " failure(s)\n";
+  std::cout << cells.size() << " cells, " << deviations.size() << " expected deviations, |z| <= " << z_max << " fits; "
+            << failures << " failure(s)\n";
   return failures == 0 ? 0 : 1;
 }
 

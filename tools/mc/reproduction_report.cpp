@@ -147,6 +147,8 @@ class Reproduction {
     throw std::logic_error("no table row for 1-" + std::to_string(second));
   }
 
+  const MonteCarloSettings& preset() const { return preset_; }
+
   // Sections, by placeholder name.
   void settings(std::ostream& out) const;
   void pfa_scan(std::ostream& out) const;
@@ -484,6 +486,247 @@ void Reproduction::misalignment(std::ostream& out) const {
   }
 }
 
+// The numbers the prose quotes, each by name ({{v:NAME}} in the template), computed from the
+// same runs as the tables, so no number in the text is typed and none can go stale.
+using ValueTable = std::map<std::string, std::function<std::string()>>;
+
+// Beyond Monte Carlo error: two-sided 1e-3, as the CTest stat.paper judges each cell.
+constexpr double kBeyondMonteCarloZ = 3.29;
+
+const paper::Quote& quote(std::string_view source, int second, double fn, Method m, Quantity q) {
+  for (const paper::Quote& c : paper::kQuotes) {
+    if (c.source == source && c.second_sensor == second && c.fault_to_noise == fn && c.method == m && c.quantity == q)
+      return c;
+  }
+  throw std::logic_error("no paper quote " + std::string(source) + " 1-" + std::to_string(second));
+}
+
+double quote_z(const Reproduction& r, const paper::Quote& q) {
+  const Rate ours = r.ours(q, kFigureMetric);
+  return z_proportion(ours.value, ours.trials, q.percent / 100.0, q.paper_trials);
+}
+
+double figure_rate(const Reproduction& r, int second, double fn, Method m) {
+  return metric_rate(r.sweep_point(second, fn, m), kFigureMetric).value;
+}
+
+double gain_points(const Reproduction& r, int second, double fn) {
+  return 100.0 * (figure_rate(r, second, fn, Method::modified_epsa) - figure_rate(r, second, fn, Method::epsa));
+}
+
+double share(std::int64_t count, std::int64_t of) { return static_cast<double>(count) / static_cast<double>(of); }
+
+// The 1-2 table run under other fault signs, or other settings, for the prose's what-ifs.
+OutcomeTally epsa_run(const MonteCarloSettings& s, int second, double fn, FaultSigns signs, std::int64_t trials) {
+  return MonteCarlo(s).run(FaultScenario{pair_of(1, second), fn, signs}, trials, false).epsa;
+}
+
+std::string range(double a, double b, int decimals) {
+  const double low = std::min(a, b);
+  const double high = std::max(a, b);
+  return fixed(low, decimals) == fixed(high, decimals) ? fixed(low, decimals)
+                                                       : fixed(low, decimals) + "-" + fixed(high, decimals);
+}
+
+void add_setting_values(ValueTable& v, const Reproduction& r) {
+  const std::int64_t n = paper::kTableTrials;
+  v["pair12_exact_pct"] = [&r] {
+    return fixed(100.0 * share(r.table_row(2).outcome.epsa.exact_isolated, paper::kTableTrials), 0);
+  };
+  v["opposite_angle_deg"] = [&r] { return fixed(180.0 - r.table_row(2).fault_direction_angle_deg, 0); };
+  for (const auto& [name, signs] :
+       {std::pair{"opposite", FaultSigns::opposite}, std::pair{"random", FaultSigns::random}}) {
+    v[std::string("pair12_exact_") + name + "_pct"] = [&r, signs, n] {
+      return fixed(100.0 * share(epsa_run(r.preset(), 2, paper::kTableFaultToNoise, signs, n).exact_isolated, n), 0);
+    };
+  }
+  // As the pfa and T2 scans compute them: kScanTrials trials at the preset.
+  v["fig9_z"] = [&r] {
+    const OutcomeTally t = epsa_run(r.preset(), 2, 5, paper_preset::kSigns, kScanTrials);
+    return signed_fixed(z_proportion(share(t.detected(), t.trials), t.trials, 0.69, paper::kSweepTrials), 1);
+  };
+  v["t2_gains"] = [&r] {
+    std::string gains;
+    for (const auto& [second, fn] : {std::pair{4, 4.0}, std::pair{2, 5.0}, std::pair{2, 6.0}}) {
+      const auto t =
+          MonteCarlo(r.preset()).run(FaultScenario{pair_of(1, second), fn, paper_preset::kSigns}, kScanTrials, false);
+      const double gain = metric_rate(t.modified_epsa, kFigureMetric).value - metric_rate(t.epsa, kFigureMetric).value;
+      gains += (gains.empty() ? "" : " / ") + signed_fixed(100.0 * gain, 1);
+    }
+    return gains;
+  };
+  // |m(t) - m(t-1)| of a healthy static sensor is N(0, 2 sigma^2): two-sided beyond T2.
+  v["t2_healthy_flag_pct"] = [&r] { return fixed(100.0 * std::erfc(r.preset().dsd_threshold_sigma / 2.0), 1); };
+  v["pfa_pct"] = [&r] { return fixed(100.0 * r.preset().false_alarm_probability, 0); };
+}
+
+void add_table_values(ValueTable& v, const Reproduction& r) {
+  const std::int64_t n = paper::kTableTrials;
+  auto fault1 = [&r](int second) { return r.table_row(second).outcome.epsa.count(FaultClass::fault1); };
+  auto paper_fault1 = [](int second) { return paper::kTable2[static_cast<std::size_t>(second - 2)].fault1; };
+  for (int second : {2, 6, 7}) {
+    v["t2_fault1_z_1" + std::to_string(second)] = [=] {
+      return signed_fixed(z_counts(fault1(second), paper_fault1(second), n), 1);
+    };
+    v["t2_fault1_1" + std::to_string(second)] = [=] { return std::to_string(fault1(second)); };
+  }
+  v["t2_fault1_pooled_z"] = [=] {
+    return signed_fixed(z_counts(fault1(2) + fault1(7), paper_fault1(2) + paper_fault1(7), 2 * n), 1);
+  };
+  auto isolated = [&r](int second, int sensor) {
+    return r.table_row(second).outcome.epsa.isolated_by_sensor[static_cast<std::size_t>(sensor - 1)];
+  };
+  auto paper_isolated = [](int second, int sensor) {
+    return *paper::kTable3[static_cast<std::size_t>(second - 2)].isolated[static_cast<std::size_t>(sensor - 1)];
+  };
+  v["t3_s1_13"] = [=] { return std::to_string(isolated(3, 1)); };
+  v["t3_s1_16"] = [=] { return std::to_string(isolated(6, 1)); };
+  // The mean of two counts, exact: a half stays a half.
+  auto mean = [](std::int64_t a, std::int64_t b) {
+    return fixed(0.5 * static_cast<double>(a + b), static_cast<int>((a + b) % 2));
+  };
+  v["t3_s1_mirror_mean"] = [=] { return mean(isolated(3, 1), isolated(6, 1)); };
+  v["t3_wrong_mirror_mean"] = [=] { return mean(isolated(3, 2), isolated(6, 7)); };
+  v["paper_t3_s1_mirror_mean"] = [=] { return mean(paper_isolated(3, 1), paper_isolated(6, 1)); };
+  v["paper_t3_wrong_mirror_mean"] = [=] { return mean(paper_isolated(3, 2), paper_isolated(6, 7)); };
+  // The paper's mirror columns that disagree beyond Monte Carlo error (stat.paper's z), in
+  // standard errors: Table 2's fault 1 and Table 3's cells.
+  v["paper_mirror_z_range"] = [=] {
+    std::vector<double> z = {std::abs(z_counts(paper_fault1(2), paper_fault1(7), n)),
+                             std::abs(z_counts(paper_fault1(3), paper_fault1(6), n))};
+    for (int j = 2; j <= 7; ++j) z.push_back(std::abs(z_counts(paper_isolated(3, j), paper_isolated(6, 9 - j), n)));
+    double low = std::numeric_limits<double>::infinity();
+    double high = 0.0;
+    for (double x : z) {
+      if (x <= kBeyondMonteCarloZ) continue;
+      low = std::min(low, x);
+      high = std::max(high, x);
+    }
+    return fixed(std::floor(low), 0) + " to " + fixed(std::floor(high), 0);
+  };
+}
+
+void add_misalignment_values(ValueTable& v, const Reproduction& r) {
+  const std::int64_t n = paper::kTableTrials;
+  // IMU 1 at 0.1 mrad, the misalignment table's first tilted IMU.
+  auto imu1 = [&r, n](int second) {
+    MonteCarloSettings s = r.preset();
+    s.conditions.misalignment_mrad = 0.1;
+    s.conditions.misalignment_seed = 1;
+    return epsa_run(s, second, paper::kTableFaultToNoise, paper_preset::kSigns, n);
+  };
+  v["imu1_fault1_12_17"] = [=] {
+    return std::to_string(imu1(2).count(FaultClass::fault1)) + " vs " +
+           std::to_string(imu1(7).count(FaultClass::fault1));
+  };
+  v["imu1_s2_13_s7_16"] = [=] {
+    return std::to_string(imu1(3).isolated_by_sensor[1]) + " vs " + std::to_string(imu1(6).isolated_by_sensor[6]);
+  };
+}
+
+void add_quote_values(ValueTable& v, const Reproduction& r) {
+  const paper::Quote fig8_epsa = quote("Fig. 8", 4, 4, Method::epsa, Quantity::isolation);
+  const paper::Quote fig8_mepsa = quote("Fig. 8", 4, 4, Method::modified_epsa, Quantity::isolation);
+  v["fig8_z_epsa"] = [=, &r] { return signed_fixed(quote_z(r, fig8_epsa), 1); };
+  v["fig8_z_mepsa"] = [=, &r] { return signed_fixed(quote_z(r, fig8_mepsa), 1); };
+  v["fig8_points_above"] = [=, &r] { return fixed(100.0 * figure_rate(r, 4, 4, Method::epsa) - fig8_epsa.percent, 0); };
+  v["gain_14_fn4"] = [=, &r] { return signed_fixed(gain_points(r, 4, 4), 1); };
+  v["gain_14_fn4_rounded"] = [=, &r] { return signed_fixed(gain_points(r, 4, 4), 0); };
+  v["gain_14_fn5"] = [=, &r] { return signed_fixed(gain_points(r, 4, 5), 0); };
+  v["gain_14_fn6"] = [=, &r] { return signed_fixed(gain_points(r, 4, 6), 0); };
+  v["epsa_14_fn5_fn6_pct"] = [=, &r] {
+    return range(100.0 * figure_rate(r, 4, 5, Method::epsa), 100.0 * figure_rate(r, 4, 6, Method::epsa), 0);
+  };
+  v["gain_12_range"] = [=, &r] {
+    double low = 1e9, high = -1e9;
+    for (double fn : {4.0, 5.0, 6.0}) {
+      low = std::min(low, gain_points(r, 2, fn));
+      high = std::max(high, gain_points(r, 2, fn));
+    }
+    return range(low, high, 0);
+  };
+  v["gain_12_fn5"] = [=, &r] { return signed_fixed(gain_points(r, 2, 5), 1); };
+  v["gain_12_fn6"] = [=, &r] { return signed_fixed(gain_points(r, 2, 6), 1); };
+  // At the lower false-alarm probability the scan tries, 10,000 trials as the scan.
+  v["fig8_epsa_at_pfa005_pct"] = [=, &r] {
+    MonteCarloSettings s = r.preset();
+    s.false_alarm_probability = 0.05;
+    return fixed(100.0 * metric_rate(epsa_run(s, 4, 4, paper_preset::kSigns, kScanTrials), kFigureMetric).value, 0);
+  };
+  v["fig9_detection_at_pfa005_pct"] = [=, &r] {
+    MonteCarloSettings s = r.preset();
+    s.false_alarm_probability = 0.05;
+    const OutcomeTally t = epsa_run(s, 2, 5, paper_preset::kSigns, kScanTrials);
+    return fixed(100.0 * share(t.detected(), t.trials), 1);
+  };
+  // The EPSA 1-4 curve's steepness around F/N 4, points per unit of F/N.
+  v["fig8_slope_range"] = [=, &r] {
+    const double below = 100.0 * (figure_rate(r, 4, 4, Method::epsa) - figure_rate(r, 4, 3, Method::epsa));
+    const double above = 100.0 * (figure_rate(r, 4, 5, Method::epsa) - figure_rate(r, 4, 4, Method::epsa));
+    return range(below, above, 0);
+  };
+  const paper::Quote epsa_of_det = quote("Fig. 10", 2, 5, Method::epsa, Quantity::isolation_of_detected);
+  const paper::Quote mepsa_of_det = quote("Fig. 10", 2, 5, Method::modified_epsa, Quantity::isolation_of_detected);
+  const paper::Quote mepsa_fn5 = quote("Fig. 10", 2, 5, Method::modified_epsa, Quantity::isolation);
+  v["fig10_z_epsa_of_detected"] = [=, &r] { return signed_fixed(quote_z(r, epsa_of_det), 1); };
+  v["fig10_z_mepsa_of_detected"] = [=, &r] { return signed_fixed(quote_z(r, mepsa_of_det), 1); };
+  v["fig10_z_mepsa_fn5"] = [=, &r] { return signed_fixed(quote_z(r, mepsa_fn5), 1); };
+  v["fig10_points_under"] = [=, &r] {
+    return fixed(mepsa_fn5.percent - 100.0 * figure_rate(r, 2, 5, Method::modified_epsa), 0);
+  };
+  // The paper's own EPSA value at F/N 5 is its share of detected times its detection rate.
+  v["paper_epsa_12_fn5_pct"] = [=, &r] {
+    return fixed(epsa_of_det.percent * quote("Fig. 9", 2, 5, Method::epsa, Quantity::detected).percent / 100.0, 1);
+  };
+  v["paper_gain_12_fn5"] = [=, &r] {
+    return signed_fixed(mepsa_fn5.percent - epsa_of_det.percent *
+                                                quote("Fig. 9", 2, 5, Method::epsa, Quantity::detected).percent / 100.0,
+                        1);
+  };
+  v["paper_gain_12_fn5_rounded"] = [=, &r] {
+    return signed_fixed(mepsa_fn5.percent - epsa_of_det.percent *
+                                                quote("Fig. 9", 2, 5, Method::epsa, Quantity::detected).percent / 100.0,
+                        0);
+  };
+  v["paper_gain_14_fn4"] = [=, &r] {
+    return signed_fixed(quote("Fig. 8", 4, 4, Method::modified_epsa, Quantity::isolation).percent -
+                            quote("Fig. 8", 4, 4, Method::epsa, Quantity::isolation).percent,
+                        0);
+  };
+  v["paper_gain_12_fn6"] = [=, &r] {
+    return fixed(quote("Fig. 10", 2, 6, Method::modified_epsa, Quantity::isolation).percent -
+                     quote("Fig. 10", 2, 6, Method::epsa, Quantity::isolation).percent,
+                 0);
+  };
+  v["single_detected_fn5_pct"] = [=, &r] {
+    const auto rows =
+        run_sweep(MonteCarlo(r.preset()), fdi::SensorSet{0}, {5.0}, paper_preset::kSigns, paper::kSweepTrials, false);
+    return fixed(100.0 * share(rows.front().outcome.epsa.detected(), rows.front().outcome.epsa.trials), 0);
+  };
+}
+
+void add_false_alarm_values(ValueTable& v, const Reproduction& r) {
+  auto fault_free = [&r] { return run_false_alarm(MonteCarlo(r.preset()), paper::kTableTrials); };
+  v["psa_false_alarm_pct"] = [=] {
+    const OutcomeTally t = fault_free().outcome.psa;
+    return fixed(100.0 * share(t.any_isolated, t.trials), 1);
+  };
+  v["epsa_unclassified_pct"] = [=] {
+    const OutcomeTally t = fault_free().outcome.epsa;
+    return fixed(100.0 * share(t.count(FaultClass::unclassified), t.trials), 0);
+  };
+}
+
+ValueTable value_table(const Reproduction& r) {
+  ValueTable v;
+  add_setting_values(v, r);
+  add_table_values(v, r);
+  add_misalignment_values(v, r);
+  add_quote_values(v, r);
+  add_false_alarm_values(v, r);
+  return v;
+}
+
 }  // namespace
 
 void write_reproduction_report(std::ostream& out, const std::string& template_path, int threads) {
@@ -504,6 +747,7 @@ void write_reproduction_report(std::ostream& out, const std::string& template_pa
       {"false_alarm", [&](std::ostream& o) { r.false_alarm(o); }},
       {"misalignment", [&](std::ostream& o) { r.misalignment(o); }},
   };
+  const ValueTable values = value_table(r);
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   // Every placeholder is checked before any section runs, so a typo fails at once.
@@ -521,6 +765,13 @@ void write_reproduction_report(std::ostream& out, const std::string& template_pa
         const std::size_t close = line.find("}}", open);
         if (close == std::string::npos) throw std::runtime_error(where + ": '{{' without '}}'");
         const std::string name = line.substr(open + 2, close - open - 2);
+        if (name.starts_with("v:")) {
+          const auto value = values.find(name.substr(2));
+          if (value == values.end()) throw std::runtime_error(where + ": unknown value {{" + name + "}}");
+          if (write) out << line.substr(pos, open - pos) << value->second();
+          pos = close + 2;
+          continue;
+        }
         const auto section = sections.find(name);
         if (section == sections.end()) throw std::runtime_error(where + ": unknown placeholder {{" + name + "}}");
         if (write) {
