@@ -4,6 +4,9 @@
 # the healthy false-isolation rate. Release flavour only: under the sanitizers the Monte Carlo
 # runs ten times slower and checks nothing the release run does not, so they are not
 # registered there at all (RIMUD_SANITIZE).
+# The bounds themselves are unit-tested in every flavour.
+rimud_add_gtest(stat_test SOURCES binomial_bound_test.cpp binomial_bound.cpp LIBS Boost::headers)
+
 if(RIMUD_SANITIZE)
   return()
 endif()
