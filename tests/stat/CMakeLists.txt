@@ -6,6 +6,7 @@
 # registered there at all (RIMUD_SANITIZE).
 # The bounds themselves are unit-tested in every flavour.
 rimud_add_gtest(stat_test SOURCES binomial_bound_test.cpp binomial_bound.cpp LIBS Boost::headers)
+target_include_directories(stat_test PRIVATE ${PROJECT_SOURCE_DIR})
 
 if(RIMUD_SANITIZE)
   return()
