@@ -55,6 +55,8 @@ if(RIMUD_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  # The test harness outside the GoogleTest executables at -O0 under the sanitizers too.
+  rimud_sanitizer_test_harness(tests -O0)
 endif()
 
 if(RIMUD_BUILD_BENCH)

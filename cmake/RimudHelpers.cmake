@@ -71,3 +71,31 @@ function(rimud_sanitizer_cold_units)
                                 PROPERTIES COMPILE_OPTIONS -O0)
   endforeach()
 endfunction()
+
+# rimud_sanitizer_test_harness(DIR LEVEL): under the sanitizers every target DIR and the folders
+# below it define that has not chosen its optimisation (rimud_add_gtest's executables and the
+# precompiled header they reuse already compile at RIMUD_TEST_COMPILE_OPTIONS) compiles at
+# LEVEL: the test support libraries, the fuzz targets' replay executables and the QEMU guests'
+# helpers (rimu-frame-capture, rimu-health-verdict, ...). They are harness, not product: their
+# loops wait on sockets, pipes and buses, and the code they drive (fdi, drivers, replay,
+# daemon, the tools' libraries) is built in its own libraries at the flavour's -O2. ASan and
+# UBSan instrument every level alike. Call it once the folders exist (the top CMakeLists.txt);
+# docs/performance.md, "CI time", has the figures.
+function(rimud_sanitizer_test_harness dir level)
+  if(NOT RIMUD_SANITIZE)
+    return()
+  endif()
+  get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(target IN LISTS targets)
+    get_target_property(type ${target} TYPE)
+    get_target_property(options ${target} COMPILE_OPTIONS)
+    list(FILTER options INCLUDE REGEX "^-O")
+    if(type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|EXECUTABLE)$" AND NOT options)
+      target_compile_options(${target} PRIVATE ${level})
+    endif()
+  endforeach()
+  get_property(folders DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)
+  foreach(folder IN LISTS folders)
+    rimud_sanitizer_test_harness("${folder}" ${level})
+  endforeach()
+endfunction()

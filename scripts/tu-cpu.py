@@ -4,9 +4,12 @@ the median of N runs each: a measure that holds on a loaded machine, where wall 
 (docs/performance.md, "CI time"). The compile command is ninja's own for the object (ccache
 stripped, so the compiler really runs); its prerequisites (a precompiled header) must be built.
 
-    scripts/tu-cpu.py BUILD OBJECT... [--runs N] [--syntax-only]
+    scripts/tu-cpu.py BUILD OBJECT... [--runs N] [--syntax-only] [--flag=FLAG]...
 
 --syntax-only times the front end alone (-fsyntax-only): all a precompiled header changes.
+--flag=FLAG appends FLAG to the command (the last -O wins, so --flag=-O1 times the unit at
+-O1 without reconfiguring; not for a unit that uses a precompiled header, which GCC takes
+only with the options it was made with).
     e.g. scripts/tu-cpu.py build-sanitize daemon/CMakeFiles/rimu_daemon_config.dir/config/config_render.cpp.o
 """
 import argparse
@@ -27,7 +30,8 @@ def compile_command(build, obj):
         words = words[1:]
     # Compile to a scratch object, so the tree's own object (and ninja's view of it) stays.
     i = words.index("-o")
-    words[i + 1] = os.path.join(build, "tu-cpu-scratch.o")
+    # One per process, so that two measurements can run side by side in one tree.
+    words[i + 1] = os.path.join(build, f"tu-cpu-scratch-{os.getpid()}.o")
     for flag in ("-MD", "-MMD"):
         if flag in words:
             words.remove(flag)
@@ -53,11 +57,12 @@ def main():
     parser.add_argument("objects", nargs="+")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--syntax-only", action="store_true")
+    parser.add_argument("--flag", action="append", default=[])
     args = parser.parse_args()
     build = os.path.abspath(args.build)
     total = 0.0
     for obj in args.objects:
-        words = compile_command(build, obj) + (["-fsyntax-only"] if args.syntax_only else [])
+        words = compile_command(build, obj) + args.flag + (["-fsyntax-only"] if args.syntax_only else [])
         runs = [cpu_seconds(words, build) for _ in range(args.runs)]
         median = statistics.median(runs)
         total += median
