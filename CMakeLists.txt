@@ -10,6 +10,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(RIMUD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(RIMUD_SANITIZE_HARNESS_OPT -O0 CACHE STRING
+    "Under the sanitizers, the optimisation of the test harness outside the GoogleTest executables (empty: the flavour's)")
 option(RIMUD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RIMUD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
@@ -56,7 +58,7 @@ if(RIMUD_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(tests)
   # The test harness outside the GoogleTest executables at -O0 under the sanitizers too.
-  rimud_sanitizer_test_harness(tests -O0)
+  rimud_sanitizer_test_harness(tests "${RIMUD_SANITIZE_HARNESS_OPT}")
 endif()
 
 if(RIMUD_BUILD_BENCH)

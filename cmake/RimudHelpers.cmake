@@ -82,7 +82,7 @@ endfunction()
 # UBSan instrument every level alike. Call it once the folders exist (the top CMakeLists.txt);
 # docs/performance.md, "CI time", has the figures.
 function(rimud_sanitizer_test_harness dir level)
-  if(NOT RIMUD_SANITIZE)
+  if(NOT RIMUD_SANITIZE OR level STREQUAL "")
     return()
   endif()
   get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
