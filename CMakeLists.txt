@@ -57,7 +57,8 @@ if(RIMUD_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
-  # The test harness outside the GoogleTest executables at -O0 under the sanitizers too.
+  # Under the sanitizers the test harness outside the GoogleTest executables compiles at
+  # RIMUD_SANITIZE_HARNESS_OPT (cmake/RimudHelpers.cmake).
   rimud_sanitizer_test_harness(tests "${RIMUD_SANITIZE_HARNESS_OPT}")
 endif()
 
