@@ -10,6 +10,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(RIMUD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(RIMUD_SANITIZE_HARNESS_OPT -O0 CACHE STRING
+    "Under the sanitizers, the optimisation of the test harness outside the GoogleTest executables (empty: the flavour's)")
 option(RIMUD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RIMUD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
@@ -55,6 +57,9 @@ if(RIMUD_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  # Under the sanitizers the test harness outside the GoogleTest executables compiles at
+  # RIMUD_SANITIZE_HARNESS_OPT (cmake/RimudHelpers.cmake).
+  rimud_sanitizer_test_harness(tests "${RIMUD_SANITIZE_HARNESS_OPT}")
 endif()
 
 if(RIMUD_BUILD_BENCH)
