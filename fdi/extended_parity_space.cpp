@@ -135,6 +135,14 @@ void ExtendedParitySpace::evaluate(const EpochInput& input, EpochResult& out) {
     energy_all_ += whitened_[i] * whitened_[i];
   }
 
+  if (!settings_.group_statistics) {
+    if (table.all_usable) {
+      out.fd_all = group_fd(energy_all_, moment_all_, table.all);
+      out.threshold_all = threshold(table.size);
+    }
+    estimate(table, input, out);
+    return;
+  }
   compute_group_statistics(table, out);
   if (settings_.method == Method::psa) {
     classify_psa(table, out);

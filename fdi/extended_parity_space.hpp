@@ -32,6 +32,10 @@ struct EpsaSettings {
   double false_alarm_probability = kDefaultFalseAlarmProbability;
   double dsd_threshold_sigma = kDefaultDsdThresholdSigma;
   DsdSignal dsd_signal = DsdSignal::raw;
+  // false: only the all-sensor statistics (fd_all, the whitened residuals, the estimate), no
+  // group FDs and no verdict (fault_class none). The sequential detector needs no more, and
+  // the 28 group FDs are a third of the core's cost.
+  bool group_statistics = true;
 };
 
 struct EpochInput {

@@ -73,8 +73,10 @@ HealthReason invalid_reason(std::uint8_t flags) {
 
 EpsaSettings core_settings(const HealthEngineSettings& s) {
   EpsaSettings core = s.epsa;
-  // The sequential detector needs the core's residuals and groups, not its DSD.
+  // The sequential detector needs the core's residuals and FD of all sensors, not its groups
+  // or its DSD.
   core.method = parity_method_of(s.detector);
+  core.group_statistics = s.detector != DetectorKind::sequential;
   return core;
 }
 
@@ -181,11 +183,22 @@ struct HealthEngine::State {
   // The weighted Gram matrix of `sensors`' axes, inverted; false when they do not span 3-D.
   bool invert_gram(SensorSet sensors, Symmetric3& inverse) const { return invert_gram(sensors, weight, inverse); }
   bool invert_gram(SensorSet sensors, const std::array<double, kMaxSensors>& by, Symmetric3& inverse) const {
-    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+    // The six distinct sums as scalars: Eigen's 3x3 outer products stored halves and reloaded
+    // them whole (a store-forwarding stall per sensor, most of this function's time).
+    double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
     for (int k : sensors) {
       const auto i = static_cast<std::size_t>(k);
-      gram += by[i] * axes[i] * axes[i].transpose();
+      const Eigen::Vector3d& h = axes[i];
+      const double wx = by[i] * h.x(), wy = by[i] * h.y(), wz = by[i] * h.z();
+      xx += wx * h.x();
+      xy += wx * h.y();
+      xz += wx * h.z();
+      yy += wy * h.y();
+      yz += wy * h.z();
+      zz += wz * h.z();
     }
+    Eigen::Matrix3d gram;
+    gram << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     return invert_symmetric(gram, inverse);
   }
 

@@ -23,6 +23,12 @@ constexpr auto kInverseWindows = inverse_windows();
 // differences to full precision.
 constexpr std::int64_t kRebaseEpochs = std::int64_t{1} << 20;
 
+double dot(const ParityArray& a, const ParityArray& b, int m) {
+  double s = 0.0;
+  for (int i = 0; i < m; ++i) s += a[static_cast<std::size_t>(i)] * b[static_cast<std::size_t>(i)];
+  return s;
+}
+
 }  // namespace
 
 SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseModel& noise,
@@ -134,6 +140,124 @@ const SequentialDetector::ResidualGeometry& SequentialDetector::geometry_for(Sen
   return g;
 }
 
+namespace {
+
+// S_t = V R_t V^T of one epoch, from the sensors' parity columns and variances, with the
+// parity vector p_t = V r_t beside it.
+template <std::size_t M>
+using Fixed = std::array<std::array<double, M>, M>;
+
+template <std::size_t M>
+void parity_covariance(SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
+                       std::span<const double> residuals, const std::array<double, kMaxSensors>& variance, Fixed<M>& s,
+                       std::array<double, M>& p) {
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    const ParityArray& v = columns[i];
+    for (std::size_t a = 0; a < M; ++a) {
+      p[a] += residuals[i] * v[a];
+      const double va = variance[i] * v[a];
+      for (std::size_t b = 0; b <= a; ++b) s[a][b] += va * v[b];
+    }
+  }
+}
+
+// S^-1 (packed) and S^-1 p for a parity dimension known at compile time, so every loop unrolls:
+// the weighed path runs every epoch under motion and is most of its cost. By S = L D L^T
+// (L unit lower), S^-1 = L^-T D^-1 L^-1: one division per row and no square root, which is
+// the chain of latencies a Cholesky factor would add. False when S is not numerically positive
+// definite.
+template <std::size_t M>
+bool weigh_fixed(SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
+                 std::span<const double> residuals, const std::array<double, kMaxSensors>& variance,
+                 PackedSymmetric& s_inverse, ParityArray& solved) {
+  Fixed<M> s{};
+  std::array<double, M> p{};
+  parity_covariance<M>(available, columns, residuals, variance, s, p);
+  Fixed<M> l{};
+  std::array<double, M> diagonal{};
+  std::array<double, M> inverse_d{};
+  for (std::size_t j = 0; j < M; ++j) {
+    std::array<double, M> ld{};  // l_jk d_k
+    double d = s[j][j];
+    for (std::size_t k = 0; k < j; ++k) {
+      ld[k] = l[j][k] * diagonal[k];
+      d -= l[j][k] * ld[k];
+    }
+    if (!(d > 1e-12 * s[j][j])) return false;
+    diagonal[j] = d;
+    inverse_d[j] = 1.0 / d;
+    for (std::size_t i = j + 1; i < M; ++i) {
+      double e = s[i][j];
+      for (std::size_t k = 0; k < j; ++k) e -= l[i][k] * ld[k];
+      l[i][j] = e * inverse_d[j];
+    }
+  }
+  Fixed<M> li{};  // L^-1, unit lower
+  for (std::size_t c = 0; c < M; ++c) {
+    li[c][c] = 1.0;
+    for (std::size_t i = c + 1; i < M; ++i) {
+      double e = 0.0;
+      for (std::size_t k = c; k < i; ++k) e -= l[i][k] * li[k][c];
+      li[i][c] = e;
+    }
+  }
+  std::array<double, M> y{};  // D^-1 L^-1 p
+  for (std::size_t i = 0; i < M; ++i) {
+    for (std::size_t k = 0; k <= i; ++k) y[i] += li[i][k] * p[k];
+    y[i] *= inverse_d[i];
+  }
+  for (std::size_t r = 0; r < M; ++r) {
+    double x = 0.0;
+    for (std::size_t k = r; k < M; ++k) x += li[k][r] * y[k];
+    solved[r] = x;
+    for (std::size_t c = 0; c <= r; ++c) {
+      double e = 0.0;
+      for (std::size_t k = r; k < M; ++k) e += li[k][r] * inverse_d[k] * li[k][c];
+      s_inverse[static_cast<std::size_t>(packed_index(static_cast<int>(r), static_cast<int>(c)))] = e;
+    }
+  }
+  return true;
+}
+
+// The same for any parity dimension (more sensors than the cone's seven), with loops on m.
+bool weigh_any(int m, SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
+               std::span<const double> residuals, const std::array<double, kMaxSensors>& variance,
+               PackedSymmetric& s_inverse, ParityArray& solved) {
+  PackedCholesky::Dense s{};
+  solved.fill(0.0);
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    const auto& v = columns[i];
+    for (int a = 0; a < m; ++a) {
+      const auto ua = static_cast<std::size_t>(a);
+      solved[ua] += residuals[i] * v[ua];
+      const double va = variance[i] * v[ua];
+      for (int b = 0; b <= a; ++b) s[ua][static_cast<std::size_t>(b)] += va * v[static_cast<std::size_t>(b)];
+    }
+  }
+  PackedCholesky factor;
+  if (!factor.factor(s, m)) return false;
+  factor.solve(solved);
+  factor.inverse(s_inverse);
+  return true;
+}
+
+// S_t^-1 and S_t^-1 p_t, by the fixed-size path for the parity dimensions of 4 to 7 sensors.
+bool weigh(int m, SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
+           std::span<const double> residuals, const std::array<double, kMaxSensors>& variance,
+           PackedSymmetric& s_inverse, ParityArray& solved) {
+  switch (m) {
+    case 1: return weigh_fixed<1>(available, columns, residuals, variance, s_inverse, solved);
+    case 2: return weigh_fixed<2>(available, columns, residuals, variance, s_inverse, solved);
+    case 3: return weigh_fixed<3>(available, columns, residuals, variance, s_inverse, solved);
+    case 4: return weigh_fixed<4>(available, columns, residuals, variance, s_inverse, solved);
+    default: return weigh_any(m, available, columns, residuals, variance, s_inverse, solved);
+  }
+}
+
+}  // namespace
+
 // This epoch's S_t^-1 p_t (as z = V^T S_t^-1 p_t) and S_t^-1 added to the running sums. With
 // no alignment uncertainty S_t = sigma^2 I, and the sums are the plain residual sums / sigma^2.
 void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const double> residuals, double noise_scale,
@@ -154,39 +278,22 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
     largest = std::max(largest, variance[i]);
     uniform = uniform && extra == 0.0;
   }
-  std::copy_n(previous.q.begin(), packed, now.q.begin());
-  PackedCholesky s_factor;
-  if (!uniform) {
-    PackedCholesky::Dense s{};
-    ParityArray p{};
+  PackedSymmetric s_inverse;
+  ParityArray solved;
+  // Cannot fail for positive variances; if it does, weigh uniformly.
+  if (!uniform && weigh(m, g.available, g.parity_column, residuals, variance, s_inverse, solved)) {
+    for (int e = 0; e < packed; ++e)
+      now.q[static_cast<std::size_t>(e)] =
+          previous.q[static_cast<std::size_t>(e)] + s_inverse[static_cast<std::size_t>(e)];
     for (int k : g.available) {
       const auto i = static_cast<std::size_t>(k);
-      const auto& v = g.parity_column[i];
-      for (int a = 0; a < m; ++a) {
-        const auto ua = static_cast<std::size_t>(a);
-        p[ua] += residuals[i] * v[ua];
-        const double va = variance[i] * v[ua];
-        for (int b = 0; b <= a; ++b) s[ua][static_cast<std::size_t>(b)] += va * v[static_cast<std::size_t>(b)];
-      }
+      now.z[i] = previous.z[i] + dot(g.parity_column[i], solved, m);
     }
-    uniform = !s_factor.factor(s, m);  // cannot fail for positive variances; if it does, weigh uniformly
-    if (!uniform) {
-      s_factor.solve(p);
-      PackedSymmetric s_inverse{};
-      s_factor.inverse(s_inverse);
-      for (int e = 0; e < packed; ++e) now.q[static_cast<std::size_t>(e)] += s_inverse[static_cast<std::size_t>(e)];
-      for (int k : g.available) {
-        const auto i = static_cast<std::size_t>(k);
-        double z = 0.0;
-        for (int a = 0; a < m; ++a)
-          z += g.parity_column[i][static_cast<std::size_t>(a)] * p[static_cast<std::size_t>(a)];
-        now.z[i] = previous.z[i] + z;
-      }
-      now.c = previous.c + 1.0 / largest;
-      now.nonuniform = previous.nonuniform + 1;
-      return;
-    }
+    now.c = previous.c + 1.0 / largest;
+    now.nonuniform = previous.nonuniform + 1;
+    return;
   }
+  std::copy_n(previous.q.begin(), packed, now.q.begin());
   const double inverse = 1.0 / base;
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
@@ -348,12 +455,6 @@ FaultFit fit_fault(double zi, double zj, double mii, double mij, double mjj, boo
   f.variance = {a, c};
   f.valid = true;
   return f;
-}
-
-double dot(const ParityArray& a, const ParityArray& b, int m) {
-  double s = 0.0;
-  for (int i = 0; i < m; ++i) s += a[static_cast<std::size_t>(i)] * b[static_cast<std::size_t>(i)];
-  return s;
 }
 
 }  // namespace
