@@ -420,7 +420,8 @@ struct HealthEngine::State {
   void decide_sequentially(std::int64_t time_ns) {
     const SequentialDecision& d =
         sequential.update(epoch.candidates, core.whitened_residuals(), noise_scale,
-                          std::span<const double>(alignment.data(), static_cast<std::size_t>(n)));
+                          std::span<const double>(alignment.data(), static_cast<std::size_t>(n)),
+                          std::span<const double>(values.data(), static_cast<std::size_t>(n)));
     detector_times[static_cast<std::size_t>(detector_head)] = time_ns;
     epoch.onset_ns = d.window_epochs > 0 ? detector_time(d.window_epochs - 1) : 0;
     detector_head = (detector_head + 1) % kDetectorTimes;

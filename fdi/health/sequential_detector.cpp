@@ -65,6 +65,7 @@ SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseMode
         chi_square_threshold(settings.false_detection_per_epoch / kWindowCount, dof);
     consistent_threshold_[static_cast<std::size_t>(dof)] = chi_square_threshold(settings.consistency_probability, dof);
   }
+  range_gate_threshold_ = chi_square_threshold(settings.consistency_probability, 3);
   spread_threshold_[0] = std::numeric_limits<double>::infinity();
   for (std::size_t dof = 1; dof < spread_threshold_.size(); ++dof)
     spread_threshold_[dof] = chi_square_threshold(settings.consistency_probability, static_cast<int>(dof));
@@ -261,7 +262,8 @@ bool weigh(int m, SensorSet available, const std::array<ParityArray, kMaxSensors
 // This epoch's S_t^-1 p_t (as z = V^T S_t^-1 p_t) and S_t^-1 added to the running sums. With
 // no alignment uncertainty S_t = sigma^2 I, and the sums are the plain residual sums / sigma^2.
 void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const double> residuals, double noise_scale,
-                                    std::span<const double> alignment_sigma_mps2, Accumulated& now,
+                                    std::span<const double> alignment_sigma_mps2,
+                                    std::span<const double> measurements_mps2, Accumulated& now,
                                     const Accumulated& previous) const {
   const int m = g.parity_dimension;
   const int packed = m * (m + 1) / 2;
@@ -277,6 +279,20 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
     variance[i] = base + extra;
     largest = std::max(largest, variance[i]);
     uniform = uniform && extra == 0.0;
+  }
+  now.range = previous.range;
+  now.information = previous.information;
+  now.measured = previous.measured;
+  if (measurements_mps2.size() >= static_cast<std::size_t>(n_)) {
+    // The estimate's information form, so a window's estimate is one 3x3 solve of differences.
+    for (int k : g.available) {
+      const auto i = static_cast<std::size_t>(k);
+      const double inverse_variance = uniform ? 1.0 / base : 1.0 / variance[i];
+      const double u = whitening_[i] * measurements_mps2[i] * inverse_variance;
+      for (std::size_t a = 0; a < 3; ++a) now.range[a] += u * weighted_axes_[i](static_cast<Eigen::Index>(a));
+      now.information[i] += inverse_variance;
+    }
+    ++now.measured;
   }
   PackedSymmetric s_inverse;
   ParityArray solved;
@@ -318,7 +334,8 @@ double SequentialDetector::exact_statistic(const ResidualGeometry& g, const Wind
 }
 
 const SequentialDecision& SequentialDetector::update(SensorSet available, std::span<const double> residuals,
-                                                     double noise_scale, std::span<const double> alignment_sigma_mps2) {
+                                                     double noise_scale, std::span<const double> alignment_sigma_mps2,
+                                                     std::span<const double> measurements_mps2) {
   if (available != current_) {
     current_ = available;
     restart();
@@ -335,7 +352,7 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
   const auto previous = static_cast<std::size_t>(head_);
   head_ = (head_ + 1) % kRingSize;
   Accumulated& now = cumulative_[static_cast<std::size_t>(head_)];
-  accumulate(g, residuals, noise_scale, alignment_sigma_mps2, now, cumulative_[previous]);
+  accumulate(g, residuals, noise_scale, alignment_sigma_mps2, measurements_mps2, now, cumulative_[previous]);
   ++run_length_;
   const int packed = m * (m + 1) / 2;
   if (run_length_ % kRebaseEpochs == 0) {
@@ -345,6 +362,10 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
       for (int i = 0; i < packed; ++i) e.q[static_cast<std::size_t>(i)] -= base.q[static_cast<std::size_t>(i)];
       e.c -= base.c;
       e.nonuniform -= base.nonuniform;
+      for (std::size_t a = 0; a < 3; ++a) e.range[a] -= base.range[a];
+      for (int k : available)
+        e.information[static_cast<std::size_t>(k)] -= base.information[static_cast<std::size_t>(k)];
+      e.measured -= base.measured;
     }
   }
 
@@ -459,6 +480,125 @@ FaultFit fit_fault(double zi, double zj, double mii, double mij, double mjj, boo
 
 }  // namespace
 
+namespace {
+
+// The specific force's estimate over the epochs between two ring entries (information form),
+// with its information matrix; false when they do not span 3-D.
+bool range_estimate(const std::array<double, 3>& range, const std::array<double, kMaxSensors>& information,
+                    SensorSet available, const std::array<Eigen::Vector3d, kMaxSensors>& axes, Eigen::Vector3d& mean,
+                    Symmetric3& covariance) {
+  Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    gram += information[i] * axes[i] * axes[i].transpose();
+  }
+  if (!invert_symmetric(gram, covariance)) return false;
+  mean = covariance.times(Eigen::Vector3d(range[0], range[1], range[2]));
+  return true;
+}
+
+std::array<double, 3> difference(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+
+std::array<double, kMaxSensors> difference(const std::array<double, kMaxSensors>& a,
+                                           const std::array<double, kMaxSensors>& b) {
+  std::array<double, kMaxSensors> d{};
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = a[i] - b[i];
+  return d;
+}
+
+Symmetric3 sum(const Symmetric3& a, const Symmetric3& b, double scale) {
+  return {scale * (a.xx + b.xx), scale * (a.xy + b.xy), scale * (a.xz + b.xz),
+          scale * (a.yy + b.yy), scale * (a.yz + b.yz), scale * (a.zz + b.zz)};
+}
+
+}  // namespace
+
+// The onset step seen in the range space: a fault that began with the window moves the
+// specific force's estimate from the epochs before the window (all healthy) to the window's by
+// a_F b, where b is the fault and a_k = G_window^-1 N_k h_k its sensors' shares; motion moves it
+// too. The epochs before are the prediction, good where the specific force holds still over
+// them: their two halves must agree (chi-square, 3 dof), and the covariance of the jump is
+// widened by how much they disagree (at least their noise), so motion that the halves show is
+// not taken for a step, and motion they cannot follow turns the evidence off (parity alone).
+SequentialDetector::RangeStep SequentialDetector::range_step(const ResidualGeometry& g, int window_epochs) const {
+  RangeStep step;
+  const auto before =
+      static_cast<int>(std::min<std::int64_t>(kRingSize - 1 - window_epochs, run_length_ - window_epochs));
+  const int half = before / 2;
+  if (half < kMinimumPredictionEpochs) return step;
+  const Accumulated& now = entry(0);
+  const Accumulated& onset = entry(window_epochs);
+  const Accumulated& middle = entry(window_epochs + half);
+  const Accumulated& first = entry(window_epochs + 2 * half);
+  if (now.measured - first.measured != window_epochs + 2 * half) return step;
+  Eigen::Vector3d after_mean, late_mean, early_mean;
+  Symmetric3 after_cov, late_cov, early_cov;
+  const auto after_information = difference(now.information, onset.information);
+  if (!range_estimate(difference(now.range, onset.range), after_information, g.available, weighted_axes_, after_mean,
+                      after_cov) ||
+      !range_estimate(difference(onset.range, middle.range), difference(onset.information, middle.information),
+                      g.available, weighted_axes_, late_mean, late_cov) ||
+      !range_estimate(difference(middle.range, first.range), difference(middle.information, first.information),
+                      g.available, weighted_axes_, early_mean, early_cov))
+    return step;
+  Symmetric3 halves_inverse;
+  if (!invert_symmetric(sum(late_cov, early_cov, 1.0).matrix(), halves_inverse)) return step;
+  const double disagreement = halves_inverse.quadratic(late_mean - early_mean);
+  if (!(disagreement < range_gate_threshold_)) return step;
+  // The prediction is the mean of both halves; its own covariance a quarter of their sum.
+  const Eigen::Vector3d predicted = 0.5 * (late_mean + early_mean);
+  const Symmetric3 prediction_cov = sum(late_cov, early_cov, 0.25);
+  const double widening = std::max(1.0, disagreement / 3.0);
+  if (!invert_symmetric(sum(after_cov, prediction_cov, widening).matrix(), step.inverse_covariance)) return step;
+  const Eigen::Vector3d jump = after_mean - predicted;
+  step.jump = {jump.x(), jump.y(), jump.z()};
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    step.effect[i] = after_cov.times(after_information[i] * weighted_axes_[i]);
+  }
+  step.valid = true;
+  return step;
+}
+
+// How far a fault of b_i on sensor i and b_j on j (whitened; j == i for a single) misses the
+// onset's range-space step: chi-square with 3 dof when it is the fault; 0 with no step to judge.
+double SequentialDetector::range_misfit(const RangeStep& step, int i, double b_i, int j, double b_j) const {
+  if (!step.valid) return 0.0;
+  const bool pair = i != j;
+  Eigen::Vector3d miss =
+      Eigen::Vector3d(step.jump[0], step.jump[1], step.jump[2]) - b_i * step.effect[static_cast<std::size_t>(i)];
+  if (pair) miss -= b_j * step.effect[static_cast<std::size_t>(j)];
+  return step.inverse_covariance.quadratic(miss);
+}
+
+// The GLR of a constant fault on i (and j, for a pair) over the epochs between two ring entries.
+double SequentialDetector::window_glr(const ResidualGeometry& g, const Accumulated& cur, const Accumulated& before,
+                                      int i, int j, bool pair) const {
+  const int m = g.parity_dimension;
+  const auto ui = static_cast<std::size_t>(i);
+  const auto uj = static_cast<std::size_t>(j);
+  const ParityArray& vi = g.parity_column[ui];
+  const ParityArray& vj = g.parity_column[uj];
+  double mii = 0.0, mij = 0.0, mjj = 0.0;
+  if (cur.nonuniform == before.nonuniform) {
+    const double c = cur.c - before.c;
+    mii = c * g.w_diag[ui];
+    mij = c * dot(vi, vj, m);
+    mjj = c * g.w_diag[uj];
+  } else {
+    const int packed = m * (m + 1) / 2;
+    PackedSymmetric q{};
+    for (int e = 0; e < packed; ++e)
+      q[static_cast<std::size_t>(e)] = cur.q[static_cast<std::size_t>(e)] - before.q[static_cast<std::size_t>(e)];
+    mii = packed_bilinear(q, m, vi, vi);
+    mij = packed_bilinear(q, m, vi, vj);
+    mjj = packed_bilinear(q, m, vj, vj);
+  }
+  return fit_fault(cur.z[ui] - before.z[ui], cur.z[uj] - before.z[uj], mii, mij, mjj, pair).glr;
+}
+
 // EPSA's group structure on the window. R(F) = D - GLR(F), the parity the group without F
 // still shows, is the evidence against "F is the faulty set". The best-scoring hypothesis is
 // isolated when it fits (R below its chi-square bound) and every competitor scores worse by
@@ -483,19 +623,26 @@ SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g,
     }
   }
   std::array<double, kMaxSensors> m_diag{};
+  // Per hypothesis, the parity it leaves unexplained (`_fit`, what its chi-square bound judges)
+  // and its score: that plus how badly its fault predicts the onset's range-space step.
   std::array<double, kMaxSensors> single{};
+  std::array<double, kMaxSensors> single_fit{};
+  const RangeStep step = range_step(g, w.epochs);
   int best_single = -1;
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     m_diag[i] = dot(g.parity_column[i], qv[i], m);
     const FaultFit fit = fit_fault(w.z[i], 0.0, m_diag[i], 0.0, 0.0, false);
-    single[i] = fit.valid ? w.d - fit.glr : std::numeric_limits<double>::infinity();
+    single_fit[i] = fit.valid ? w.d - fit.glr : std::numeric_limits<double>::infinity();
+    single[i] = single_fit[i] + (fit.valid ? range_misfit(step, k, fit.magnitude[0], k, 0.0) : 0.0);
     if (best_single < 0 || single[i] < single[static_cast<std::size_t>(best_single)]) best_single = k;
   }
   const bool pairs_possible = size >= 6;
   std::array<double, kMaxPairs> pair{};
+  std::array<double, kMaxPairs> pair_fit{};
   SensorSet best_pair_set;
   double best_pair = std::numeric_limits<double>::infinity();
+  double best_pair_fit = best_pair;
   if (pairs_possible) {
     for (int j : g.available) {
       const auto uj = static_cast<std::size_t>(j);
@@ -505,9 +652,11 @@ SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g,
         const auto p = static_cast<std::size_t>(pair_index(i, j));
         const FaultFit fit =
             fit_fault(w.z[ui], w.z[uj], m_diag[ui], dot(g.parity_column[ui], qv[uj], m), m_diag[uj], true);
-        pair[p] = fit.valid ? w.d - fit.glr : std::numeric_limits<double>::infinity();
+        pair_fit[p] = fit.valid ? w.d - fit.glr : std::numeric_limits<double>::infinity();
+        pair[p] = pair_fit[p] + (fit.valid ? range_misfit(step, i, fit.magnitude[0], j, fit.magnitude[1]) : 0.0);
         if (pair[p] < best_pair) {
           best_pair = pair[p];
+          best_pair_fit = pair_fit[p];
           best_pair_set = SensorSet{i, j};
         }
       }
@@ -518,7 +667,7 @@ SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g,
   const double best_pair_score = best_pair + settings_.pair_penalty;
   const bool choose_single = !pairs_possible || best_single_score <= best_pair_score;
   const SensorSet chosen = choose_single ? SensorSet{best_single} : best_pair_set;
-  const double chosen_r = choose_single ? best_single_score : best_pair;
+  const double chosen_r = choose_single ? single_fit[static_cast<std::size_t>(best_single)] : best_pair_fit;
   const double chosen_score = choose_single ? best_single_score : best_pair_score;
   d.suspects = chosen;
 
@@ -527,8 +676,9 @@ SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g,
   const double single_bound = consistent_threshold_[static_cast<std::size_t>(size - 4)];
   double runner_up = std::numeric_limits<double>::infinity();
   for (int k : g.available) {
-    const double r = single[static_cast<std::size_t>(k)];
-    if (!(choose_single && k == best_single) && r < single_bound) runner_up = std::min(runner_up, r);
+    const auto i = static_cast<std::size_t>(k);
+    if (!(choose_single && k == best_single) && single_fit[i] < single_bound)
+      runner_up = std::min(runner_up, single[i]);
   }
   if (pairs_possible) {
     const double pair_bound = consistent_threshold_[static_cast<std::size_t>(size - 5)];
@@ -537,8 +687,8 @@ SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g,
         if (i >= j) break;
         const SensorSet candidate{i, j};
         if (candidate == chosen || (choose_single && chosen.is_subset_of(candidate))) continue;
-        const double r = pair[static_cast<std::size_t>(pair_index(i, j))];
-        if (r < pair_bound) runner_up = std::min(runner_up, r + settings_.pair_penalty);
+        const auto p = static_cast<std::size_t>(pair_index(i, j));
+        if (pair_fit[p] < pair_bound) runner_up = std::min(runner_up, pair[p] + settings_.pair_penalty);
       }
     }
   }
@@ -581,28 +731,8 @@ bool SequentialDetector::persists(const ResidualGeometry& g, const Window& w, Se
   const auto uj = static_cast<std::size_t>(bj);
   const ParityArray& vi = g.parity_column[ui];
   const ParityArray& vj = g.parity_column[uj];
-  const double wij = dot(vi, vj, m);
-  const int packed = m * (m + 1) / 2;
   double per_epoch = 0.0;
-  for (int t = 0; t < w.epochs; ++t) {
-    const Accumulated& cur = entry(t);
-    const Accumulated& before = entry(t + 1);
-    double mii = 0.0, mij = 0.0, mjj = 0.0;
-    if (cur.nonuniform == before.nonuniform) {
-      const double c = cur.c - before.c;
-      mii = c * g.w_diag[ui];
-      mij = c * wij;
-      mjj = c * g.w_diag[uj];
-    } else {
-      PackedSymmetric q{};
-      for (int e = 0; e < packed; ++e)
-        q[static_cast<std::size_t>(e)] = cur.q[static_cast<std::size_t>(e)] - before.q[static_cast<std::size_t>(e)];
-      mii = packed_bilinear(q, m, vi, vi);
-      mij = packed_bilinear(q, m, vi, vj);
-      mjj = packed_bilinear(q, m, vj, vj);
-    }
-    per_epoch += fit_fault(cur.z[ui] - before.z[ui], cur.z[uj] - before.z[uj], mii, mij, mjj, pair).glr;
-  }
+  for (int t = 0; t < w.epochs; ++t) per_epoch += window_glr(g, entry(t), entry(t + 1), bi, bj, pair);
   const double whole = fit_fault(w.z[ui], w.z[uj], packed_bilinear(w.q, m, vi, vi), packed_bilinear(w.q, m, vi, vj),
                                  packed_bilinear(w.q, m, vj, vj), pair)
                            .glr;

@@ -27,6 +27,7 @@
 #include "fdi/health/packed_symmetric.hpp"
 #include "fdi/noise_model.hpp"
 #include "fdi/sensor_set.hpp"
+#include "fdi/symmetric3.hpp"
 
 namespace rimu::fdi {
 
@@ -71,6 +72,17 @@ class SequentialDetector {
   // Shorter windows detect (and make suspects) but never isolate: a fault persists, an
   // artefact of one or two epochs does not.
   static constexpr int kMinimumIsolationWindow = 3;
+  // The onset step in the range space for one window: the jump of the specific force's
+  // estimate from the epochs before the window to the window's, its inverse covariance, and
+  // each sensor's share of a fault's effect on it (a_k: the jump a unit fault on k makes).
+  struct RangeStep {
+    bool valid = false;
+    std::array<double, 3> jump{};
+    Symmetric3 inverse_covariance;
+    std::array<Eigen::Vector3d, kMaxSensors> effect{};
+  };
+  // The epochs before a window that predict its specific force: at least this many in each half.
+  static constexpr int kMinimumPredictionEpochs = 4;
   // Throws ConfigurationError for probabilities outside (0, 1) or negative margins.
   SequentialDetector(const Geometry& geometry, const NoiseModel& noise, const SequentialSettings& settings);
 
@@ -78,9 +90,11 @@ class SequentialDetector {
   // Residuals are whitened (ExtendedParitySpace::whitened_residuals), defined on `available`.
   // noise_scale multiplies sigma^2 (1 unless the noise is estimated online).
   // alignment_sigma_mps2: per sensor, the alignment's 1-sigma uncertainty this epoch, added in
-  // quadrature to the sensor's own (empty: none).
+  // quadrature to the sensor's own (empty: none). measurements_mps2: the sensors' values this
+  // epoch, for the onset step's range-space evidence (empty: parity alone).
   const SequentialDecision& update(SensorSet available, std::span<const double> whitened_residuals,
-                                   double noise_scale = 1.0, std::span<const double> alignment_sigma_mps2 = {});
+                                   double noise_scale = 1.0, std::span<const double> alignment_sigma_mps2 = {},
+                                   std::span<const double> measurements_mps2 = {});
   // What the last update() decided (all zero before the first).
   const SequentialDecision& last_decision() const { return decision_; }
 
@@ -103,6 +117,12 @@ class SequentialDetector {
     PackedSymmetric q{};
     double c = 0.0;
     std::int64_t nonuniform = 0;
+    // The range space: sum of h_k u_k / var_k (u the whitened measurement, so the information
+    // form of the specific force's estimate), sum of 1 / var_k per sensor, and how many epochs
+    // brought measurements.
+    std::array<double, 3> range{};
+    std::array<double, kMaxSensors> information{};
+    std::int64_t measured = 0;
   };
   // One window's sums and statistic.
   struct Window {
@@ -116,8 +136,13 @@ class SequentialDetector {
 
   const ResidualGeometry& geometry_for(SensorSet available);
   void accumulate(const ResidualGeometry& g, std::span<const double> residuals, double noise_scale,
-                  std::span<const double> alignment_sigma_mps2, Accumulated& now, const Accumulated& previous) const;
+                  std::span<const double> alignment_sigma_mps2, std::span<const double> measurements_mps2,
+                  Accumulated& now, const Accumulated& previous) const;
   double exact_statistic(const ResidualGeometry& g, const Window& w) const;
+  RangeStep range_step(const ResidualGeometry& g, int window_epochs) const;
+  double range_misfit(const RangeStep& step, int i, double b_i, int j, double b_j) const;
+  double window_glr(const ResidualGeometry& g, const Accumulated& cur, const Accumulated& before, int i, int j,
+                    bool pair) const;
   void decide(const ResidualGeometry& g, int detected, SequentialDecision& d);
   Verdict judge(const ResidualGeometry& g, const Window& w, SequentialDecision& d) const;
   bool persists(const ResidualGeometry& g, const Window& w, SensorSet chosen) const;
@@ -133,6 +158,7 @@ class SequentialDetector {
   std::array<Eigen::Vector3d, kMaxSensors> weighted_axes_{};
   std::array<double, kMaxSensors + 1> detect_threshold_{};      // by dof
   std::array<double, kMaxSensors + 1> consistent_threshold_{};  // by dof
+  double range_gate_threshold_ = 0.0;                           // the prediction's halves agree (3 dof)
 
   std::array<Accumulated, kRingSize> cumulative_{};
   std::array<Window, kWindowCount> detected_{};  // scratch: this epoch's detecting windows

@@ -36,13 +36,14 @@ class SequentialRig {
   const SequentialDecision& step(double noise_scale = 1.0) {
     ++epoch_;
     const double t_s = 0.01 * static_cast<double>(epoch_);
-    const Eigen::Vector3d specific_force(0.5 * std::sin(1.3 * t_s), 0.2 * std::cos(0.7 * t_s), 9.81);
+    const Eigen::Vector3d specific_force(motion * 0.5 * std::sin(1.3 * t_s), motion * 0.2 * std::cos(0.7 * t_s), 9.81);
     for (int k = 0; k < geometry_.sensor_count(); ++k) {
       const auto i = static_cast<std::size_t>(k);
       values_[i] = geometry_.axis(k).dot(specific_force) + kSigma * normal_(rng_) + fault_mps2[i];
     }
     core_.evaluate(EpochInput{values_, available_}, result_);
-    return detector_.update(available_, core_.whitened_residuals(), noise_scale);
+    if (!with_measurements) return detector_.update(available_, core_.whitened_residuals(), noise_scale);
+    return detector_.update(available_, core_.whitened_residuals(), noise_scale, {}, values_);
   }
 
   // Epochs until `isolate` is non-empty (its decision left in `last`), or -1 within `limit`.
@@ -59,6 +60,8 @@ class SequentialRig {
 
   std::array<double, kMaxSensors> fault_mps2{};
   SequentialDecision last;
+  double motion = 1.0;             // scales the vehicle's manoeuvre (0: at rest)
+  bool with_measurements = false;  // hand the detector the values too (the onset step's range space)
 
  private:
   Geometry geometry_;
@@ -161,6 +164,70 @@ TEST(SequentialDetector, ADoubleFaultIsIsolatedAsThePair) {
       EXPECT_NEAR(rig.last.fault_estimate_mps2[static_cast<std::size_t>(p[1])], sign * 20.0 * kSigma, 5.0 * kSigma);
     }
   }
+}
+
+// Issue 15: on the cone, parity alone tells the neighbours 1-2 from their twin 3-7 only slowly
+// (6.7 % of the pair's parity is left unexplained by the twin); at rest the epochs before the
+// onset predict the specific force, and the jump of its estimate at the onset tells them apart.
+int pair_isolations_within(int epochs, bool with_measurements, double motion, int& wrong) {
+  int right = 0;
+  for (std::uint64_t seed = 100; seed < 120; ++seed) {
+    SequentialRig rig({}, seed);
+    rig.motion = motion;
+    rig.with_measurements = with_measurements;
+    for (int e = 0; e < 100; ++e) rig.step();
+    rig.fault_mps2[0] = 3.0 * kSigma;
+    rig.fault_mps2[1] = 3.0 * kSigma;
+    if (rig.epochs_to_isolation(epochs) < 0) continue;
+    if (rig.last.isolate == SensorSet{0, 1}) {
+      ++right;
+    } else {
+      ++wrong;
+    }
+  }
+  return right;
+}
+
+TEST(SequentialDetector, AtRestTheOnsetStepTellsAPairFromItsParityTwin) {
+  int wrong_with = 0, wrong_without = 0;
+  const int with = pair_isolations_within(20, true, 0.0, wrong_with);
+  const int without = pair_isolations_within(20, false, 0.0, wrong_without);
+  EXPECT_GE(with, 19);
+  EXPECT_EQ(wrong_with, 0);
+  EXPECT_LE(without, 12) << "parity alone was expected to need longer on these seeds";
+}
+
+TEST(SequentialDetector, AManoeuvreTheEpochsBeforeCannotPredictIsNotTakenForAStep) {
+  // Strong motion (2 m/s^2 swings): the prediction's halves disagree, so no range evidence
+  // biases the choice; the pair is still isolated, by parity, and never a wrong set.
+  int wrong = 0;
+  const int right = pair_isolations_within(64, true, 4.0, wrong);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GE(right, 15);
+}
+
+TEST(SequentialDetector, ARampIsStillIsolatedToItsSensorWithTheRangeEvidence) {
+  // No step at an onset: the fault grows 0.1 sigma per epoch from zero.
+  for (std::uint64_t seed : {41U, 42U, 43U}) {
+    SequentialRig rig({}, seed);
+    rig.motion = 0.0;
+    rig.with_measurements = true;
+    for (int e = 0; e < 100; ++e) ASSERT_TRUE(rig.step().isolate.empty());
+    int epochs = -1;
+    for (int e = 1; e <= 200 && epochs < 0; ++e) {
+      rig.fault_mps2[4] = 0.1 * kSigma * e;
+      if (!rig.step().isolate.empty()) epochs = e;
+    }
+    ASSERT_GT(epochs, 0) << "seed " << seed;
+    EXPECT_EQ(rig.detector().last_decision().isolate, SensorSet{4}) << "seed " << seed;
+  }
+}
+
+TEST(SequentialDetector, HealthyDataAtRestWithTheRangeEvidenceIsNeverIsolated) {
+  SequentialRig rig({}, 7);
+  rig.motion = 0.0;
+  rig.with_measurements = true;
+  for (int e = 0; e < 50000; ++e) ASSERT_TRUE(rig.step().isolate.empty()) << "epoch " << e;
 }
 
 TEST(SequentialDetector, TheDecisionMarginHoldsIsolationBackWhileACompetitorStillFits) {
