@@ -533,6 +533,9 @@ SequentialDetector::RangeStep SequentialDetector::range_step(const ResidualGeome
   const Accumulated& middle = entry(window_epochs + half);
   const Accumulated& first = entry(window_epochs + 2 * half);
   if (now.measured - first.measured != window_epochs + 2 * half) return step;
+  // An epoch weighed by an alignment uncertainty is one the aligner saw the signal move in:
+  // a constant prediction is not trusted over it (real flights, rimu-mc's timing error).
+  if (now.nonuniform != first.nonuniform) return step;
   Eigen::Vector3d after_mean, late_mean, early_mean;
   Symmetric3 after_cov, late_cov, early_cov;
   const auto after_information = difference(now.information, onset.information);
