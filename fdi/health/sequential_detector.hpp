@@ -14,6 +14,11 @@
 // and the fault persists: the window is at least 3 epochs long and its per-epoch magnitudes
 // agree with one constant (a chi-square test of their spread), so one or two large epochs
 // (a landing shock the alignment under-reports) cannot latch anything (docs/fdi.md).
+// Beside the parity, each hypothesis is charged how badly its fault explains the onset step
+// in the range space: the jump of the specific force's estimate from the epochs before the
+// window (its prediction, where they show it holding still and the alignment weighed none of
+// them) to the window's (range_step; docs/fdi.md section 3). It moves scores and margins only,
+// never detection or the fit bounds.
 // Pure, no allocation after construction; windows restart whenever the sensor set changes,
 // because an average over epochs with different sensors would let motion into the parity.
 
