@@ -15,6 +15,13 @@ target_compile_definitions(alignment_test PRIVATE RIMU_ALIGN_BINARY="$<TARGET_FI
 rimud_add_gtest(alignment_allocations_test SOURCES alignment_allocations_test.cpp ../allocation_counter.cpp
   LIBS rimu_alignment rimu_alignment_sim NO_PCH)
 
+# The two measurements on the real flights run in the release flavour only (like the real-flight
+# scenarios, tests/scenarios): under ASan + UBSan they replay minutes of flight (96 s and 23 s
+# of the sanitize ctest in CI) through the aligner code alignment_test covers there already.
+if(RIMUD_SANITIZE)
+  return()
+endif()
+
 # Linear against cubic interpolation on the real flights of shared/real-data/imu (CI has
 # shared/ beside the clone); prints docs/alignment.md's "Interpolants" table.
 set(RIMU_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/real-data" CACHE PATH
