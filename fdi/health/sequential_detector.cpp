@@ -13,12 +13,6 @@ namespace {
 
 constexpr int kGeometryCapacity = 8;
 
-constexpr std::array<double, SequentialDetector::kWindowCount> inverse_windows() {
-  std::array<double, SequentialDetector::kWindowCount> inverse{};
-  for (std::size_t w = 0; w < inverse.size(); ++w) inverse[w] = 1.0 / SequentialDetector::kWindowsEpochs[w];
-  return inverse;
-}
-constexpr auto kInverseWindows = inverse_windows();
 // Cumulative sums are re-based this often so that a bias accumulated for months still
 // differences to full precision.
 constexpr std::int64_t kRebaseEpochs = std::int64_t{1} << 20;
@@ -143,25 +137,26 @@ const SequentialDetector::ResidualGeometry& SequentialDetector::geometry_for(Sen
 
 namespace {
 
-// S_t = V R_t V^T of one epoch, from the sensors' parity columns and variances, with the
-// parity vector p_t = V r_t beside it.
-template <std::size_t M>
-using Fixed = std::array<std::array<double, M>, M>;
-
-template <std::size_t M>
-void parity_covariance(SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
-                       std::span<const double> residuals, const std::array<double, kMaxSensors>& variance, Fixed<M>& s,
-                       std::array<double, M>& p) {
+// S_t = V R_t V^T of one epoch (lower triangle of the first m rows), from the sensors' parity
+// columns and variances, with the parity vector p_t = V r_t added to p. One loop for both
+// paths: the fixed-size one passes m as a constant, so it unrolls.
+template <class Square, class Vector>
+void parity_covariance(std::size_t m, SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
+                       std::span<const double> residuals, const std::array<double, kMaxSensors>& variance, Square& s,
+                       Vector& p) {
   for (int k : available) {
     const auto i = static_cast<std::size_t>(k);
     const ParityArray& v = columns[i];
-    for (std::size_t a = 0; a < M; ++a) {
+    for (std::size_t a = 0; a < m; ++a) {
       p[a] += residuals[i] * v[a];
       const double va = variance[i] * v[a];
       for (std::size_t b = 0; b <= a; ++b) s[a][b] += va * v[b];
     }
   }
 }
+
+template <std::size_t M>
+using Fixed = std::array<std::array<double, M>, M>;
 
 // S^-1 (packed) and S^-1 p for a parity dimension known at compile time, so every loop unrolls:
 // the weighed path runs every epoch under motion and is most of its cost. By S = L D L^T
@@ -174,7 +169,7 @@ bool weigh_fixed(SensorSet available, const std::array<ParityArray, kMaxSensors>
                  PackedSymmetric& s_inverse, ParityArray& solved) {
   Fixed<M> s{};
   std::array<double, M> p{};
-  parity_covariance<M>(available, columns, residuals, variance, s, p);
+  parity_covariance(M, available, columns, residuals, variance, s, p);
   Fixed<M> l{};
   std::array<double, M> diagonal{};
   std::array<double, M> inverse_d{};
@@ -227,16 +222,7 @@ bool weigh_any(int m, SensorSet available, const std::array<ParityArray, kMaxSen
                PackedSymmetric& s_inverse, ParityArray& solved) {
   PackedCholesky::Dense s{};
   solved.fill(0.0);
-  for (int k : available) {
-    const auto i = static_cast<std::size_t>(k);
-    const auto& v = columns[i];
-    for (int a = 0; a < m; ++a) {
-      const auto ua = static_cast<std::size_t>(a);
-      solved[ua] += residuals[i] * v[ua];
-      const double va = variance[i] * v[ua];
-      for (int b = 0; b <= a; ++b) s[ua][static_cast<std::size_t>(b)] += va * v[static_cast<std::size_t>(b)];
-    }
-  }
+  parity_covariance(static_cast<std::size_t>(m), available, columns, residuals, variance, s, solved);
   PackedCholesky factor;
   if (!factor.factor(s, m)) return false;
   factor.solve(solved);
