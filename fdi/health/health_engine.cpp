@@ -720,11 +720,8 @@ bool HealthEngine::carry_over(const HealthStatus& previous) {
       const double information = 1.0 / (h.fault_sigma_mps2 * h.fault_sigma_mps2);
       s.fault_track[i] = {h.fault_estimate_mps2 * information, information, information};
     }
-    if (h.state == SensorState::suspect) {
-      h.state = SensorState::ok;
-      h.reason = HealthReason::none;
-      h.confidence = 1.0;
-    }
+    // A suspect stays suspect, with its reason and confidence, until the new engine's first
+    // epoch judges it: turning it `ok` at confidence 1 would claim evidence nobody has seen.
   }
   s.status.time_ns = previous.time_ns;
   s.status.epoch = previous.epoch;

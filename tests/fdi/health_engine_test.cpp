@@ -171,6 +171,28 @@ TEST(HealthEngine, CarryOverKeepsTheLatchedFaultInANewEngine) {
   EXPECT_EQ(five.status().epoch, 0U);
 }
 
+// A suspect is the last judgement made; the new engine keeps it until its own first epoch
+// judges the sensor again (it used to become `ok` at confidence 1, evidence nobody had).
+TEST(HealthEngine, CarryOverKeepsASuspectUntilTheNextEpochJudgesIt) {
+  Rig rig;
+  rig.run(100);
+  HealthStatus before = rig.engine().status();
+  SensorHealth& earlier = before.sensors[2];
+  earlier.state = SensorState::suspect;
+  earlier.reason = HealthReason::parity_single;
+  earlier.confidence = 0.4;
+
+  rig.engine() = HealthEngine(rig.geometry(), NoiseModel::uniform(7, kSigma), {});
+  ASSERT_TRUE(rig.engine().carry_over(before));
+  EXPECT_EQ(rig.sensor(2).state, SensorState::suspect);
+  EXPECT_EQ(rig.sensor(2).reason, HealthReason::parity_single);
+  EXPECT_DOUBLE_EQ(rig.sensor(2).confidence, 0.4);
+
+  rig.run(1);
+  EXPECT_EQ(rig.sensor(2).state, SensorState::ok) << "healthy data: the first epoch clears it";
+  EXPECT_GT(rig.sensor(2).confidence, 0.4);
+}
+
 TEST(HealthEngine, DoubleFaultThenReconfigurationDownToNoFdi) {
   Rig rig;
   rig.run(100);
