@@ -73,7 +73,15 @@ void Recorder::record_health(const nlohmann::json& health_object) {
   ++health_lines_;
 }
 
-void Recorder::flush() { writer_->sync(); }
+void Recorder::flush() {
+  writer_->sync();
+#ifdef RIMUD_TEST_RECORDER_WAITS_FOR_DISK
+  // Only in rimud-recorder-waits, a test build (tests/system/daemon/CMakeLists.txt): the
+  // caller, the io thread, waits for the writes and the fdatasync, as before issue 17, so that
+  // system_power_cut shows its latency bound catches a loop that waits on the disk.
+  writer_->drain();
+#endif
+}
 void Recorder::reopen() { writer_->reopen(); }
 void Recorder::drain() { writer_->drain(); }
 

@@ -431,10 +431,11 @@ class ConsoleReader:
 
 
 ARTIFACT_DISK_BYTES = 64 << 20
-# A slow SD card's worth: 25 requests a second, 2 MB/s. Every fdatasync (data, then ext4's
+# A slow SD card's worth: 8 requests a second, 2 MB/s. Every fdatasync (data, then ext4's
 # journal commit with its flushes) then takes a few hundred ms, as on a card doing its
-# garbage collection.
-SLOW_DISK_THROTTLE = ",throttling.iops-total=25,throttling.bps-total=2097152"
+# garbage collection. (At 25 requests a second a sync took 40-70 ms of an -icount guest's
+# time on a loaded host, whose guest time runs slower than the throttle's real time.)
+SLOW_DISK_THROTTLE = ",throttling.iops-total=8,throttling.bps-total=2097152"
 
 
 def unpack_artifacts(disk, out_dir, tally):
@@ -495,6 +496,8 @@ def main():
                     help="give the guest a hot-pluggable USB serial adapter (FTDI, /dev/ttyUSB0) on an xHCI controller")
     ap.add_argument("--slow-disk", type=int, metavar="MIB",
                     help="give the guest an ext4 disk of MIB MiB that QEMU throttles (a slow SD card)")
+    ap.add_argument("--smp", type=int, default=1, help="the guest's vCPUs")
+    ap.add_argument("--icount", metavar="SPEC", help="QEMU -icount SPEC (guest time from instructions executed)")
     ap.add_argument("--persistent-disk", type=int, metavar="MIB",
                     help="give the guest an ext4 disk of MIB MiB that survives a HOST power-cut")
     args = ap.parse_args()
@@ -538,9 +541,11 @@ def main():
     append = (f"console=ttyS0 loglevel=3 panic=-1 rdinit=/init "
               f"rimud.step_timeout={int(args.step_timeout)} rimud.corrupt_expected={1 if corrupt else 0}")
     # -append and the console (the first -serial: ttyS0) are set per boot, below.
-    command_head = [qemu, "-machine", "pc", "-accel", "tcg", "-m", args.memory, "-smp", "1",
+    command_head = [qemu, "-machine", "pc", "-accel", "tcg", "-m", args.memory, "-smp", str(args.smp),
                     "-nodefaults", "-no-user-config", "-nographic", "-no-reboot", "-rtc", "base=utc",
                     "-kernel", args.kernel, "-initrd", args.initrd]
+    if args.icount:
+        command_head += ["-icount", args.icount]
     command = ["-serial", f"pipe:{os.path.join(args.work_dir, 'ttyS1')}"]
     artifact_disk = os.path.join(args.work_dir, "artifacts.img")
     if args.artifacts:

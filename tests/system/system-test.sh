@@ -19,7 +19,7 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 name=""; work_dir=""; steps=""; cache_dir="${RIMUD_GUEST_CACHE:-}"
 timeout_s=240; step_timeout_s=120
-bins=(); files=(); modules=(); artifacts=(); usb_serial=(); persistent_disk=()
+bins=(); files=(); modules=(); artifacts=(); usb_serial=(); persistent_disk=(); cpu=()
 while (($#)); do
   case "$1" in
     --name) name="$2"; shift 2 ;;
@@ -33,6 +33,8 @@ while (($#)); do
     --usb-serial) usb_serial=(--usb-serial); shift ;;
     --persistent-disk) persistent_disk+=(--persistent-disk "$2"); shift 2 ;;
     --slow-disk) persistent_disk+=(--slow-disk "$2"); shift 2 ;;
+    --smp) cpu+=(--smp "$2"); shift 2 ;;
+    --icount) cpu+=(--icount "$2"); shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
     --step-timeout) step_timeout_s="$2"; shift 2 ;;
     *) echo "system-test: unknown argument '$1'" >&2; exit 2 ;;
@@ -59,4 +61,4 @@ echo "system-test: guest built in $(awk -v a="$started" -v b="$built" 'BEGIN { p
 exec /usr/bin/python3 "$here/run-guest.py" --name "$name" \
   --kernel "$work_dir/guest/kernel" --initrd "$work_dir/guest/initramfs.cpio.gz" \
   --work-dir "$work_dir/run" --steps "$steps" --timeout "$timeout_s" \
-  --step-timeout "$step_timeout_s" "${files[@]}" "${artifacts[@]}" "${usb_serial[@]}" "${persistent_disk[@]}"
+  --step-timeout "$step_timeout_s" "${files[@]}" "${artifacts[@]}" "${usb_serial[@]}" "${persistent_disk[@]}" "${cpu[@]}"

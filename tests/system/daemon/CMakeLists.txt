@@ -13,6 +13,14 @@ target_link_libraries(rimu-notify-listen PRIVATE rimud_warnings)
 add_executable(rimu-paced-can-send paced_can_sender.cpp)
 target_link_libraries(rimu-paced-can-send PRIVATE rimud_warnings)
 
+# The negative control of system_power_cut's 30-slow-disk: rimud whose io thread waits for
+# every flush's writes and fdatasync (RIMUD_TEST_RECORDER_WAITS_FOR_DISK in recorder.cpp), as
+# before issue 17. Its recorder.o comes first, so the library's is not linked. Test build only.
+add_executable(rimud-recorder-waits ${PROJECT_SOURCE_DIR}/daemon/app/main.cpp
+               ${PROJECT_SOURCE_DIR}/daemon/recorder/recorder.cpp)
+target_compile_definitions(rimud-recorder-waits PRIVATE RIMUD_TEST_RECORDER_WAITS_FOR_DISK)
+target_link_libraries(rimud-recorder-waits PRIVATE rimu_daemon_app rimud_warnings)
+
 add_executable(rimu-health-verdict health_verdict.cpp)
 target_link_libraries(rimu-health-verdict PRIVATE nlohmann_json::nlohmann_json rimud_warnings)
 target_include_directories(rimu-health-verdict PRIVATE ${PROJECT_SOURCE_DIR})
@@ -87,8 +95,10 @@ set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERI
 # system_power_cut (issue 17): rimud records onto an ext4 disk in the guest, the host cuts
 # the power (QEMU killed) and boots the guest again on the same disk: the recording replays
 # and misses at most the flush interval + 1 s. Both boots in one entry; in the second, 4,004
-# frames/s (rimu-paced-can-send) recorded onto tmpfs, a throttled disk (--slow-disk) and tmpfs
-# again: every frame received, no kernel drops, the same epoch latency.
+# frames/s (rimu-paced-can-send) to two rimuds at once, recording onto tmpfs and a throttled
+# disk (--slow-disk): every frame received, no kernel drops, the same epoch latency p99 (and
+# rimud-recorder-waits, the negative control, over the bound). --icount: the guest's clock
+# counts its instructions (250 MIPS), so a loaded host slows the run, not the guest's latencies.
 # Not in the sanitizer build: it plays at real time, and under ASan rimud needs 2 to 4 times
 # the guest's emulated CPU (the reason system_daemon keeps only three steps there).
 if(NOT RIMUD_SANITIZE)
@@ -100,12 +110,12 @@ add_test(NAME system_power_cut
           --steps ${CMAKE_CURRENT_SOURCE_DIR}/power-cut-steps
           --module virtio_pci --module virtio_blk --module ext4 --module crc32c_generic
           --artifacts ${CMAKE_CURRENT_BINARY_DIR}/system_power_cut/artifacts
-          --persistent-disk 64 --slow-disk 64 --timeout 300
+          --persistent-disk 64 --slow-disk 64 --timeout 540 --icount shift=2,sleep=on,align=off
           --bin $<TARGET_FILE:rimud> --bin $<TARGET_FILE:rimu-notify-listen>
           --bin $<TARGET_FILE:rimuctl> --bin $<TARGET_FILE:rimu-health-verdict>
-          --bin $<TARGET_FILE:rimu-paced-can-send>
+          --bin $<TARGET_FILE:rimu-paced-can-send> --bin $<TARGET_FILE:rimud-recorder-waits>
           --file ${data}/healthy_static_15s.log --file ${data}/healthy_static_572hz.log
-          --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
+          --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh --file ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-lib.sh
           --file ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml)
 # RUN_SERIAL: it plays a log at real time on the guest's one emulated CPU (as system_daemon).
 set_tests_properties(system_power_cut PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE COST 62)

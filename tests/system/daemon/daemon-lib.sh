@@ -29,14 +29,15 @@ write_rimud_config() {
 # `start_rimud CONFIG TAG`: a notify listener on ./notify.sock, then rimud with
 # NOTIFY_SOCKET pointing at it, as systemd starts a Type=notify service. Returns once
 # READY=1 came (RIMUD_PID, NOTIFY_PID set; notify-TAG.log, rimud-TAG.err), non-zero after
-# 60 s without it. Both are killed when the step ends.
+# 60 s without it. Both are killed when the step ends. RIMUD_BIN names another build of it
+# (30-slow-disk's negative control, rimud-recorder-waits).
 start_rimud() {
   rm -f "$NOTIFY_PATH" "notify-$2.log"
   : >"notify-$2.log"
   rimu-notify-listen "$NOTIFY_PATH" "notify-$2.log" &
   NOTIFY_PID=$!; track "$NOTIFY_PID"
   wait_for 10 test -S "$NOTIFY_PATH" || return 1
-  NOTIFY_SOCKET="$NOTIFY_PATH" rimud --config "$1" >"rimud-$2.out" 2>"rimud-$2.err" &
+  NOTIFY_SOCKET="$NOTIFY_PATH" "${RIMUD_BIN:-rimud}" --config "$1" >"rimud-$2.out" 2>"rimud-$2.err" &
   RIMUD_PID=$!; track "$RIMUD_PID"
   wait_for 60 grep -q '^READY=1$' "notify-$2.log"
 }

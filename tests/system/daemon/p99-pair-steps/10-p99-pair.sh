@@ -1,8 +1,8 @@
 #!/bin/sh
 # scripts/p99-pair.sh's guest step: the rounds listed in $SYSTEM_FILES/p99-pair-rounds (one
-# word a line: `null`, both rimuds on tmpfs; `slow-a` or `slow-b`, that one on the throttled
-# disk, the other on tmpfs), each one pair_round (p99-pair-lib.sh) with its figures and checks.
-# Alternating which rimud is the slow one cancels whatever favours the first started.
+# word a line, a kind of pair_kind_round in p99-pair-lib.sh: null, slow-a, slow-b, waits-a,
+# waits-b), each one pair_round with its figures and checks. Alternating which rimud is the
+# slow one cancels whatever favours the first started.
 . "$SYSTEM_STEP_LIB"
 . "$SYSTEM_FILES/daemon-lib.sh"
 . "$SYSTEM_FILES/p99-pair-lib.sh"
@@ -16,16 +16,6 @@ fi
 n=0
 for kind in $(cat "$SYSTEM_FILES/p99-pair-rounds"); do
   n=$((n + 1))
-  tag="r$n-$kind"
-  mkdir -p "/mnt/fast/$tag.a" "/mnt/fast/$tag.b" "/mnt/slow/$tag"
-  case "$kind" in
-    null) a="/mnt/fast/$tag.a" b="/mnt/fast/$tag.b" ;;
-    slow-a) a="/mnt/slow/$tag" b="/mnt/fast/$tag.b" ;;
-    slow-b) a="/mnt/fast/$tag.a" b="/mnt/slow/$tag" ;;
-    *) fail "$tag" "unknown round kind $kind (null, slow-a, slow-b)"; continue ;;
-  esac
-  pair_round "$tag" "$a" "$b" || continue
-  pair_figures "$tag"
-  pair_checks "$tag"
-  rm -rf "/mnt/fast/$tag.a" "/mnt/fast/$tag.b" "/mnt/slow/$tag"
+  pair_kind_round "$n" "$kind" || continue
+  case "$kind" in waits-*) ;; *) pair_checks "$PAIR_TAG" ;; esac
 done
