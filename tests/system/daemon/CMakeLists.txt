@@ -135,3 +135,8 @@ set_tests_properties(system_daemon_replay_agreement PROPERTIES LABELS system TIM
 add_test(NAME system_p99_pair_null
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-null-test.sh ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-null.py)
 set_tests_properties(system_p99_pair_null PROPERTIES LABELS unit)
+# 30-slow-disk's bounds are what p99-pair-null.py derives from the null rounds kept.
+add_test(NAME system_p99_pair_bound
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-bound-test.sh ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-null.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/power-cut-steps/30-slow-disk.sh ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-rounds)
+set_tests_properties(system_p99_pair_bound PROPERTIES LABELS unit)
