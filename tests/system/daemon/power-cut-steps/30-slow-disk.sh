@@ -7,7 +7,8 @@
 # disk. Rounds, in order:
 #   null     both onto tmpfs: their p99 ratio within the null distribution's bounds;
 #   slow-b   rimud b onto $SYSTEM_SLOW_DISK, an ext4 disk QEMU throttles to 8 requests/s and
-#            2 MB/s (run-guest.py --slow-disk: every fdatasync 50-600 ms; at least 20 ms is checked, tmpfs takes under 1 ms): b's p99 over a's
+#            2 MB/s (run-guest.py --slow-disk: the slowest fdatasync 160-320 ms of the guest's
+#            time; at least 20 ms is checked, tmpfs takes under 1 ms): b's p99 over a's
 #            within the bound (p99 unchanged);
 #   waits-a  the negative control: rimud-recorder-waits (its io thread waits for every
 #            flush's writes and fdatasync, as before issue 17) onto the slow disk: over the
