@@ -14,6 +14,12 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   return (a % b != 0 && (a < 0) != (b < 0)) ? q - 1 : q;
 }
 
+// Where latency_scale_ns censors the bin minima: a sixteenth of a frame spacing keeps the
+// queueing's growth of the density within about 10 % (1 kHz, flat 0.1-5 ms) and leaves 100 Hz
+// and 200 Hz uncensored; at least kMinBelowCap minima at or below the cap.
+constexpr double kCensorSpacings = 0.0625;
+constexpr std::size_t kMinBelowCap = 4;
+
 }  // namespace
 
 NodeClock::Bin NodeClock::open_bin(std::int64_t x_us, std::int64_t y_ns, std::int64_t bin_us) {
@@ -135,19 +141,39 @@ void NodeClock::close_open_bin(std::int64_t new_index) {
   }
 }
 
-double NodeClock::latency_scale_ns() const {
-  // A bin's lowest of n excesses flat on [0, R] averages R / (n + 1): so (n + 1) times the
-  // bins' lowest excess above the current fit estimates the scale. Bin minima, not all
-  // points, so that occasional long delays do not inflate it.
+double NodeClock::latency_scale_ns() {
+  // A bin's lowest of n excesses of density 1/s near zero exceeds e with probability about
+  // exp(-(n + 1) e / s), an exponential of mean s / (n + 1). Only the density near zero matters
+  // (the hull's points are the window's lowest), but a node's frames queue behind its own late
+  // ones, so within a frame spacing of the floor the density grows: at 1 kHz with flat
+  // 0.1-5 ms latencies it doubles by half a spacing, and the plain mean of the minima learnt
+  // about half the scale there (the clock's tau came out 1.7x short, docs/alignment.md). So
+  // the minima are censored at a cap of kCensorSpacings frame spacings (raised to the
+  // kMinBelowCap-th lowest minimum while fewer are below it: the first seconds), and the scale
+  // is the censored exponential's maximum likelihood: the sum of (n + 1) min(e, cap) over the
+  // number of minima at or below the cap. Bin minima, not all points, so that occasional long
+  // delays do not inflate it.
   constexpr std::size_t kMinBins = 4;
   if (!has_fit_ || count_ < kMinBins) return config_.prior_latency_scale_ns;
-  double sum = 0.0;
+  std::int64_t samples = 0;
   for (std::size_t i = 0; i < count_; ++i) {
     const Bin& b = bins_[(first_ + i) % bins_.size()];
-    const double excess = std::max(0.0, static_cast<double>(b.y_ns) - fitted_y_ns(b.x_us));
-    sum += static_cast<double>(b.count + 1) * excess;
+    samples += b.count;
+    excess_[i] = {std::max(0.0, static_cast<double>(b.y_ns) - fitted_y_ns(b.x_us)), static_cast<double>(b.count + 1)};
   }
-  return std::clamp(sum / static_cast<double>(count_), 1e3, 1e9);
+  const double spacing_ns =
+      1e3 * static_cast<double>(config_.bin_us) * static_cast<double>(count_) / static_cast<double>(samples);
+  const auto end = excess_.begin() + static_cast<std::ptrdiff_t>(count_);
+  const auto kth = excess_.begin() + static_cast<std::ptrdiff_t>(std::min(kMinBelowCap, count_) - 1);
+  std::nth_element(excess_.begin(), kth, end, [](const auto& a, const auto& b) { return a.first < b.first; });
+  const double cap_ns = std::max(kCensorSpacings * spacing_ns, kth->first);
+  double exposure = 0.0;
+  std::size_t below_cap = 0;
+  for (auto it = excess_.begin(); it != end; ++it) {
+    exposure += it->second * std::min(it->first, cap_ns);
+    if (it->first <= cap_ns) ++below_cap;
+  }
+  return std::clamp(exposure / static_cast<double>(below_cap), 1e3, 1e9);
 }
 
 void NodeClock::refit() {

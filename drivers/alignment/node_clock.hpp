@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 
 #include "drivers/alignment/lower_envelope_fit.hpp"
 
@@ -105,7 +106,7 @@ class NodeClock {
   void close_open_bin(std::int64_t new_index);
   bool warming_up() const;
   void refit();
-  double latency_scale_ns() const;
+  double latency_scale_ns();
 
   NodeClockConfig config_;
   double max_slope_ = 0.0;  // ns of y per us of x
@@ -132,6 +133,8 @@ class NodeClock {
 
   std::array<EnvelopePoint, kMaxClockBins + 1> points_{};
   std::array<EnvelopePoint, kMaxClockBins + 1> hull_{};
+  // latency_scale_ns's scratch: each closed bin's minimum above the fit and its weight n + 1
+  std::array<std::pair<double, double>, kMaxClockBins> excess_{};
 };
 
 }  // namespace rimu::drivers::alignment

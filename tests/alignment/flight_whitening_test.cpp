@@ -61,12 +61,13 @@ double percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
+// `scenario_name`: a file of tests/scenarios without its .toml ("flights/flight_mh03_100hz_10hz").
 Whitening measure(const std::string& scenario_name, std::uint64_t seed, double duration_s) {
   sim::ScenarioOverrides overrides;
   overrides.real_data_dir = RIMU_REAL_DATA_DIR;
   if (duration_s > 0.0) overrides.duration_s = duration_s;
   const sim::Scenario scenario =
-      sim::load_scenario(std::string(RIMU_SCENARIO_DIR) + "/flights/" + scenario_name + ".toml", overrides);
+      sim::load_scenario(std::string(RIMU_SCENARIO_DIR) + "/" + scenario_name + ".toml", overrides);
   sim::Simulation simulation(scenario, seed);
   const std::vector<sim::NodeParameters>& nodes = simulation.nodes();
   Eigen::Matrix<double, kNodes, 3> h;
@@ -275,7 +276,7 @@ TEST(FlightWhitening, AtOneKilohertzTheSigmaWhitensTheResidualsBelowItInterpolat
       "interp rms | z rms over 32 epochs | timing error / tau (us) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
-    const std::string name = std::string("flight_") + c.flight + "_" + std::to_string(c.rate_hz) + "hz_" +
+    const std::string name = std::string("flights/flight_") + c.flight + "_" + std::to_string(c.rate_hz) + "hz_" +
                              std::to_string(c.bandwidth_hz) + "hz";
     const Whitening m = measure(name, 1, 0.0);
     std::printf(
@@ -289,6 +290,10 @@ TEST(FlightWhitening, AtOneKilohertzTheSigmaWhitensTheResidualsBelowItInterpolat
     EXPECT_LT(m.replica_worst, 1e-9) << name;
     // The split: the three parts must add up to the error the detector meets.
     EXPECT_GT(m.interp_rms + m.timing_rms, 0.0) << name;
+    // The clock's reported tau is honest at every rate: at 1 kHz its frames queue behind each
+    // other, which NodeClock's censored scale allows for (node_clock.cpp, latency_scale_ns).
+    EXPECT_GE(m.timing_error_us / m.reported_tau_us, 0.8) << name;
+    EXPECT_LE(m.timing_error_us / m.reported_tau_us, 1.3) << name;
     if (c.rate_hz >= 1000) {
       // At 1 kHz the reported sigma whitens the residuals per epoch and over 32 epochs.
       EXPECT_GT(m.z_rms, 0.9) << name;
@@ -302,6 +307,18 @@ TEST(FlightWhitening, AtOneKilohertzTheSigmaWhitensTheResidualsBelowItInterpolat
       EXPECT_GT(m.interp_rms, 10.0 * m.timing_rms) << name;
     }
   }
+}
+
+// The same ratio on the synthetic scenario with the clocks at the datasheet's edges: 1 kHz,
+// drifts of +/-100 ppm, offsets just before the 24-bit wrap (tests/scenarios).
+TEST(FlightWhitening, TimingSigmaIsHonestWithTheClocksAtTheirEdges) {
+  const Whitening m = measure("clock_extremes_1khz", 601, 0.0);
+  std::printf("clock_extremes_1khz: %zu epochs, true timing error / reported tau %.1f / %.1f us\n", m.epochs,
+              m.timing_error_us, m.reported_tau_us);
+  EXPECT_GT(m.epochs, 10000U);
+  EXPECT_LT(m.replica_worst, 1e-9);
+  EXPECT_GE(m.timing_error_us / m.reported_tau_us, 0.8);
+  EXPECT_LE(m.timing_error_us / m.reported_tau_us, 1.3);
 }
 
 }  // namespace

@@ -43,6 +43,7 @@ struct PooledRun {
   ErrorTally first_second_after_settle;  // samples 2-3 s after the node's first
   ErrorTally after_settle;               // samples from 2 s on
   ErrorTally late;                       // samples from 10 s on
+  ErrorTally reported_tau;               // NodeClock::timing_sigma_ns of the samples from 2 s on
   double worst_drift_error_ppm = 0.0;    // at the end of each run
   std::uint64_t step_resets = 0;
 };
@@ -71,7 +72,10 @@ PooledRun run_nodes(double rate_hz, std::uint64_t first_seed, int seeds, double 
       // The newest sample is where the estimate is weakest (it is extrapolated), and it is
       // the one the aligner interpolates with.
       const double err = static_cast<double>(clocks[k].host_time_ns(a.node_time_us) - s.true_instant_ns);
-      if (age_s >= 2.0) run.after_settle.add(err);
+      if (age_s >= 2.0) {
+        run.after_settle.add(err);
+        run.reported_tau.add(clocks[k].timing_sigma_ns(a.node_time_us));
+      }
       if (age_s >= 2.0 && age_s < 3.0) run.first_second_after_settle.add(err);
       if (age_s >= 10.0) run.late.add(err);
       const double t_s = static_cast<double>(s.true_instant_ns - kHostStart_ns) * 1e-9;
@@ -91,7 +95,37 @@ void print(const char* what, const PooledRun& r) {
   std::printf("%s: rms 2-3 s %.1f us, rms after 2 s %.1f us (max %.1f), ", what,
               r.first_second_after_settle.rms() * 1e-3, r.after_settle.rms() * 1e-3, r.after_settle.max_abs * 1e-3);
   if (r.late.n > 0) std::printf("rms after 10 s %.1f us, ", r.late.rms() * 1e-3);
-  std::printf("worst drift error %.2f ppm\n", r.worst_drift_error_ppm);
+  std::printf("worst drift error %.2f ppm, true error / reported tau %.2f\n", r.worst_drift_error_ppm,
+              r.after_settle.rms() / r.reported_tau.rms());
+}
+
+// The reported timing sigma is honest: the rms of the true error over that of tau, from 2 s on,
+// within 0.8-1.3 whatever the rate and the latency's shape. At 1 kHz with flat 0.1-5 ms
+// latencies a node's frames queue behind its own late ones, which the plain mean of the bin
+// minima mistook for a denser floor (tau 1.7x short on the real flights); log-uniform latencies
+// (most frames fast) are the shape a lightly loaded bus gives. Not here: a drift that wanders
+// fast (FollowsDriftOverTenMinutes prints its ratio) bends the window's straight line, which
+// the posterior does not know about (docs/alignment.md, "Why 2 s is enough").
+TEST(NodeClock, ReportedTimingSigmaMatchesItsTrueErrorAtEveryRate) {
+  test::LatencyModel log_uniform;
+  log_uniform.shape = test::LatencyShape::kLogUniform;
+  struct Case {
+    const char* what;
+    PooledRun run;
+  };
+  const Case cases[] = {
+      {"100 Hz flat", run_nodes(100.0, 51, 3, 20.0)},
+      {"200 Hz flat", run_nodes(200.0, 54, 3, 20.0)},
+      {"1 kHz flat", run_nodes(1000.0, 57, 3, 20.0)},
+      {"100 Hz log-uniform", run_nodes(100.0, 61, 3, 20.0, log_uniform)},
+      {"1 kHz log-uniform", run_nodes(1000.0, 64, 3, 20.0, log_uniform)},
+  };
+  for (const Case& c : cases) {
+    print(c.what, c.run);
+    const double ratio = c.run.after_settle.rms() / c.run.reported_tau.rms();
+    EXPECT_GE(ratio, 0.8) << c.what;
+    EXPECT_LE(ratio, 1.3) << c.what;
+  }
 }
 
 // Flat 0.1-5 ms latency (protocol.md's typical range, the least informative shape) with 1 %
