@@ -35,3 +35,8 @@ target_compile_definitions(alignment_interpolant_test PRIVATE RIMU_REAL_DATA_DIR
 rimud_add_gtest(alignment_flight_whitening_test SOURCES flight_whitening_test.cpp LIBS rimu_alignment rimu_sim)
 target_compile_definitions(alignment_flight_whitening_test PRIVATE RIMU_REAL_DATA_DIR="${RIMU_REAL_DATA_DIR}"
   RIMU_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/tests/scenarios")
+
+# How arrivals spread above their envelope on the real buses of shared/real-data/candump:
+# prints docs/alignment.md's "On a real bus" table.
+rimud_add_gtest(alignment_real_bus_test SOURCES real_bus_arrivals_test.cpp LIBS rimu_alignment rimu_candump)
+target_compile_definitions(alignment_real_bus_test PRIVATE RIMU_REAL_DATA_DIR="${RIMU_REAL_DATA_DIR}")
