@@ -39,7 +39,8 @@ def main():
     print("| case | before (ms) | after (ms) | after / before |\n|---|---|---|---|")
     for name, t_after in sorted(med[after].items()):
         rate, _, kind = name.partition(" ")
-        t_before = med[before].get(rate)
+        # The same case, or the rate alone for a before-binary without the interpolant argument.
+        t_before = med[before].get(name, med[before].get(rate))
         if t_before is None:
             continue
         label = f"{rate} Hz, {kind}" if kind else f"{rate} Hz"
