@@ -164,9 +164,14 @@ double NodeClock::latency_scale_ns() {
   const double spacing_ns =
       1e3 * static_cast<double>(config_.bin_us) * static_cast<double>(count_) / static_cast<double>(samples);
   const auto end = excess_.begin() + static_cast<std::ptrdiff_t>(count_);
-  const auto kth = excess_.begin() + static_cast<std::ptrdiff_t>(std::min(kMinBelowCap, count_) - 1);
-  std::nth_element(excess_.begin(), kth, end, [](const auto& a, const auto& b) { return a.first < b.first; });
-  const double cap_ns = std::max(kCensorSpacings * spacing_ns, kth->first);
+  double cap_ns = kCensorSpacings * spacing_ns;
+  const std::size_t wanted = std::min(kMinBelowCap, count_);
+  if (static_cast<std::size_t>(std::count_if(excess_.begin(), end, [&](const auto& e) { return e.first <= cap_ns; })) <
+      wanted) {
+    const auto kth = excess_.begin() + static_cast<std::ptrdiff_t>(wanted - 1);
+    std::nth_element(excess_.begin(), kth, end, [](const auto& a, const auto& b) { return a.first < b.first; });
+    cap_ns = kth->first;
+  }
   double exposure = 0.0;
   std::size_t below_cap = 0;
   for (auto it = excess_.begin(); it != end; ++it) {
