@@ -8,8 +8,9 @@
 // 1: the density is flat from the floor up to where the minima lie, as the plain mean assumes;
 // above 1: it grows away from the floor, as when a node's frames queue behind its own late
 // ones (1 kHz) or behind other identifiers' (a bus), and the plain mean learnt too small a
-// scale, so too small a tau. docs/alignment.md, "On a real bus", quotes the table. Asserted: the envelope model holds (almost no arrival lies below the fitted line
-// by more than a few reported sigmas).
+// scale, so too small a tau. docs/alignment.md, "On a real bus", quotes the table. Asserted:
+// the envelope model holds (almost no arrival lies below the fitted line by more than a few
+// reported sigmas).
 
 #include <gtest/gtest.h>
 
