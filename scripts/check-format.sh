@@ -16,14 +16,21 @@ if ((fix)); then
   clang-format -i "${files[@]}"
   exit 0
 fi
-bad=0
-for f in "${files[@]}"; do
-  if ! diff_text="$(clang-format "$f" | diff -u "$f" - )"; then
-    echo "check-format: $f is not formatted as .clang-format says (scripts/check-format.sh --fix):"
-    head -20 <<<"$diff_text"
-    bad=$((bad + 1))
-  fi
-done
+# One clang-format per file, as many at a time as there are cores (the CI's first phase, its
+# wall halved on two; docs/performance.md, "CI time"). Each batch reports into its own file,
+# so the reports do not interleave.
+reports=$(mktemp -d)
+trap 'rm -rf "$reports"' EXIT
+export reports
+printf '%s\0' "${files[@]}" | xargs -0 -n 32 -P "$(nproc)" bash -c '
+  for f; do
+    if ! diff_text="$(clang-format "$f" | diff -u "$f" - )"; then
+      echo "check-format: $f is not formatted as .clang-format says (scripts/check-format.sh --fix):"
+      head -20 <<<"$diff_text"
+    fi
+  done >"$(mktemp -p "$reports")"; exit 0' check-format
+cat "$reports"/* 2>/dev/null || true
+bad=$(cat "$reports"/* 2>/dev/null | grep -c '^check-format: .* is not formatted as' || true)
 if ((bad)); then
   echo "check-format: $bad of ${#files[@]} files need formatting"
   exit 1
