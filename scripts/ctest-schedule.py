@@ -157,6 +157,8 @@ def main():
     wall, starts = simulate(tests, needs, order, lambda n: durations.get(n, 0.0), args.jobs)
     busy = sum(durations.get(n, 0.0) for n in tests)
     print(f"ctest-schedule: {len(tests)} tests, {busy:.0f} s of test time; -j {args.jobs}: {wall:.0f} s wall")
+    # What a background job at the lowest priority can have (scripts/test.sh's fuzz build).
+    print(f"ctest-schedule: {args.jobs * wall - busy:.0f} slot-seconds idle")
     if missing:
         print(f"ctest-schedule: {len(missing)} without a duration (taken as 0 s): {' '.join(missing[:10])}"
               f"{' ...' if len(missing) > 10 else ''}")
