@@ -2,11 +2,13 @@
 # Sets up a fresh Debian 12 machine and runs every test: first the format check
 # (scripts/check-format.sh), then the scripts/build.sh flavours:
 #   release   g++: every test, the fuzz corpus replays (label fuzz-replay) among them;
-#   sanitize  g++, ASan + UBSan: every test again, the corpus replays included, but those
-#             that only compare text or package the tree (man, completion, python, package);
+#   sanitize  g++, ASan + UBSan: every test again, but those that only compare text or package
+#             the tree (man, completion, python, package), the real flights and the corpus
+#             replays (the fuzz flavour replays them under ASan + UBSan);
 #   fuzz      clang + libFuzzer, only the fuzz targets and what they link (a fraction of a
-#             full build): each target for RIMUD_FUZZ_SECONDS (20 s) over its corpus (label
-#             fuzz) and every committed input once (fuzz-replay).
+#             full build, made in the background beside the ctest phases, below): each target
+#             for RIMUD_FUZZ_SECONDS (20 s) over its corpus (label fuzz) and every committed
+#             input once (fuzz-replay).
 # Ends with the summary, often the only part of a CI log that comes back: each phase's wall
 # time (docs/performance.md, "CI time"), each ctest phase's slowest 3 tests, and last every
 # test of every ctest phase that did not pass, by name (scripts/ctest-summary.sh). Exits
@@ -65,12 +67,42 @@ run_ctest() {
 # The cheapest check first: a tree clang-format would change fails here in seconds.
 timed "format" bash scripts/check-format.sh || status=1
 
+# The fuzz tree builds in the background from the end of the release build on, at the lowest
+# CPU and I/O priority: it takes the core the release and sanitize ctests leave idle (their
+# RUN_SERIAL guests, their last tests), and next to anything else it gets ~1.5 % of a core
+# (nice 19 against 0), so the foreground phases keep their time and the guests their real
+# time (docs/performance.md, "CI time"). Its `fuzz build` phase is the wait for it.
+fuzz_log=$(mktemp)
+fuzz_pid=
+start_fuzz_build() {
+  (
+    start=$SECONDS rc=0
+    nice -n 19 ionice -c 3 bash scripts/build.sh fuzz || rc=$?
+    echo "rimud tests: the fuzz build took $((SECONDS - start)) s in the background"
+    exit $rc
+  ) >"$fuzz_log" 2>&1 &
+  fuzz_pid=$!
+}
+# Prints the background build's log and returns its status.
+wait_fuzz_build() {
+  local rc=0
+  wait "$fuzz_pid" || rc=$?
+  cat "$fuzz_log"
+  rm -f "$fuzz_log"
+  return $rc
+}
+
 for flavour in release sanitize fuzz; do
   dir=build
   [[ $flavour == sanitize ]] && dir=build-sanitize
   [[ $flavour == fuzz ]] && dir=build-fuzz
   # A tree that did not build has nothing to test.
-  timed "$flavour build" bash scripts/build.sh "$flavour" || { status=1; continue; }
+  if [[ $flavour == fuzz ]]; then
+    timed "$flavour build" wait_fuzz_build || { status=1; continue; }
+  else
+    timed "$flavour build" bash scripts/build.sh "$flavour" || { status=1; [[ -n $fuzz_pid ]] || start_fuzz_build; continue; }
+  fi
+  [[ -n $fuzz_pid ]] || start_fuzz_build
   if [[ $flavour == fuzz ]]; then
     # A crash or a broken invariant fails its entry and leaves the input in
     # build-fuzz/tests/fuzz/artifacts/.
