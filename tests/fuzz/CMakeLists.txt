@@ -8,9 +8,15 @@
 # once (label `fuzz-replay`). Build only `fuzz_targets` in that tree (CI does).
 # RIMUD_FUZZ=OFF (any compiler): each target is linked with replay_main.cpp instead and
 # CTest replays the committed corpus once (label `fuzz-replay`), so the seeds and every
-# regression input found so far run in the release and sanitizer builds too.
+# regression input found so far run in the release build too.
 option(RIMUD_FUZZ "Build the libFuzzer targets (needs clang) and run them under CTest" OFF)
 set(RIMUD_FUZZ_SECONDS 20 CACHE STRING "How long CTest runs each fuzz target, in seconds")
+# Not in the sanitizer flavour (RIMUD_SANITIZE): CI's fuzz flavour replays the same committed
+# inputs under ASan + UBSan (label fuzz-replay) beside its timed runs, so here they only cost
+# the sanitizer build ~39 unit-seconds (docs/performance.md, "CI time"). Release replays them.
+if(RIMUD_SANITIZE AND NOT RIMUD_FUZZ)
+  return()
+endif()
 
 if(RIMUD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
