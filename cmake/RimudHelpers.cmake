@@ -30,6 +30,11 @@ function(rimud_add_gtest name)
   if(NOT ARG_NO_PCH)
     target_precompile_headers(${name} REUSE_FROM rimud_test_pch)
   endif()
+  # Batches of 8 sources parse the test's includes and instantiate GoogleTest's and json's
+  # templates once per batch, not per file (docs/performance.md, "CI time").
+  if(RIMUD_TEST_UNITY_BUILD)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   set(labels unit)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
