@@ -23,6 +23,11 @@ constexpr double kFaultEstimateForgetting = 0.9;
 // and stops dominating below the lower share (hysteresis, so the reason does not flap).
 constexpr double kDynamicsEnterShare = 0.5;
 constexpr double kDynamicsLeaveShare = 0.2;
+// An isolation on a window the alignment's uncertainty dominated is confirmed over this much
+// time before it latches: there the alignment's errors are correlated over epochs, and on the
+// real flights such an artefact looked like a 2-3 sigma fault for up to half a second
+// (docs/fdi.md section 8); a sensor fault is still there after it.
+constexpr std::int64_t kDynamicConfirmationNs = 400'000'000;
 // Online noise scale: slow EWMA of healthy parity energy, bounded so a fault that hides in the
 // noise cannot talk the detector into ignoring it.
 constexpr double kNoiseScaleSmoothing = 1e-3;
@@ -289,6 +294,7 @@ struct HealthEngine::State {
     epoch.kind = FaultClass::none;
     epoch.detected = false;
     epoch.not_isolable = false;
+    epoch.transient = false;
     epoch.trust.fill(1.0);
     epoch.belief = 1.0;
     epoch.settling = 0;
@@ -431,14 +437,41 @@ struct HealthEngine::State {
     epoch.suspects = d.suspects;
     epoch.kind = d.kind;
     epoch.not_isolable = d.not_isolable;
+    epoch.transient = d.transient;
     epoch.estimates = d.fault_estimate_mps2;
     epoch.belief = d.confidence;
+    confirm_over_dynamics(d, time_ns);
     // A sensor that no parity relation among the candidates involves has evidence 0/0: FDI
     // cannot check it, so it earns no confidence (and NaN would pass std::clamp).
     for (int k : epoch.candidates) {
       const double evidence = d.evidence[static_cast<std::size_t>(k)];
       epoch.trust[static_cast<std::size_t>(k)] = std::isfinite(evidence) ? std::clamp(1.0 - evidence, 0.0, 1.0) : 0.0;
     }
+  }
+
+  // An isolation judged on epochs the alignment dominated waits until the detector has named the
+  // same sensors for kDynamicConfirmationNs, evidence never lapsing; meanwhile they are suspects
+  // on weak evidence (`dynamics`). A window free of such epochs latches at once.
+  void confirm_over_dynamics(const SequentialDecision& d, std::int64_t time_ns) {
+    if (!d.detected) {
+      pending = {};
+      return;
+    }
+    if (epoch.isolate.empty() || !d.dynamic_window) {
+      if (!epoch.isolate.empty()) pending = {};
+      return;
+    }
+    if (epoch.isolate != pending) {
+      pending = epoch.isolate;
+      pending_since_ns = time_ns;
+    }
+    if (time_ns - pending_since_ns >= kDynamicConfirmationNs) {
+      pending = {};
+      return;
+    }
+    epoch.suspects = epoch.isolate;
+    epoch.isolate = {};
+    epoch.transient = true;
   }
 
   // EPSA / Modified-EPSA: the core's verdict, isolated once named in k of the last n epochs.
@@ -520,7 +553,8 @@ struct HealthEngine::State {
       const bool weak = dominated_by_alignment(k);
       const HealthReason reason = weak ? HealthReason::dynamics : HealthReason::none;
       if (suspected.contains(k)) {
-        enter(h, SensorState::suspect, weak ? HealthReason::dynamics : suspected_as, time_ns);
+        // So is evidence the detector refused as not persistent (a manoeuvre's artefact).
+        enter(h, SensorState::suspect, weak || epoch.transient ? HealthReason::dynamics : suspected_as, time_ns);
         ++h.epochs_suspect;
       } else {
         enter(h, SensorState::ok, reason, time_ns);
@@ -626,6 +660,9 @@ struct HealthEngine::State {
   SensorSet persistence_set;
   SensorSet suspects;
 
+  SensorSet pending;  // isolated on a dynamic window, being confirmed since pending_since_ns
+  std::int64_t pending_since_ns = 0;
+
   // This epoch's scratch, handed from stage to stage (a member, so update() never allocates).
   struct Epoch {
     std::array<std::pair<SensorState, HealthReason>, kMaxSensors> before{};  // for `changed`
@@ -637,6 +674,7 @@ struct HealthEngine::State {
     FaultClass kind = FaultClass::none;
     bool detected = false;
     bool not_isolable = false;
+    bool transient = false;                       // the detector named a fault that did not persist
     std::array<double, kMaxSensors> estimates{};  // fault magnitude of each isolated sensor
     std::array<double, kMaxSensors> sigmas{};     // and its standard uncertainty (0: none)
     std::int64_t onset_ns = 0;                    // the isolating window's first epoch (0: none)

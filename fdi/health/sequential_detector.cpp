@@ -257,6 +257,7 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
   std::array<double, kMaxSensors> variance{};
   double largest = base;
   bool uniform = true;
+  bool moving = false;
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     const double a = i < alignment_sigma_mps2.size() ? alignment_sigma_mps2[i] * whitening_[i] : 0.0;
@@ -265,7 +266,9 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
     variance[i] = base + extra;
     largest = std::max(largest, variance[i]);
     uniform = uniform && extra == 0.0;
+    moving = moving || extra >= kDynamicShare * (base + extra);
   }
+  now.dynamic = previous.dynamic + (moving ? 1 : 0);
   now.range = previous.range;
   now.information = previous.information;
   now.measured = previous.measured;
@@ -348,6 +351,7 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
       for (int i = 0; i < packed; ++i) e.q[static_cast<std::size_t>(i)] -= base.q[static_cast<std::size_t>(i)];
       e.c -= base.c;
       e.nonuniform -= base.nonuniform;
+      e.dynamic -= base.dynamic;
       for (std::size_t a = 0; a < 3; ++a) e.range[a] -= base.range[a];
       for (int k : available)
         e.information[static_cast<std::size_t>(k)] -= base.information[static_cast<std::size_t>(k)];
@@ -384,6 +388,7 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
       candidate.q[static_cast<std::size_t>(i)] =
           now.q[static_cast<std::size_t>(i)] - base.q[static_cast<std::size_t>(i)];
     candidate.d = now.nonuniform == base.nonuniform ? energy * inverse_c : exact_statistic(g, candidate);
+    candidate.dynamic = now.dynamic != base.dynamic;
     if (candidate.d > detect) ++detected;
   }
   const double evidence_scale = 1.0 / detect;
@@ -419,10 +424,13 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
       d.not_isolable = verdict == Verdict::not_isolable;
     }
     if (verdict != Verdict::isolate) break;
-    if (w.epochs >= kMinimumIsolationWindow && persists(g, w, d.isolate)) {
+    if (long_enough(w, d) && persists(g, w, d.isolate)) {
       d.window_epochs = w.epochs;
+      d.dynamic_window = w.dynamic;
+      d.transient = false;
       break;
     }
+    d.transient = true;
     d.isolate = {};
     d.kind = FaultClass::none;
     d.confidence = 0.0;
@@ -707,6 +715,23 @@ SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g,
   return Verdict::isolate;
 }
 
+// A fault is isolated on the shortest windows only when every epoch of it carries strong
+// evidence: its magnitude over one epoch's sigma (sqrt(L) x the window's) at least
+// kStrongPerEpochMagnitude for each isolated sensor. Weaker evidence must span
+// kWeakEvidenceWindow epochs, longer than the artefacts of real flights last.
+bool SequentialDetector::long_enough(const Window& w, const SequentialDecision& d) {
+  if (w.epochs < kMinimumIsolationWindow) return false;
+  if (w.epochs >= kWeakEvidenceWindow) return true;
+  if (w.dynamic) return false;
+  const double per_epoch = std::sqrt(static_cast<double>(w.epochs));
+  for (int k : d.isolate) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!(std::abs(d.fault_estimate_mps2[i]) >= kStrongPerEpochMagnitude * d.fault_sigma_mps2[i] * per_epoch))
+      return false;
+  }
+  return true;
+}
+
 // A persistent fault has one magnitude over the window: the per-epoch GLRs of `chosen` (each
 // epoch's magnitude free) exceed the window's (one magnitude) by a chi-square with
 // |F| (L - 1) degrees of freedom when that holds. One or two large epochs inside an otherwise
@@ -726,7 +751,19 @@ bool SequentialDetector::persists(const ResidualGeometry& g, const Window& w, Se
                                  packed_bilinear(w.q, m, vj, vj), pair)
                            .glr;
   const int dof = chosen.size() * (w.epochs - 1);
-  return per_epoch - whole < spread_threshold_[static_cast<std::size_t>(dof)];
+  if (!(per_epoch - whole < spread_threshold_[static_cast<std::size_t>(dof)])) return false;
+  if (w.epochs < kMinimumSegmentedWindow) return true;
+  // The same over the window's segments: an error that swings slowly (a manoeuvre the
+  // alignment under-reports, correlated over epochs) agrees with each epoch's neighbours but
+  // not with the window's other segments, where a persistent fault's magnitude is the same.
+  double segmented = 0.0;
+  for (int s = 0; s < kPersistenceSegments; ++s) {
+    const int newer = s * w.epochs / kPersistenceSegments;
+    const int older = (s + 1) * w.epochs / kPersistenceSegments;
+    segmented += window_glr(g, entry(newer), entry(older), bi, bj, pair);
+  }
+  const int segment_dof = chosen.size() * (kPersistenceSegments - 1);
+  return segmented - whole < spread_threshold_[static_cast<std::size_t>(segment_dof)];
 }
 
 }  // namespace rimu::fdi

@@ -58,7 +58,14 @@ struct SequentialDecision {
   FaultClass kind = FaultClass::none;  // fault1 or fault2 when isolating
   SensorSet suspects;                  // best candidates while evidence builds
   bool not_isolable = false;           // detected, and the sensors in use cannot locate it
-  double confidence = 0.0;             // of `isolate`: 1 - exp(-(score_runner_up - score_best) / 2)
+  // A window named a fault but it did not persist (too short for its strength, or magnitudes
+  // that disagree over it): weak evidence, as a manoeuvre's artefact is, not a fault.
+  bool transient = false;
+  // The isolating window had epochs where the alignment's uncertainty was a noticeable share of
+  // some sensor's variance (kDynamicShare): its errors are correlated over epochs there, so the
+  // engine confirms the isolation over time before it latches.
+  bool dynamic_window = false;
+  double confidence = 0.0;  // of `isolate`: 1 - exp(-(score_runner_up - score_best) / 2)
   // Per sensor, the largest single-fault statistic over the windows relative to the detection
   // threshold (0 healthy, >= 1 strong evidence), and the fault estimate of `isolate`.
   std::array<double, kMaxSensors> evidence{};
@@ -77,6 +84,21 @@ class SequentialDetector {
   // Shorter windows detect (and make suspects) but never isolate: a fault persists, an
   // artefact of one or two epochs does not.
   static constexpr int kMinimumIsolationWindow = 3;
+  // And from this length on, the window's magnitude must agree between its segments too (an
+  // artefact correlated over epochs swings between them; a persistent fault does not).
+  static constexpr int kPersistenceSegments = 4;
+  static constexpr int kMinimumSegmentedWindow = 8;
+  // Evidence that is strong in every epoch (the window's magnitude at least this many of one
+  // epoch's sigmas: a 10 sigma step on the 7-cone is 7.6) may isolate on the shortest window;
+  // weaker evidence only on a window of at least kWeakEvidenceWindow epochs. On the real flights
+  // the artefacts that latched were 2-6 per-epoch sigmas for 3-12 epochs, as a 5 sigma step is
+  // for its first epochs: only its persistence beyond them tells the step (docs/fdi.md section 8).
+  static constexpr double kStrongPerEpochMagnitude = 6.0;
+  static constexpr int kWeakEvidenceWindow = 16;
+  // An epoch is dynamic when the alignment's uncertainty is at least this share of some sensor's
+  // variance (a >= sigma / 2): the aligner saw the vehicle move. A window with such an epoch
+  // isolates only on kWeakEvidenceWindow epochs or more, whatever its strength.
+  static constexpr double kDynamicShare = 0.2;
   // The onset step in the range space for one window: the jump of the specific force's
   // estimate from the epochs before the window to the window's, its inverse covariance, and
   // each sensor's share of a fault's effect on it (a_k: the jump a unit fault on k makes).
@@ -122,6 +144,7 @@ class SequentialDetector {
     PackedSymmetric q{};
     double c = 0.0;
     std::int64_t nonuniform = 0;
+    std::int64_t dynamic = 0;  // epochs with a sensor kDynamicShare or more alignment uncertainty
     // The range space: sum of h_k u_k / var_k (u the whitened measurement, so the information
     // form of the specific force's estimate), sum of 1 / var_k per sensor, and how many epochs
     // brought measurements.
@@ -135,6 +158,7 @@ class SequentialDetector {
     double d = 0.0;
     std::array<double, kMaxSensors> z{};
     PackedSymmetric q{};
+    bool dynamic = false;  // some epoch of it had kDynamicShare alignment uncertainty
   };
   // How one window's scores judged the candidates.
   enum class Verdict : std::uint8_t { inconclusive, not_isolable, isolate };
@@ -151,6 +175,7 @@ class SequentialDetector {
   void decide(const ResidualGeometry& g, int detected, SequentialDecision& d);
   Verdict judge(const ResidualGeometry& g, const Window& w, SequentialDecision& d) const;
   bool persists(const ResidualGeometry& g, const Window& w, SensorSet chosen) const;
+  static bool long_enough(const Window& w, const SequentialDecision& d);
   const Accumulated& entry(int epochs_ago) const {
     return cumulative_[static_cast<std::size_t>((head_ - epochs_ago + kRingSize) % kRingSize)];
   }

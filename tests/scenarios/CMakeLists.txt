@@ -46,3 +46,7 @@ add_test(NAME flight.stat.healthy_no_false_isolation
 set_tests_properties(flight.stat.healthy_no_false_isolation PROPERTIES
   LABELS "stat;flight;pending-detector" TIMEOUT 900
   ENVIRONMENT "BUILD=${CMAKE_BINARY_DIR};RIMU_REAL_DATA_DIR=${RIMU_REAL_DATA_DIR}")
+
+# What latches on a flight, isolation by isolation (scripts/flight-figures.sh --only latches).
+add_executable(rimu-flight-latches flight_latches.cpp)
+target_link_libraries(rimu-flight-latches PRIVATE rimu_daemon_pipeline rimu_sim rimud_warnings)
