@@ -429,7 +429,7 @@ struct HealthEngine::State {
                           std::span<const double>(alignment.data(), static_cast<std::size_t>(n)),
                           std::span<const double>(values.data(), static_cast<std::size_t>(n)));
     detector_times[static_cast<std::size_t>(detector_head)] = time_ns;
-    epoch.onset_ns = d.window_epochs > 0 ? detector_time(d.window_epochs - 1) : 0;
+    epoch.onset_ns = d.onset_epochs > 0 ? detector_time(d.onset_epochs - 1) : 0;
     detector_head = (detector_head + 1) % kDetectorTimes;
     epoch.sigmas = d.fault_sigma_mps2;
     epoch.isolate = d.isolate;

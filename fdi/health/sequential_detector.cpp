@@ -60,6 +60,8 @@ SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseMode
     consistent_threshold_[static_cast<std::size_t>(dof)] = chi_square_threshold(settings.consistency_probability, dof);
   }
   range_gate_threshold_ = chi_square_threshold(settings.consistency_probability, 3);
+  noise_threshold_ =
+      chi_square_threshold(settings.false_detection_per_epoch, (kRingSize - 1) / kPersistenceSegments - 1);
   spread_threshold_[0] = std::numeric_limits<double>::infinity();
   for (std::size_t dof = 1; dof < spread_threshold_.size(); ++dof)
     spread_threshold_[dof] = chi_square_threshold(settings.consistency_probability, static_cast<int>(dof));
@@ -292,7 +294,10 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
           previous.q[static_cast<std::size_t>(e)] + s_inverse[static_cast<std::size_t>(e)];
     for (int k : g.available) {
       const auto i = static_cast<std::size_t>(k);
-      now.z[i] = previous.z[i] + dot(g.parity_column[i], solved, m);
+      const double step = dot(g.parity_column[i], solved, m);
+      now.z[i] = previous.z[i] + step;
+      const double information = packed_bilinear(s_inverse, m, g.parity_column[i], g.parity_column[i]);
+      now.single[i] = previous.single[i] + (information > 0.0 ? step * step / information : 0.0);
     }
     now.c = previous.c + 1.0 / largest;
     now.nonuniform = previous.nonuniform + 1;
@@ -303,6 +308,7 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     now.z[i] = previous.z[i] + residuals[i] * inverse;
+    now.single[i] = previous.single[i] + residuals[i] * residuals[i] * inverse * g.inverse_w_diag[i];
   }
   for (int a = 0; a < m; ++a) now.q[static_cast<std::size_t>(packed_index(a, a))] += inverse;
   now.c = previous.c + inverse;
@@ -348,6 +354,7 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
     const Accumulated base = entry(kRingSize - 1);
     for (auto& e : cumulative_) {
       for (int k : available) e.z[static_cast<std::size_t>(k)] -= base.z[static_cast<std::size_t>(k)];
+      for (int k : available) e.single[static_cast<std::size_t>(k)] -= base.single[static_cast<std::size_t>(k)];
       for (int i = 0; i < packed; ++i) e.q[static_cast<std::size_t>(i)] -= base.q[static_cast<std::size_t>(i)];
       e.c -= base.c;
       e.nonuniform -= base.nonuniform;
@@ -426,6 +433,8 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
     if (verdict != Verdict::isolate) break;
     if (long_enough(w, d) && persists(g, w, d.isolate)) {
       d.window_epochs = w.epochs;
+      // The largest-D window is the maximum-likelihood onset, also when a longer one isolates.
+      d.onset_epochs = std::min(w.epochs, detected_[static_cast<std::size_t>(order[0])].epochs);
       d.dynamic_window = w.dynamic;
       d.transient = false;
       break;
@@ -438,6 +447,50 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
     d.fault_sigma_mps2.fill(0.0);
   }
   d.suspects = suspects;
+  if (d.isolate.empty()) isolate_noisy(g, d);
+}
+
+// A noise increase has no mean for the windows to find, but one sensor's per-epoch magnitudes
+// spread far more than the others', in every segment of the longest window: its excess
+// variance persists. Each segment's spread (the per-epoch GLRs of the sensor less the
+// segment's one-magnitude GLR, chi-square with its epochs - 1 when healthy) must pass the
+// detection level and be kNoiseDominance times every other sensor's; an artefact sits in one
+// segment, and a flight's under-reported alignment error inflates every sensor's alike.
+void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDecision& d) const {
+  constexpr int kSegmentEpochs = (kRingSize - 1) / kPersistenceSegments;
+  if (g.available.size() < 5 || run_length_ < kRingSize - 1) return;
+  std::array<double, kMaxSensors> weakest{};
+  weakest.fill(std::numeric_limits<double>::infinity());
+  std::array<double, kMaxSensors> others{};  // per sensor, the largest other spread over segments relative to it
+  for (int s = 0; s < kPersistenceSegments; ++s) {
+    const Accumulated& newer = entry(s * kSegmentEpochs);
+    const Accumulated& older = entry((s + 1) * kSegmentEpochs);
+    std::array<double, kMaxSensors> spread{};
+    for (int k : g.available) {
+      const auto i = static_cast<std::size_t>(k);
+      spread[i] = newer.single[i] - older.single[i] - window_glr(g, newer, older, k, k, false);
+    }
+    for (int k : g.available) {
+      const auto i = static_cast<std::size_t>(k);
+      weakest[i] = std::min(weakest[i], spread[i]);
+      for (int j : g.available)
+        if (j != k) others[i] = std::max(others[i], spread[static_cast<std::size_t>(j)] / spread[i]);
+    }
+  }
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!(weakest[i] > noise_threshold_) || !(others[i] * kNoiseDominance <= 1.0)) continue;
+    d.isolate = SensorSet{k};
+    d.kind = FaultClass::fault1;
+    d.window_epochs = kRingSize - 1;
+    d.onset_epochs = d.window_epochs;
+    // Under motion an oscillating artefact can dominate one sensor for a window: confirmed.
+    d.dynamic_window = entry(0).dynamic != entry(kRingSize - 1).dynamic;
+    d.transient = false;
+    d.confidence = 1.0;
+    d.suspects = d.isolate;
+    return;
+  }
 }
 
 namespace {

@@ -54,6 +54,7 @@ struct SequentialSettings {
 struct SequentialDecision {
   bool detected = false;               // some window's D is above its threshold
   int window_epochs = 0;               // the window that isolated (0: none)
+  int onset_epochs = 0;                // how many epochs ago the fault began, by the windows (0: none)
   SensorSet isolate;                   // what to latch now (empty: nothing conclusive)
   FaultClass kind = FaultClass::none;  // fault1 or fault2 when isolating
   SensorSet suspects;                  // best candidates while evidence builds
@@ -99,6 +100,9 @@ class SequentialDetector {
   // variance (a >= sigma / 2): the aligner saw the vehicle move. A window with such an epoch
   // isolates only on kWeakEvidenceWindow epochs or more, whatever its strength.
   static constexpr double kDynamicShare = 0.2;
+  // A noise increase: one sensor's spread at least this many times every other's, in every
+  // segment of the longest window (on the 7-cone a tenfold sigma makes it about 5 times).
+  static constexpr double kNoiseDominance = 3.0;
   // The onset step in the range space for one window: the jump of the specific force's
   // estimate from the epochs before the window to the window's, its inverse covariance, and
   // each sensor's share of a fault's effect on it (a_k: the jump a unit fault on k makes).
@@ -144,6 +148,8 @@ class SequentialDetector {
     PackedSymmetric q{};
     double c = 0.0;
     std::int64_t nonuniform = 0;
+    // Per sensor, the sum of its per-epoch single-fault GLRs (each epoch's magnitude free).
+    std::array<double, kMaxSensors> single{};
     std::int64_t dynamic = 0;  // epochs with a sensor kDynamicShare or more alignment uncertainty
     // The range space: sum of h_k u_k / var_k (u the whitened measurement, so the information
     // form of the specific force's estimate), sum of 1 / var_k per sensor, and how many epochs
@@ -176,6 +182,7 @@ class SequentialDetector {
   Verdict judge(const ResidualGeometry& g, const Window& w, SequentialDecision& d) const;
   bool persists(const ResidualGeometry& g, const Window& w, SensorSet chosen) const;
   static bool long_enough(const Window& w, const SequentialDecision& d);
+  void isolate_noisy(const ResidualGeometry& g, SequentialDecision& d) const;
   const Accumulated& entry(int epochs_ago) const {
     return cumulative_[static_cast<std::size_t>((head_ - epochs_ago + kRingSize) % kRingSize)];
   }
@@ -188,7 +195,9 @@ class SequentialDetector {
   std::array<Eigen::Vector3d, kMaxSensors> weighted_axes_{};
   std::array<double, kMaxSensors + 1> detect_threshold_{};      // by dof
   std::array<double, kMaxSensors + 1> consistent_threshold_{};  // by dof
-  double range_gate_threshold_ = 0.0;                           // the prediction's halves agree (3 dof)
+  double range_gate_threshold_ = 0.0;
+  double noise_threshold_ = 0.0;  // a segment's spread (chi-square, its epochs - 1 dof) at detection level // the
+                                  // prediction's halves agree (3 dof)
 
   std::array<Accumulated, kRingSize> cumulative_{};
   std::array<Window, kWindowCount> detected_{};  // scratch: this epoch's detecting windows
