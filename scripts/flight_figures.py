@@ -9,6 +9,9 @@ change) say which sensor was isolated (-> faulty) or suspected (-> suspect) and 
   faults    detection and latency of each fault scenario (8 sigma within 1 s, 5 within 2 s)
   hour      the one-hour 1 kHz / 80 Hz healthy flight: isolations and suspect episodes
   fd        the per-epoch FD/sigma^2 of a healthy flight against chi-square(4), a gnuplot PNG
+  latches   (not in the default set) every false isolation of the healthy flights, in process by
+            rimu-flight-latches (tests/scenarios/flight_latches.cpp: rimud's pipeline): which path,
+            when, how many epochs, the fault magnitude per epoch over the isolating window
   check     (CTest flight.stat.*) a few flight-minutes of each healthy flight; exit 1 on any
             false isolation
 
@@ -47,6 +50,7 @@ class Tools:
     def __init__(self, args):
         self.sim = os.path.join(args.build, "tools/sim/rimu-sim")
         self.rimud = os.path.join(args.build, "daemon/rimud")
+        self.latches = os.path.join(args.build, "tests/scenarios/rimu-flight-latches")
         self.scenarios = os.path.join(args.source, "tests/scenarios/flights")
         self.env = dict(os.environ, RIMU_REAL_DATA_DIR=args.real_data)
         self.work = tempfile.mkdtemp(prefix="rimu-flight-figures-")
@@ -239,6 +243,37 @@ def fd_figure(tools, png, source):
                           f"({os.path.relpath(png, os.path.join(source, 'docs'))})"]
 
 
+LATCH_RATES = [(100, 10), (100, 25), (200, 40), (1000, 80)]
+
+
+def latches_table(tools, hours, seeds_per_flight):
+    rows = ["| flight, nodes | seed | time (in the flight) | sensors | reason | window (epochs) |"
+            " per-epoch magnitude / its sigma over the window | spread chi2 / dof (epochs; 4 segments) |"
+            " largest alignment sigma / sigma | largest value rate (m/s^3) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    per_run_s = hours * 3600.0 / (len(FLIGHTS) * seeds_per_flight)
+    for rate, bw in LATCH_RATES:
+        for flight in FLIGHTS:
+            for seed in range(1, seeds_per_flight + 1):
+                name = f"flight_{flight}_{rate}hz_{bw}hz"
+                out = subprocess.run([tools.latches, os.path.join(tools.scenarios, name + ".toml"), str(seed),
+                                      str(per_run_s), str(rate)], check=True, capture_output=True, text=True,
+                                     env=tools.env).stdout
+                for line in out.splitlines():
+                    d = json.loads(line)
+                    loop = FLIGHT_LENGTH_S[flight] + 2.0
+                    m = d["epoch_magnitudes_sigma"]
+                    shown = " ".join(f"{x:.1f}" for x in m) if len(m) <= 8 else (
+                        f"{min(m):.1f} to {max(m):.1f}, mean {sum(m) / len(m):.1f}")
+                    rows.append(f"| {flight} {rate}/{bw} | {seed} | {d['t_s']:.2f} s ({d['t_s'] % loop:.2f} s) |"
+                                f" {', '.join(map(str, d['sensors']))} | {d['reason']} | {d['window_epochs']} | {shown} |"
+                                f" {d['epoch_spread_chi2']:.0f} / {d['epoch_spread_dof']};"
+                                f" {d['segment_spread_chi2']:.0f} / {d['segment_spread_dof']} |"
+                                f" {d['largest_alignment_sigma_over_sigma']:.1f} | {d['largest_rate_mps3']:.0f} |")
+    if len(rows) == 2:
+        rows.append("| none | | | | | | | | | |")
+    return rows
+
+
 def check(tools, minutes):
     failures = []
     for rate, bw in HEALTHY:
@@ -275,7 +310,7 @@ def main():
     p.add_argument("--real-data", required=True)
     p.add_argument("--hours", type=float, default=1.0, help="healthy flight-hours per rate/bandwidth")
     p.add_argument("--seeds", type=int, default=2, help="seeds per flight and rate/bandwidth")
-    p.add_argument("--only", choices=["healthy", "faults", "hour", "fd"], action="append")
+    p.add_argument("--only", choices=["healthy", "faults", "hour", "fd", "latches"], action="append")
     p.add_argument("--check-minutes", type=float, help="the CTest: exit 1 on a false isolation")
     p.add_argument("--doc", help="rewrite this file's flight-figures section (docs/fdi.md)")
     a = p.parse_args()
@@ -309,6 +344,10 @@ def run(a, tools):
         body += ["", "**Per-epoch FD/sigma^2 on a real flight** (the whole of MH_03, `rimud --epoch-csv`, rimud set"
                  " to observe without latching: OBSERVER in scripts/flight_figures.py):", ""]
         body += fd_figure(tools, png, a.source)
+    if "latches" in parts:
+        body += ["", "**What latched on the healthy flights** (rimu-flight-latches, in process; time since the"
+                 " run began and within the looped flight):", ""]
+        body += latches_table(tools, a.hours, a.seeds)
     print("\n".join(body))
     if a.doc:
         write_section(a.doc, body)

@@ -185,6 +185,45 @@ TEST(AlignmentUncertainty, AnArtefactOfOneOrTwoEpochsNeverLatches) {
   EXPECT_GT(detected, 100) << "the bursts are seen, only not taken for faults";
 }
 
+TEST(AlignmentUncertainty, AnArtefactLastingTensOfEpochsUnderMotionNeverLatches) {
+  // What latched healthy sensors on the real flights (docs/fdi.md section 8): under motion
+  // (the alignment reporting sigma on every sensor) an error it under-reports, 3 sigma on one
+  // sensor for a quarter of a second, consistent over its epochs like a bias. Every 2 s for a
+  // minute, on each sensor in turn: weak evidence (`dynamics`), never faulty.
+  AlignedRig rig(31);
+  rig.extra_alignment_sigma.fill(kSigma);
+  rig.run(100);
+  int suspect_dynamics = 0;
+  for (int burst = 0; burst < 30; ++burst) {
+    const int k = burst % kCone;
+    rig.unreported_error[static_cast<std::size_t>(k)] = (burst % 2 == 0 ? 3.0 : -3.0) * kSigma;
+    for (int e = 0; e < 25; ++e) {
+      rig.step();
+      suspect_dynamics += rig.sensor(k).state == SensorState::suspect && rig.sensor(k).reason == HealthReason::dynamics;
+    }
+    rig.unreported_error.fill(0.0);
+    rig.run(175);
+    ASSERT_EQ(faulty_count(rig.engine().status()), 0) << "burst " << burst;
+  }
+  EXPECT_GT(suspect_dynamics, 0) << "the artefacts are seen, as weak evidence";
+}
+
+TEST(AlignmentUncertainty, AFaultThatPersistsUnderMotionIsStillIsolatedWithinASecond) {
+  for (std::uint64_t seed : {32U, 33U, 34U}) {
+    AlignedRig rig(seed);
+    rig.extra_alignment_sigma.fill(kSigma);
+    rig.run(100);
+    rig.bias[2] = 8.0 * kSigma;
+    int epochs = 0;
+    while (rig.sensor(2).state != SensorState::faulty && epochs < 200) {
+      rig.step();
+      ++epochs;
+    }
+    EXPECT_LE(epochs, 100) << "seed " << seed;
+    EXPECT_EQ(faulty_count(rig.engine().status()), 1);
+  }
+}
+
 TEST(AlignmentUncertainty, ATenSigmaStepIsStillIsolatedWithinThreeEpochs) {
   for (std::uint64_t seed : {8U, 9U, 10U}) {
     AlignedRig rig(seed);
