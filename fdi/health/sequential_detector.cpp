@@ -60,6 +60,8 @@ SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseMode
     consistent_threshold_[static_cast<std::size_t>(dof)] = chi_square_threshold(settings.consistency_probability, dof);
   }
   range_gate_threshold_ = chi_square_threshold(settings.consistency_probability, 3);
+  noise_threshold_ =
+      chi_square_threshold(settings.false_detection_per_epoch, (kRingSize - 1) / kPersistenceSegments - 1);
   spread_threshold_[0] = std::numeric_limits<double>::infinity();
   for (std::size_t dof = 1; dof < spread_threshold_.size(); ++dof)
     spread_threshold_[dof] = chi_square_threshold(settings.consistency_probability, static_cast<int>(dof));
@@ -257,6 +259,7 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
   std::array<double, kMaxSensors> variance{};
   double largest = base;
   bool uniform = true;
+  bool moving = false;
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     const double a = i < alignment_sigma_mps2.size() ? alignment_sigma_mps2[i] * whitening_[i] : 0.0;
@@ -265,7 +268,9 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
     variance[i] = base + extra;
     largest = std::max(largest, variance[i]);
     uniform = uniform && extra == 0.0;
+    moving = moving || extra >= kDynamicShare * (base + extra);
   }
+  now.dynamic = previous.dynamic + (moving ? 1 : 0);
   now.range = previous.range;
   now.information = previous.information;
   now.measured = previous.measured;
@@ -289,7 +294,10 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
           previous.q[static_cast<std::size_t>(e)] + s_inverse[static_cast<std::size_t>(e)];
     for (int k : g.available) {
       const auto i = static_cast<std::size_t>(k);
-      now.z[i] = previous.z[i] + dot(g.parity_column[i], solved, m);
+      const double step = dot(g.parity_column[i], solved, m);
+      now.z[i] = previous.z[i] + step;
+      const double information = packed_bilinear(s_inverse, m, g.parity_column[i], g.parity_column[i]);
+      now.single[i] = previous.single[i] + (information > 0.0 ? step * step / information : 0.0);
     }
     now.c = previous.c + 1.0 / largest;
     now.nonuniform = previous.nonuniform + 1;
@@ -300,6 +308,7 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     now.z[i] = previous.z[i] + residuals[i] * inverse;
+    now.single[i] = previous.single[i] + residuals[i] * residuals[i] * inverse * g.inverse_w_diag[i];
   }
   for (int a = 0; a < m; ++a) now.q[static_cast<std::size_t>(packed_index(a, a))] += inverse;
   now.c = previous.c + inverse;
@@ -345,9 +354,11 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
     const Accumulated base = entry(kRingSize - 1);
     for (auto& e : cumulative_) {
       for (int k : available) e.z[static_cast<std::size_t>(k)] -= base.z[static_cast<std::size_t>(k)];
+      for (int k : available) e.single[static_cast<std::size_t>(k)] -= base.single[static_cast<std::size_t>(k)];
       for (int i = 0; i < packed; ++i) e.q[static_cast<std::size_t>(i)] -= base.q[static_cast<std::size_t>(i)];
       e.c -= base.c;
       e.nonuniform -= base.nonuniform;
+      e.dynamic -= base.dynamic;
       for (std::size_t a = 0; a < 3; ++a) e.range[a] -= base.range[a];
       for (int k : available)
         e.information[static_cast<std::size_t>(k)] -= base.information[static_cast<std::size_t>(k)];
@@ -384,6 +395,7 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
       candidate.q[static_cast<std::size_t>(i)] =
           now.q[static_cast<std::size_t>(i)] - base.q[static_cast<std::size_t>(i)];
     candidate.d = now.nonuniform == base.nonuniform ? energy * inverse_c : exact_statistic(g, candidate);
+    candidate.dynamic = now.dynamic != base.dynamic;
     if (candidate.d > detect) ++detected;
   }
   const double evidence_scale = 1.0 / detect;
@@ -419,10 +431,15 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
       d.not_isolable = verdict == Verdict::not_isolable;
     }
     if (verdict != Verdict::isolate) break;
-    if (w.epochs >= kMinimumIsolationWindow && persists(g, w, d.isolate)) {
+    if (long_enough(w, d) && persists(g, w, d.isolate)) {
       d.window_epochs = w.epochs;
+      // The largest-D window is the maximum-likelihood onset, also when a longer one isolates.
+      d.onset_epochs = std::min(w.epochs, detected_[static_cast<std::size_t>(order[0])].epochs);
+      d.dynamic_window = w.dynamic;
+      d.transient = false;
       break;
     }
+    d.transient = true;
     d.isolate = {};
     d.kind = FaultClass::none;
     d.confidence = 0.0;
@@ -430,6 +447,50 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
     d.fault_sigma_mps2.fill(0.0);
   }
   d.suspects = suspects;
+  if (d.isolate.empty()) isolate_noisy(g, d);
+}
+
+// A noise increase has no mean for the windows to find, but one sensor's per-epoch magnitudes
+// spread far more than the others', in every segment of the longest window: its excess
+// variance persists. Each segment's spread (the per-epoch GLRs of the sensor less the
+// segment's one-magnitude GLR, chi-square with its epochs - 1 when healthy) must pass the
+// detection level and be kNoiseDominance times every other sensor's; an artefact sits in one
+// segment, and a flight's under-reported alignment error inflates every sensor's alike.
+void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDecision& d) const {
+  constexpr int kSegmentEpochs = (kRingSize - 1) / kPersistenceSegments;
+  if (g.available.size() < 5 || run_length_ < kRingSize - 1) return;
+  std::array<double, kMaxSensors> weakest{};
+  weakest.fill(std::numeric_limits<double>::infinity());
+  std::array<double, kMaxSensors> others{};  // per sensor, the largest other spread over segments relative to it
+  for (int s = 0; s < kPersistenceSegments; ++s) {
+    const Accumulated& newer = entry(s * kSegmentEpochs);
+    const Accumulated& older = entry((s + 1) * kSegmentEpochs);
+    std::array<double, kMaxSensors> spread{};
+    for (int k : g.available) {
+      const auto i = static_cast<std::size_t>(k);
+      spread[i] = newer.single[i] - older.single[i] - window_glr(g, newer, older, k, k, false);
+    }
+    for (int k : g.available) {
+      const auto i = static_cast<std::size_t>(k);
+      weakest[i] = std::min(weakest[i], spread[i]);
+      for (int j : g.available)
+        if (j != k) others[i] = std::max(others[i], spread[static_cast<std::size_t>(j)] / spread[i]);
+    }
+  }
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!(weakest[i] > noise_threshold_) || !(others[i] * kNoiseDominance <= 1.0)) continue;
+    d.isolate = SensorSet{k};
+    d.kind = FaultClass::fault1;
+    d.window_epochs = kRingSize - 1;
+    d.onset_epochs = d.window_epochs;
+    // Under motion an oscillating artefact can dominate one sensor for a window: confirmed.
+    d.dynamic_window = entry(0).dynamic != entry(kRingSize - 1).dynamic;
+    d.transient = false;
+    d.confidence = 1.0;
+    d.suspects = d.isolate;
+    return;
+  }
 }
 
 namespace {
@@ -707,6 +768,23 @@ SequentialDetector::Verdict SequentialDetector::judge(const ResidualGeometry& g,
   return Verdict::isolate;
 }
 
+// A fault is isolated on the shortest windows only when every epoch of it carries strong
+// evidence: its magnitude over one epoch's sigma (sqrt(L) x the window's) at least
+// kStrongPerEpochMagnitude for each isolated sensor. Weaker evidence must span
+// kWeakEvidenceWindow epochs, longer than the artefacts of real flights last.
+bool SequentialDetector::long_enough(const Window& w, const SequentialDecision& d) {
+  if (w.epochs < kMinimumIsolationWindow) return false;
+  if (w.epochs >= kWeakEvidenceWindow) return true;
+  if (w.dynamic) return false;
+  const double per_epoch = std::sqrt(static_cast<double>(w.epochs));
+  for (int k : d.isolate) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!(std::abs(d.fault_estimate_mps2[i]) >= kStrongPerEpochMagnitude * d.fault_sigma_mps2[i] * per_epoch))
+      return false;
+  }
+  return true;
+}
+
 // A persistent fault has one magnitude over the window: the per-epoch GLRs of `chosen` (each
 // epoch's magnitude free) exceed the window's (one magnitude) by a chi-square with
 // |F| (L - 1) degrees of freedom when that holds. One or two large epochs inside an otherwise
@@ -726,7 +804,19 @@ bool SequentialDetector::persists(const ResidualGeometry& g, const Window& w, Se
                                  packed_bilinear(w.q, m, vj, vj), pair)
                            .glr;
   const int dof = chosen.size() * (w.epochs - 1);
-  return per_epoch - whole < spread_threshold_[static_cast<std::size_t>(dof)];
+  if (!(per_epoch - whole < spread_threshold_[static_cast<std::size_t>(dof)])) return false;
+  if (w.epochs < kMinimumSegmentedWindow) return true;
+  // The same over the window's segments: an error that swings slowly (a manoeuvre the
+  // alignment under-reports, correlated over epochs) agrees with each epoch's neighbours but
+  // not with the window's other segments, where a persistent fault's magnitude is the same.
+  double segmented = 0.0;
+  for (int s = 0; s < kPersistenceSegments; ++s) {
+    const int newer = s * w.epochs / kPersistenceSegments;
+    const int older = (s + 1) * w.epochs / kPersistenceSegments;
+    segmented += window_glr(g, entry(newer), entry(older), bi, bj, pair);
+  }
+  const int segment_dof = chosen.size() * (kPersistenceSegments - 1);
+  return segmented - whole < spread_threshold_[static_cast<std::size_t>(segment_dof)];
 }
 
 }  // namespace rimu::fdi
