@@ -439,7 +439,9 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
       d.transient = false;
       break;
     }
-    d.transient = true;
+    // Refused on epochs the alignment dominated: a manoeuvre's artefact, said as `dynamics`. At
+    // rest a refused window is only evidence still building, and the suspect names its hypothesis.
+    if (w.dynamic) d.transient = true;
     d.isolate = {};
     d.kind = FaultClass::none;
     d.confidence = 0.0;

@@ -59,8 +59,9 @@ struct SequentialDecision {
   FaultClass kind = FaultClass::none;  // fault1 or fault2 when isolating
   SensorSet suspects;                  // best candidates while evidence builds
   bool not_isolable = false;           // detected, and the sensors in use cannot locate it
-  // A window named a fault but it did not persist (too short for its strength, or magnitudes
-  // that disagree over it): weak evidence, as a manoeuvre's artefact is, not a fault.
+  // A window with epochs the alignment dominated named a fault but it did not persist (too short
+  // for its strength, or magnitudes that disagree over it): weak evidence, as a manoeuvre's
+  // artefact is, not a fault.
   bool transient = false;
   // The isolating window had epochs where the alignment's uncertainty was a noticeable share of
   // some sensor's variance (kDynamicShare): its errors are correlated over epochs there, so the

@@ -79,10 +79,13 @@ TEST(HealthReplaySemantics, TheLatchedFaultIsAConfidentFaultyIsolatedAfterItsOns
   }
 }
 
+// The sample manoeuvres, so a suspect may also be weak evidence being confirmed over motion
+// (`dynamics`, docs/fdi.md section 7); never a suspect without a reason.
 TEST(HealthReplaySemantics, ASuspectNamesItsHypothesis) {
   for (const json& h : sample_lines()) {
     for (const json& s : h["sensors"]) {
-      if (s["state"] == "suspect") EXPECT_TRUE(s["reason"] == "parity_single" || s["reason"] == "parity_double") << s;
+      if (s["state"] == "suspect")
+        EXPECT_TRUE(s["reason"] == "parity_single" || s["reason"] == "parity_double" || s["reason"] == "dynamics") << s;
       if (s["state"] == "ok") EXPECT_EQ(s["reason"], "none") << s;
     }
   }
