@@ -196,9 +196,9 @@ class SequentialDetector {
   std::array<Eigen::Vector3d, kMaxSensors> weighted_axes_{};
   std::array<double, kMaxSensors + 1> detect_threshold_{};      // by dof
   std::array<double, kMaxSensors + 1> consistent_threshold_{};  // by dof
-  double range_gate_threshold_ = 0.0;
-  double noise_threshold_ = 0.0;  // a segment's spread (chi-square, its epochs - 1 dof) at detection level // the
-                                  // prediction's halves agree (3 dof)
+  double range_gate_threshold_ = 0.0;                           // the prediction's halves agree (3 dof)
+  // A segment's spread at the detection level (chi-square, the segment's epochs - 1 dof).
+  double noise_threshold_ = 0.0;
 
   std::array<Accumulated, kRingSize> cumulative_{};
   std::array<Window, kWindowCount> detected_{};  // scratch: this epoch's detecting windows
