@@ -11,7 +11,8 @@
 #             input once (fuzz-replay).
 # Ends with the summary, often the only part of a CI log that comes back: each phase's wall
 # time (docs/performance.md, "CI time"), each ctest phase's slowest 3 tests, and last every
-# test of every ctest phase that did not pass, by name (scripts/ctest-summary.sh). Exits
+# test of every ctest phase that did not pass, by name, with the lines of its output that say
+# why (scripts/ctest-summary.sh; at most 40 in all). Exits
 # non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +25,7 @@ status=0
 times=()
 slowest=()
 not_passed=()
+said=()
 # timed NAME COMMAND...: runs it and records its wall time; a failure fails the run at the end.
 timed() {
   local name=$1 start=$SECONDS rc=0
@@ -48,6 +50,7 @@ run_ctest() {
     case $kind in
       slowest) slowest+=("$(printf '%-16s %7s s  %s' "$phase" "${rest%% *}" "${rest#* }")") ;;
       not-passed) not_passed+=("$(printf '%-16s %s' "$phase" "$rest")") ;;
+      said) said+=("$(printf '%-16s %s' "$phase" "$rest")") ;;
     esac
   done < <(bash scripts/ctest-summary.sh "$log" 3)
   # A run that failed with no test named (ctest's own error, a crash, a kill) says so.
@@ -123,4 +126,8 @@ echo "=== rimud tests: slowest tests of each ctest phase"
 ((${#slowest[@]})) && printf '%s\n' "${slowest[@]}"
 echo "=== rimud tests: tests that did not pass: ${#not_passed[@]}"
 ((${#not_passed[@]})) && printf '%s\n' "${not_passed[@]}"
+if ((${#said[@]})); then
+  echo "=== rimud tests: what they printed that says why (first 40 lines)"
+  printf '%s\n' "${said[@]:0:40}"
+fi
 exit $status
