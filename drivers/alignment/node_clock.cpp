@@ -37,6 +37,7 @@ NodeClock::NodeClock(const NodeClockConfig& config) : config_(config), max_slope
 void NodeClock::reset() {
   first_ = 0;
   count_ = 0;
+  late_bins_ = 0;
   has_open_ = false;
   has_fit_ = false;
   ++fit_version_;
@@ -76,6 +77,7 @@ bool NodeClock::warming_up() const { return span_us() < 2 * config_.settle_us; }
 void NodeClock::start(std::int64_t x_us, std::int64_t y_ns) {
   first_ = 0;
   count_ = 0;
+  late_bins_ = 0;
   open_ = open_bin(x_us, y_ns, config_.bin_us);
   has_open_ = true;
   start_x_us_ = x_us;
@@ -117,10 +119,15 @@ NodeClock::Observation NodeClock::observe(std::int64_t node_time_us, std::int64_
   }
   if (settled() &&
       static_cast<double>(open_.y_ns) - fitted_y_ns(open_.x_us) > static_cast<double>(config_.step_forward_ns)) {
-    ++step_resets_;
-    start(node_time_us, y);
-    return Observation::kStepReset;
+    if (++late_bins_ >= kClockStepForwardBins) {
+      ++step_resets_;
+      start(node_time_us, y);
+      return Observation::kStepReset;
+    }
+    open_ = open_bin(node_time_us, y, config_.bin_us);
+    return Observation::kUsed;
   }
+  late_bins_ = 0;
   close_open_bin(index);
   open_ = open_bin(node_time_us, y, config_.bin_us);
   refit();

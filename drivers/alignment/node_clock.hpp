@@ -40,6 +40,12 @@ inline constexpr std::int64_t kDefaultClockSettle_us = 2'000'000;
 // latency means the same in the other direction. Either way the history no longer applies.
 inline constexpr std::int64_t kDefaultClockStepBack_ns = 10'000'000;
 inline constexpr std::int64_t kDefaultClockStepForward_ns = 1'000'000'000;
+// A slower path (an adapter reconnected through a buffer) keeps every bin late; a stall of the
+// host or of the sender delays one or two and then delivers the backlog in a burst whose last
+// frames are on time. Restarting the model for a stall takes the node out of FDI for the
+// settle time (2 s after a 0.35 s hiccup, seen in the systemd guest on a loaded host), so a
+// forward step is this many consecutive late bins; the late ones stay out of the fit.
+inline constexpr int kClockStepForwardBins = 3;
 
 struct NodeClockConfig {
   std::int64_t min_receive_latency_ns = kDefaultMinReceiveLatency_ns;
@@ -130,6 +136,7 @@ class NodeClock {
   double height_slope_covariance_ = 0.0;
   std::uint64_t fit_version_ = 0;
   std::uint64_t step_resets_ = 0;
+  int late_bins_ = 0;  // consecutive closed bins later than step_forward_ns (kept out of the fit)
 
   std::array<EnvelopePoint, kMaxClockBins + 1> points_{};
   std::array<EnvelopePoint, kMaxClockBins + 1> hull_{};

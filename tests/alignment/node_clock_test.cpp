@@ -207,7 +207,7 @@ TEST(NodeClock, HostClockStepBackResetsTheModel) {
   EXPECT_NEAR(static_cast<double>(clock.host_time_ns(x) - (kHostStart_ns - kSecond_ns + x * 1000)), 0.0, 5e6);
 }
 
-TEST(NodeClock, HostClockStepForwardResetsWithinABin) {
+TEST(NodeClock, HostClockStepForwardResetsWithinThreeBins) {
   NodeClock clock;
   std::int64_t x = 0;
   for (; x < 3'000'000; x += 10'000) clock.observe(x, kHostStart_ns + x * 1000 + 200'000);
@@ -227,6 +227,65 @@ TEST(NodeClock, ResetForgetsTheOldClock) {
   clock.observe(500, kHostStart_ns + 7 * kSecond_ns);
   EXPECT_TRUE(clock.has_estimate());
   EXPECT_NEAR(static_cast<double>(clock.host_time_ns(500) - (kHostStart_ns + 7 * kSecond_ns)), 0.0, 5e6);
+}
+
+// The aligner's forward-step threshold for 100 Hz (EpochAligner::clock_config_for: what the
+// epochs can wait, at least 20 ms).
+NodeClockConfig aligner_like_clock() {
+  NodeClockConfig config;
+  config.step_forward_ns = 40'000'000;
+  return config;
+}
+
+// Feeds 5 s of on-time samples at 100 Hz (200 us latency), then `delayed_us` of node time
+// whose frames arrive as `arrival(x)` says, then on-time samples to 12 s; returns the worst
+// mapping error of the last 2 s and whether the model restarted.
+struct DelayedRun {
+  std::uint64_t step_resets = 0;
+  double worst_error_ns = 0.0;
+  bool settled = false;
+};
+template <typename Arrival>
+DelayedRun run_delayed(std::int64_t delayed_us, Arrival arrival, std::int64_t path_after_ns = 0) {
+  NodeClock clock(aligner_like_clock());
+  DelayedRun run;
+  std::int64_t x = 0;
+  for (; x < 5'000'000; x += 10'000) clock.observe(x, kHostStart_ns + x * 1000 + 200'000);
+  for (; x < 5'000'000 + delayed_us; x += 10'000) clock.observe(x, arrival(x));
+  for (; x < 12'000'000; x += 10'000) {
+    clock.observe(x, kHostStart_ns + x * 1000 + 200'000 + path_after_ns);
+    if (x >= 10'000'000) {
+      const double truth = static_cast<double>(kHostStart_ns + x * 1000 + path_after_ns);
+      run.worst_error_ns = std::max(run.worst_error_ns, std::abs(static_cast<double>(clock.host_time_ns(x)) - truth));
+    }
+  }
+  run.step_resets = clock.step_resets();
+  run.settled = clock.settled();
+  return run;
+}
+
+TEST(NodeClock, AStallOfTheSenderIsNotAClockStep) {
+  // The sender (or the host) stalls for 0.6 s, two whole bins, and then sends the backlog at
+  // once: every frame of the stall arrives at its end, the last ones on time.
+  constexpr std::int64_t kStall_us = 600'000;
+  const auto burst = [](std::int64_t x) {
+    return kHostStart_ns + (5'000'000 + kStall_us) * 1000 + (x - 5'000'000) * 10;
+  };
+  const DelayedRun run = run_delayed(kStall_us, burst);
+  EXPECT_EQ(run.step_resets, 0U);
+  EXPECT_TRUE(run.settled);
+  EXPECT_LT(run.worst_error_ns, 300'000.0);
+}
+
+TEST(NodeClock, ASlowerPathRestartsTheModelWithinABinOrThree) {
+  // From 5 s on every frame takes 200 ms longer (a reconnect through a buffering adapter): the
+  // model restarts after kClockStepForwardBins late bins and then maps the new path.
+  constexpr std::int64_t kSlower_ns = 200'000'000;
+  const auto slower = [](std::int64_t x) { return kHostStart_ns + x * 1000 + 200'000 + kSlower_ns; };
+  const DelayedRun run = run_delayed(1'000'000, slower, kSlower_ns);
+  EXPECT_EQ(run.step_resets, 1U);
+  EXPECT_TRUE(run.settled);
+  EXPECT_LT(run.worst_error_ns, 300'000.0);
 }
 
 }  // namespace

@@ -47,8 +47,13 @@ check canplayer_played "canplayer -I scenario.log vcan0=can0: $log_frames frames
 expect busy_not_restarted "$pid_before $restarts_before" "$pid_after $restarts_after" \
   "MainPID and NRestarts before and after the ${played_s} s playback (WatchdogSec 10 s)"
 want_states="$(jq -r '[.nodes[] | .expected.state] | join(" ")' "$truth")"
+# What the daemon saw of the bus, to tell a stalled emulator from a wrong verdict when it fails:
+# each sensor's reason, and STATS' clock steps, grid resyncs and skipped epochs.
+seen="reasons $(jq -r '[.sensors[].reason] | join(",")' during.json 2>/dev/null);\
+ clock_steps $(jq -r '[.nodes[].clock_steps] | join(",")' stats.json 2>/dev/null);\
+ grid_resyncs $(jq -r .grid_resyncs stats.json 2>/dev/null), epochs_skipped $(jq -r .epochs_skipped stats.json 2>/dev/null)"
 expect health_states "$want_states" "$(jq -r '[.sensors[].state] | join(" ")' during.json 2>/dev/null)" \
-  "sensor states in the last HEALTH during the playback (epoch $(jq -r .epoch during.json 2>/dev/null))"
+  "sensor states in the last HEALTH during the playback (epoch $(jq -r .epoch during.json 2>/dev/null); $seen)"
 expect node5_reason parity_single "$(jq -r '.sensors[4].reason' during.json 2>/dev/null)" "node 5's reason"
 expect source_up "vcan0 up" "$(jq -r '.sources[0] | "\(.name) \(.state)"' stats.json 2>/dev/null)" "STATS sources[0]"
 # The emulated CPU, shared with canplayer and rimuctl on a loaded host, may fall behind a
