@@ -46,5 +46,8 @@ last=$(awk 'END { print substr($1, 2, length($1) - 2) }' run.frames.log)
 lost=$(awk -v m="$marker" '$3 != "7FF#4B494C4C" && substr($1, 2, length($1) - 2) + 0 <= m + 0 { n++ } END { print n + 0 }' candump.log)
 lost=$((lost - recorded))
 gap=$(awk -v a="$last" -v b="$marker" 'BEGIN { printf "%.3f", b - a }')
-within() { awk -v g="$gap" 'BEGIN { exit !(g >= 0 && g <= 1.0) }'; }
+# The kill follows the marker, and the player goes on meanwhile: a rimud that the loaded guest
+# lets run between the two records a few frames after the marker (gap -0.001 s, -2 frames, seen
+# at host load 13-16). More than 0.1 s after it would be frames the kill did not stop.
+within() { awk -v g="$gap" 'BEGIN { exit !(g >= -0.1 && g <= 1.0) }'; }
 check loses_at_most_1s "last recorded frame ${gap} s before the kill ($lost frames candump saw were not yet written out)" -- within
