@@ -45,7 +45,13 @@ void ReopeningSource::Device::open() {
     fail(error);
     return;
   }
+#ifdef RIMUD_TEST_BACKOFF_RESETS_ON_OPEN
+  // The negative control of system_daemon's 80-usb-serial-hang-up (a test build only): the
+  // backoff as it was before issue 17, forgiven by any open.
+  backoff_.reset();
+#else
   backoff_.opened();
+#endif
   ++owner_->mutable_counters().opens;
   owner_->set_status(SourceStatus{SourceState::up, {}, 0, 0});
   start_reading();

@@ -17,6 +17,19 @@ it is recorded in run/ttyS1-out.bin, and steps ask for host actions on it by pri
                                                     through QEMU's monitor; unplug <s> plugs it
                                                     back <s> seconds later (the outage's length
                                                     then does not depend on the guest's pace)
+    HOST usb-serial-hang-up-after-setup <check> <seconds> <min> <max> [<after_s> [<plug_s>]]
+                                                    an adapter that hangs up right after each
+                                                    set-up: from the first C\\rS8\\rO\\r after the
+                                                    request (within 60 s) for <seconds>, every
+                                                    set-up it receives is answered <after_s>
+                                                    (0.3) later by device_del and, <plug_s> (0.2)
+                                                    after that, device_add;
+                                                    then it stays plugged in, and the next set-up
+                                                    must come within 60 s. PASS when the span's
+                                                    set-ups (each one an open) number <min>..<max>;
+                                                    the count is kept for
+    HOST usb-serial-hang-up-count <check> <n>       PASS when the last hang-up run saw <n>
+                                                    set-ups (the guest's own count of opens)
 
     HOST power-cut <note>                           kill QEMU at once (no shutdown: the guest's
                                                     page cache is lost, as in a power cut) and
@@ -272,6 +285,7 @@ class HostRequests:
         self.usb_serial, self.monitor = usb_serial, monitor
         self.power_cut = None  # main() sets it: cuts the power for (step, note)
         self.background = []
+        self.hang_up_setups = None  # the last usb-serial-hang-up-after-setup run's count
         self.requests = queue.Queue()
 
     def submit(self, verb, args, step):
@@ -351,6 +365,15 @@ class HostRequests:
             if verb == "serial-unplug" and words:
                 time.sleep(float(words[0]))
                 self.handle_usb("serial-plug", [], step, where)
+        elif verb == "serial-hang-up-after-setup":
+            self.hang_up_after_setup(words, step, where)
+        elif verb == "serial-hang-up-count":
+            if len(words) != 2:
+                raise ValueError("usage: usb-serial-hang-up-count <check> <n>")
+            seen = self.hang_up_setups
+            ok = seen is not None and seen == int(words[1])
+            self.tally.add(f"{where}:{words[0]}", ok, f"the host saw {seen} set-ups in its hang-up run, the guest counted "
+                           f"{words[1]} opens", step, host=True)
         elif verb == "serial-expect":
             if len(words) != 3:
                 raise ValueError("usage: usb-serial-expect <check> <text> <timeout_s>")
@@ -381,6 +404,58 @@ class HostRequests:
             self.background.append(t)
         else:
             raise ValueError(f"unknown host request 'usb-{verb}'")
+
+    # The slcan source's set-up (protocol.md: close, 250 kbit/s, open); each one is an open.
+    SLCAN_SETUP = b"C\rS8\rO\r"
+    SETUP_TIMEOUT_S = 60.0
+
+    def hang_up_after_setup(self, words, step, where):
+        """An adapter that opens and hangs up at once, for the reopen backoff: every set-up
+        rimud writes is answered by a real unplug (the guest's ftdi_sio sees the device go,
+        rimud's read fails) and a plug-in shortly after, for a span of host time that starts
+        at the first set-up. The set-ups are counted: how often the guest reopened."""
+        if len(words) not in (4, 5, 6):
+            raise ValueError("usage: usb-serial-hang-up-after-setup <check> <seconds> <min> <max> "
+                             "[<hang_up_after_s> [<plug_after_s>]]")
+        check, span_s, low, high = words[0], float(words[1]), int(words[2]), int(words[3])
+        # By default the guest's open has completed when the adapter goes (unplugged the
+        # moment the set-up arrived, the open failed half-way: tcgetattr EIO, a failure).
+        hang_up_after_s = float(words[4]) if len(words) >= 5 else 0.3
+        plug_after_s = float(words[5]) if len(words) == 6 else 0.2
+        port, gone = self.usb_serial, self.guest_gone
+        self.hang_up_setups = None
+        with port.changed:  # a run starts fresh: set-ups received before it are not counted
+            port.cursor = len(port.received)
+        ok, why = port.expect(self.SLCAN_SETUP, self.SETUP_TIMEOUT_S, gone)
+        if not ok:
+            self.tally.add(f"{where}:{check}", False, f"no first set-up: {why}", step, host=True)
+            return
+        start = time.monotonic()
+        setups, monitor_errors = 0, []
+        while ok:
+            setups += 1
+            time.sleep(hang_up_after_s)
+            for command in ("device_del usbserial0", f"device_add {USB_SERIAL_DEVICE}"):
+                port.connected = command.startswith("device_add")
+                out = self.monitor.command(command)
+                if out:
+                    monitor_errors.append(f"{command}: {out}")
+                if not port.connected:
+                    time.sleep(plug_after_s)
+            left = span_s - (time.monotonic() - start)
+            ok = left > 0 and port.expect(self.SLCAN_SETUP, left, gone)[0]
+        span_end = time.monotonic()
+        stayed, why = port.expect(self.SLCAN_SETUP, self.SETUP_TIMEOUT_S, gone)
+        self.hang_up_setups = setups
+        per_minute = setups * 60.0 / span_s
+        detail = (f"{setups} set-ups in {span_s:g} s ({per_minute:.1f} a minute), each hung up {hang_up_after_s:g} s "
+                  f"after it (device_del, device_add {plug_after_s:g} s later); allowed {low}..{high}; ")
+        detail += (f"then plugged in to stay: the next set-up {time.monotonic() - span_end:.1f} s after the span"
+                   if stayed else f"then plugged in to stay: no set-up ({why})")
+        if monitor_errors:
+            detail += "; monitor: " + "; ".join(monitor_errors[:3])
+        passed = low <= setups <= high and stayed and not monitor_errors
+        self.tally.add(f"{where}:{check}", passed, detail, step, host=True)
 
 
 class ConsoleReader:

@@ -21,6 +21,15 @@ add_executable(rimud-recorder-waits ${PROJECT_SOURCE_DIR}/daemon/app/main.cpp
 target_compile_definitions(rimud-recorder-waits PRIVATE RIMUD_TEST_RECORDER_WAITS_FOR_DISK)
 target_link_libraries(rimud-recorder-waits PRIVATE rimu_daemon_app rimud_warnings)
 
+# The negative control of system_daemon's 80-usb-serial-hang-up: rimud whose reopen backoff
+# is forgiven by every open (RIMUD_TEST_BACKOFF_RESETS_ON_OPEN in reopening_source.cpp), as
+# before issue 17; system_usb_hang_up_control runs it in the guest. Its reopening_source.o
+# comes first, so the library's is not linked. Test build only, not built by default.
+add_executable(rimud-backoff-resets-on-open EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/daemon/app/main.cpp
+               ${PROJECT_SOURCE_DIR}/drivers/transport/reopening_source.cpp)
+target_compile_definitions(rimud-backoff-resets-on-open PRIVATE RIMUD_TEST_BACKOFF_RESETS_ON_OPEN)
+target_link_libraries(rimud-backoff-resets-on-open PRIVATE rimu_daemon_app rimud_warnings)
+
 add_executable(rimu-health-verdict health_verdict.cpp)
 target_link_libraries(rimu-health-verdict PRIVATE nlohmann_json::nlohmann_json rimud_warnings)
 target_include_directories(rimu-health-verdict PRIVATE ${PROJECT_SOURCE_DIR})
@@ -32,7 +41,7 @@ foreach(name IN LISTS system_daemon_scenarios ITEMS healthy_static_10s)
   list(APPEND system_daemon_data ${data}/${name}.log ${data}/${name}.truth.json)
 endforeach()
 list(APPEND system_daemon_data ${data}/mixed-can.log ${data}/mixed-serial.slcan ${data}/slcan-acks.txt
-     ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/healthy_static_15s.log
+     ${data}/replug-can.log ${data}/replug-serial.slcan ${data}/hangup-serial.slcan ${data}/healthy_static_15s.log
      ${data}/healthy_static_15s.truth.json ${data}/healthy_static_60s.log)
 set(scenario_sources)
 foreach(name IN ITEMS healthy_static bias_single double_78_same_sign dropout_temporary)
@@ -50,7 +59,8 @@ add_dependencies(rimu-health-verdict system_daemon_data)
 set(system_daemon_files)
 foreach(f IN LISTS system_daemon_data ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh
         ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml ${CMAKE_CURRENT_SOURCE_DIR}/rimud-mixed.toml
-        ${CMAKE_CURRENT_SOURCE_DIR}/rimud-usb.toml)
+        ${CMAKE_CURRENT_SOURCE_DIR}/rimud-usb.toml ${CMAKE_CURRENT_SOURCE_DIR}/usb-hang-up-lib.sh
+        ${PROJECT_SOURCE_DIR}/drivers/transport/retry_backoff.hpp)
   list(APPEND system_daemon_files --file ${f})
 endforeach()
 
@@ -91,6 +101,26 @@ add_test(NAME system_daemon
 # (docs/performance.md, "CI time"). COST: its seconds in CI on a quiet 2-core machine.
 set_tests_properties(system_daemon PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE COST 141
                      FIXTURES_SETUP system_daemon_vcan)
+
+# The negative control of system_daemon's 80-usb-serial-hang-up (issue 17 item 6): the same
+# hang-ups against rimud-backoff-resets-on-open, whose opens must exceed the bound. Its own
+# guest (a minute and a half), so only on request:
+#   cmake --build build --target rimud-backoff-resets-on-open
+#   ctest --test-dir build -C control -R '^system_usb_hang_up_control$'
+if(NOT RIMUD_SANITIZE)
+add_test(NAME system_usb_hang_up_control CONFIGURATIONS control
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/../system-test.sh
+          --name system_usb_hang_up_control
+          --work-dir ${CMAKE_CURRENT_BINARY_DIR}/system_usb_hang_up_control
+          --cache-dir ${system_guest_cache}
+          --steps ${CMAKE_CURRENT_SOURCE_DIR}/usb-hang-up-control
+          --module virtio_pci --module virtio_blk --module xhci_pci --module ftdi_sio --usb-serial
+          --artifacts ${CMAKE_CURRENT_BINARY_DIR}/system_usb_hang_up_control/artifacts
+          --bin $<TARGET_FILE:rimud-backoff-resets-on-open> --bin $<TARGET_FILE:rimuctl>
+          --bin $<TARGET_FILE:rimu-notify-listen> --bin $<TARGET_FILE:rimu-health-verdict>
+          ${system_daemon_files})
+set_tests_properties(system_usb_hang_up_control PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
 
 # system_power_cut (issue 17): rimud records onto an ext4 disk in the guest, the host cuts
 # the power (QEMU killed) and boots the guest again on the same disk: the recording replays

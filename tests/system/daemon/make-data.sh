@@ -12,6 +12,8 @@
 #                        3 s before the unplug, an outage as long as the guest's checks
 #                        take, then enough for node 7 to settle again)
 #   replug-serial.slcan  healthy_static_15s's slcan lines of node 7
+#   hangup-serial.slcan  its first 6 s of node 7's lines (the hang-up step: node 7 ok again
+#                        once the plug-in stays, 2 s settling and a few seconds judged)
 #   slcan-acks.txt       the adapter's three CR answers to C, S8, O
 set -eu
 sim="$1"; scenarios="$2"; out="$3"
@@ -46,5 +48,7 @@ grep -v -E ' can0 107#' "$out/bias_single.log" >"$out/mixed-can.log"
 tr '\r' '\n' <"$out/bias_single.slcan" | grep -E '^t107' | tr '\n' '\r' >"$out/mixed-serial.slcan"
 grep -v -E ' can0 107#' "$out/healthy_static_15s.log" >"$out/replug-can.log"
 tr '\r' '\n' <"$out/healthy_static_15s.slcan" | grep -E '^t107' | tr '\n' '\r' >"$out/replug-serial.slcan"
+head -c "$((600 * 26))" "$out/replug-serial.slcan" >"$out/hangup-serial.slcan"
 printf '\r\r\r' >"$out/slcan-acks.txt"
-[ -s "$out/mixed-can.log" ] && [ -s "$out/mixed-serial.slcan" ] && [ -s "$out/replug-serial.slcan" ]
+[ -s "$out/mixed-can.log" ] && [ -s "$out/mixed-serial.slcan" ] && [ -s "$out/replug-serial.slcan" ] &&
+  [ -s "$out/hangup-serial.slcan" ]
