@@ -134,11 +134,11 @@ usb_hang_up() {
   fi
 
   check node7_back_ok "sensor 7 ok once the plug-in stayed" -- wait_for 30 health_is /sensors/6/state ok
-  # The host's play ends within the step (its 600 lines all read), else it reports the guest gone.
-  check node7_all_lines "node 7's 600 lines read once the plug-in stayed" -- wait_for 20 stats_at_least /nodes/6/samples 600
-  rimuctl --socket "$RIMUD_SOCKET" --timeout 2 health --json >back.json
+  cp .health-now.json back.json
   _back=$(rimu-health-verdict summary back.json)
   check all_ok_after "every sensor ok then: $_back" -- usb_hang_up_all_ok "$_back"
+  # The host's play ends within the step (its 600 lines all read), else it reports the guest gone.
+  check node7_all_lines "node 7's 600 lines read once the plug-in stayed" -- wait_for 20 stats_at_least /nodes/6/samples 600
   stop_watch
   stop_rimud; _rc=$?
   check exit "rimud exited $_rc on SIGTERM" -- [ "$_rc" = 0 ]
@@ -151,15 +151,17 @@ usb_hang_up() {
     eval "! awk '\$7 != \"ok\" && \$7 != \"stale\" && \$7 != \"settling\"' states.txt | grep -q ."
   check node7_stale "sensor 7 stale with ttyUSB0 retrying" -- \
     eval "awk '\$7 == \"stale\" && \$8 == \"retrying\"' states.txt | grep -q ."
-  # Nodes 1..6 are not judged on the hang-ups: never faulty or suspect from their first
-  # all-ok object on (their brief stale blips are the guest's CPU stalling: under TCG a stall
-  # longer than the 30 ms stale window makes every node stale; counted, not failed).
+  # Nodes 1..6 are not judged on the hang-ups: never faulty, suspect or invalid from their
+  # first all-ok object on. Their brief stale runs are the guest's CPU stalling (under TCG a
+  # stall longer than the 30 ms stale window makes every node stale, and a long one restarts
+  # a node's clock model: settling); counted, not failed.
   awk '{ ok = 1; for (k = 1; k <= 6; k++) if ($k != "ok") ok = 0 }
-       ok { seen = 1 } seen { for (k = 1; k <= 6; k++) if ($k != "ok" && $k != "stale") { print; break } }' states.txt >others-bad.txt
+       ok { seen = 1 }
+       seen { for (k = 1; k <= 6; k++) if ($k != "ok" && $k != "stale" && $k != "settling") { print; break } }' states.txt >others-bad.txt
   _first_ok=$(awk '$1 $2 $3 $4 $5 $6 == "okokokokokok" { print NR; exit }' states.txt)
-  _blips=$(awk -v f="${_first_ok:-0}" 'NR > f && f > 0 { s = 0; for (k = 1; k <= 6; k++) if ($k == "stale") s = 1; if (s && !was) n++; was = s }
+  _blips=$(awk -v f="${_first_ok:-0}" 'NR > f && f > 0 { s = 0; for (k = 1; k <= 6; k++) if ($k != "ok") s = 1; if (s && !was) n++; was = s }
                END { print n + 0 }' states.txt)
-  check others_unaffected "nodes 1..6 all ok from HEALTH object ${_first_ok:-none} of $(count_lines states.txt) on, then never faulty, suspect or invalid ($(count_lines others-bad.txt) objects$(head -n 1 others-bad.txt | sed 's/^/, first: /')); $_blips brief runs with one of them stale (the guest stalling)" -- \
+  check others_unaffected "nodes 1..6 all ok from HEALTH object ${_first_ok:-none} of $(count_lines states.txt) on, then never faulty, suspect or invalid ($(count_lines others-bad.txt) objects$(head -n 1 others-bad.txt | sed 's/^/, first: /')); $_blips brief runs with one of them stale or settling (the guest stalling)" -- \
     eval "[ -n '$_first_ok' ] && [ ! -s others-bad.txt ]"
   keep_artifact watch.jsonl "usb-hang-up-$_expect.watch.jsonl"
   keep_artifact rimud-hangup.err "usb-hang-up-$_expect.rimud.err"
