@@ -436,12 +436,16 @@ class HostRequests:
             setups += 1
             time.sleep(hang_up_after_s)
             for command in ("device_del usbserial0", f"device_add {USB_SERIAL_DEVICE}"):
-                port.connected = command.startswith("device_add")
+                unplugging = command.startswith("device_del")
+                if unplugging:
+                    port.connected = False
                 out = self.monitor.command(command)
                 if out:
                     monitor_errors.append(f"{command}: {out}")
-                if not port.connected:
+                if unplugging:
                     time.sleep(plug_after_s)
+                else:
+                    port.connected = True
             left = span_s - (time.monotonic() - start)
             ok = left > 0 and port.expect(self.SLCAN_SETUP, left, gone)[0]
         span_end = time.monotonic()
