@@ -51,9 +51,16 @@ check sensor5_message "MESSAGE: $message" -- grep -q "^sensor 5 (node 0x105 on v
 expect sensor5_ends_faulty faulty "$(jq -r .RIMU_STATE sensor5.json 2>/dev/null | tail -n 1)" \
   "sensor 5's last entry (latched: it does not go stale)"
 
-expect sensor3_story "settling/6 stale/4/no_data" \
-  "$(jq -r '"\(.RIMU_PREVIOUS_STATE)/\(.PRIORITY)"' sensor3.json 2>/dev/null | head -n 1) $(jq -r '"\(.RIMU_STATE)/\(.PRIORITY)/\(.RIMU_REASON)"' sensor3.json 2>/dev/null | tail -n 1)" \
-  "journalctl RIMU_SENSOR=3 -o json: first and last entry (state/priority/...), $(grep -c . sensor3.json) in all"
+# The first entry leaves settling (for ok, or for stale when the guest stalled right then) and
+# the last is the stale at the end; each entry's priority is its state's (info for ok and
+# settling, warning for stale, daemon/service/health_journal.cpp).
+expect sensor3_story "settling stale/4/no_data" \
+  "$(jq -r '.RIMU_PREVIOUS_STATE' sensor3.json 2>/dev/null | head -n 1) $(jq -r '"\(.RIMU_STATE)/\(.PRIORITY)/\(.RIMU_REASON)"' sensor3.json 2>/dev/null | tail -n 1)" \
+  "journalctl RIMU_SENSOR=3 -o json: the first entry's previous state, the last entry (state/priority/reason), $(grep -c . sensor3.json) in all"
+wrong_priority="$(jq -r '"\(.RIMU_STATE) \(.PRIORITY)"' sensor3.json 2>/dev/null |
+  awk '{ want = ($1 == "ok" || $1 == "settling") ? 6 : ($1 == "stale" || $1 == "invalid") ? 4 : ($1 == "suspect") ? 5 : 3 }
+       $2 != want { printf "%s/%s ", $1, $2 }')"
+expect sensor3_priorities "" "$wrong_priority" "sensor 3's entries whose PRIORITY is not their state's (state/priority)"
 # The recorder's HEALTH changes, flushed within its 1 s interval: sensor 3's states in them,
 # repeats collapsed, less the before-data settling the journal starts from.
 recorded_stale() { [ "$(jq -r 'select(.class == "HEALTH") | .sensors[2].state' "$journal_file" 2>/dev/null | tail -n 1)" = stale ]; }
