@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Cholesky>
+
 #include "fdi/configuration_error.hpp"
 #include "fdi/symmetric3.hpp"
 #include "fdi/thresholds.hpp"
@@ -531,6 +533,8 @@ FaultFit fit_fault(double zi, double zj, double mii, double mij, double mjj, boo
 
 namespace {
 
+constexpr int kTerms = 5;  // the local trend: 1, tau, tau^2, tau^3, the step
+
 // The specific force's estimate over the epochs between two ring entries (information form),
 // with its information matrix; false when they do not span 3-D.
 bool range_estimate(const std::array<double, 3>& range, const std::array<double, kMaxSensors>& information,
@@ -567,24 +571,36 @@ Symmetric3 sum(const Symmetric3& a, const Symmetric3& b, double scale) {
 // The onset step seen in the range space: a fault that began with the window moves the
 // specific force's estimate from the epochs before the window (all healthy) to the window's by
 // a_F b, where b is the fault and a_k = G_window^-1 N_k h_k its sensors' shares; motion moves it
-// too. The epochs before are the prediction, good where the specific force holds still over
-// them: their two halves must agree (chi-square, 3 dof), and the covariance of the jump is
-// widened by how much they disagree (at least their noise), so motion that the halves show is
-// not taken for a step, and motion they cannot follow turns the evidence off (parity alone).
+// too. Where the epochs before hold still, their mean predicts the window's (constant_step);
+// where they move, a local trend on each side of the onset does (trend_step). Epochs the
+// aligner weighed, or without measurements, turn the evidence off (parity alone).
 SequentialDetector::RangeStep SequentialDetector::range_step(const ResidualGeometry& g, int window_epochs) const {
-  RangeStep step;
   const auto before =
       static_cast<int>(std::min<std::int64_t>(kRingSize - 1 - window_epochs, run_length_ - window_epochs));
+  if (before < kMinimumTrendEpochs) return {};
+  const Accumulated& now = entry(0);
+  const Accumulated& first = entry(window_epochs + before);
+  if (now.measured - first.measured != window_epochs + before) return {};
+  // An epoch weighed by an alignment uncertainty is one the aligner saw the signal move in:
+  // neither prediction is trusted over it (real flights, rimu-mc's timing error).
+  if (now.nonuniform != first.nonuniform) return {};
+  const RangeStep step = constant_step(g, window_epochs, before);
+  return step.valid ? step : trend_step(g, window_epochs, before);
+}
+
+// The prediction by the mean of the epochs before the window, good where the specific force
+// holds still over them: their two halves must agree (chi-square, 3 dof), and the covariance
+// of the jump is widened by how much they disagree (at least their noise), so motion that the
+// halves show is not taken for a step.
+SequentialDetector::RangeStep SequentialDetector::constant_step(const ResidualGeometry& g, int window_epochs,
+                                                                int before) const {
+  RangeStep step;
   const int half = before / 2;
   if (half < kMinimumPredictionEpochs) return step;
   const Accumulated& now = entry(0);
   const Accumulated& onset = entry(window_epochs);
   const Accumulated& middle = entry(window_epochs + half);
   const Accumulated& first = entry(window_epochs + 2 * half);
-  if (now.measured - first.measured != window_epochs + 2 * half) return step;
-  // An epoch weighed by an alignment uncertainty is one the aligner saw the signal move in:
-  // a constant prediction is not trusted over it (real flights, rimu-mc's timing error).
-  if (now.nonuniform != first.nonuniform) return step;
   Eigen::Vector3d after_mean, late_mean, early_mean;
   Symmetric3 after_cov, late_cov, early_cov;
   const auto after_information = difference(now.information, onset.information);
@@ -609,6 +625,74 @@ SequentialDetector::RangeStep SequentialDetector::range_step(const ResidualGeome
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     step.effect[i] = after_cov.times(after_information[i] * weighted_axes_[i]);
+  }
+  step.valid = true;
+  return step;
+}
+
+// The prediction by a local trend, where the specific force moves: one cubic through the
+// epochs on both sides of the onset, with the jump a step at the onset (the window's first
+// epoch at tau = +0.5, the one before it at -0.5), fitted to the per-epoch estimates of the
+// specific force. Up to 24 epochs on each side, the same number once the window is that long,
+// so the motion's even orders beyond the cubic are orthogonal to the step there (a short
+// window's fewer epochs after the onset reach less far, where those orders are small), and a
+// guard of epochs either side of the onset left out, so a window that begins an epoch or two
+// off the fault's true onset still measures all of the step. Only for uniformly weighed epochs: each epoch's
+// information is n_t G (G = sum h_k h_k^T), so the normal equations are M (x) G with M the
+// 5 x 5 moments of n_t over (1, tau, tau^2, tau^3, step), one pass over the ring's per-epoch
+// differences. A constant fault moves the step by a_k b exactly (the step's column is the
+// fault's), and not the cubic. The fit's misfit (the motion beyond a cubic, or a fault that
+// began inside the span) turns the evidence off beyond chi-square and widens the jump's
+// covariance by its excess otherwise.
+SequentialDetector::RangeStep SequentialDetector::trend_step(const ResidualGeometry& g, int window_epochs,
+                                                             int before) const {
+  RangeStep step;
+  const int guard = std::min(kTrendGuardEpochs, window_epochs - 1);
+  const int after = std::min(window_epochs - guard, kTrendSpanEpochs);
+  const int prior = std::min(before - guard, kTrendSpanEpochs);
+  if (after < 1 || prior < kMinimumTrendEpochs || after + prior < kTerms + 1) return step;
+  Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+  for (int k : g.available)
+    gram += weighted_axes_[static_cast<std::size_t>(k)] * weighted_axes_[static_cast<std::size_t>(k)].transpose();
+  Symmetric3 gram_inverse;
+  if (!invert_symmetric(gram, gram_inverse)) return step;
+  Eigen::Matrix<double, kTerms, kTerms> moments = Eigen::Matrix<double, kTerms, kTerms>::Zero();
+  Eigen::Matrix<double, kTerms, 3> sums = Eigen::Matrix<double, kTerms, 3>::Zero();
+  double energy = 0.0;
+  const auto sensor = static_cast<std::size_t>(g.available.lowest());
+  const int newest = window_epochs - guard - after;
+  for (int t = newest; t < window_epochs + guard + prior; ++t) {
+    if (t == window_epochs - guard) t = window_epochs + guard;
+    const Accumulated& later = entry(t);
+    const Accumulated& earlier = entry(t + 1);
+    const double n = later.information[sensor] - earlier.information[sensor];
+    if (!(n > 0.0)) return step;
+    const Eigen::RowVector3d r(later.range[0] - earlier.range[0], later.range[1] - earlier.range[1],
+                               later.range[2] - earlier.range[2]);
+    const double tau = window_epochs - t - 0.5;
+    const Eigen::Matrix<double, kTerms, 1> basis(1.0, tau, tau * tau, tau * tau * tau, tau > 0.0 ? 1.0 : 0.0);
+    moments.noalias() += n * basis * basis.transpose();
+    sums.noalias() += basis * r;
+    energy += gram_inverse.quadratic(r.transpose()) / n;
+  }
+  const Eigen::LDLT<Eigen::Matrix<double, kTerms, kTerms>> solver(moments);
+  if (solver.info() != Eigen::Success || !solver.isPositive()) return step;
+  const Eigen::Matrix<double, kTerms, 3> coefficients = solver.solve(sums);  // times G^-1: the fit
+  Eigen::Matrix<double, kTerms, 1> unit = Eigen::Matrix<double, kTerms, 1>::Zero();
+  unit(kTerms - 1) = 1.0;
+  const double step_variance_scale = solver.solve(unit)(kTerms - 1);
+  double explained = 0.0;
+  for (int a = 0; a < kTerms; ++a) explained += sums.row(a).dot(gram_inverse.times(coefficients.row(a).transpose()));
+  const double misfit = std::max(0.0, energy - explained);
+  const int dof = 3 * (after + prior - kTerms);
+  if (!(step_variance_scale > 0.0) || !(misfit < spread_threshold_[static_cast<std::size_t>(dof)])) return step;
+  const double widening = std::max(1.0, misfit / dof);
+  if (!invert_symmetric(widening * step_variance_scale * gram_inverse.matrix(), step.inverse_covariance)) return step;
+  const Eigen::Vector3d jump = gram_inverse.times(coefficients.row(kTerms - 1).transpose());
+  step.jump = {jump.x(), jump.y(), jump.z()};
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    step.effect[i] = gram_inverse.times(weighted_axes_[i]);
   }
   step.valid = true;
   return step;

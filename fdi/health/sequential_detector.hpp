@@ -16,8 +16,9 @@
 // (a landing shock the alignment under-reports) cannot latch anything (docs/fdi.md).
 // Beside the parity, each hypothesis is charged how badly its fault explains the onset step
 // in the range space: the jump of the specific force's estimate from the epochs before the
-// window (its prediction, where they show it holding still and the alignment weighed none of
-// them) to the window's (range_step; docs/fdi.md section 3). It moves scores and margins only,
+// window (its prediction: their mean where they hold still, a local cubic trend through the
+// onset where they move; none where the alignment weighed any of them) to the window's
+// (range_step; docs/fdi.md section 3). It moves scores and margins only,
 // never detection or the fit bounds.
 // Pure, no allocation after construction; windows restart whenever the sensor set changes,
 // because an average over epochs with different sensors would let motion into the parity.
@@ -115,6 +116,14 @@ class SequentialDetector {
   };
   // The epochs before a window that predict its specific force: at least this many in each half.
   static constexpr int kMinimumPredictionEpochs = 4;
+  // Where they move, a local trend through the onset predicts it: a cubic through at most
+  // this many epochs on each side (the motion's fifth order, which does not cancel, grows as the
+  // span to the fifth), at least this many before it, and this many left out either side of
+  // the onset (the windows are about 25 % apart, so the largest-D one begins near the onset,
+  // not at it).
+  static constexpr int kTrendSpanEpochs = 24;
+  static constexpr int kMinimumTrendEpochs = 4;
+  static constexpr int kTrendGuardEpochs = 2;
   // Throws ConfigurationError for probabilities outside (0, 1) or negative margins.
   SequentialDetector(const Geometry& geometry, const NoiseModel& noise, const SequentialSettings& settings);
 
@@ -176,6 +185,8 @@ class SequentialDetector {
                   Accumulated& now, const Accumulated& previous) const;
   double exact_statistic(const ResidualGeometry& g, const Window& w) const;
   RangeStep range_step(const ResidualGeometry& g, int window_epochs) const;
+  RangeStep constant_step(const ResidualGeometry& g, int window_epochs, int before) const;
+  RangeStep trend_step(const ResidualGeometry& g, int window_epochs, int before) const;
   double range_misfit(const RangeStep& step, int i, double b_i, int j, double b_j) const;
   double window_glr(const ResidualGeometry& g, const Accumulated& cur, const Accumulated& before, int i, int j,
                     bool pair) const;

@@ -197,13 +197,23 @@ TEST(SequentialDetector, AtRestTheOnsetStepTellsAPairFromItsParityTwin) {
   EXPECT_LE(without, 12) << "parity alone was expected to need longer on these seeds";
 }
 
-TEST(SequentialDetector, AManoeuvreTheEpochsBeforeCannotPredictIsNotTakenForAStep) {
-  // Strong motion (2 m/s^2 swings): the prediction's halves disagree, so no range evidence
-  // biases the choice; the pair is still isolated, by parity, and never a wrong set.
-  int wrong = 0;
-  const int right = pair_isolations_within(64, true, 4.0, wrong);
-  EXPECT_EQ(wrong, 0);
-  EXPECT_GE(right, 15);
+TEST(SequentialDetector, UnderAManoeuvreTheLocalTrendStillTellsAPairFromItsParityTwin) {
+  // Strong motion (2 m/s^2 swings, 2.6 sigma per epoch): the epochs before the onset disagree
+  // with a constant, and the local trend through the onset measures the step instead.
+  int wrong_with = 0, wrong_without = 0;
+  const int with = pair_isolations_within(20, true, 4.0, wrong_with);
+  const int without = pair_isolations_within(20, false, 4.0, wrong_without);
+  EXPECT_GE(with, 17) << "wrong " << wrong_with;
+  // Not none: under motion about 1 % of such faults end on a wrong set (docs/fdi.md section 4).
+  EXPECT_LE(wrong_with, 1);
+  EXPECT_LE(without, 12) << "parity alone was expected to need longer on these seeds";
+}
+
+TEST(SequentialDetector, HealthyDataUnderAManoeuvreWithTheRangeEvidenceIsNeverIsolated) {
+  SequentialRig rig({}, 8);
+  rig.motion = 4.0;
+  rig.with_measurements = true;
+  for (int e = 0; e < 50000; ++e) ASSERT_TRUE(rig.step().isolate.empty()) << "epoch " << e;
 }
 
 TEST(SequentialDetector, ARampIsStillIsolatedToItsSensorWithTheRangeEvidence) {
