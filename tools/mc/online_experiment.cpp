@@ -75,6 +75,7 @@ class SensorErrors {
       }
     }
   }
+  double bias_mps2(int sensor) const { return walk_[static_cast<std::size_t>(sensor)]; }
 
  private:
   const OnlineSettings& s_;
@@ -194,6 +195,7 @@ HealthyRow run_online_healthy(const OnlineSettings& s, std::int64_t epochs) {
   const int n = geometry.sensor_count();
   const int streams = kHealthyStreams;
   std::vector<std::int64_t> isolations(static_cast<std::size_t>(streams));
+  std::vector<std::int64_t> out_of_spec(static_cast<std::size_t>(streams));
   parallel_for(streams, s.threads, [&](std::int64_t stream) {
     // A fixed number of long flights, each with its own generator, whatever the thread count.
     TrialRandom random(s.seed ^ 0x5eedU, static_cast<std::uint64_t>(stream));
@@ -203,6 +205,7 @@ HealthyRow run_online_healthy(const OnlineSettings& s, std::int64_t epochs) {
     SensorErrors errors(s, n);
     const std::int64_t count = epochs / streams + (stream < epochs % streams ? 1 : 0);
     std::int64_t found = 0;
+    std::int64_t beyond = 0;
     for (std::int64_t e = 0; e < count; ++e) {
       const Eigen::Vector3d x = vehicle.specific_force(e);
       for (int k = 0; k < n; ++k)
@@ -210,16 +213,24 @@ HealthyRow run_online_healthy(const OnlineSettings& s, std::int64_t epochs) {
       errors.add(geometry, vehicle, e, random, readings);
       const fdi::HealthStatus& st = engine.update(e * kNsPerEpoch, readings);
       if (!st.isolated_this_epoch.empty()) {
-        found += st.isolated_this_epoch.size();
+        for (int k : st.isolated_this_epoch) {
+          if (std::abs(errors.bias_mps2(k)) <= s.engine.bias_limit_mps2) {
+            ++found;
+          } else {
+            ++beyond;
+          }
+        }
         engine.reset_all(e * kNsPerEpoch);
       }
     }
     isolations[static_cast<std::size_t>(stream)] = found;
+    out_of_spec[static_cast<std::size_t>(stream)] = beyond;
   });
   HealthyRow row;
   row.method = std::string(fdi::to_string(s.engine.detector));
   row.epochs = epochs;
   for (std::int64_t v : isolations) row.false_isolations += v;
+  for (std::int64_t v : out_of_spec) row.out_of_spec_isolations += v;
   return row;
 }
 
@@ -251,15 +262,18 @@ void write_online_text(std::ostream& out, const std::vector<OnlineRow>& rows) {
 }
 
 void write_healthy_csv(std::ostream& out, const std::vector<HealthyRow>& rows) {
-  out << "method,epochs,false_isolations\n";
-  for (const HealthyRow& r : rows) out << r.method << ',' << r.epochs << ',' << r.false_isolations << '\n';
+  out << "method,epochs,false_isolations,out_of_spec_isolations\n";
+  for (const HealthyRow& r : rows)
+    out << r.method << ',' << r.epochs << ',' << r.false_isolations << ',' << r.out_of_spec_isolations << '\n';
 }
 
 void write_healthy_text(std::ostream& out, const std::vector<HealthyRow>& rows) {
-  out << "method          healthy epochs   false isolations   per epoch\n";
+  out << "method          healthy epochs   false isolations   per epoch      beyond the bias budget\n";
   for (const HealthyRow& r : rows) {
     out << std::left << std::setw(16) << r.method << std::setw(17) << r.epochs << std::setw(19) << r.false_isolations
-        << (r.epochs > 0 ? static_cast<double>(r.false_isolations) / static_cast<double>(r.epochs) : 0.0) << '\n';
+        << std::setw(15)
+        << (r.epochs > 0 ? static_cast<double>(r.false_isolations) / static_cast<double>(r.epochs) : 0.0)
+        << r.out_of_spec_isolations << '\n';
   }
 }
 

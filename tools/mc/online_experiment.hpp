@@ -53,10 +53,16 @@ struct OnlineRow {
   double latency_p95 = -1.0;
 };
 
+// A healthy stream's isolations: false are those of a sensor whose bias (the walk) is within
+// the bias budget (the engine's bias_limit_mps2: the datasheet states no bias spec, and this is
+// the configuration's statement of it); an isolation of a sensor that walked beyond it is a
+// real fault found, counted apart (the stream goes on with it, so it is found again after each
+// reset: the count is of isolations, not of sensors).
 struct HealthyRow {
   std::string method;
   std::int64_t epochs = 0;
   std::int64_t false_isolations = 0;
+  std::int64_t out_of_spec_isolations = 0;
 };
 
 OnlineRow run_online(const OnlineSettings& settings, fdi::SensorSet faulty, double fault_to_noise, FaultSigns signs,
