@@ -64,7 +64,7 @@ while ((running > 0)); do
 done
 ((failed == 0)) || { echo "false-isolation-bound.sh: a rimu-mc run failed (its message is above)" >&2; exit 1; }
 
-echo "seed,method,epochs,false_isolations"
+echo "seed,method,epochs,false_isolations,out_of_spec_isolations"
 cat "$out"/seed_*.csv | sort -n
 read -r events total < <(cat "$out"/seed_*.csv | awk -F, '{ e += $4; n += $3 } END { print e, n }')
 bound=$(python3 scripts/clopper_pearson.py "$events" "$total")

@@ -212,15 +212,15 @@ HealthyRow run_online_healthy(const OnlineSettings& s, std::int64_t epochs) {
         readings[static_cast<std::size_t>(k)].value_mps2 = geometry.axis(k).dot(x) + s.sigma_mps2 * random.gaussian();
       errors.add(geometry, vehicle, e, random, readings);
       const fdi::HealthStatus& st = engine.update(e * kNsPerEpoch, readings);
-      if (!st.isolated_this_epoch.empty()) {
-        for (int k : st.isolated_this_epoch) {
-          if (std::abs(errors.bias_mps2(k)) <= s.engine.bias_limit_mps2) {
-            ++found;
-          } else {
-            ++beyond;
-          }
+      // A sensor within the bias budget was isolated falsely: released, the stream goes on as
+      // healthy. One beyond it is a fault found: it stays latched and the others go on.
+      for (int k : st.isolated_this_epoch) {
+        if (std::abs(errors.bias_mps2(k)) <= s.engine.bias_limit_mps2) {
+          ++found;
+          engine.reset(k, e * kNsPerEpoch);
+        } else {
+          ++beyond;
         }
-        engine.reset_all(e * kNsPerEpoch);
       }
     }
     isolations[static_cast<std::size_t>(stream)] = found;

@@ -56,8 +56,7 @@ struct OnlineRow {
 // A healthy stream's isolations: false are those of a sensor whose bias (the walk) is within
 // the bias budget (the engine's bias_limit_mps2: the datasheet states no bias spec, and this is
 // the configuration's statement of it); an isolation of a sensor that walked beyond it is a
-// real fault found, counted apart (the stream goes on with it, so it is found again after each
-// reset: the count is of isolations, not of sensors).
+// real fault found, counted apart, and left latched while the other sensors go on.
 struct HealthyRow {
   std::string method;
   std::int64_t epochs = 0;
