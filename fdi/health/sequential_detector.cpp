@@ -64,6 +64,9 @@ SequentialDetector::SequentialDetector(const Geometry& geometry, const NoiseMode
   range_gate_threshold_ = chi_square_threshold(settings.consistency_probability, 3);
   noise_threshold_ =
       chi_square_threshold(settings.false_detection_per_epoch, (kRingSize - 1) / kPersistenceSegments - 1);
+  // The step's position is one more free parameter: another fits better than the onset when its
+  // misfit is lower by more than chi-square with one dof allows at 5 %.
+  step_position_threshold_ = chi_square_threshold(0.05, 1);
   spread_threshold_[0] = std::numeric_limits<double>::infinity();
   for (std::size_t dof = 1; dof < spread_threshold_.size(); ++dof)
     spread_threshold_[dof] = chi_square_threshold(settings.consistency_probability, static_cast<int>(dof));
@@ -688,6 +691,8 @@ SequentialDetector::RangeStep SequentialDetector::trend_step(const ResidualGeome
   if (!(step_variance_scale > 0.0) || !(misfit < spread_threshold_[static_cast<std::size_t>(dof)])) return step;
   const double widening = std::max(1.0, misfit / dof);
   if (!invert_symmetric(widening * step_variance_scale * gram_inverse.matrix(), step.inverse_covariance)) return step;
+  if (step_elsewhere(gram_inverse, static_cast<int>(sensor), window_epochs, newest, after + prior + 2 * guard, guard))
+    return step;
   const Eigen::Vector3d jump = gram_inverse.times(coefficients.row(kTerms - 1).transpose());
   step.jump = {jump.x(), jump.y(), jump.z()};
   for (int k : g.available) {
@@ -696,6 +701,76 @@ SequentialDetector::RangeStep SequentialDetector::trend_step(const ResidualGeome
   }
   step.valid = true;
   return step;
+}
+
+// Whether the fault's step sits elsewhere than at the window's onset: the same cubic-and-step
+// fit over the contiguous span (guard included), with the step tried at every other epoch
+// boundary that leaves kMinimumTrendEpochs on each side. A window that begins well before or
+// after the fault's onset (the windows are 25 % apart, and noise moves the largest D) puts the
+// step where it is not, and the trend's jump is then biased in a way the parity magnitudes are
+// not (they are the window's mean, diluted alike): such a window is judged on parity alone.
+// The step's moments are suffix sums over the span, so each candidate costs one 5 x 5 solve.
+bool SequentialDetector::step_elsewhere(const Symmetric3& gram_inverse, int sensor, int window_epochs, int first,
+                                        int count, int guard) const {
+  std::array<double, kRingSize> information{};
+  std::array<double, kRingSize> time{};
+  std::array<Eigen::Vector3d, kRingSize> range{};
+  Eigen::Matrix<double, kTerms, kTerms> moments = Eigen::Matrix<double, kTerms, kTerms>::Zero();
+  Eigen::Matrix<double, kTerms, 3> sums = Eigen::Matrix<double, kTerms, 3>::Zero();
+  double energy = 0.0;
+  const auto k = static_cast<std::size_t>(sensor);
+  for (int e = 0; e < count; ++e) {
+    const auto i = static_cast<std::size_t>(e);
+    const Accumulated& later = entry(first + e);
+    const Accumulated& earlier = entry(first + e + 1);
+    information[i] = later.information[k] - earlier.information[k];
+    time[i] = window_epochs - (first + e) - 0.5;
+    range[i] = Eigen::Vector3d(later.range[0] - earlier.range[0], later.range[1] - earlier.range[1],
+                               later.range[2] - earlier.range[2]);
+    const double tau = time[i];
+    const Eigen::Matrix<double, kTerms - 1, 1> basis(1.0, tau, tau * tau, tau * tau * tau);
+    moments.topLeftCorner<kTerms - 1, kTerms - 1>().noalias() += information[i] * basis * basis.transpose();
+    sums.topRows<kTerms - 1>().noalias() += basis * range[i].transpose();
+    energy += gram_inverse.quadratic(range[i]) / information[i];
+  }
+  // Epoch e is after the step when e < boundary (the ring runs newest first).
+  auto misfit = [&](const Eigen::Matrix<double, kTerms, kTerms>& m, const Eigen::Matrix<double, kTerms, 3>& b) {
+    const Eigen::LDLT<Eigen::Matrix<double, kTerms, kTerms>> solver(m);
+    if (solver.info() != Eigen::Success || !solver.isPositive()) return std::numeric_limits<double>::infinity();
+    const Eigen::Matrix<double, kTerms, 3> c = solver.solve(b);
+    double explained = 0.0;
+    for (int a = 0; a < kTerms; ++a) explained += b.row(a).dot(gram_inverse.times(c.row(a).transpose()));
+    return energy - explained;
+  };
+  double at_onset = std::numeric_limits<double>::infinity();
+  double elsewhere = std::numeric_limits<double>::infinity();
+  Eigen::Matrix<double, kTerms - 1, 1> step_moments = Eigen::Matrix<double, kTerms - 1, 1>::Zero();
+  Eigen::RowVector3d step_sum = Eigen::RowVector3d::Zero();
+  double step_information = 0.0;
+  for (int boundary = 1; boundary < count; ++boundary) {
+    const auto i = static_cast<std::size_t>(boundary - 1);
+    const double tau = time[i];
+    step_moments += information[i] * Eigen::Matrix<double, kTerms - 1, 1>(1.0, tau, tau * tau, tau * tau * tau);
+    step_sum += range[i].transpose();
+    step_information += information[i];
+    const double boundary_tau = 0.5 * (time[i] + time[i + 1]);
+    const bool onset = std::abs(boundary_tau) < 0.25;
+    if (!onset && (boundary < kMinimumTrendEpochs || count - boundary < kMinimumTrendEpochs)) continue;
+    if (!onset && boundary % 2 != 0) continue;
+    Eigen::Matrix<double, kTerms, kTerms> m = moments;
+    m.block<kTerms - 1, 1>(0, kTerms - 1) = step_moments;
+    m.block<1, kTerms - 1>(kTerms - 1, 0) = step_moments.transpose();
+    m(kTerms - 1, kTerms - 1) = step_information;
+    Eigen::Matrix<double, kTerms, 3> b = sums;
+    b.row(kTerms - 1) = step_sum;
+    const double fit = misfit(m, b);
+    if (onset) {
+      at_onset = fit;
+    } else if (std::abs(boundary_tau) > guard) {
+      elsewhere = std::min(elsewhere, fit);
+    }
+  }
+  return at_onset - elsewhere > step_position_threshold_;
 }
 
 // How far a fault of b_i on sensor i and b_j on j (whitened; j == i for a single) misses the

@@ -187,6 +187,8 @@ class SequentialDetector {
   RangeStep range_step(const ResidualGeometry& g, int window_epochs) const;
   RangeStep constant_step(const ResidualGeometry& g, int window_epochs, int before) const;
   RangeStep trend_step(const ResidualGeometry& g, int window_epochs, int before) const;
+  bool step_elsewhere(const Symmetric3& gram_inverse, int sensor, int window_epochs, int first, int count,
+                      int guard) const;
   double range_misfit(const RangeStep& step, int i, double b_i, int j, double b_j) const;
   double window_glr(const ResidualGeometry& g, const Accumulated& cur, const Accumulated& before, int i, int j,
                     bool pair) const;
@@ -210,6 +212,7 @@ class SequentialDetector {
   double range_gate_threshold_ = 0.0;                           // the prediction's halves agree (3 dof)
   // A segment's spread at the detection level (chi-square, the segment's epochs - 1 dof).
   double noise_threshold_ = 0.0;
+  double step_position_threshold_ = 0.0;                        // the trend's step is elsewhere (1 dof)
 
   std::array<Accumulated, kRingSize> cumulative_{};
   std::array<Window, kWindowCount> detected_{};  // scratch: this epoch's detecting windows
