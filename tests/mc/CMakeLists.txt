@@ -3,7 +3,7 @@
 # shell sees them).
 rimud_add_gtest(mc_test
   SOURCES trial_random_test.cpp trial_model_test.cpp monte_carlo_test.cpp argument_parsing_test.cpp
-          command_line_test.cpp binary_test.cpp reproduction_report_test.cpp
+          command_line_test.cpp binary_test.cpp reproduction_report_test.cpp online_healthy_test.cpp
   LIBS rimu_mc
   LABELS mc)
 add_dependencies(mc_test rimu-mc)
