@@ -214,30 +214,31 @@ struct HealthEngine::State {
     double sigma_mps2 = 0.0;
   };
 
-  // A tracked bias past the bound is a fault: of the sensor a lone bias explains best (for a
-  // lone bias that is the one with the largest estimate), with the bias it implies. That bias's
-  // residual pattern leaves the others' estimates, so they do not carry it once it is out.
+  // A bias past the budget is a fault: of the one sensor that is beyond it whatever the
+  // others' (within) biases are (ResidualBiasTracker::beyond_budget), with the bias a lone bias
+  // on it implies; where two or more must be beyond, of the one a lone bias explains best. That
+  // bias's residual pattern leaves the others' estimates, so they do not carry it once it is out.
   std::optional<LoneBias> judge_bias_drift(SensorSet sensors) {
-    bool beyond = false;
-    for (int k : sensors) beyond = beyond || std::abs(bias.estimate_mps2(k)) > settings.bias_limit_mps2;
+    const int beyond = bias.beyond_budget(sensors, axes, settings.bias_limit_mps2);
     Symmetric3 inverse;
-    if (!beyond || !invert_gram(sensors, inverse)) return std::nullopt;
+    if (beyond == ResidualBiasTracker::kWithinBudget || beyond == ResidualBiasTracker::kAmbiguous ||
+        !invert_gram(sensors, inverse))
+      return std::nullopt;
     LoneBias worst;
-    double worst_score = -1.0;
-    double runner_up_score = 0.0;
+    worst.sensor = beyond;
+    std::array<double, kMaxSensors> score{};
     for (int k : sensors) {
       const auto i = static_cast<std::size_t>(k);
       const double own = 1.0 - weight[i] * axes[i].dot(inverse.times(axes[i]));  // 1 - leverage
       const double b = bias.estimate_mps2(k);
-      const double score = own > 1e-9 ? weight[i] * b * b / own : 0.0;
-      if (score > worst_score) {
-        runner_up_score = std::max(runner_up_score, worst_score);
-        worst_score = score;
+      score[i] = own > 1e-9 ? weight[i] * b * b / own : 0.0;
+      if (beyond < 0 && (worst.sensor < 0 || score[i] > score[static_cast<std::size_t>(worst.sensor)]))
         worst.sensor = k;
-      } else {
-        runner_up_score = std::max(runner_up_score, score);
-      }
     }
+    const double worst_score = score[static_cast<std::size_t>(worst.sensor)];
+    double runner_up_score = 0.0;
+    for (int k : sensors)
+      if (k != worst.sensor) runner_up_score = std::max(runner_up_score, score[static_cast<std::size_t>(k)]);
     worst.confidence = bias_drift_belief(worst_score - runner_up_score);
     // Column `worst` of the residual projector: the residual pattern of a unit bias on it.
     const auto w = static_cast<std::size_t>(worst.sensor);

@@ -2,8 +2,11 @@
 // healthy MEMS bias is followed, not isolated; faults are still isolated as fast; a walk past
 // the bound becomes a fault (bias_drift); off means the paper's memoryless parity.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
+#include <span>
 
 #include <Eigen/Dense>
 
@@ -139,12 +142,13 @@ TEST(BiasTracking, ADriftPastTheBoundBecomesAFaultOfItsOwn) {
   settings.bias_limit_mps2 = 0.02;
   Rig rig(settings);
   ASSERT_NE(settings.bias_limit_mps2, HealthEngineSettings::kDefaultBiasLimitMps2);
-  // 5e-5 m/s^2 per second: the tracker follows it (lag 0.001) until the bound. What it tracks
-  // is the visible part, 4/7 of a lone sensor's bias on this cone (1 - its leverage 3/7), so
-  // the bound is met when the bias is 0.035, at 700 s.
+  // 5e-5 m/s^2 per second: the tracker follows it (lag 0.001). What it tracks is the visible
+  // part only, and the biases are that plus any specific-force-like offset: a lone bias on this
+  // cone is beyond the budget in every explanation at 2.5 times it, and only sensor 2 can be the
+  // one beyond from 3.13 times it (0.0626), at 1252 s; before, a neighbour could be it instead.
   const double per_epoch = 5e-5 / kEpochsPerSecond;
   int epoch = 0;
-  while (rig.sensor(1).state != SensorState::faulty && epoch < 1200 * kEpochsPerSecond) {
+  while (rig.sensor(1).state != SensorState::faulty && epoch < 1800 * kEpochsPerSecond) {
     rig.bias[1] += per_epoch;
     rig.step();
     ++epoch;
@@ -152,8 +156,8 @@ TEST(BiasTracking, ADriftPastTheBoundBecomesAFaultOfItsOwn) {
   const double seconds = static_cast<double>(epoch) / kEpochsPerSecond;
   EXPECT_EQ(rig.sensor(1).state, SensorState::faulty);
   EXPECT_EQ(rig.sensor(1).reason, HealthReason::bias_drift);
-  EXPECT_GT(seconds, 680.0) << "within the bound the drift is a bias, not a fault";
-  EXPECT_LT(seconds, 780.0);
+  EXPECT_GT(seconds, 1230.0) << "while a neighbour could be the one beyond the budget, nothing is latched";
+  EXPECT_LT(seconds, 1330.0);
   EXPECT_NEAR(rig.sensor(1).fault_estimate_mps2, rig.bias[1], 0.003) << "the lone bias it implies";
   // Its own kind of decision (not EPSA's fault1), and a confident one: a lone bias on sensor 2
   // explains the tracked biases far better than one on any other sensor.
@@ -164,6 +168,74 @@ TEST(BiasTracking, ADriftPastTheBoundBecomesAFaultOfItsOwn) {
   for (int k : {0, 2, 3, 4, 5, 6}) EXPECT_LT(std::abs(rig.sensor(k).bias_estimate_mps2), 0.002) << "sensor " << k + 1;
   rig.run(60 * kEpochsPerSecond);
   EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{}.with(1)) << "the other six stay ok";
+}
+
+// The residual projector's row of sensor 1 on the cone (its largest visible part per bias).
+Eigen::VectorXd projector_row(const Geometry& g, int sensor) {
+  std::array<double, 7> unit{};
+  Eigen::VectorXd row(7);
+  for (int j = 0; j < 7; ++j) {
+    unit.fill(0.0);
+    unit[static_cast<std::size_t>(j)] = 1.0;
+    row(j) = visible_part(g, unit)(sensor);
+  }
+  return row;
+}
+
+// Within the budget, each bias at 0.028 (the default budget 0.03) with the sign that adds to
+// sensor 1's visible part: that part is 0.045, past the budget, yet every sensor is within it.
+std::array<double, 7> within_budget_pushing_sensor_1(const Geometry& g) {
+  const Eigen::VectorXd row = projector_row(g, 0);
+  std::array<double, 7> bias{};
+  for (int j = 0; j < 7; ++j) bias[static_cast<std::size_t>(j)] = row(j) >= 0.0 ? 0.028 : -0.028;
+  return bias;
+}
+
+// Moves the biases to `target` at `rate` m/s^2 per second each (slow enough for the tracker),
+// stopping at the first latch; the epochs run.
+int ramp_to(Rig& rig, const std::array<double, 7>& target, double rate) {
+  const double per_epoch = rate / kEpochsPerSecond;
+  int epochs = 0;
+  bool moving = true;
+  while (moving && faulty_set(rig.engine().status()).empty()) {
+    moving = false;
+    for (int k = 0; k < 7; ++k) {
+      double& b = rig.bias[static_cast<std::size_t>(k)];
+      const double gap = target[static_cast<std::size_t>(k)] - b;
+      b += std::clamp(gap, -per_epoch, per_epoch);
+      moving = moving || gap != 0.0;
+    }
+    rig.step();
+    ++epochs;
+  }
+  return epochs;
+}
+
+TEST(BiasTracking, BiasesAllWithinTheBudgetAreNeverAFaultThoughAVisiblePartPassesIt) {
+  Rig rig;
+  const std::array<double, 7> target = within_budget_pushing_sensor_1(rig.geometry());
+  ramp_to(rig, target, 2e-5);
+  rig.run(120 * kEpochsPerSecond);
+  ASSERT_GT(std::abs(rig.sensor(0).bias_estimate_mps2), 0.04) << "the case: a visible part past the budget";
+  for (int k = 0; k < 7; ++k) ASSERT_LE(std::abs(rig.bias[static_cast<std::size_t>(k)]), 0.03);
+  EXPECT_EQ(rig.engine().status().isolations_total, 0U);
+  EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{});
+}
+
+TEST(BiasTracking, ASensorWalkingPastTheBudgetIsLatchedNotItsNeighbourWithin) {
+  Rig rig;
+  std::array<double, 7> target = within_budget_pushing_sensor_1(rig.geometry());
+  ramp_to(rig, target, 2e-5);
+  ASSERT_EQ(faulty_set(rig.engine().status()), SensorSet{});
+  // Sensor 2 walks on, away from its neighbour 1 (whose visible part it pushes further), until
+  // it alone can be the one beyond (0.14 here): 1 was the best lone explanation until 0.145.
+  target[1] = -0.2;
+  ramp_to(rig, target, 2e-5);
+  EXPECT_EQ(faulty_set(rig.engine().status()), SensorSet{}.with(1)) << "sensor 2, not a neighbour within";
+  EXPECT_EQ(rig.sensor(1).reason, HealthReason::bias_drift);
+  EXPECT_GT(std::abs(rig.bias[1]), 0.13);
+  EXPECT_LT(std::abs(rig.bias[1]), 0.16);
+  for (int k : {0, 2, 3, 4, 5, 6}) EXPECT_LE(std::abs(rig.bias[static_cast<std::size_t>(k)]), 0.03);
 }
 
 TEST(BiasTracking, BadSettingsAreRefused) {
@@ -194,6 +266,35 @@ TEST(ResidualBiasTracker, EachEpochMovesOneTimeConstantsShareAndALoneBiasCanBeTa
   off.learn(SensorSet::first(3), residual);
   EXPECT_FALSE(off.enabled());
   EXPECT_EQ(off.estimate_mps2(0), 0.0);
+}
+
+TEST(ResidualBiasTracker, ASensorIsBeyondTheBudgetOnlyWhereNoExplanationKeepsItWithin) {
+  const Geometry g = Geometry::cone();
+  std::array<Eigen::Vector3d, kMaxSensors> axes{};
+  for (int k = 0; k < 7; ++k) axes[static_cast<std::size_t>(k)] = g.axis(k);
+  const SensorSet all = SensorSet::first(7);
+  // A time constant of one epoch: the estimates are the residual learnt, the visible part.
+  auto tracking = [&](const std::array<double, 7>& bias) {
+    ResidualBiasTracker tracker(7, 1);
+    const Eigen::VectorXd visible = visible_part(g, bias);
+    tracker.learn(all, std::span<const double>(visible.data(), 7));
+    return tracker;
+  };
+  std::array<double, 7> lone{};
+  lone[1] = 0.07;  // visible 0.04: past 0.03, yet all seven within it for some offset
+  EXPECT_EQ(tracking(lone).beyond_budget(all, axes, 0.03), ResidualBiasTracker::kWithinBudget);
+  lone[1] = 0.08;  // beyond in every explanation, but its neighbours 1 and 3 might be the one
+  EXPECT_EQ(tracking(lone).beyond_budget(all, axes, 0.03), ResidualBiasTracker::kAmbiguous);
+  lone[1] = 0.1;
+  EXPECT_EQ(tracking(lone).beyond_budget(all, axes, 0.03), 1);
+  EXPECT_EQ(tracking(lone).beyond_budget(all.without(1), axes, 0.03), ResidualBiasTracker::kWithinBudget)
+      << "without it, what the others show of it is explained within";
+  std::array<double, 7> two{};
+  two[0] = 0.3;
+  two[3] = -0.3;
+  EXPECT_EQ(tracking(two).beyond_budget(all, axes, 0.03), ResidualBiasTracker::kSeveral);
+  EXPECT_EQ(tracking(within_budget_pushing_sensor_1(g)).beyond_budget(all, axes, 0.03),
+            ResidualBiasTracker::kWithinBudget);
 }
 
 }  // namespace
