@@ -212,7 +212,7 @@ class SequentialDetector {
   double range_gate_threshold_ = 0.0;                           // the prediction's halves agree (3 dof)
   // A segment's spread at the detection level (chi-square, the segment's epochs - 1 dof).
   double noise_threshold_ = 0.0;
-  double step_position_threshold_ = 0.0;                        // the trend's step is elsewhere (1 dof)
+  double step_position_threshold_ = 0.0;  // the trend's step is elsewhere (1 dof)
 
   std::array<Accumulated, kRingSize> cumulative_{};
   std::array<Window, kWindowCount> detected_{};  // scratch: this epoch's detecting windows

@@ -87,8 +87,11 @@ TEST(HealthSemantics, RisingEvidenceLowersTheBeliefAndASuspectNamesItsHypothesis
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     Rig rig({}, seed);
     rig.run(200);
+    // A pair with no parity twin (1-2's twin 3-7 shares its parity, and an in-use sensor's
+    // belief is the parity's: there the twins' fall as far as the pair's, and the onset step's
+    // range evidence, which tells them apart, latches 1-2 before its belief has fallen).
     rig.bias[0] = 3 * kSigma;
-    rig.bias[1] = 3 * kSigma;
+    rig.bias[3] = 3 * kSigma;
     for (int e = 0; e < 50; ++e) {
       rig.step();
       int suspects = 0;
@@ -107,8 +110,8 @@ TEST(HealthSemantics, RisingEvidenceLowersTheBeliefAndASuspectNamesItsHypothesis
           EXPECT_GT(h.confidence, 0.99) << "seed " << seed << " sensor " << k + 1;
         }
         if (!h.in_use) continue;
-        (k < 2 ? faulty_belief : healthy_belief) += h.confidence;
-        ++(k < 2 ? faulty_samples : healthy_samples);
+        (k == 0 || k == 3 ? faulty_belief : healthy_belief) += h.confidence;
+        ++(k == 0 || k == 3 ? faulty_samples : healthy_samples);
       }
     }
   }
