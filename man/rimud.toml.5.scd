@@ -117,9 +117,11 @@ the parity method: *sequential* and *epsa* run EPSA, *modified-epsa* runs Modifi
 	100000000 (default 2000).
 
 *bias_limit_mps2* = _number_
-	A sensor whose tracked bias (the part the parity sees) passes this is faulty, with
-	reason *bias_drift*; above 0 and at most 1000 (default 0.03). On the seven-node cone
-	the visible part of a lone sensor's bias is 4/7 of it.
+	Each sensor's bias budget: a sensor is faulty, with reason *bias_drift*, only when no
+	biases within it explain what the tracking sees (the part the parity sees) and it
+	alone can be the one beyond; above 0 and at most 1000 (default 0.03). On the
+	seven-node cone a lone sensor's bias is latched at about 3.1 times the budget (a
+	neighbour could be the one beyond until then).
 
 # [fdi.sequential]
 
