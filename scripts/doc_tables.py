@@ -226,7 +226,9 @@ def false_isolation_bound(figures):
     for file, condition in (("false_isolation_rest.csv", "at rest"),
                             ("false_isolation_manoeuvre_timing.csv",
                              "under manoeuvre 2 and a 2 ms timing error, reported and weighed"),
-                            ("false_isolation_manoeuvre_timing_unreported.csv", "the same error unreported")):
+                            ("false_isolation_manoeuvre_timing_unreported.csv", "the same error unreported"),
+                            ("false_isolation_manoeuvre_bias_walk.csv",
+                             "under manoeuvre 2 with the bias walk on (false: a sensor isolated within its bias budget)")):
         seeds = rows(figures / file)
         events = sum(int(r["false_isolations"]) for r in seeds)
         epochs = sum(int(r["epochs"]) for r in seeds)

@@ -61,7 +61,7 @@ struct HealthEngineSettings {
   SequentialSettings sequential;                  // the sequential detector's thresholds
   bool estimate_noise_online = false;             // scale the configured sigmas from healthy parity, bounded
   int bias_time_constant_epochs = kDefaultBiasTimeConstantEpochs;  // 0: no tracking (the paper's parity)
-  double bias_limit_mps2 = kDefaultBiasLimitMps2;  // a tracked (parity-visible) bias past this is a fault
+  double bias_limit_mps2 = kDefaultBiasLimitMps2;  // each sensor's bias budget (bias_drift: beyond_budget)
 };
 
 class HealthEngine {
