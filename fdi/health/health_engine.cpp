@@ -555,6 +555,10 @@ struct HealthEngine::State {
       if (suspected.contains(k)) {
         // So is evidence the detector refused as not persistent (a manoeuvre's artefact).
         enter(h, SensorState::suspect, weak || epoch.transient ? HealthReason::dynamics : suspected_as, time_ns);
+        suspected_ns[i] = time_ns;
+        ++h.epochs_suspect;
+      } else if (h.state == SensorState::suspect && time_ns - suspected_ns[i] < HealthEngineSettings::kSuspectHoldNs) {
+        // Held, with the reason the evidence last gave, until it has been gone for the hold.
         ++h.epochs_suspect;
       } else {
         enter(h, SensorState::ok, reason, time_ns);
@@ -660,6 +664,8 @@ struct HealthEngine::State {
   SensorSet persistence_set;
   SensorSet suspects;
 
+  std::array<std::int64_t, kMaxSensors> suspected_ns{};  // when the detector last named each as suspect
+
   SensorSet pending;  // isolated on a dynamic window, being confirmed since pending_since_ns
   std::int64_t pending_since_ns = 0;
 
@@ -758,8 +764,10 @@ bool HealthEngine::carry_over(const HealthStatus& previous) {
       const double information = 1.0 / (h.fault_sigma_mps2 * h.fault_sigma_mps2);
       s.fault_track[i] = {h.fault_estimate_mps2 * information, information, information};
     }
-    // A suspect stays suspect, with its reason and confidence, until the new engine's first
-    // epoch judges it: turning it `ok` at confidence 1 would claim evidence nobody has seen.
+    // A suspect stays suspect, with its reason and confidence, and its hold goes on from the last
+    // epoch reported: turning it `ok` at confidence 1 would claim evidence nobody has seen, and a
+    // reload is no reason to end a suspect episode.
+    if (h.state == SensorState::suspect) s.suspected_ns[i] = previous.time_ns;
   }
   s.status.time_ns = previous.time_ns;
   s.status.epoch = previous.epoch;

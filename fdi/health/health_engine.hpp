@@ -52,6 +52,11 @@ struct HealthEngineSettings {
   // residual stays near 0.06 sigma at 100 Hz and 0.03 sigma at 1 kHz (docs/fdi.md).
   static constexpr int kDefaultBiasTimeConstantEpochs = 2000;
   static constexpr double kDefaultBiasLimitMps2 = 0.03;
+  // A suspect stays suspect until the evidence against it has been gone this long (ns): under
+  // motion the detector names a sensor for a few epochs, lets go and names it again while one
+  // manoeuvre lasts, and an integrator reads each entry into `suspect` as an event. A time, not a
+  // count of epochs, so every sample rate holds alike (docs/fdi.md section 7).
+  static constexpr std::int64_t kSuspectHoldNs = 1'000'000'000;
 
   DetectorKind detector = DetectorKind::sequential;
   EpsaSettings epsa;  // per-epoch core settings (false-alarm probability, T2)

@@ -13,6 +13,8 @@
 namespace rimu::fdi {
 namespace {
 
+constexpr double kSuspectHoldS = static_cast<double>(HealthEngineSettings::kSuspectHoldNs) * 1e-9;
+
 TEST(HealthEngine, HealthyStartIsAllOkWithFullCapability) {
   Rig rig;
   const HealthStatus& s = rig.run(200);
@@ -171,9 +173,10 @@ TEST(HealthEngine, CarryOverKeepsTheLatchedFaultInANewEngine) {
   EXPECT_EQ(five.status().epoch, 0U);
 }
 
-// A suspect is the last judgement made; the new engine keeps it until its own first epoch
-// judges the sensor again (it used to become `ok` at confidence 1, evidence nobody had).
-TEST(HealthEngine, CarryOverKeepsASuspectUntilTheNextEpochJudgesIt) {
+// A suspect is the last judgement made; the new engine keeps it, and its hold, until its own
+// epochs have judged the sensor healthy for the hold time (it used to become `ok` at confidence 1
+// on the first epoch, evidence nobody had).
+TEST(HealthEngine, CarryOverKeepsASuspectUntilTheNextEpochsJudgeIt) {
   Rig rig;
   rig.run(100);
   HealthStatus before = rig.engine().status();
@@ -189,8 +192,56 @@ TEST(HealthEngine, CarryOverKeepsASuspectUntilTheNextEpochJudgesIt) {
   EXPECT_DOUBLE_EQ(rig.sensor(2).confidence, 0.4);
 
   rig.run(1);
-  EXPECT_EQ(rig.sensor(2).state, SensorState::ok) << "healthy data: the first epoch clears it";
-  EXPECT_GT(rig.sensor(2).confidence, 0.4);
+  EXPECT_EQ(rig.sensor(2).state, SensorState::suspect) << "the hold goes on through a reload";
+  EXPECT_GT(rig.sensor(2).confidence, 0.4) << "the confidence is this epoch's judgement";
+  rig.run(static_cast<int>(kSuspectHoldS / 0.01));
+  EXPECT_EQ(rig.sensor(2).state, SensorState::ok) << "healthy data for the hold time clears it";
+}
+
+// Under motion the detector names a sensor for a few epochs, lets go and names it again while a
+// manoeuvre lasts; an integrator reads each entry into `suspect` as an event. Evidence that comes
+// back within the hold time is one episode, at 100 Hz and at 1 kHz alike (the hold is a time),
+// and the sensor is `ok` again once the evidence has been gone for the hold time.
+TEST(HealthEngine, ASuspectIsHeldThroughRecurringEvidenceAsOneEpisode) {
+  for (const std::int64_t period_ns : {std::int64_t{10'000'000}, std::int64_t{1'000'000}}) {
+    Rig rig({}, 3, period_ns);
+    const int per_second = static_cast<int>(1'000'000'000 / period_ns);
+    rig.run(per_second);
+    int episodes = 0;
+    SensorState last = rig.sensor(2).state;
+    std::int64_t first_named_ns = 0;
+    std::int64_t last_named_ns = 0;
+    auto step = [&] {
+      rig.step();
+      const SensorHealth& h = rig.sensor(2);
+      if (h.state == SensorState::suspect && last != SensorState::suspect) ++episodes;
+      if (rig.engine().last_sequential_decision().suspects.contains(2)) {
+        if (first_named_ns == 0) first_named_ns = rig.time_ns();
+        last_named_ns = rig.time_ns();
+      }
+      last = h.state;
+      ASSERT_NE(h.state, SensorState::faulty);
+    };
+    // Ten one-epoch spikes of 30 sigma on sensor 3, 0.2 s apart: detected, never isolated.
+    for (int spike = 0; spike < 10; ++spike) {
+      rig.bias[2] = 30 * kSigma;
+      step();
+      rig.bias[2] = 0.0;
+      for (int e = 1; e < per_second / 5; ++e) step();
+    }
+    ASSERT_GT(first_named_ns, 0) << "the spikes are seen";
+    EXPECT_EQ(episodes, 1) << "period " << period_ns << " ns";
+    std::int64_t cleared_ns = 0;
+    for (int e = 0; e < 2 * per_second && cleared_ns == 0; ++e) {
+      step();
+      if (rig.sensor(2).state == SensorState::ok) cleared_ns = rig.time_ns();
+    }
+    EXPECT_EQ(episodes, 1) << "period " << period_ns << " ns";
+    ASSERT_GT(cleared_ns, 0) << "period " << period_ns << " ns: still suspect 2 s after the evidence";
+    const double held_s = static_cast<double>(cleared_ns - last_named_ns) * 1e-9;
+    EXPECT_GE(held_s, kSuspectHoldS) << "period " << period_ns << " ns";
+    EXPECT_LE(held_s, kSuspectHoldS + static_cast<double>(period_ns) * 1.5e-9) << "period " << period_ns << " ns";
+  }
 }
 
 TEST(HealthEngine, DoubleFaultThenReconfigurationDownToNoFdi) {

@@ -2,6 +2,7 @@
 // fields mean"): `confidence` is the belief in what `state` says, a sensor never judged is
 // `settling`, a suspect names the hypothesis against it, and `last_class` names the kind of
 // decision that isolated.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "fdi/health/health_engine.hpp"
@@ -77,7 +78,8 @@ TEST(HealthSemantics, ALatchedFaultWithStrongEvidenceIsAConfidentFaulty) {
 // Rising evidence: a pair 1-2 at F/N 3, slow to isolate because of its twin 3-7 (docs/fdi.md
 // section 4). While the evidence builds, the faulty sensors are in use with less belief in
 // their health than the healthy ones, a suspect's reason is the hypothesis naming it (one
-// sensor or a pair), and whatever latches is a confident faulty.
+// sensor or a pair; a suspect the detector no longer names is held with the reason it last
+// gave), and whatever latches is a confident faulty.
 TEST(HealthSemantics, RisingEvidenceLowersTheBeliefAndASuspectNamesItsHypothesis) {
   int suspect_epochs = 0;
   double faulty_belief = 0.0;
@@ -91,14 +93,18 @@ TEST(HealthSemantics, RisingEvidenceLowersTheBeliefAndASuspectNamesItsHypothesis
     rig.bias[1] = 3 * kSigma;
     for (int e = 0; e < 50; ++e) {
       rig.step();
-      int suspects = 0;
-      for (int k = 0; k < 7; ++k) suspects += rig.sensor(k).state == SensorState::suspect;
+      const SensorSet named = rig.engine().last_sequential_decision().suspects;
       for (int k = 0; k < 7; ++k) {
         const SensorHealth& h = rig.sensor(k);
         if (h.state == SensorState::suspect) {
           ++suspect_epochs;
-          EXPECT_EQ(h.reason, suspects >= 2 ? HealthReason::parity_double : HealthReason::parity_single)
-              << "seed " << seed << " epoch " << e << " sensor " << k + 1;
+          if (named.contains(k)) {
+            EXPECT_EQ(h.reason, named.size() >= 2 ? HealthReason::parity_double : HealthReason::parity_single)
+                << "seed " << seed << " epoch " << e << " sensor " << k + 1;
+          } else {
+            EXPECT_THAT(h.reason, ::testing::AnyOf(HealthReason::parity_double, HealthReason::parity_single))
+                << "held: seed " << seed << " epoch " << e << " sensor " << k + 1;
+          }
         }
         if (h.state == SensorState::ok) {
           EXPECT_EQ(h.reason, HealthReason::none);
