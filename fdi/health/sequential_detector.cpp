@@ -160,15 +160,25 @@ void parity_covariance(std::size_t m, SensorSet available, const std::array<Pari
 template <std::size_t M>
 using Fixed = std::array<std::array<double, M>, M>;
 
+// Per sensor, this epoch's v_k^T S^-1 p (its step of z) and v_k^T S^-1 v_k (the information on a
+// fault of k), whose ratio step^2 / information is its per-epoch single-fault GLR.
+struct SensorTerms {
+  std::array<double, kMaxSensors> step{};
+  std::array<double, kMaxSensors> information{};
+};
+
 // S^-1 (packed) and S^-1 p for a parity dimension known at compile time, so every loop unrolls:
 // the weighed path runs every epoch under motion and is most of its cost. By S = L D L^T
 // (L unit lower), S^-1 = L^-T D^-1 L^-1: one division per row and no square root, which is
 // the chain of latencies a Cholesky factor would add. False when S is not numerically positive
 // definite.
+// Each sensor's terms come from the same factor: with t = L^-1 v_k, v_k^T S^-1 v_k = sum t^2 / d
+// and v_k^T S^-1 p = t . (D^-1 L^-1 p), a forward substitution each instead of a bilinear form
+// on S^-1 (which, seven times per epoch, was the weighed epoch's largest cost after S^-1 itself).
 template <std::size_t M>
 bool weigh_fixed(SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
                  std::span<const double> residuals, const std::array<double, kMaxSensors>& variance,
-                 PackedSymmetric& s_inverse, ParityArray& solved) {
+                 PackedSymmetric& s_inverse, SensorTerms& terms) {
   Fixed<M> s{};
   std::array<double, M> p{};
   parity_covariance(M, available, columns, residuals, variance, s, p);
@@ -205,10 +215,23 @@ bool weigh_fixed(SensorSet available, const std::array<ParityArray, kMaxSensors>
     for (std::size_t k = 0; k <= i; ++k) y[i] += li[i][k] * p[k];
     y[i] *= inverse_d[i];
   }
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    const ParityArray& v = columns[i];
+    std::array<double, M> t{};
+    double information = 0.0;
+    double step = 0.0;
+    for (std::size_t r = 0; r < M; ++r) {
+      double e = v[r];
+      for (std::size_t c = 0; c < r; ++c) e -= l[r][c] * t[c];
+      t[r] = e;
+      information += e * e * inverse_d[r];
+      step += e * y[r];
+    }
+    terms.step[i] = step;
+    terms.information[i] = information;
+  }
   for (std::size_t r = 0; r < M; ++r) {
-    double x = 0.0;
-    for (std::size_t k = r; k < M; ++k) x += li[k][r] * y[k];
-    solved[r] = x;
     for (std::size_t c = 0; c <= r; ++c) {
       double e = 0.0;
       for (std::size_t k = r; k < M; ++k) e += li[k][r] * inverse_d[k] * li[k][c];
@@ -221,27 +244,32 @@ bool weigh_fixed(SensorSet available, const std::array<ParityArray, kMaxSensors>
 // The same for any parity dimension (more sensors than the cone's seven), with loops on m.
 bool weigh_any(int m, SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
                std::span<const double> residuals, const std::array<double, kMaxSensors>& variance,
-               PackedSymmetric& s_inverse, ParityArray& solved) {
+               PackedSymmetric& s_inverse, SensorTerms& terms) {
   PackedCholesky::Dense s{};
-  solved.fill(0.0);
+  ParityArray solved{};
   parity_covariance(static_cast<std::size_t>(m), available, columns, residuals, variance, s, solved);
   PackedCholesky factor;
   if (!factor.factor(s, m)) return false;
   factor.solve(solved);
   factor.inverse(s_inverse);
+  for (int k : available) {
+    const auto i = static_cast<std::size_t>(k);
+    terms.step[i] = dot(columns[i], solved, m);
+    terms.information[i] = packed_bilinear(s_inverse, m, columns[i], columns[i]);
+  }
   return true;
 }
 
-// S_t^-1 and S_t^-1 p_t, by the fixed-size path for the parity dimensions of 4 to 7 sensors.
+// S_t^-1 and each sensor's terms, by the fixed-size path for the parity dimensions of 4 to 7 sensors.
 bool weigh(int m, SensorSet available, const std::array<ParityArray, kMaxSensors>& columns,
            std::span<const double> residuals, const std::array<double, kMaxSensors>& variance,
-           PackedSymmetric& s_inverse, ParityArray& solved) {
+           PackedSymmetric& s_inverse, SensorTerms& terms) {
   switch (m) {
-    case 1: return weigh_fixed<1>(available, columns, residuals, variance, s_inverse, solved);
-    case 2: return weigh_fixed<2>(available, columns, residuals, variance, s_inverse, solved);
-    case 3: return weigh_fixed<3>(available, columns, residuals, variance, s_inverse, solved);
-    case 4: return weigh_fixed<4>(available, columns, residuals, variance, s_inverse, solved);
-    default: return weigh_any(m, available, columns, residuals, variance, s_inverse, solved);
+    case 1: return weigh_fixed<1>(available, columns, residuals, variance, s_inverse, terms);
+    case 2: return weigh_fixed<2>(available, columns, residuals, variance, s_inverse, terms);
+    case 3: return weigh_fixed<3>(available, columns, residuals, variance, s_inverse, terms);
+    case 4: return weigh_fixed<4>(available, columns, residuals, variance, s_inverse, terms);
+    default: return weigh_any(m, available, columns, residuals, variance, s_inverse, terms);
   }
 }
 
@@ -286,17 +314,17 @@ void SequentialDetector::accumulate(const ResidualGeometry& g, std::span<const d
     ++now.measured;
   }
   PackedSymmetric s_inverse;
-  ParityArray solved;
+  SensorTerms terms;
   // Cannot fail for positive variances; if it does, weigh uniformly.
-  if (!uniform && weigh(m, g.available, g.parity_column, residuals, variance, s_inverse, solved)) {
+  if (!uniform && weigh(m, g.available, g.parity_column, residuals, variance, s_inverse, terms)) {
     for (int e = 0; e < packed; ++e)
       now.q[static_cast<std::size_t>(e)] =
           previous.q[static_cast<std::size_t>(e)] + s_inverse[static_cast<std::size_t>(e)];
     for (int k : g.available) {
       const auto i = static_cast<std::size_t>(k);
-      const double step = dot(g.parity_column[i], solved, m);
+      const double step = terms.step[i];
+      const double information = terms.information[i];
       now.z[i] = previous.z[i] + step;
-      const double information = packed_bilinear(s_inverse, m, g.parity_column[i], g.parity_column[i]);
       now.single[i] = previous.single[i] + (information > 0.0 ? step * step / information : 0.0);
     }
     now.c = previous.c + 1.0 / largest;
@@ -800,8 +828,13 @@ bool SequentialDetector::persists(const ResidualGeometry& g, const Window& w, Se
   const auto uj = static_cast<std::size_t>(bj);
   const ParityArray& vi = g.parity_column[ui];
   const ParityArray& vj = g.parity_column[uj];
-  double per_epoch = 0.0;
-  for (int t = 0; t < w.epochs; ++t) per_epoch += window_glr(g, entry(t), entry(t + 1), bi, bj, pair);
+  // A single's per-epoch GLRs are summed as the epochs come (Accumulated::single); a pair's
+  // are fitted here, epoch by epoch.
+  double per_epoch = entry(0).single[ui] - entry(w.epochs).single[ui];
+  if (pair) {
+    per_epoch = 0.0;
+    for (int t = 0; t < w.epochs; ++t) per_epoch += window_glr(g, entry(t), entry(t + 1), bi, bj, pair);
+  }
   const double whole = fit_fault(w.z[ui], w.z[uj], packed_bilinear(w.q, m, vi, vi), packed_bilinear(w.q, m, vi, vj),
                                  packed_bilinear(w.q, m, vj, vj), pair)
                            .glr;
