@@ -162,9 +162,11 @@ using Fixed = std::array<std::array<double, M>, M>;
 
 // Per sensor, this epoch's v_k^T S^-1 p (its step of z) and v_k^T S^-1 v_k (the information on a
 // fault of k), whose ratio step^2 / information is its per-epoch single-fault GLR.
+// Left uninitialised: filled for the sensors in use, and an epoch without alignment uncertainty
+// (most of them at rest) does not pay for zeroing it.
 struct SensorTerms {
-  std::array<double, kMaxSensors> step{};
-  std::array<double, kMaxSensors> information{};
+  std::array<double, kMaxSensors> step;
+  std::array<double, kMaxSensors> information;
 };
 
 // S^-1 (packed) and S^-1 p for a parity dimension known at compile time, so every loop unrolls:
