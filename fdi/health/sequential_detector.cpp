@@ -436,6 +436,11 @@ const SequentialDecision& SequentialDetector::update(SensorSet available, std::s
   if (detected > 0) {
     d.detected = true;
     decide(g, detected, d);
+  } else {
+    // A noise increase has no mean for the windows to see: its own test may isolate it on epochs
+    // no window detects, and such an epoch counts as detected (else its confirmation under motion
+    // restarts at each; MH_03 at 100 Hz / 10 Hz took 4.5 s).
+    isolate_noisy(g, d);
   }
   if (d.detected && d.isolate.empty() && size == 4) d.not_isolable = true;
   return d;
@@ -491,6 +496,15 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
 void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDecision& d) const {
   constexpr int kSegmentEpochs = (kRingSize - 1) / kPersistenceSegments;
   if (g.available.size() < 5 || run_length_ < kRingSize - 1) return;
+  // A segment's spread is at most its per-epoch GLRs' sum, so a sensor can pass in every segment
+  // only if that sum over the whole window passes the level four times: most epochs stop here.
+  bool possible = false;
+  for (int k : g.available) {
+    const auto i = static_cast<std::size_t>(k);
+    possible = possible ||
+               entry(0).single[i] - entry(kRingSize - 1).single[i] > kPersistenceSegments * noise_threshold_;
+  }
+  if (!possible) return;
   std::array<double, kMaxSensors> weakest{};
   weakest.fill(std::numeric_limits<double>::infinity());
   std::array<double, kMaxSensors> others{};  // per sensor, the largest other spread over segments relative to it
@@ -512,6 +526,7 @@ void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDeci
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     if (!(weakest[i] > noise_threshold_) || !(others[i] * kNoiseDominance <= 1.0)) continue;
+    d.detected = true;
     d.isolate = SensorSet{k};
     d.kind = FaultClass::fault1;
     d.window_epochs = kRingSize - 1;
