@@ -498,11 +498,13 @@ void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDeci
   if (g.available.size() < 5 || run_length_ < kRingSize - 1) return;
   // A segment's spread is at most its per-epoch GLRs' sum, so a sensor can pass in every segment
   // only if that sum over the whole window passes the level four times: most epochs stop here.
+  const Accumulated& now = entry(0);
+  const Accumulated& window_start = entry(kRingSize - 1);
+  const double least = kPersistenceSegments * noise_threshold_;
   bool possible = false;
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
-    possible = possible ||
-               entry(0).single[i] - entry(kRingSize - 1).single[i] > kPersistenceSegments * noise_threshold_;
+    possible = possible || now.single[i] - window_start.single[i] > least;
   }
   if (!possible) return;
   std::array<double, kMaxSensors> weakest{};
