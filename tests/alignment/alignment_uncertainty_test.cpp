@@ -19,8 +19,8 @@
 namespace rimu::drivers::alignment {
 namespace {
 
-constexpr std::int64_t kHostStart_ns = 1'700'000'000'000'000'000;
-constexpr std::int64_t kSecond_ns = 1'000'000'000;
+constexpr std::int64_t kCalibrationStart_ns = 1'700'000'000'000'000'000;
+constexpr std::int64_t kOneSecond_ns = 1'000'000'000;
 constexpr double kNodeSigma_mps2 = 0.01;
 
 struct Motion {
@@ -48,13 +48,13 @@ Calibration calibrate(const Motion& m, double rate_hz, double seconds, std::uint
     s.amplitude_mps2 = m.amplitude_mps2;
     s.frequency_hz = m.min_frequency_hz + (m.max_frequency_hz - m.min_frequency_hz) * unit(rng);
   }
-  test::SimulatedBus bus(specs, rate_hz, {}, seed * 104729 + 3, kHostStart_ns);
+  test::SimulatedBus bus(specs, rate_hz, {}, seed * 104729 + 3, kCalibrationStart_ns);
   AlignerConfig config;
   config.sample_rate_hz = rate_hz;
   config.epoch_rate_hz = rate_hz;
   EpochAligner aligner(config);
   std::normal_distribution<double> noise(0.0, kNodeSigma_mps2);
-  const std::int64_t end_ns = kHostStart_ns + static_cast<std::int64_t>(seconds * 1e9);
+  const std::int64_t end_ns = kCalibrationStart_ns + static_cast<std::int64_t>(seconds * 1e9);
   double z2 = 0.0;
   double sigma_sum = 0.0;
   Calibration c;
@@ -64,7 +64,7 @@ Calibration calibrate(const Motion& m, double rate_hz, double seconds, std::uint
     s.sample.specific_force_mps2 += noise(rng);
     aligner.push(s.sample);
     aligner.poll(s.sample.host_time_ns, [&](const AlignedEpoch& e) {
-      if (e.host_time_ns < kHostStart_ns + 3 * kSecond_ns) return;
+      if (e.host_time_ns < kCalibrationStart_ns + 3 * kOneSecond_ns) return;
       for (int k = 0; k < e.node_count; ++k) {
         const NodeEpoch& n = e.nodes[static_cast<std::size_t>(k)];
         if (n.state != NodeEpochState::kFresh || !n.has_value) continue;
@@ -158,7 +158,7 @@ TEST(AlignmentUncertainty, EqualSamplesInterpolateToExactlyTheirValue) {
 // time), such a time looked like the host clock stepping back: the grid resynchronised to
 // it and epochs, and with them HEALTH times, went back by seconds, then skipped forward.
 TEST(AlignmentUncertainty, EpochTimesNeverGoBackWhileANodeLagsSecondsBehind) {
-  test::SimulatedBus bus(test::SimulatedBus::random_nodes(7, 5), 100.0, {}, 77, kHostStart_ns);
+  test::SimulatedBus bus(test::SimulatedBus::random_nodes(7, 5), 100.0, {}, 77, kCalibrationStart_ns);
   EpochAligner aligner{AlignerConfig{}};
   std::optional<std::int64_t> last_epoch_ns;
   std::size_t epochs = 0;
@@ -175,13 +175,13 @@ TEST(AlignmentUncertainty, EpochTimesNeverGoBackWhileANodeLagsSecondsBehind) {
     aligner.poll(s.host_time_ns, on_epoch);
   };
   std::deque<NodeSample> lagging;  // node 7's frames, held back
-  const std::int64_t lag_ns = 3 * kSecond_ns;
-  const std::int64_t end_ns = kHostStart_ns + 20 * kSecond_ns;
+  const std::int64_t lag_ns = 3 * kOneSecond_ns;
+  const std::int64_t end_ns = kCalibrationStart_ns + 20 * kOneSecond_ns;
   for (;;) {
     const test::SimulatedSample s = bus.next();
     if (s.sample.host_time_ns > end_ns) break;
     // From 5 s on, node 7's frames are read lag_ns after the kernel stamped them.
-    if (s.sample.node == 7 && s.sample.host_time_ns > kHostStart_ns + 5 * kSecond_ns) {
+    if (s.sample.node == 7 && s.sample.host_time_ns > kCalibrationStart_ns + 5 * kOneSecond_ns) {
       lagging.push_back(s.sample);
     } else {
       deliver(s.sample);

@@ -18,11 +18,11 @@
 namespace rimu::drivers::alignment {
 namespace {
 
-constexpr std::int64_t kHostStart_ns = 1'700'000'000'000'000'000;
+constexpr std::int64_t kAlignerStart_ns = 1'700'000'000'000'000'000;
 constexpr std::int64_t kMs_ns = 1'000'000;
-constexpr std::int64_t kSecond_ns = 1'000'000'000;
+constexpr std::int64_t kNsPerSecond = 1'000'000'000;
 
-std::int64_t at(double seconds) { return kHostStart_ns + static_cast<std::int64_t>(seconds * 1e9); }
+std::int64_t at(double seconds) { return kAlignerStart_ns + static_cast<std::int64_t>(seconds * 1e9); }
 
 AlignerConfig config_for(double rate_hz, double epoch_rate_hz = 0.0) {
   AlignerConfig c;
@@ -43,7 +43,7 @@ struct Rig {
 
   Rig(double rate_hz, std::uint64_t seed, test::LatencyModel latency = {}, double wander_ppm = 0.0,
       double epoch_rate_hz = 0.0)
-      : bus(nodes(seed, wander_ppm), rate_hz, latency, seed * 104729 + 3, kHostStart_ns),
+      : bus(nodes(seed, wander_ppm), rate_hz, latency, seed * 104729 + 3, kAlignerStart_ns),
         aligner(config_for(rate_hz, epoch_rate_hz)) {}
 
   static std::vector<test::SimulatedNodeSpec> nodes(std::uint64_t seed, double wander_ppm) {
@@ -413,7 +413,7 @@ TEST(EpochAligner, UnknownNodesAreCounted) {
   EpochAligner aligner(config_for(100.0));
   NodeSample s;
   s.node = 9;
-  s.host_time_ns = kHostStart_ns;
+  s.host_time_ns = kAlignerStart_ns;
   EXPECT_EQ(aligner.push(s), PushOutcome::kUnknownNode);
   s.node = 0;
   EXPECT_EQ(aligner.push(s), PushOutcome::kUnknownNode);
@@ -426,7 +426,7 @@ TEST(EpochAligner, BacklogIsSkippedAndAClockStepBackResyncsTheGrid) {
   rig.run_until(at(3.0), [](const AlignedEpoch&, std::int64_t) {});
   const std::int64_t period = rig.aligner.epoch_period_ns();
   // An hour passes with nothing from the bus (or CLOCK_REALTIME stepped forward).
-  std::size_t emitted = rig.aligner.poll(at(3.0) + 3600 * kSecond_ns, [](const AlignedEpoch& e) {
+  std::size_t emitted = rig.aligner.poll(at(3.0) + 3600 * kNsPerSecond, [](const AlignedEpoch& e) {
     for (int k = 0; k < e.node_count; ++k)
       EXPECT_EQ(e.nodes[static_cast<std::size_t>(k)].state, NodeEpochState::kStale);
   });
@@ -434,7 +434,7 @@ TEST(EpochAligner, BacklogIsSkippedAndAClockStepBackResyncsTheGrid) {
   EXPECT_GT(rig.aligner.stats().epochs_skipped, 359'000U);
   // Now the clock steps back by two hours: the grid follows instead of stalling, once the
   // clock has stayed back for the backlog's length (an old frame's time alone does not move it).
-  const std::int64_t step_back = at(3.0) - 3600 * kSecond_ns;
+  const std::int64_t step_back = at(3.0) - 3600 * kNsPerSecond;
   EXPECT_EQ(rig.aligner.poll(step_back, [](const AlignedEpoch&) {}), 0U);
   EXPECT_EQ(rig.aligner.stats().grid_resyncs, 0U);
   const std::int64_t back = step_back + rig.aligner.config().max_backlog_ns;
@@ -452,7 +452,7 @@ TEST(EpochAligner, ConfigErrorsNameTheKey) {
   c.sample_rate_hz = 5000.0;
   EXPECT_NE(describe_config_error(c).find("sample_rate_hz"), std::string::npos);
   c = {};
-  c.latency_budget_ns = 5 * kSecond_ns;
+  c.latency_budget_ns = 5 * kNsPerSecond;
   EXPECT_NE(describe_config_error(c).find("latency_budget_ns"), std::string::npos);
   c = {};
   c.clock.window_bins = 1000;
@@ -486,7 +486,7 @@ TEST(EpochAligner, EveryConfigErrorCarriesItsSetting) {
       {Setting::sample_rate_hz, [](auto& c) { c.sample_rate_hz = 5000.0; }},
       {Setting::epoch_rate_hz, [](auto& c) { c.epoch_rate_hz = 0.0; }},
       {Setting::latency_budget_ns, [](auto& c) { c.latency_budget_ns = -1; }},
-      {Setting::latency_budget_ns, [](auto& c) { c.latency_budget_ns = 5 * kSecond_ns; }},
+      {Setting::latency_budget_ns, [](auto& c) { c.latency_budget_ns = 5 * kNsPerSecond; }},
       {Setting::stale_after_periods, [](auto& c) { c.stale_after_periods = 0; }},
       {Setting::max_backlog_ns, [](auto& c) { c.max_backlog_ns = c.latency_budget_ns - 1; }},
       {Setting::clock_min_receive_latency_ns, [](auto& c) { c.clock.min_receive_latency_ns = -1; }},
@@ -531,7 +531,7 @@ namespace {
 TEST(EpochAligner, SurvivesArbitraryInput) {
   std::mt19937_64 rng(2024);
   EpochAligner aligner(config_for(1000.0));
-  std::int64_t host = kHostStart_ns;
+  std::int64_t host = kAlignerStart_ns;
   std::uint32_t raw = 0;
   std::uint8_t counter = 0;
   std::size_t epochs = 0;
@@ -540,8 +540,8 @@ TEST(EpochAligner, SurvivesArbitraryInput) {
     NodeSample s;
     s.node = static_cast<int>(r % 19);  // some outside 1..7
     switch ((r >> 8) % 128) {           // a jump costs up to max_backlog_ns of epochs: keep them rare
-      case 0: host += static_cast<std::int64_t>(rng() % (3600 * kSecond_ns)); break;  // jump ahead
-      case 1: host -= static_cast<std::int64_t>(rng() % (600 * kSecond_ns)); break;   // jump back
+      case 0: host += static_cast<std::int64_t>(rng() % (3600 * kNsPerSecond)); break;  // jump ahead
+      case 1: host -= static_cast<std::int64_t>(rng() % (600 * kNsPerSecond)); break;   // jump back
       default: host += static_cast<std::int64_t>(rng() % (2 * kMs_ns)); break;
     }
     if ((r >> 16) % 4 == 0) {

@@ -22,8 +22,8 @@
 namespace rimu::align {
 namespace {
 
-constexpr std::int64_t kHostStart_ns = 1'700'000'000'000'000'000;
-std::int64_t at(double s) { return kHostStart_ns + static_cast<std::int64_t>(s * 1e9); }
+constexpr std::int64_t kRecordingStart_ns = 1'700'000'000'000'000'000;
+std::int64_t recording_at(double s) { return kRecordingStart_ns + static_cast<std::int64_t>(s * 1e9); }
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -68,8 +68,8 @@ RunResult run_binary(const std::string& args) {
 class RimuAlignLog : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    bus_ = new test::SimulatedBus(test::SimulatedBus::random_nodes(7, 77), 100.0, {}, 99, kHostStart_ns);
-    bus_->lose(3, at(3.0), at(3.05));
+    bus_ = new test::SimulatedBus(test::SimulatedBus::random_nodes(7, 77), 100.0, {}, 99, kRecordingStart_ns);
+    bus_->lose(3, recording_at(3.0), recording_at(3.05));
     path_ = temp_path("fixture.log");
     std::ofstream file(path_);
     file << "# recorded by the rimu-align test fixture\n";
@@ -78,9 +78,9 @@ class RimuAlignLog : public ::testing::Test {
     bool wrote_extras = false;
     for (;;) {
       const test::SimulatedSample s = bus_->next();
-      if (s.sample.host_time_ns > at(6.0)) break;
+      if (s.sample.host_time_ns > recording_at(6.0)) break;
       writer.write(s.sample.host_time_ns, "can0", drivers::encode_sample(s.sample, map));
-      if (!wrote_extras && s.sample.host_time_ns > at(1.0)) {
+      if (!wrote_extras && s.sample.host_time_ns > recording_at(1.0)) {
         wrote_extras = true;
         writer.write_dropcount(2, "can0", 2);
         file << "(1700000001.000000) can0 this-is-not-a-frame\n";
@@ -136,13 +136,13 @@ TEST_F(RimuAlignLog, PrintsOneLinePerEpochWithValuesAndStates) {
     in >> states;
     ASSERT_EQ(states.size(), 7U) << lines[i];
     EXPECT_EQ(states.find_first_not_of("FMSI"), std::string::npos) << lines[i];
-    if (states[2] == 'M' && epoch_ns > at(2.99) && epoch_ns < at(3.07)) ++missing3;
+    if (states[2] == 'M' && epoch_ns > recording_at(2.99) && epoch_ns < recording_at(3.07)) ++missing3;
     for (int k = 0; k < 7; ++k) {
       const char state = states[static_cast<std::size_t>(k)];
       if (state == 'M' || state == 'S') {
         EXPECT_EQ(values[static_cast<std::size_t>(k)], "-") << lines[i];
       }
-      if (state != 'F' || epoch_ns < at(2.1)) continue;
+      if (state != 'F' || epoch_ns < recording_at(2.1)) continue;
       const double truth = bus_->true_value(k + 1, epoch_ns);
       // Interpolation bound with a 500 us timing error (node_clock_test's worst after 2 s is
       // ~405 us) and the log's 1 us timestamp resolution.

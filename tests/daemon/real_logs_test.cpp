@@ -16,7 +16,7 @@ namespace {
 
 using rimu::test::run_process;
 
-const std::string kRimud = RIMUD_BINARY;
+const std::string kRimudPath = RIMUD_BINARY;
 const std::string kCandumpDir = std::string(RIMU_REAL_DATA_DIR) + "/candump";
 
 struct RealLog {
@@ -55,7 +55,7 @@ TEST_P(RealLogs, ReplayWithTheReadmeFrameCount) {
   const RealLog& log = GetParam();
   const std::string path = kCandumpDir + "/" + log.file;
   ASSERT_TRUE(std::filesystem::exists(path)) << path;
-  const auto r = run_process({kRimud, "--replay", path, "--speed", "max"});
+  const auto r = run_process({kRimudPath, "--replay", path, "--speed", "max"});
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_NE(r.err.find(" " + std::to_string(log.frames) + " frames, "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(" 0 malformed lines"), std::string::npos) << r.err;
@@ -76,19 +76,19 @@ TEST(RealLogsIgnored, ForeignFramesOnNodeIdentifiersAreNamed) {
   // The README: the Ralliart drive has 0x101 frames with DLC 1 (a foreign ECU on node 1's
   // identifier); SavvyCAN's has 8-byte frames on 0x102 and 0x106 that are not sensor nodes.
   const auto ralliart = run_process(
-      {kRimud, "--replay", kCandumpDir + "/eldominio_ralliart_wentuptothirdsmalldrive.log", "--speed", "max"});
+      {kRimudPath, "--replay", kCandumpDir + "/eldominio_ralliart_wentuptothirdsmalldrive.log", "--speed", "max"});
   ASSERT_EQ(ralliart.exit_status, 0) << ralliart.err;
   EXPECT_NE(ralliart.err.find("with a node's ID but a DLC other than 8"), std::string::npos) << ralliart.err;
   EXPECT_NE(ralliart.err.find("with no node's ID"), std::string::npos) << ralliart.err;
   const auto actisense =
-      run_process({kRimud, "--replay", kCandumpDir + "/canboat_actisense-522.candump.log", "--speed", "max"});
+      run_process({kRimudPath, "--replay", kCandumpDir + "/canboat_actisense-522.candump.log", "--speed", "max"});
   ASSERT_EQ(actisense.exit_status, 0) << actisense.err;
   EXPECT_NE(actisense.err.find("106 frames ignored (106 with 29-bit IDs)"), std::string::npos) << actisense.err;
 }
 
 TEST(RealLogsRefused, ScreenFormatExits65WithAHint) {
   const std::string path = kCandumpDir + "/canboat_candumpSample2_screenformat.txt";
-  const auto r = run_process({kRimud, "--replay", path, "--speed", "max"});
+  const auto r = run_process({kRimudPath, "--replay", path, "--speed", "max"});
   EXPECT_EQ(r.exit_status, 65) << r.err;
   EXPECT_NE(r.err.find("no candump log line"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("candump's screen format"), std::string::npos) << r.err;

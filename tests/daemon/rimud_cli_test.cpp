@@ -38,7 +38,7 @@ class RimudCli : public ::testing::Test {
 };
 
 // The first `count` lines of the sample log.
-std::string sample_lines(std::size_t count) {
+std::string sample_log_lines(std::size_t count) {
   std::ifstream in(kSample);
   std::string line;
   std::string out;
@@ -114,7 +114,7 @@ TEST_F(RimudCli, ReplayWritesHealthLinesEndingWithTheFinalState) {
 }
 
 TEST_F(RimudCli, MalformedLogLinesAreCountedAndReportedNeverFatal) {
-  std::string log = sample_lines(700);
+  std::string log = sample_log_lines(700);
   std::istringstream in(log);
   std::string mixed;
   std::string line;

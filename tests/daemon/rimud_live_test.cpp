@@ -34,8 +34,8 @@ namespace {
 
 using nlohmann::json;
 
-const std::string kRimud = RIMUD_BINARY;
-const std::string kSample = RIMUD_SAMPLE_LOG;
+const std::string kRimudBinary = RIMUD_BINARY;
+const std::string kSampleLog = RIMUD_SAMPLE_LOG;
 constexpr double kFeedSeconds = 5.0;  // the sample's fault starts at 4 s
 
 std::size_t count_lines(const std::string& text) {
@@ -61,7 +61,7 @@ struct Played {
 void play_sample(int writer, std::int64_t until_ns,
                  const std::function<std::optional<std::int64_t>(std::int64_t)>& send_at_ns, Played& played,
                  const std::atomic<bool>* stop = nullptr) {
-  rimu::replay::CandumpReader reader(kSample);
+  rimu::replay::CandumpReader reader(kSampleLog);
   rimu::replay::CandumpRecord rec;
   std::int64_t first_ns = -1;
   const auto start = std::chrono::steady_clock::now();
@@ -197,7 +197,7 @@ TEST(RimudLive, SignalsRecorderSocketAndShutdown) {
   EXPECT_EQ(entries.back()["sensors"][2]["state"], "faulty");
   rimu::test::write_file(rig.dir() + "/all.log", before + after);
   const auto replayed =
-      rimu::test::run_process({kRimud, "--replay", rig.dir() + "/all.log", "--speed", "max", "--config", cfg});
+      rimu::test::run_process({kRimudBinary, "--replay", rig.dir() + "/all.log", "--speed", "max", "--config", cfg});
   ASSERT_EQ(replayed.exit_status, 0) << replayed.err;
   const std::vector<json> timeline = rimu::test::parse_json_lines(replayed.out);
   ASSERT_FALSE(timeline.empty());

@@ -19,8 +19,8 @@
 namespace rimu::fdi {
 namespace {
 
-constexpr double kSigma = 0.01;  // m/s^2
-constexpr int kCone = 7;
+constexpr double kSensorSigma_mps2 = 0.01;  // m/s^2
+constexpr int kConeSensors = 7;
 constexpr std::int64_t kPeriodNs = 10'000'000;  // 100 Hz
 
 // A vehicle circling at 1 Hz with 2 m/s^2 of horizontal specific force: 0.13 m/s^2 of change
@@ -38,20 +38,20 @@ class AlignedRig {
  public:
   explicit AlignedRig(std::uint64_t seed, double amplitude_mps2 = 2.0, HealthEngineSettings settings = {})
       : geometry_(Geometry::cone()),
-        engine_(geometry_, NoiseModel::uniform(kCone, kSigma), settings),
+        engine_(geometry_, NoiseModel::uniform(kConeSensors, kSensorSigma_mps2), settings),
         rng_(seed),
-        readings_(kCone),
+        readings_(kConeSensors),
         amplitude_(amplitude_mps2) {}
 
   const HealthStatus& step() {
     ++epoch_;
     const Eigen::Vector3d x = circling(epoch_, amplitude_);
     const Eigen::Vector3d slope = (circling(epoch_ + 1, amplitude_) - circling(epoch_ - 1, amplitude_)) / 0.02;
-    for (int k = 0; k < kCone; ++k) {
+    for (int k = 0; k < kConeSensors; ++k) {
       const auto i = static_cast<std::size_t>(k);
       const double a = timing_error_s * std::abs(geometry_.axis(k).dot(slope)) + extra_alignment_sigma[i];
-      readings_[i].value_mps2 =
-          geometry_.axis(k).dot(x) + kSigma * normal_(rng_) + a * normal_(rng_) + bias[i] + unreported_error[i];
+      readings_[i].value_mps2 = geometry_.axis(k).dot(x) + kSensorSigma_mps2 * normal_(rng_) + a * normal_(rng_) +
+                                bias[i] + unreported_error[i];
       readings_[i].alignment_sigma_mps2 = report_alignment ? a : 0.0;
     }
     return engine_.update(time_ns(), readings_);
@@ -63,9 +63,9 @@ class AlignedRig {
   const SensorHealth& sensor(int k) const { return engine_.status().sensors[static_cast<std::size_t>(k)]; }
   HealthEngine& engine() { return engine_; }
 
-  std::array<double, kCone> bias{};
-  std::array<double, kCone> unreported_error{};
-  std::array<double, kCone> extra_alignment_sigma{};
+  std::array<double, kConeSensors> bias{};
+  std::array<double, kConeSensors> unreported_error{};
+  std::array<double, kConeSensors> extra_alignment_sigma{};
   double timing_error_s = 0.0;
   bool report_alignment = true;
 
@@ -91,34 +91,35 @@ TEST(AlignmentUncertainty, TheSameAlignmentSigmaOnEverySensorIsExactlyALargerSen
   // plain windowed means' when R is constant.
   const Geometry geometry = Geometry::cone();
   constexpr double kAlignment = 0.02;
-  const double total = std::hypot(kSigma, kAlignment);
-  ExtendedParitySpace core(geometry, NoiseModel::uniform(kCone, total), EpsaSettings{Method::epsa});
-  SequentialDetector plain(geometry, NoiseModel::uniform(kCone, total), {});
-  SequentialDetector weighed(geometry, NoiseModel::uniform(kCone, kSigma), {});
-  const std::array<double, kCone> alignment = {kAlignment, kAlignment, kAlignment, kAlignment,
-                                               kAlignment, kAlignment, kAlignment};
+  const double total = std::hypot(kSensorSigma_mps2, kAlignment);
+  ExtendedParitySpace core(geometry, NoiseModel::uniform(kConeSensors, total), EpsaSettings{Method::epsa});
+  SequentialDetector plain(geometry, NoiseModel::uniform(kConeSensors, total), {});
+  SequentialDetector weighed(geometry, NoiseModel::uniform(kConeSensors, kSensorSigma_mps2), {});
+  const std::array<double, kConeSensors> alignment = {kAlignment, kAlignment, kAlignment, kAlignment,
+                                                      kAlignment, kAlignment, kAlignment};
   std::mt19937_64 rng(5);
   std::normal_distribution<double> normal;
-  std::vector<double> values(kCone);
+  std::vector<double> values(kConeSensors);
   EpochResult result;
   int isolations = 0;
   for (int e = 0; e < 600; ++e) {
     const Eigen::Vector3d x = circling(e, 1.0);
-    for (int k = 0; k < kCone; ++k) {
+    for (int k = 0; k < kConeSensors; ++k) {
       double fault = 0.0;
       if (e >= 100 && e < 300 && k == 2) fault = 3.0 * total;                     // a single fault
       if (e >= 350 && (k == 0 || k == 3)) fault = (k == 0 ? 3.0 : -3.0) * total;  // then a pair
       values[static_cast<std::size_t>(k)] = geometry.axis(k).dot(x) + total * normal(rng) + fault;
     }
-    core.evaluate(EpochInput{values, SensorSet::first(kCone)}, result);
+    core.evaluate(EpochInput{values, SensorSet::first(kConeSensors)}, result);
     // The residuals are the same numbers in both (whitening 1 with uniform sigmas).
-    const SequentialDecision a = plain.update(SensorSet::first(kCone), core.whitened_residuals());
-    const SequentialDecision& b = weighed.update(SensorSet::first(kCone), core.whitened_residuals(), 1.0, alignment);
+    const SequentialDecision a = plain.update(SensorSet::first(kConeSensors), core.whitened_residuals());
+    const SequentialDecision& b =
+        weighed.update(SensorSet::first(kConeSensors), core.whitened_residuals(), 1.0, alignment);
     ASSERT_EQ(a.detected, b.detected) << "epoch " << e;
     ASSERT_EQ(a.isolate, b.isolate) << "epoch " << e;
     ASSERT_EQ(a.suspects, b.suspects) << "epoch " << e;
     ASSERT_EQ(a.window_epochs, b.window_epochs) << "epoch " << e;
-    for (int k = 0; k < kCone; ++k) {
+    for (int k = 0; k < kConeSensors; ++k) {
       const auto i = static_cast<std::size_t>(k);
       EXPECT_NEAR(a.evidence[i], b.evidence[i], 1e-9 * (1.0 + a.evidence[i])) << "epoch " << e;
       EXPECT_NEAR(a.fault_estimate_mps2[i], b.fault_estimate_mps2[i], 1e-12) << "epoch " << e;
@@ -136,28 +137,29 @@ TEST(AlignmentUncertainty, WeighedByItsSigmaHealthyDataDetectsNoMoreThanChiSquar
   const Geometry geometry = Geometry::cone();
   SequentialSettings loose;
   loose.false_detection_per_epoch = 0.05;
-  ExtendedParitySpace core(geometry, NoiseModel::uniform(kCone, kSigma), EpsaSettings{Method::epsa});
-  SequentialDetector weighed(geometry, NoiseModel::uniform(kCone, kSigma), loose);
-  SequentialDetector ignorant(geometry, NoiseModel::uniform(kCone, kSigma), loose);
+  ExtendedParitySpace core(geometry, NoiseModel::uniform(kConeSensors, kSensorSigma_mps2), EpsaSettings{Method::epsa});
+  SequentialDetector weighed(geometry, NoiseModel::uniform(kConeSensors, kSensorSigma_mps2), loose);
+  SequentialDetector ignorant(geometry, NoiseModel::uniform(kConeSensors, kSensorSigma_mps2), loose);
   std::mt19937_64 rng(6);
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> share(0.0, 8.0);
-  std::vector<double> values(kCone);
-  std::array<double, kCone> alignment{};
+  std::vector<double> values(kConeSensors);
+  std::array<double, kConeSensors> alignment{};
   EpochResult result;
   constexpr int kEpochs = 20000;
   int weighed_detections = 0;
   int ignorant_detections = 0;
   for (int e = 0; e < kEpochs; ++e) {
     const Eigen::Vector3d x = circling(e, 2.0);
-    for (int k = 0; k < kCone; ++k) {
+    for (int k = 0; k < kConeSensors; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      alignment[i] = kSigma * share(rng) * (e % 100 < 30 ? 1.0 : 0.0);  // bursts, as in a manoeuvre
-      values[i] = geometry.axis(k).dot(x) + kSigma * normal(rng) + alignment[i] * normal(rng);
+      alignment[i] = kSensorSigma_mps2 * share(rng) * (e % 100 < 30 ? 1.0 : 0.0);  // bursts, as in a manoeuvre
+      values[i] = geometry.axis(k).dot(x) + kSensorSigma_mps2 * normal(rng) + alignment[i] * normal(rng);
     }
-    core.evaluate(EpochInput{values, SensorSet::first(kCone)}, result);
-    weighed_detections += weighed.update(SensorSet::first(kCone), core.whitened_residuals(), 1.0, alignment).detected;
-    ignorant_detections += ignorant.update(SensorSet::first(kCone), core.whitened_residuals()).detected;
+    core.evaluate(EpochInput{values, SensorSet::first(kConeSensors)}, result);
+    weighed_detections +=
+        weighed.update(SensorSet::first(kConeSensors), core.whitened_residuals(), 1.0, alignment).detected;
+    ignorant_detections += ignorant.update(SensorSet::first(kConeSensors), core.whitened_residuals()).detected;
   }
   EXPECT_GT(weighed_detections, 0);
   EXPECT_LT(weighed_detections, static_cast<int>(0.05 * kEpochs));
@@ -171,10 +173,10 @@ TEST(AlignmentUncertainty, AnArtefactOfOneOrTwoEpochsNeverLatches) {
   rig.run(100);
   int detected = 0;
   for (int burst = 0; burst < 120; ++burst) {
-    const int k = burst % kCone;
+    const int k = burst % kConeSensors;
     const int length = 1 + burst % 2;
     for (int e = 0; e < length; ++e) {
-      rig.unreported_error[static_cast<std::size_t>(k)] = (burst % 3 == 0 ? -30.0 : 30.0) * kSigma;
+      rig.unreported_error[static_cast<std::size_t>(k)] = (burst % 3 == 0 ? -30.0 : 30.0) * kSensorSigma_mps2;
       rig.step();
       detected += rig.engine().last_sequential_decision().detected;
     }
@@ -191,12 +193,12 @@ TEST(AlignmentUncertainty, AnArtefactLastingTensOfEpochsUnderMotionNeverLatches)
   // sensor for a quarter of a second, consistent over its epochs like a bias. Every 2 s for a
   // minute, on each sensor in turn: weak evidence (`dynamics`), never faulty.
   AlignedRig rig(31);
-  rig.extra_alignment_sigma.fill(kSigma);
+  rig.extra_alignment_sigma.fill(kSensorSigma_mps2);
   rig.run(100);
   int suspect_dynamics = 0;
   for (int burst = 0; burst < 30; ++burst) {
-    const int k = burst % kCone;
-    rig.unreported_error[static_cast<std::size_t>(k)] = (burst % 2 == 0 ? 3.0 : -3.0) * kSigma;
+    const int k = burst % kConeSensors;
+    rig.unreported_error[static_cast<std::size_t>(k)] = (burst % 2 == 0 ? 3.0 : -3.0) * kSensorSigma_mps2;
     for (int e = 0; e < 25; ++e) {
       rig.step();
       suspect_dynamics += rig.sensor(k).state == SensorState::suspect && rig.sensor(k).reason == HealthReason::dynamics;
@@ -211,9 +213,9 @@ TEST(AlignmentUncertainty, AnArtefactLastingTensOfEpochsUnderMotionNeverLatches)
 TEST(AlignmentUncertainty, AFaultThatPersistsUnderMotionIsStillIsolatedWithinASecond) {
   for (std::uint64_t seed : {32U, 33U, 34U}) {
     AlignedRig rig(seed);
-    rig.extra_alignment_sigma.fill(kSigma);
+    rig.extra_alignment_sigma.fill(kSensorSigma_mps2);
     rig.run(100);
-    rig.bias[2] = 8.0 * kSigma;
+    rig.bias[2] = 8.0 * kSensorSigma_mps2;
     int epochs = 0;
     while (rig.sensor(2).state != SensorState::faulty && epochs < 200) {
       rig.step();
@@ -229,7 +231,7 @@ TEST(AlignmentUncertainty, ATenSigmaStepIsStillIsolatedWithinThreeEpochs) {
     AlignedRig rig(seed);
     rig.timing_error_s = 50e-6;
     rig.run(100);
-    rig.bias[4] = 10.0 * kSigma;
+    rig.bias[4] = 10.0 * kSensorSigma_mps2;
     int epochs = 0;
     while (rig.sensor(4).state != SensorState::faulty && epochs < 10) {
       rig.step();
@@ -245,7 +247,7 @@ TEST(AlignmentUncertainty, AnEpochTheAlignmentSwampsIsWeakEvidenceWithReasonDyna
   // sensor stays in use and is not blamed; HEALTH says why its evidence is weak.
   AlignedRig rig(11, 0.5);
   rig.run(100);
-  rig.extra_alignment_sigma[1] = 30.0 * kSigma;
+  rig.extra_alignment_sigma[1] = 30.0 * kSensorSigma_mps2;
   for (int e = 0; e < 100; ++e) {
     const HealthStatus& s = rig.step();
     ASSERT_EQ(faulty_count(s), 0) << "epoch " << e;
@@ -270,8 +272,8 @@ void expect_fault_magnitude_within_its_sigma(double amplitude_mps2, double timin
     AlignedRig rig(100 + static_cast<std::uint64_t>(trial), amplitude_mps2);
     rig.timing_error_s = timing_error_s;
     rig.run(100);
-    const double truth = (trial % 2 == 0 ? 8.0 : -8.0) * kSigma;
-    const int k = trial % kCone;
+    const double truth = (trial % 2 == 0 ? 8.0 : -8.0) * kSensorSigma_mps2;
+    const int k = trial % kConeSensors;
     rig.bias[static_cast<std::size_t>(k)] = truth;
     rig.run(100 + trial);
     const SensorHealth& h = rig.sensor(k);
@@ -303,7 +305,7 @@ TEST(AlignmentUncertainty, OnsetIsTheIsolatingWindowsFirstEpoch) {
   for (std::uint64_t seed : {20U, 21U, 22U, 23U}) {
     AlignedRig rig(seed, 0.5);
     rig.run(100);
-    rig.bias[3] = 3.0 * kSigma;
+    rig.bias[3] = 3.0 * kSensorSigma_mps2;
     rig.step();
     const std::int64_t began = rig.time_ns();
     int epochs = 1;

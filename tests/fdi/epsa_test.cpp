@@ -13,7 +13,7 @@
 namespace rimu::fdi {
 namespace {
 
-constexpr double kSigma = 0.01;  // m/s^2
+constexpr double kNoiseSigma_mps2 = 0.01;  // m/s^2
 const Eigen::Vector3d kSpecificForce(0.4, -0.3, 9.81);
 
 std::vector<double> measure(const Geometry& g, const Eigen::Vector3d& x,
@@ -33,7 +33,7 @@ EpsaSettings with_method(Method method) {
 class ConeEpsa : public ::testing::Test {
  protected:
   Geometry geometry = Geometry::cone();
-  NoiseModel noise = NoiseModel::uniform(7, kSigma);
+  NoiseModel noise = NoiseModel::uniform(7, kNoiseSigma_mps2);
   ExtendedParitySpace epsa{geometry, noise, with_method(Method::epsa)};
   ExtendedParitySpace modified{geometry, noise, with_method(Method::modified_epsa)};
   EpochResult result;
@@ -49,8 +49,8 @@ TEST_F(ConeEpsa, HealthyNoiseFreeIsNoFaultAndRecoversSpecificForce) {
   ASSERT_TRUE(result.specific_force_valid);
   EXPECT_LT((result.specific_force_mps2 - kSpecificForce).norm(), 1e-12);
   // Cone at the magic angle: (H^T H)^-1 = 3/7 I.
-  EXPECT_TRUE(
-      result.specific_force_covariance.isApprox(kSigma * kSigma * 3.0 / 7.0 * Eigen::Matrix3d::Identity(), 1e-3));
+  EXPECT_TRUE(result.specific_force_covariance.isApprox(
+      kNoiseSigma_mps2 * kNoiseSigma_mps2 * 3.0 / 7.0 * Eigen::Matrix3d::Identity(), 1e-3));
 }
 
 TEST_F(ConeEpsa, NoiseFreeSingleFaultOnEachSensor) {
@@ -130,7 +130,7 @@ TEST(Fault3, ConstructedCancellingDoubleFaultIsIsolated) {
   ASSERT_GT(single, both) << "this geometry no longer lets the pair cancel";
 
   // Scale the fault so the 6-group threshold sits between the two energies.
-  const NoiseModel noise = NoiseModel::uniform(7, kSigma);
+  const NoiseModel noise = NoiseModel::uniform(7, kNoiseSigma_mps2);
   ExtendedParitySpace engine(g, noise, with_method(Method::epsa));
   const double scale = std::sqrt(engine.threshold(6) / std::sqrt(single * both));
   const auto m = measure(g, kSpecificForce, {{0, scale * direction[0]}, {1, scale * direction[1]}});
@@ -149,7 +149,7 @@ TEST(Fault3, ConstructedCancellingDoubleFaultIsIsolated) {
 // a double fault and isolate both.
 TEST_F(ConeEpsa, ModifiedEpsaMovesMissedDoubleFaultFromFault1ToFault2) {
   const auto previous = measure(geometry, kSpecificForce);
-  const auto m = measure(geometry, kSpecificForce, {{0, 30 * kSigma}, {3, 3.5 * kSigma}});
+  const auto m = measure(geometry, kSpecificForce, {{0, 30 * kNoiseSigma_mps2}, {3, 3.5 * kNoiseSigma_mps2}});
   const EpochInput input{m, SensorSet::first(7), previous, SensorSet::first(7)};
 
   epsa.evaluate(input, result);
@@ -163,7 +163,7 @@ TEST_F(ConeEpsa, ModifiedEpsaMovesMissedDoubleFaultFromFault1ToFault2) {
   EXPECT_EQ(result.dsd_flagged, (SensorSet{0, 3}));
   EXPECT_EQ(result.fault_class, FaultClass::fault2);
   EXPECT_EQ(result.isolated, (SensorSet{0, 3}));
-  EXPECT_NEAR(result.fault_estimate_mps2[3], 3.5 * kSigma, 1e-12);
+  EXPECT_NEAR(result.fault_estimate_mps2[3], 3.5 * kNoiseSigma_mps2, 1e-12);
 }
 
 // The vehicle's own motion between t-1 and t moves every sensor's output: the paper's raw DSD
@@ -172,7 +172,7 @@ TEST_F(ConeEpsa, ModifiedEpsaMovesMissedDoubleFaultFromFault1ToFault2) {
 TEST_F(ConeEpsa, MotionCompensatedDsdSeesThroughVehicleMotion) {
   const auto previous = measure(geometry, kSpecificForce);
   const Eigen::Vector3d moved = kSpecificForce + Eigen::Vector3d(0.3, -0.2, 0.1);
-  const auto m = measure(geometry, moved, {{0, 30 * kSigma}, {3, 3.5 * kSigma}});
+  const auto m = measure(geometry, moved, {{0, 30 * kNoiseSigma_mps2}, {3, 3.5 * kNoiseSigma_mps2}});
   const EpochInput input{m, SensorSet::first(7), previous, SensorSet::first(7)};
 
   modified.evaluate(input, result);
@@ -190,7 +190,7 @@ TEST_F(ConeEpsa, MotionCompensatedDsdSeesThroughVehicleMotion) {
 
 TEST_F(ConeEpsa, ModifiedEpsaKeepsSingleFaultWhenOneSensorJumps) {
   const auto previous = measure(geometry, kSpecificForce);
-  const auto m = measure(geometry, kSpecificForce, {{5, 30 * kSigma}});
+  const auto m = measure(geometry, kSpecificForce, {{5, 30 * kNoiseSigma_mps2}});
   modified.evaluate({m, SensorSet::first(7), previous, SensorSet::first(7)}, result);
   EXPECT_EQ(result.fdn2, 1);
   EXPECT_EQ(result.fault_class, FaultClass::fault1);
@@ -198,7 +198,7 @@ TEST_F(ConeEpsa, ModifiedEpsaKeepsSingleFaultWhenOneSensorJumps) {
 }
 
 TEST_F(ConeEpsa, ModifiedEpsaWithoutPreviousEpochIsEpsa) {
-  const auto m = measure(geometry, kSpecificForce, {{0, 30 * kSigma}, {3, 3.5 * kSigma}});
+  const auto m = measure(geometry, kSpecificForce, {{0, 30 * kNoiseSigma_mps2}, {3, 3.5 * kNoiseSigma_mps2}});
   modified.evaluate({m, SensorSet::first(7)}, result);
   EXPECT_EQ(result.fdn2, 0);
   EXPECT_EQ(result.fault_class, FaultClass::fault1);
@@ -206,7 +206,7 @@ TEST_F(ConeEpsa, ModifiedEpsaWithoutPreviousEpochIsEpsa) {
 
 TEST_F(ConeEpsa, DsdIgnoresSensorsMissingInEitherEpoch) {
   auto previous = measure(geometry, kSpecificForce);
-  const auto m = measure(geometry, kSpecificForce, {{0, 30 * kSigma}, {3, 3.5 * kSigma}});
+  const auto m = measure(geometry, kSpecificForce, {{0, 30 * kNoiseSigma_mps2}, {3, 3.5 * kNoiseSigma_mps2}});
   modified.evaluate({m, SensorSet::first(7), previous, SensorSet::first(7).without(3)}, result);
   EXPECT_EQ(result.dsd_flagged, SensorSet{0});
   EXPECT_EQ(result.fault_class, FaultClass::fault1);
@@ -215,11 +215,11 @@ TEST_F(ConeEpsa, DsdIgnoresSensorsMissingInEitherEpoch) {
 TEST_F(ConeEpsa, PsaIsolatesSingleFaultByFi) {
   ExtendedParitySpace psa(geometry, noise, with_method(Method::psa));
   for (int k = 0; k < 7; ++k) {
-    const auto m = measure(geometry, kSpecificForce, {{k, -20 * kSigma}});
+    const auto m = measure(geometry, kSpecificForce, {{k, -20 * kNoiseSigma_mps2}});
     psa.evaluate({m, SensorSet::first(7)}, result);
     EXPECT_EQ(result.fault_class, FaultClass::fault1);
     EXPECT_EQ(result.isolated, SensorSet{k});
-    EXPECT_NEAR(result.fault_estimate_mps2[static_cast<std::size_t>(k)], -20 * kSigma, 1e-12);
+    EXPECT_NEAR(result.fault_estimate_mps2[static_cast<std::size_t>(k)], -20 * kNoiseSigma_mps2, 1e-12);
   }
   psa.evaluate({measure(geometry, kSpecificForce), SensorSet::first(7)}, result);
   EXPECT_EQ(result.fault_class, FaultClass::none);

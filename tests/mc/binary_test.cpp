@@ -17,7 +17,7 @@ extern char** environ;
 
 namespace {
 
-struct Outcome {
+struct BinaryOutcome {
   int status = -1;
   std::string out;
   std::string err;
@@ -30,7 +30,7 @@ std::string slurp(const std::string& path) {
   return s.str();
 }
 
-Outcome run_binary(const std::vector<std::string>& args) {
+BinaryOutcome run_binary(const std::vector<std::string>& args) {
   const std::string dir = ::testing::TempDir();
   const std::string out_path = dir + "/rimu-mc-" + std::to_string(::getpid()) + ".out";
   const std::string err_path = dir + "/rimu-mc-" + std::to_string(::getpid()) + ".err";
@@ -45,7 +45,7 @@ Outcome run_binary(const std::vector<std::string>& args) {
   for (std::string& a : argv_storage) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
-  Outcome r;
+  BinaryOutcome r;
   if (posix_spawn(&pid, RIMU_MC_BINARY, &actions, nullptr, argv.data(), environ) == 0) {
     int wstatus = 0;
     ::waitpid(pid, &wstatus, 0);
@@ -60,15 +60,15 @@ Outcome run_binary(const std::vector<std::string>& args) {
 }
 
 TEST(RimuMcBinary, RunsTheMainJobsTable) {
-  const Outcome r = run_binary({"table2", "--paper", "--trials", "500"});
+  const BinaryOutcome r = run_binary({"table2", "--paper", "--trials", "500"});
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("Table 2"), std::string::npos) << r.out;
   EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
 TEST(RimuMcBinary, ThreadCountDoesNotChangeTheCsv) {
-  const Outcome one = run_binary({"table3", "--paper", "--trials", "1200", "--csv", "--threads", "1"});
-  const Outcome two = run_binary({"table3", "--paper", "--trials", "1200", "--csv", "--threads", "2"});
+  const BinaryOutcome one = run_binary({"table3", "--paper", "--trials", "1200", "--csv", "--threads", "1"});
+  const BinaryOutcome two = run_binary({"table3", "--paper", "--trials", "1200", "--csv", "--threads", "2"});
   EXPECT_EQ(one.status, 0);
   EXPECT_EQ(one.out, two.out);
   EXPECT_FALSE(one.out.empty());
@@ -85,7 +85,7 @@ TEST(RimuMcBinary, BadArgumentsExitTwoWithAMessageAndNothingOnStdout) {
       {{"table3", "--pfa", "1.5"}, "--pfa '1.5'"},
   };
   for (const Case& c : cases) {
-    const Outcome r = run_binary(c.args);
+    const BinaryOutcome r = run_binary(c.args);
     EXPECT_EQ(r.status, 2) << c.message;
     EXPECT_TRUE(r.out.empty()) << c.message << ": " << r.out;
     EXPECT_EQ(r.err.rfind("rimu-mc: error: ", 0), 0U) << r.err;

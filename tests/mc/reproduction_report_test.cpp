@@ -19,7 +19,7 @@ std::string write_template(const std::string& name, const std::string& text) {
   return path;
 }
 
-std::string error_of(const std::string& path) {
+std::string report_error_of(const std::string& path) {
   std::ostringstream out;
   try {
     write_reproduction_report(out, path, 1);
@@ -43,10 +43,10 @@ TEST(ReproductionReport, FillsPlaceholdersAndKeepsTheRest) {
 
 TEST(ReproductionReport, NamesTheFileLineAndPlaceholderOfATypo) {
   const std::string path = write_template("typo.md.in", "{{settings}}\n\n{{tabel2}}\n");
-  EXPECT_EQ(error_of(path), path + ":3: unknown placeholder {{tabel2}}");
+  EXPECT_EQ(report_error_of(path), path + ":3: unknown placeholder {{tabel2}}");
   const std::string open = write_template("open.md.in", "text {{settings\n");
-  EXPECT_EQ(error_of(open), open + ":1: '{{' without '}}'");
-  EXPECT_EQ(error_of("/nonexistent/template.md.in"), "/nonexistent/template.md.in: cannot be read");
+  EXPECT_EQ(report_error_of(open), open + ":1: '{{' without '}}'");
+  EXPECT_EQ(report_error_of("/nonexistent/template.md.in"), "/nonexistent/template.md.in: cannot be read");
   std::remove(path.c_str());
   std::remove(open.c_str());
 }
@@ -60,7 +60,7 @@ TEST(ReproductionReport, FillsValuePlaceholdersInline) {
   write_reproduction_report(out, path, 1);
   EXPECT_EQ(out.str(), "at 8% per group, T2 = 3: 3.4%\n");
   const std::string typo = write_template("value_typo.md.in", "{{v:pfa_pct}}\n{{v:pfa_percent}}\n");
-  EXPECT_EQ(error_of(typo), typo + ":2: unknown value {{v:pfa_percent}}");
+  EXPECT_EQ(report_error_of(typo), typo + ":2: unknown value {{v:pfa_percent}}");
   std::remove(path.c_str());
   std::remove(typo.c_str());
 }

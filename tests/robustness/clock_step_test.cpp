@@ -32,8 +32,8 @@ using daemon::HostClockReading;
 using daemon::ScheduleClock;
 using fdi::SensorState;
 
-constexpr int kNodes = 7;
-constexpr double kRate_hz = 100.0;
+constexpr int kNodeCount = 7;
+constexpr double kBusRate_hz = 100.0;
 constexpr std::int64_t kBoot_ns = 5'000'000'000;  // CLOCK_MONOTONIC when the run starts
 
 // CLOCK_MONOTONIC, and CLOCK_REALTIME as monotonic plus an offset the test steps. At the
@@ -57,7 +57,7 @@ struct SimulatedLoop {
   SimulatedHost host;
   ScheduleClock clock{host.read()};
   daemon::Pipeline pipeline{daemon::embedded_default_config()};
-  NodeTraffic traffic{kNodes, kRate_hz};
+  NodeTraffic traffic{kNodeCount, kBusRate_hz};
   std::vector<Emitted> emitted;
   std::int64_t last_frame_monotonic_ns = 0;
 
@@ -65,7 +65,7 @@ struct SimulatedLoop {
     pipeline.set_epoch_listener([this](const daemon::EpochReport& r) {
       bool stale = true;
       bool ok = true;
-      for (int k = 0; k < kNodes; ++k) {
+      for (int k = 0; k < kNodeCount; ++k) {
         const SensorState s = r.health.sensors[static_cast<std::size_t>(k)].state;
         stale = stale && s == SensorState::stale;
         ok = ok && s == SensorState::ok;
@@ -119,7 +119,7 @@ std::unique_ptr<SimulatedLoop> silent_bus_with_step(std::int64_t step_ns) {
   auto run = std::make_unique<SimulatedLoop>();
   SimulatedLoop& loop = *run;
   loop.rounds(0, 300);
-  for (int k = 1; k <= kNodes; ++k) loop.traffic.node(k).silent = true;
+  for (int k = 1; k <= kNodeCount; ++k) loop.traffic.node(k).silent = true;
   loop.run_timers_until(loop.monotonic_at(3.005));
   loop.host.wall_minus_monotonic_ns += step_ns;
   loop.run_timers_until(loop.monotonic_at(6.0));
@@ -183,7 +183,7 @@ TEST_P(BusyBusStep, EverySensorStaysOkAndNoNodeClockSteps) {
     ASSERT_TRUE(loop.emitted[i].all_ok) << "epoch " << i << " after a step of " << step_ns << " ns";
     ASSERT_EQ(loop.emitted[i].epoch_ns - loop.emitted[i - 1].epoch_ns, loop.traffic.period_ns()) << "epoch " << i;
   }
-  for (int k = 1; k <= kNodes; ++k) {
+  for (int k = 1; k <= kNodeCount; ++k) {
     const drivers::alignment::NodeAlignmentStats s = loop.pipeline.aligner().node_stats(k);
     EXPECT_EQ(s.clock_steps, 0U) << "node " << k;
     EXPECT_EQ(s.late, 0U) << "node " << k;

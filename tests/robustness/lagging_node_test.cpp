@@ -20,12 +20,12 @@
 namespace rimu::robustness {
 namespace {
 
-constexpr int kNodes = 7;
+constexpr int kNodesOnBus = 7;
 constexpr std::int64_t kLag_ns = 3'000'000'000;
 
 TEST(LaggingNode, EpochAndHealthTimesNeverGoBackWhileANodeLagsSecondsBehind) {
   daemon::Pipeline pipeline{daemon::embedded_default_config()};
-  NodeTraffic traffic{kNodes, 100.0};
+  NodeTraffic traffic{kNodesOnBus, 100.0};
   std::optional<std::int64_t> last_epoch_ns;
   std::optional<std::int64_t> last_health_ns;
   std::size_t epochs = 0;
@@ -65,10 +65,10 @@ TEST(LaggingNode, EpochAndHealthTimesNeverGoBackWhileANodeLagsSecondsBehind) {
   EXPECT_GT(epochs, 1990U);
   EXPECT_EQ(pipeline.aligner().stats().grid_resyncs, 0U);
   // The six prompt nodes stay ok; the lagging one is not blamed for being late.
-  for (int k = 0; k < kNodes - 1; ++k) {
+  for (int k = 0; k < kNodesOnBus - 1; ++k) {
     EXPECT_EQ(pipeline.health().sensors[static_cast<std::size_t>(k)].state, fdi::SensorState::ok) << "sensor " << k + 1;
   }
-  EXPECT_NE(pipeline.health().sensors[kNodes - 1].state, fdi::SensorState::faulty);
+  EXPECT_NE(pipeline.health().sensors[kNodesOnBus - 1].state, fdi::SensorState::faulty);
 }
 
 }  // namespace

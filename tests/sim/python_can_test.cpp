@@ -25,7 +25,7 @@ struct CommandResult {
   std::string out;
 };
 
-CommandResult run(const std::string& command) {
+CommandResult run_shell(const std::string& command) {
   CommandResult r;
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen((command + " 2>&1").c_str(), "r"), ::pclose);
   if (!pipe) return r;
@@ -88,7 +88,7 @@ void expect_same_reading(const std::string& scenario_name, const std::string& in
   const std::string path = testing::temp_path("pycan_" + scenario_name + ".log");
   testing::write_file(path, log.str());
 
-  const CommandResult py = run(std::string(RIMU_DEBIAN_PYTHON) + " " + RIMU_PRINT_SCRIPT + " " + path);
+  const CommandResult py = run_shell(std::string(RIMU_DEBIAN_PYTHON) + " " + RIMU_PRINT_SCRIPT + " " + path);
   ASSERT_EQ(py.status, 0) << "python3-can missing? " << py.out.substr(0, 2000);
   const std::string ours = as_python_can_prints(path);
   ASSERT_FALSE(ours.empty());

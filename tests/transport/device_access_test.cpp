@@ -23,7 +23,7 @@ namespace {
 constexpr uid_t kNobody = 65534;
 constexpr gid_t kDialout = 20;  // Debian's base-passwd
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool mentions(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST(DeviceAccess, TheTextNamesTheUserTheDevicesGroupAndTheFix) {
   EXPECT_EQ(access_denied_text({"/dev/ttyUSB0", "rimud", 998, "root", "dialout", 0660}),
@@ -90,15 +90,15 @@ TEST(SerialSlcanSource, APortTheUserMayNotOpenSaysWhoWasRefusedAndTheFix) {
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
     group* dialout = ::getgrgid(kDialout);
     const std::string group_name = dialout != nullptr ? dialout->gr_name : "gid 20";
-    EXPECT_TRUE(contains(error, "rimud runs as nobody (uid 65534)")) << error;
-    EXPECT_TRUE(contains(error, "the device is root:" + group_name + " mode 0660")) << error;
-    EXPECT_TRUE(contains(error, "SupplementaryGroups=" + group_name)) << error;
-    EXPECT_TRUE(contains(error, "`m nobody " + group_name + "`")) << error;
+    EXPECT_TRUE(mentions(error, "rimud runs as nobody (uid 65534)")) << error;
+    EXPECT_TRUE(mentions(error, "the device is root:" + group_name + " mode 0660")) << error;
+    EXPECT_TRUE(mentions(error, "SupplementaryGroups=" + group_name)) << error;
+    EXPECT_TRUE(mentions(error, "`m nobody " + group_name + "`")) << error;
   } else {
     ASSERT_EQ(::chmod(port.c_str(), 0000), 0);
     error = first_error(port);
-    EXPECT_TRUE(contains(error, "mode 0000; the group may not read and write it")) << error;
-    EXPECT_TRUE(contains(error, "(uid " + std::to_string(::geteuid()) + ")")) << error;
+    EXPECT_TRUE(mentions(error, "mode 0000; the group may not read and write it")) << error;
+    EXPECT_TRUE(mentions(error, "(uid " + std::to_string(::geteuid()) + ")")) << error;
   }
   EXPECT_EQ(error.rfind(port + ": permission denied: rimud runs as ", 0), 0U) << error;
   std::filesystem::remove_all(dir);
