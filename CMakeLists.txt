@@ -14,7 +14,7 @@ set(RIMUD_SANITIZE_HARNESS_OPT -O0 CACHE STRING
     "Under the sanitizers, the optimisation of the test harness outside the GoogleTest executables (empty: the flavour's)")
 option(RIMUD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RIMUD_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(RIMUD_TEST_UNITY_BUILD "Compile each GoogleTest executable's sources in batches of 8 (CMake unity builds; OFF until the tests' anonymous-namespace names stop colliding, docs/performance.md \"CI time\")" OFF)
+option(RIMUD_TEST_UNITY_BUILD "Compile each GoogleTest executable's sources in batches of 8 (CMake unity builds): a file's namespace-scope names must differ from its executable's other files' (docs/performance.md \"CI time\")" ON)
 
 # Warnings apply to our targets only (through rimud_warnings), never to Eigen or Asio headers.
 add_library(rimud_warnings INTERFACE)
