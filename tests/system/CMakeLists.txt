@@ -40,7 +40,9 @@ add_test(NAME system_drivers
           ${system_drivers_files})
 # COST: its seconds in CI on a quiet 2-core machine, so that it starts before the unit tests
 # (a clean tree has no cost data; docs/performance.md, "CI time").
-set_tests_properties(system_drivers PROPERTIES LABELS system TIMEOUT 600 PROCESSORS 1 COST 25)
+# RESOURCE_LOCK: system_power_cut's guest waits for this one (tests/system/daemon).
+set_tests_properties(system_drivers PROPERTIES LABELS system TIMEOUT 600 PROCESSORS 1 COST 25
+                     RESOURCE_LOCK qemu_guest_drivers)
 
 # rimud itself in the guest (uses system_guest_cache), and under systemd.
 add_subdirectory(daemon)

@@ -117,8 +117,12 @@ add_test(NAME system_power_cut
           --file ${data}/healthy_static_15s.log --file ${data}/healthy_static_572hz.log
           --file ${CMAKE_CURRENT_SOURCE_DIR}/daemon-lib.sh --file ${CMAKE_CURRENT_SOURCE_DIR}/p99-pair-lib.sh
           --file ${CMAKE_CURRENT_SOURCE_DIR}/rimud-vcan.toml)
-# RUN_SERIAL: it plays a log at real time on the guest's one emulated CPU (as system_daemon).
-set_tests_properties(system_power_cut PROPERTIES LABELS system TIMEOUT 600 RUN_SERIAL TRUE COST 62)
+# Not RUN_SERIAL: under -icount the guest's clock counts its instructions, so unit tests beside
+# it slow the run, not the rates and latencies it checks (docs/performance.md, "CI time").
+# RESOURCE_LOCK: the other guests' locks, so that no other guest runs beside it (system_daemon
+# is RUN_SERIAL) and nothing new runs beside the systemd guest.
+set_tests_properties(system_power_cut PROPERTIES LABELS system TIMEOUT 600 COST 62
+                     RESOURCE_LOCK "qemu_guest_systemd;qemu_guest_drivers")
 endif()
 
 add_test(NAME system_daemon_replay_agreement

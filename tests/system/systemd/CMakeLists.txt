@@ -48,5 +48,6 @@ add_test(NAME system_systemd
 # then take 2-5 min under TCG (more on a loaded host). COST: its seconds in CI on a quiet
 # 2-core machine, so that it starts first (a clean tree has no cost data; docs/performance.md,
 # "CI time").
+# RESOURCE_LOCK: system_power_cut's guest waits for this one (tests/system/daemon).
 set_tests_properties(system_systemd PROPERTIES LABELS "system;systemd-guest" TIMEOUT 900 PROCESSORS 1
-                     FIXTURES_REQUIRED rimud_package COST 167)
+                     FIXTURES_REQUIRED rimud_package COST 167 RESOURCE_LOCK qemu_guest_systemd)
