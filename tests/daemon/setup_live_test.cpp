@@ -74,8 +74,10 @@ TEST(SetupLive, NodesOnOtherIdsAreNamedWithTheBaseIdToSetWhileRimudServesOn) {
   EXPECT_EQ(found.value("suggestion", ""), "0x200") << found.dump();
   EXPECT_NE(found.value("message", "").find("0x201-0x207"), std::string::npos) << found.dump();
   rig.stop_feeding();
-  EXPECT_NE(rig.daemon().err().find("rimud: setup: "), std::string::npos)
-      << "the warning is not on stderr (the journal, under systemd)\n"
+  // HEALTH may have the warning before its log line is on stderr (seen on a loaded host): the
+  // line is the event waited for.
+  EXPECT_TRUE(rig.daemon().stderr_shows("rimud: setup: "))
+      << "the warning is not on stderr (the journal, under systemd) 10 s after HEALTH had it\n"
       << rig.daemon().err();
   EXPECT_FALSE(rimu::test::LiveRimud::ask(client, "?HEALTH;\n", "HEALTH").empty()) << "rimud stopped serving";
 }
