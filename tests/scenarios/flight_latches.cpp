@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -105,7 +106,7 @@ std::string config_text(double rate_hz) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int list_latches(int argc, char** argv) {
   if (argc != 5) {
     std::fprintf(stderr, "usage: rimu-flight-latches SCENARIO.toml SEED DURATION_S RATE_HZ\n");
     return 64;
@@ -227,4 +228,14 @@ int main(int argc, char** argv) {
   }
   pipeline.advance(last_ns);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  // A scenario or configuration it cannot load is named, not an abort.
+  try {
+    return list_latches(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rimu-flight-latches: %s\n", e.what());
+    return 65;
+  }
 }
