@@ -14,34 +14,10 @@ only with the options it was made with).
 """
 import argparse
 import os
-import shlex
 import statistics
 import subprocess
-import sys
 
-
-def compile_command(build, obj):
-    out = subprocess.run(["ninja", "-C", build, "-t", "commands", obj], check=True,
-                         capture_output=True, text=True).stdout.strip().splitlines()
-    if not out:
-        sys.exit(f"tu-cpu: ninja knows no command for {obj}")
-    words = shlex.split(out[-1])
-    if words and os.path.basename(words[0]) == "ccache":
-        words = words[1:]
-    # Compile to a scratch object, so the tree's own object (and ninja's view of it) stays.
-    i = words.index("-o")
-    # One per process, so that two measurements can run side by side in one tree.
-    words[i + 1] = os.path.join(build, f"tu-cpu-scratch-{os.getpid()}.o")
-    for flag in ("-MD", "-MMD"):
-        if flag in words:
-            words.remove(flag)
-    if "-MF" in words:
-        j = words.index("-MF")
-        del words[j:j + 2]
-    if "-MT" in words:
-        j = words.index("-MT")
-        del words[j:j + 2]
-    return words
+from ninja_compile import compile_command
 
 
 def cpu_seconds(words, build):
@@ -62,7 +38,7 @@ def main():
     build = os.path.abspath(args.build)
     total = 0.0
     for obj in args.objects:
-        words = compile_command(build, obj) + args.flag + (["-fsyntax-only"] if args.syntax_only else [])
+        words = compile_command(build, obj, "tu-cpu") + args.flag + (["-fsyntax-only"] if args.syntax_only else [])
         runs = [cpu_seconds(words, build) for _ in range(args.runs)]
         median = statistics.median(runs)
         total += median

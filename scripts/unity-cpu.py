@@ -13,29 +13,10 @@ import glob
 import os
 import re
 import resource
-import shlex
 import subprocess
 import sys
 
-
-def compile_command(build, obj):
-    out = subprocess.run(["ninja", "-C", build, "-t", "commands", obj], check=True,
-                         capture_output=True, text=True).stdout.strip().splitlines()
-    if not out:
-        sys.exit(f"unity-cpu: ninja knows no command for {obj}")
-    words = shlex.split(out[-1])
-    if words and os.path.basename(words[0]) == "ccache":
-        words = words[1:]
-    # A scratch object, so the tree's own (and ninja's view of it) stays.
-    words[words.index("-o") + 1] = os.path.join(os.path.abspath(build), f"unity-cpu-scratch-{os.getpid()}.o")
-    for flag in ("-MD", "-MMD"):
-        if flag in words:
-            words.remove(flag)
-    for option in ("-MF", "-MT"):
-        if option in words:
-            i = words.index(option)
-            del words[i:i + 2]
-    return words
+from ninja_compile import compile_command
 
 
 def cpu_seconds(words, build):
@@ -59,7 +40,7 @@ def main():
         as_batches = one_by_one = 0.0
         files = 0
         for batch in batches:
-            words = compile_command(build, os.path.relpath(batch, build) + ".o")
+            words = compile_command(build, os.path.relpath(batch, build) + ".o", "unity-cpu")
             source = words.index("-c") + 1
             as_batches += cpu_seconds(words, build)
             for path in re.findall(r'#include "([^"]+)"', open(batch, encoding="utf-8").read()):
