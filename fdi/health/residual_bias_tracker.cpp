@@ -53,10 +53,11 @@ bool explained_within(SensorSet sensors, const std::array<double, kMaxSensors>& 
         Eigen::Matrix3d h;
         h << axes[static_cast<std::size_t>(a)].transpose(), axes[static_cast<std::size_t>(b)].transpose(),
             axes[static_cast<std::size_t>(c)].transpose();
-        const Eigen::PartialPivLU<Eigen::Matrix3d> lu(h);
-        if (!(std::abs(lu.determinant()) > 1e-6)) continue;
+        // Fixed-size 3 x 3: the determinant and the inverse by cofactors, not a pivoted LU (which
+        // was most of the search's time, and the search runs on every epoch some estimate is past).
+        if (!(std::abs(h.determinant()) > 1e-6)) continue;
         spans = true;
-        const Eigen::Matrix3d inverse = lu.inverse();
+        const Eigen::Matrix3d inverse = h.inverse();
         const Eigen::Vector3d offset(estimate[static_cast<std::size_t>(a)], estimate[static_cast<std::size_t>(b)],
                                      estimate[static_cast<std::size_t>(c)]);
         for (int signs = 0; signs < 8; ++signs) {
