@@ -219,11 +219,8 @@ struct HealthEngine::State {
   // on it implies; where two or more must be beyond, of the one a lone bias explains best. That
   // bias's residual pattern leaves the others' estimates, so they do not carry it once it is out.
   std::optional<LoneBias> judge_bias_drift(SensorSet sensors) {
-    // Estimates all within the budget need no search (x = 0 keeps them within): every healthy
-    // epoch, inline here, as cheap as before the search existed.
-    bool past = false;
-    for (int k : sensors) past = past || std::abs(bias.estimate_mps2(k)) > settings.bias_limit_mps2;
-    if (!past) return std::nullopt;
+    // Every healthy epoch stops here, inline, as cheap as before the search existed.
+    if (!bias.any_past(sensors, settings.bias_limit_mps2)) return std::nullopt;
     const int beyond = bias.beyond_budget(sensors, axes, settings.bias_limit_mps2);
     Symmetric3 inverse;
     if (beyond == ResidualBiasTracker::kWithinBudget || beyond == ResidualBiasTracker::kAmbiguous ||

@@ -84,10 +84,8 @@ bool explained_within(SensorSet sensors, const std::array<double, kMaxSensors>& 
 
 int ResidualBiasTracker::beyond_budget(SensorSet sensors, const std::array<Eigen::Vector3d, kMaxSensors>& axes,
                                        double limit_mps2) const {
-  // x = 0 is one explanation: estimates all within need no search (every healthy epoch).
-  bool any_beyond = false;
-  for (int k : sensors) any_beyond = any_beyond || std::abs(estimate_mps2_[static_cast<std::size_t>(k)]) > limit_mps2;
-  if (!any_beyond || explained_within(sensors, estimate_mps2_, axes, limit_mps2)) return kWithinBudget;
+  if (!any_past(sensors, limit_mps2) || explained_within(sensors, estimate_mps2_, axes, limit_mps2))
+    return kWithinBudget;
   int found = kSeveral;
   for (int k : sensors) {
     if (!explained_within(sensors.without(k), estimate_mps2_, axes, limit_mps2)) continue;

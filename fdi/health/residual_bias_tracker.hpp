@@ -14,6 +14,7 @@
 // Pure: no time, no I/O, no allocation.
 
 #include <array>
+#include <cmath>
 #include <span>
 
 #include <Eigen/Core>
@@ -47,6 +48,13 @@ class ResidualBiasTracker {
   // kAmbiguous where more than one could be the one (wait: the walk that goes on tells them
   // apart); kSeveral where freeing any one is not enough (two or more are beyond in every b).
   // `axes` are the sensors' unit axes.
+  // Whether some visible estimate of `sensors` is past the budget; where none is, x = 0 keeps
+  // them all within and beyond_budget needs no search (every healthy epoch: inline for that).
+  bool any_past(SensorSet sensors, double limit_mps2) const {
+    for (int k : sensors)
+      if (std::abs(estimate_mps2_[static_cast<std::size_t>(k)]) > limit_mps2) return true;
+    return false;
+  }
   static constexpr int kWithinBudget = -1;
   static constexpr int kAmbiguous = -2;
   static constexpr int kSeveral = -3;
