@@ -352,15 +352,27 @@ class HostRequests:
         else:
             raise ValueError(f"unknown host request '{verb}'")
 
+    UNPLUG = "device_del usbserial0"
+    PLUG = f"device_add {USB_SERIAL_DEVICE}"
+
+    def unplug_adapter(self):
+        """Takes the usb-serial adapter away (the port stops taking bytes first); returns what
+        QEMU's monitor said, empty on success."""
+        self.usb_serial.connected = False
+        return self.monitor.command(self.UNPLUG)
+
+    def plug_adapter(self):
+        """Gives the adapter back (the port takes bytes once the monitor has answered)."""
+        out = self.monitor.command(self.PLUG)
+        self.usb_serial.connected = True
+        return out
+
     def handle_usb(self, verb, words, step, where):
         port = self.usb_serial
         if verb == "serial-unplug" or verb == "serial-plug":
-            command = "device_del usbserial0" if verb == "serial-unplug" else f"device_add {USB_SERIAL_DEVICE}"
-            if verb == "serial-unplug":
-                port.connected = False
-            out = self.monitor.command(command)
-            if verb == "serial-plug":
-                port.connected = True
+            unplugging = verb == "serial-unplug"
+            command = self.UNPLUG if unplugging else self.PLUG
+            out = self.unplug_adapter() if unplugging else self.plug_adapter()
             self.tally.add(f"{where}:usb-{verb}", out == "", f"monitor: {command}" + (f": {out}" if out else ""), step, host=True)
             if verb == "serial-unplug" and words:
                 time.sleep(float(words[0]))
@@ -435,17 +447,13 @@ class HostRequests:
         while ok:
             setups += 1
             time.sleep(hang_up_after_s)
-            for command in ("device_del usbserial0", f"device_add {USB_SERIAL_DEVICE}"):
-                unplugging = command.startswith("device_del")
-                if unplugging:
-                    port.connected = False
-                out = self.monitor.command(command)
-                if out:
-                    monitor_errors.append(f"{command}: {out}")
-                if unplugging:
-                    time.sleep(plug_after_s)
-                else:
-                    port.connected = True
+            out = self.unplug_adapter()
+            if out:
+                monitor_errors.append(f"{self.UNPLUG}: {out}")
+            time.sleep(plug_after_s)
+            out = self.plug_adapter()
+            if out:
+                monitor_errors.append(f"{self.PLUG}: {out}")
             left = span_s - (time.monotonic() - start)
             ok = left > 0 and port.expect(self.SLCAN_SETUP, left, gone)[0]
         span_end = time.monotonic()
