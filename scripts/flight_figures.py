@@ -11,7 +11,8 @@ change) say which sensor was isolated (-> faulty) or suspected (-> suspect) and 
   fd        the per-epoch FD/sigma^2 of a healthy flight against chi-square(4), a gnuplot PNG
   latches   (not in the default set) every false isolation of the healthy flights, in process by
             rimu-flight-latches (tests/scenarios/flight_latches.cpp: rimud's pipeline): which path,
-            when, how many epochs, the fault magnitude per epoch over the isolating window
+            when, how many epochs, the fault magnitude per epoch over the isolating window, and
+            the simulator's truth: the alignment's true error over it (z = error / stated sigma)
   check     (CTest flight.stat.*) a few flight-minutes of each healthy flight; exit 1 on any
             false isolation
 
@@ -249,7 +250,8 @@ LATCH_RATES = [(100, 10), (100, 25), (200, 40), (1000, 80)]
 def latches_table(tools, hours, seeds_per_flight):
     rows = ["| flight, nodes | seed | time (in the flight) | sensors | reason | window (epochs) |"
             " per-epoch magnitude / its sigma over the window | spread chi2 / dof (epochs; 4 segments) |"
-            " largest alignment sigma / sigma | largest value rate (m/s^3) |", "|---|---|---|---|---|---|---|---|---|---|"]
+            " largest alignment sigma / sigma | largest value rate (m/s^3) |"
+            " true error of the latched (mean / sigma) | true z rms, largest |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     per_run_s = hours * 3600.0 / (len(FLIGHTS) * seeds_per_flight)
     for rate, bw in LATCH_RATES:
         for flight in FLIGHTS:
@@ -268,9 +270,10 @@ def latches_table(tools, hours, seeds_per_flight):
                                 f" {', '.join(map(str, d['sensors']))} | {d['reason']} | {d['window_epochs']} | {shown} |"
                                 f" {d['epoch_spread_chi2']:.0f} / {d['epoch_spread_dof']};"
                                 f" {d['segment_spread_chi2']:.0f} / {d['segment_spread_dof']} |"
-                                f" {d['largest_alignment_sigma_over_sigma']:.1f} | {d['largest_rate_mps3']:.0f} |")
+                                f" {d['largest_alignment_sigma_over_sigma']:.1f} | {d['largest_rate_mps3']:.0f} |"
+                                f" {d['true_error_of_latched_sigma']:.2f} | {d['true_z_rms']:.2f}, {d['true_z_largest']:.1f} |")
     if len(rows) == 2:
-        rows.append("| none | | | | | | | | | |")
+        rows.append("| none | | | | | | | | | | | |")
     return rows
 
 

@@ -498,6 +498,10 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
 // segment's one-magnitude GLR, chi-square with its epochs - 1 when healthy) must pass the
 // detection level and be kNoiseDominance times every other sensor's; an artefact sits in one
 // segment, and a flight's under-reported alignment error inflates every sensor's alike.
+// And its excess is white: on the real flights a vibration the alignment under-reports made one
+// sensor's magnitudes spread as much, but with their sign alternating from epoch to epoch
+// (content at the nodes' Nyquist rate) or drifting over tens of epochs (content near the
+// sampling rate, aliased), so their lag-one autocorrelation is far from 0 (kNoiseWhiteness).
 void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDecision& d) const {
   constexpr int kSegmentEpochs = (kRingSize - 1) / kPersistenceSegments;
   if (g.available.size() < 5 || run_length_ < kRingSize - 1) return;
@@ -533,6 +537,7 @@ void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDeci
   for (int k : g.available) {
     const auto i = static_cast<std::size_t>(k);
     if (!(weakest[i] > noise_threshold_) || !(others[i] * kNoiseDominance <= 1.0)) continue;
+    if (!(std::abs(lag_one_correlation(g, k)) <= kNoiseWhiteness)) continue;
     d.detected = true;
     d.isolate = SensorSet{k};
     d.kind = FaultClass::fault1;
@@ -545,6 +550,39 @@ void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDeci
     d.suspects = d.isolate;
     return;
   }
+}
+
+// The lag-one autocorrelation of sensor k's per-epoch magnitudes (each over its own sigma) over
+// the longest window.
+double SequentialDetector::lag_one_correlation(const ResidualGeometry& g, int k) const {
+  const int m = g.parity_dimension;
+  const auto i = static_cast<std::size_t>(k);
+  const ParityArray& v = g.parity_column[i];
+  const int packed = m * (m + 1) / 2;
+  std::array<double, kRingSize - 1> score{};
+  double mean = 0.0;
+  for (int t = 0; t < kRingSize - 1; ++t) {
+    const Accumulated& cur = entry(t);
+    const Accumulated& before = entry(t + 1);
+    double information = (cur.c - before.c) * g.w_diag[i];
+    if (cur.nonuniform != before.nonuniform) {
+      PackedSymmetric q{};
+      for (int e = 0; e < packed; ++e)
+        q[static_cast<std::size_t>(e)] = cur.q[static_cast<std::size_t>(e)] - before.q[static_cast<std::size_t>(e)];
+      information = packed_bilinear(q, m, v, v);
+    }
+    const double u = information > 0.0 ? (cur.z[i] - before.z[i]) / std::sqrt(information) : 0.0;
+    score[static_cast<std::size_t>(t)] = u;
+    mean += u;
+  }
+  mean /= static_cast<double>(kRingSize - 1);
+  double lagged = 0.0, squares = 0.0;
+  for (int t = 0; t < kRingSize - 1; ++t) {
+    const double u = score[static_cast<std::size_t>(t)] - mean;
+    squares += u * u;
+    if (t + 1 < kRingSize - 1) lagged += u * (score[static_cast<std::size_t>(t + 1)] - mean);
+  }
+  return squares > 0.0 ? lagged / squares : 0.0;
 }
 
 namespace {

@@ -105,6 +105,11 @@ class SequentialDetector {
   // A noise increase: one sensor's spread at least this many times every other's, in every
   // segment of the longest window (on the 7-cone a tenfold sigma makes it about 5 times).
   static constexpr double kNoiseDominance = 3.0;
+  // And its per-epoch magnitudes over the longest window no more correlated from one epoch to
+  // the next than this: white noise gives 0 with a standard error of 1/8 over 64 epochs; the
+  // vibration artefacts that latched healthy nodes on the real flights (200/40, 100/25) were
+  // near -1 or +1 (docs/fdi.md section 8).
+  static constexpr double kNoiseWhiteness = 0.3;
   // The onset step in the range space for one window: the jump of the specific force's
   // estimate from the epochs before the window to the window's, its inverse covariance, and
   // each sensor's share of a fault's effect on it (a_k: the jump a unit fault on k makes).
@@ -197,6 +202,7 @@ class SequentialDetector {
   bool persists(const ResidualGeometry& g, const Window& w, SensorSet chosen) const;
   static bool long_enough(const Window& w, const SequentialDecision& d);
   void isolate_noisy(const ResidualGeometry& g, SequentialDecision& d) const;
+  double lag_one_correlation(const ResidualGeometry& g, int k) const;
   const Accumulated& entry(int epochs_ago) const {
     return cumulative_[static_cast<std::size_t>((head_ - epochs_ago + kRingSize) % kRingSize)];
   }

@@ -39,7 +39,9 @@ class SequentialRig {
     const Eigen::Vector3d specific_force(motion * 0.5 * std::sin(1.3 * t_s), motion * 0.2 * std::cos(0.7 * t_s), 9.81);
     for (int k = 0; k < geometry_.sensor_count(); ++k) {
       const auto i = static_cast<std::size_t>(k);
-      values_[i] = geometry_.axis(k).dot(specific_force) + kSigma * normal_(rng_) + fault_mps2[i];
+      values_[i] = geometry_.axis(k).dot(specific_force) + kSigma * normal_(rng_) + fault_mps2[i] +
+                   (epoch_ % 2 == 0 ? 1.0 : -1.0) * alternating_mps2[i];
+      if (extra_sigma_mps2[i] > 0.0) values_[i] += extra_sigma_mps2[i] * normal_(rng_);
     }
     core_.evaluate(EpochInput{values_, available_}, result_);
     if (!with_measurements) return detector_.update(available_, core_.whitened_residuals(), noise_scale);
@@ -59,6 +61,8 @@ class SequentialRig {
   SequentialDetector& detector() { return detector_; }
 
   std::array<double, kMaxSensors> fault_mps2{};
+  std::array<double, kMaxSensors> extra_sigma_mps2{};  // a noise increase
+  std::array<double, kMaxSensors> alternating_mps2{};  // an error whose sign flips every epoch
   SequentialDecision last;
   double motion = 1.0;             // scales the vehicle's manoeuvre (0: at rest)
   bool with_measurements = false;  // hand the detector the values too (the onset step's range space)
@@ -238,6 +242,23 @@ TEST(SequentialDetector, HealthyDataAtRestWithTheRangeEvidenceIsNeverIsolated) {
   rig.motion = 0.0;
   rig.with_measurements = true;
   for (int e = 0; e < 50000; ++e) ASSERT_TRUE(rig.step().isolate.empty()) << "epoch " << e;
+}
+
+// The noise-increase path: one sensor's per-epoch magnitudes spreading far more than the others'.
+TEST(SequentialDetector, ATenfoldNoiseIncreaseIsIsolatedToItsSensor) {
+  SequentialRig rig;
+  rig.extra_sigma_mps2[2] = 10.0 * kSigma;
+  ASSERT_GT(rig.epochs_to_isolation(500), 0);
+  EXPECT_EQ(rig.last.isolate, SensorSet{2});
+}
+
+// As much excess on one sensor, but not white: its sign alternates every epoch, as a vibration
+// at the nodes' Nyquist rate the alignment under-reports did on the real flights. Without the
+// whiteness test the noise path latched it.
+TEST(SequentialDetector, AnErrorAlternatingInSignOnOneSensorIsNotANoiseIncrease) {
+  SequentialRig rig;
+  rig.alternating_mps2[2] = 10.0 * kSigma;
+  EXPECT_EQ(rig.epochs_to_isolation(2000), -1) << "isolated " << rig.last.isolate.bits();
 }
 
 TEST(SequentialDetector, TheDecisionMarginHoldsIsolationBackWhileACompetitorStillFits) {

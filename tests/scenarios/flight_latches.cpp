@@ -7,6 +7,13 @@
 // with the chi-square of their spread about one constant (dof |F| (L - 1)) and of four
 // segments' estimates (dof |F| x 3), the largest alignment sigma and the largest change per
 // second of the sensors' values over the window (the vehicle's jerk on those axes).
+// Beside what rimud could know, what only the simulator knows: each node-epoch's true
+// alignment error (the handed-on value less the noise-free specific force on that axis at the
+// epoch instant, rimu-sim's own motion model) over the window, as the latched sensors' mean in
+// sigmas and as z = error / the epoch's stated sigma (rms and largest over the sensors in use);
+// and at the end, on stderr, one JSON line for the whole run: the node clocks' true timing
+// error against their stated tau and the same z over every fresh node-epoch. A latch whose
+// true z is far above 1 was the alignment's unreported error, not the detector's noise.
 // scripts/flight_figures.py --only latches makes docs/fdi.md section 8's table from them.
 
 #include <Eigen/Dense>
@@ -21,6 +28,7 @@
 
 #include "daemon/config/config_loader.hpp"
 #include "daemon/pipeline/pipeline.hpp"
+#include "tools/sim/motion_model.hpp"
 #include "tools/sim/scenario_file.hpp"
 #include "tools/sim/simulation.hpp"
 
@@ -36,6 +44,46 @@ struct EpochRecord {
   std::int64_t time_ns = 0;
   std::array<double, kMaxSensors> value{};
   std::array<double, kMaxSensors> variance{};
+  std::array<double, kMaxSensors> true_error{};  // value less the noise-free specific force (fresh only)
+};
+
+// Running sums of z = true error / stated sigma, and of the raw error.
+struct TruthTally {
+  double error_squares = 0.0;
+  double z_squares = 0.0;
+  double largest_error = 0.0;
+  double largest_z = 0.0;
+  long count = 0;
+  long beyond_4 = 0;
+  void add(double error, double stated) {
+    const double z = error / stated;
+    error_squares += error * error;
+    z_squares += z * z;
+    largest_error = std::max(largest_error, std::abs(error));
+    largest_z = std::max(largest_z, std::abs(z));
+    ++count;
+    if (std::abs(z) > 4.0) ++beyond_4;
+  }
+  double rms() const { return count > 0 ? std::sqrt(error_squares / static_cast<double>(count)) : 0.0; }
+  double z_rms() const { return count > 0 ? std::sqrt(z_squares / static_cast<double>(count)) : 0.0; }
+  double beyond_4_share() const { return count > 0 ? static_cast<double>(beyond_4) / static_cast<double>(count) : 0.0; }
+};
+
+// The node's 24-bit timestamp unwrapped (as NodeSequencer does, from the first one seen), so
+// the node clock model can be asked what host time it gives that sample.
+struct Unwrapper {
+  bool started = false;
+  std::int64_t node_time_us = 0;
+  std::int64_t next(std::uint32_t raw) {
+    constexpr std::int64_t kWrap = std::int64_t{1} << 24;
+    if (!started) {
+      started = true;
+      node_time_us = raw;
+    } else {
+      node_time_us += (static_cast<std::int64_t>(raw) - node_time_us % kWrap + kWrap) % kWrap;
+    }
+    return node_time_us;
+  }
 };
 
 struct EpochFit {
@@ -124,6 +172,10 @@ static int list_latches(int argc, char** argv) {
   const double sigma = simulation.nodes()[0].sensor.sigma_mps2;
   const std::int64_t start_ns = simulation.start_time_ns();
 
+  std::vector<rimu::sim::AxisProjection> truth;
+  for (const auto& node : simulation.nodes()) truth.emplace_back(simulation.scenario().motion, node.axis);
+  TruthTally values_tally;
+
   std::array<EpochRecord, kRing> ring{};
   int head = 0;
   long recorded = 0;
@@ -138,6 +190,11 @@ static int list_latches(int argc, char** argv) {
       // A node with no value this epoch weighs nothing in the fits.
       e.variance[static_cast<std::size_t>(k)] =
           fresh ? sigma * sigma + node.alignment_sigma_mps2 * node.alignment_sigma_mps2 : 1e12;
+      const double noise_free = truth[static_cast<std::size_t>(k)].specific_force_mps2(
+          static_cast<double>(e.time_ns - start_ns) * 1e-9);
+      e.true_error[static_cast<std::size_t>(k)] = fresh ? node.specific_force_mps2 - noise_free : 0.0;
+      if (fresh)
+        values_tally.add(e.true_error[static_cast<std::size_t>(k)], std::sqrt(e.variance[static_cast<std::size_t>(k)]));
     }
     head = (head + 1) % kRing;
     ++recorded;
@@ -152,10 +209,22 @@ static int list_latches(int argc, char** argv) {
                            : pipeline.engine().last_sequential_decision().window_epochs;
     std::vector<EpochFit> fits;
     double largest_alignment = 0.0, largest_rate = 0.0;
+    TruthTally window_tally;
+    double latched_error_sum = 0.0;
+    int latched_errors = 0;
     for (int t = 0; t < window && t < recorded && t + 1 < kRing; ++t) {
       const EpochRecord& r = ring[static_cast<std::size_t>((head - 1 - t + 2 * kRing) % kRing)];
       const EpochRecord& before = ring[static_cast<std::size_t>((head - 2 - t + 2 * kRing) % kRing)];
       fits.push_back(solve(normal_of(r, use, chosen, axes), faults));
+      for (int k : use) {
+        const auto i = static_cast<std::size_t>(k);
+        if (r.variance[i] > 1e6) continue;
+        window_tally.add(r.true_error[i], std::sqrt(r.variance[i]));
+        if (chosen.contains(k)) {
+          latched_error_sum += r.true_error[i];
+          ++latched_errors;
+        }
+      }
       for (int k : use) {
         const auto i = static_cast<std::size_t>(k);
         if (r.variance[i] > 1e6 || before.variance[i] > 1e6) continue;
@@ -216,17 +285,34 @@ static int list_latches(int argc, char** argv) {
       std::printf("%s%.4f", s ? ", " : "", segments[s].valid ? segments[s].magnitude[0] : 0.0);
     std::printf("], \"segment_spread_chi2\": %.1f, \"segment_spread_dof\": %d",
                 segments_valid ? spread(segments, faults) : -1.0, faults * (kSegments - 1));
-    std::printf(", \"largest_alignment_sigma_over_sigma\": %.1f, \"largest_rate_mps3\": %.1f}\n", largest_alignment,
+    std::printf(", \"largest_alignment_sigma_over_sigma\": %.1f, \"largest_rate_mps3\": %.1f", largest_alignment,
                 largest_rate);
+    std::printf(", \"true_error_of_latched_sigma\": %.2f, \"true_z_rms\": %.2f, \"true_z_largest\": %.1f}\n",
+                latched_errors > 0 ? latched_error_sum / latched_errors / sigma : 0.0, window_tally.z_rms(),
+                window_tally.largest_z);
     std::fflush(stdout);
   });
   rimu::sim::SimulatedFrame frame;
   std::int64_t last_ns = 0;
+  std::vector<Unwrapper> unwrap(static_cast<std::size_t>(n));
+  TruthTally timing_tally;
   while (simulation.next(frame)) {
     pipeline.receive(frame.received);
     last_ns = frame.received.host_time_ns;
+    if (frame.origin != rimu::sim::FrameOrigin::sample || frame.sample.node < 1 || frame.sample.node > n) continue;
+    const std::int64_t node_time_us = unwrap[static_cast<std::size_t>(frame.sample.node - 1)].next(frame.sample.node_time_us);
+    const auto& clock = pipeline.aligner().clock(frame.sample.node);
+    if (!clock.settled()) continue;
+    const double error_ns = static_cast<double>(clock.host_time_ns(node_time_us) - start_ns) - frame.sample_time_s * 1e9;
+    // Far off is a restart of the model (a reboot, a step), not the fit's error.
+    if (std::abs(error_ns) < 1e7) timing_tally.add(error_ns * 1e-3, std::max(1e-3, clock.timing_sigma_ns(node_time_us) * 1e-3));
   }
   pipeline.advance(last_ns);
+  std::fprintf(stderr,
+               "{\"timing_error_rms_us\": %.2f, \"timing_error_largest_us\": %.1f, \"timing_z_rms\": %.3f,"
+               " \"value_error_rms_mps2\": %.5f, \"value_z_rms\": %.3f, \"value_z_beyond_4\": %.5f}\n",
+               timing_tally.rms(), timing_tally.largest_error, timing_tally.z_rms(), values_tally.rms(),
+               values_tally.z_rms(), values_tally.beyond_4_share());
   return 0;
 }
 
