@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -28,6 +29,17 @@ constexpr double kDynamicsLeaveShare = 0.2;
 // real flights such an artefact looked like a 2-3 sigma fault for up to half a second
 // (docs/fdi.md section 8); a sensor fault is still there after it.
 constexpr std::int64_t kDynamicConfirmationNs = 400'000'000;
+// Weak evidence while the vehicle moves waits longer: an isolated magnitude under this many of
+// the sensor's own sigmas. On the real flights the vibration the nodes alias (content near their
+// sampling rate, which no node's own samples show, so its alignment sigma stays small) made a
+// healthy sensor look 2-5 sigma biased for more than half a second, on windows the alignment did
+// not weigh; issue 14's 8 sigma faults must latch within 1 s and 5 sigma ones within 2 s.
+constexpr double kStrongFaultSigmas = 6.0;
+constexpr std::int64_t kWeakConfirmationNs = 1'000'000'000;
+// The vehicle moves while some sensor's alignment uncertainty is at least this share of its
+// variance (a >= sigma / 7; at rest the aligner reports 0), and for this long after.
+constexpr double kMotionShare = 0.02;
+constexpr std::int64_t kRecentMotionNs = 1'000'000'000;
 // Online noise scale: slow EWMA of healthy parity energy, bounded so a fault that hides in the
 // noise cannot talk the detector into ignoring it.
 constexpr double kNoiseScaleSmoothing = 1e-3;
@@ -304,6 +316,7 @@ struct HealthEngine::State {
     epoch.drift.reset();
     epoch.primed = {};
     epoch.uniform = true;
+    epoch.moving = false;
     for (int k = 0; k < n; ++k) {
       const SensorHealth& h = status.sensors[static_cast<std::size_t>(k)];
       epoch.before[static_cast<std::size_t>(k)] = {h.state, h.reason};
@@ -379,6 +392,7 @@ struct HealthEngine::State {
     alignment[i] = a;
     const double own = sigma[i] * sigma[i];
     epoch_variance[i] = own + a * a;
+    epoch.moving = epoch.moving || a * a >= kMotionShare * epoch_variance[i];
     epoch_weight[i] = reference_variance / epoch_variance[i];
     if (a > 0.0) epoch.uniform = false;
   }
@@ -453,22 +467,34 @@ struct HealthEngine::State {
   }
 
   // An isolation judged on epochs the alignment dominated waits until the detector has named the
-  // same sensors for kDynamicConfirmationNs, evidence never lapsing; meanwhile they are suspects
-  // on weak evidence (`dynamics`). A window free of such epochs latches at once.
+  // same sensors for kDynamicConfirmationNs (kWeakConfirmationNs for weak evidence), evidence
+  // never lapsing; meanwhile they are suspects on weak evidence (`dynamics`). A window free of
+  // such epochs latches at once, unless its evidence is weak and the vehicle moved within
+  // kRecentMotionNs: then it waits kWeakConfirmationNs too.
   void confirm_over_dynamics(const SequentialDecision& d, std::int64_t time_ns) {
+    if (epoch.moving) last_motion_ns = time_ns;
     if (!d.detected) {
       pending = {};
       return;
     }
-    if (epoch.isolate.empty() || !d.dynamic_window) {
-      if (!epoch.isolate.empty()) pending = {};
+    if (epoch.isolate.empty()) return;
+    bool weak = false;
+    for (int k : epoch.isolate) {
+      const auto i = static_cast<std::size_t>(k);
+      weak = weak || !(std::abs(d.fault_estimate_mps2[i]) >= kStrongFaultSigmas * sigma[i]);
+    }
+    const bool moved = time_ns - last_motion_ns < kRecentMotionNs;
+    const std::int64_t needed = d.dynamic_window ? (weak ? kWeakConfirmationNs : kDynamicConfirmationNs)
+                                                 : (weak && moved ? kWeakConfirmationNs : 0);
+    if (needed == 0) {
+      pending = {};
       return;
     }
     if (epoch.isolate != pending) {
       pending = epoch.isolate;
       pending_since_ns = time_ns;
     }
-    if (time_ns - pending_since_ns >= kDynamicConfirmationNs) {
+    if (time_ns - pending_since_ns >= needed) {
       pending = {};
       return;
     }
@@ -671,6 +697,7 @@ struct HealthEngine::State {
 
   SensorSet pending;  // isolated on a dynamic window, being confirmed since pending_since_ns
   std::int64_t pending_since_ns = 0;
+  std::int64_t last_motion_ns = std::numeric_limits<std::int64_t>::min() / 2;  // never yet
 
   // This epoch's scratch, handed from stage to stage (a member, so update() never allocates).
   struct Epoch {
@@ -689,6 +716,7 @@ struct HealthEngine::State {
     std::int64_t onset_ns = 0;                    // the isolating window's first epoch (0: none)
     SensorSet primed;                             // latched with the detector's estimate this epoch
     bool uniform = true;                          // no alignment uncertainty on any candidate
+    bool moving = false;                          // some sensor's alignment uncertainty kMotionShare or more
     std::array<double, kMaxSensors> trust{};      // confidence of each candidate
     double belief = 1.0;                          // confidence of this epoch's isolation
     int settling = 0;                             // sensors settling this epoch
