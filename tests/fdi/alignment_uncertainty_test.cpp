@@ -226,6 +226,34 @@ TEST(AlignmentUncertainty, AFaultThatPersistsUnderMotionIsStillIsolatedWithinASe
   }
 }
 
+// Weak evidence while the vehicle moves: a 4 sigma bias on windows the alignment hardly weighs
+// (0.3 sigma reported on every sensor: the vehicle moves, the windows are not dynamic) waits
+// for a second of confirmation; the same bias with nothing reported (a vehicle at rest, as the
+// aligner reports it) latches as soon as the windows isolate it.
+int epochs_to_latch_a_weak_bias(std::uint64_t seed, double reported_sigma_mps2) {
+  AlignedRig rig(seed, 0.0);
+  rig.extra_alignment_sigma.fill(reported_sigma_mps2);
+  rig.run(100);
+  rig.bias[2] = 4.0 * kSensorSigma_mps2;
+  int epochs = 0;
+  while (rig.sensor(2).state != SensorState::faulty && epochs < 400) {
+    rig.step();
+    ++epochs;
+  }
+  EXPECT_EQ(faulty_count(rig.engine().status()), 1) << "seed " << seed;
+  return epochs;
+}
+
+TEST(AlignmentUncertainty, AWeakFaultWhileTheVehicleMovesIsConfirmedForASecond) {
+  for (std::uint64_t seed : {41U, 42U, 43U}) {
+    const int moving = epochs_to_latch_a_weak_bias(seed, 0.3 * kSensorSigma_mps2);
+    const int at_rest = epochs_to_latch_a_weak_bias(seed, 0.0);
+    EXPECT_LT(at_rest, 60) << "seed " << seed;
+    EXPECT_GE(moving, 100) << "seed " << seed << ": a second of confirmation";
+    EXPECT_LE(moving, 200) << "seed " << seed << ": issue 14's 2 s for 5 sigma";
+  }
+}
+
 TEST(AlignmentUncertainty, ATenSigmaStepIsStillIsolatedWithinThreeEpochs) {
   for (std::uint64_t seed : {8U, 9U, 10U}) {
     AlignedRig rig(seed);
