@@ -84,8 +84,8 @@ set(RIMU_FLIGHT_SCENARIOS
 # rules (docs/fdi.md section 7: dynamic evidence needs 16 epochs and 0.4 s of confirmation) no
 # healthy flight latches and the six left before pass (healthy 100/25 and 1000/80 of both
 # flights, V1_03 at 100/10, the landing bias); their price is here: a noise increase in flight
-# is isolated 3 s late at 100 Hz and not at all at 200 Hz, and the 200 Hz ramp 0.4 s after its
-# target (the confirmation). Their CTests carry the label pending-detector, which
+# is isolated late at 100 Hz (2.65 s from its onset since weak evidence in flight waits 1 s)
+# and not at all at 200 Hz, and the 200 Hz ramp 1.2 s after its target (the confirmation). Their CTests carry the label pending-detector, which
 # scripts/test.sh leaves out; the list is to shrink to nothing (docs/sim.md, "Real flights";
 # docs/fdi.md section 8).
 set(RIMU_FLIGHT_SCENARIOS_PENDING_DETECTOR
