@@ -498,10 +498,11 @@ void SequentialDetector::decide(const ResidualGeometry& g, int detected, Sequent
 // segment's one-magnitude GLR, chi-square with its epochs - 1 when healthy) must pass the
 // detection level and be kNoiseDominance times every other sensor's; an artefact sits in one
 // segment, and a flight's under-reported alignment error inflates every sensor's alike.
-// And its excess is white: on the real flights a vibration the alignment under-reports made one
-// sensor's magnitudes spread as much, but with their sign alternating from epoch to epoch
-// (content at the nodes' Nyquist rate) or drifting over tens of epochs (content near the
-// sampling rate, aliased), so their lag-one autocorrelation is far from 0 (kNoiseWhiteness).
+// And its excess is white: on the real flights (200 Hz / 40 Hz) a vibration the alignment
+// under-reports made one sensor's magnitudes spread as much, but with their sign alternating
+// from epoch to epoch (content at the nodes' Nyquist rate), a lag-one autocorrelation near -1;
+// one drifting over tens of epochs (content near the sampling rate, aliased) is near +1
+// (kNoiseWhiteness).
 void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDecision& d) const {
   constexpr int kSegmentEpochs = (kRingSize - 1) / kPersistenceSegments;
   if (g.available.size() < 5 || run_length_ < kRingSize - 1) return;

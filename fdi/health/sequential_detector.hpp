@@ -107,8 +107,8 @@ class SequentialDetector {
   static constexpr double kNoiseDominance = 3.0;
   // And its per-epoch magnitudes over the longest window no more correlated from one epoch to
   // the next than this: white noise gives 0 with a standard error of 1/8 over 64 epochs; the
-  // vibration artefacts that latched healthy nodes on the real flights (200/40, 100/25) were
-  // near -1 or +1 (docs/fdi.md section 8).
+  // vibration artefacts that latched healthy nodes through this path on the real flights
+  // (200/40, 100/25) were not white (docs/fdi.md section 7).
   static constexpr double kNoiseWhiteness = 0.3;
   // The onset step in the range space for one window: the jump of the specific force's
   // estimate from the epochs before the window to the window's, its inverse covariance, and
