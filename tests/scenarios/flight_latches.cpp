@@ -190,8 +190,8 @@ static int list_latches(int argc, char** argv) {
       // A node with no value this epoch weighs nothing in the fits.
       e.variance[static_cast<std::size_t>(k)] =
           fresh ? sigma * sigma + node.alignment_sigma_mps2 * node.alignment_sigma_mps2 : 1e12;
-      const double noise_free = truth[static_cast<std::size_t>(k)].specific_force_mps2(
-          static_cast<double>(e.time_ns - start_ns) * 1e-9);
+      const double noise_free =
+          truth[static_cast<std::size_t>(k)].specific_force_mps2(static_cast<double>(e.time_ns - start_ns) * 1e-9);
       e.true_error[static_cast<std::size_t>(k)] = fresh ? node.specific_force_mps2 - noise_free : 0.0;
       if (fresh)
         values_tally.add(e.true_error[static_cast<std::size_t>(k)], std::sqrt(e.variance[static_cast<std::size_t>(k)]));
@@ -300,12 +300,15 @@ static int list_latches(int argc, char** argv) {
     pipeline.receive(frame.received);
     last_ns = frame.received.host_time_ns;
     if (frame.origin != rimu::sim::FrameOrigin::sample || frame.sample.node < 1 || frame.sample.node > n) continue;
-    const std::int64_t node_time_us = unwrap[static_cast<std::size_t>(frame.sample.node - 1)].next(frame.sample.node_time_us);
+    const std::int64_t node_time_us =
+        unwrap[static_cast<std::size_t>(frame.sample.node - 1)].next(frame.sample.node_time_us);
     const auto& clock = pipeline.aligner().clock(frame.sample.node);
     if (!clock.settled()) continue;
-    const double error_ns = static_cast<double>(clock.host_time_ns(node_time_us) - start_ns) - frame.sample_time_s * 1e9;
+    const double error_ns =
+        static_cast<double>(clock.host_time_ns(node_time_us) - start_ns) - frame.sample_time_s * 1e9;
     // Far off is a restart of the model (a reboot, a step), not the fit's error.
-    if (std::abs(error_ns) < 1e7) timing_tally.add(error_ns * 1e-3, std::max(1e-3, clock.timing_sigma_ns(node_time_us) * 1e-3));
+    if (std::abs(error_ns) < 1e7)
+      timing_tally.add(error_ns * 1e-3, std::max(1e-3, clock.timing_sigma_ns(node_time_us) * 1e-3));
   }
   pipeline.advance(last_ns);
   std::fprintf(stderr,
