@@ -554,25 +554,15 @@ void SequentialDetector::isolate_noisy(const ResidualGeometry& g, SequentialDeci
 }
 
 // The lag-one autocorrelation of sensor k's per-epoch magnitudes (each over its own sigma) over
-// the longest window.
+// the longest window: an epoch's is its one-epoch GLR's square root, signed as its residual.
 double SequentialDetector::lag_one_correlation(const ResidualGeometry& g, int k) const {
-  const int m = g.parity_dimension;
   const auto i = static_cast<std::size_t>(k);
-  const ParityArray& v = g.parity_column[i];
-  const int packed = m * (m + 1) / 2;
   std::array<double, kRingSize - 1> score{};
   double mean = 0.0;
   for (int t = 0; t < kRingSize - 1; ++t) {
     const Accumulated& cur = entry(t);
     const Accumulated& before = entry(t + 1);
-    double information = (cur.c - before.c) * g.w_diag[i];
-    if (cur.nonuniform != before.nonuniform) {
-      PackedSymmetric q{};
-      for (int e = 0; e < packed; ++e)
-        q[static_cast<std::size_t>(e)] = cur.q[static_cast<std::size_t>(e)] - before.q[static_cast<std::size_t>(e)];
-      information = packed_bilinear(q, m, v, v);
-    }
-    const double u = information > 0.0 ? (cur.z[i] - before.z[i]) / std::sqrt(information) : 0.0;
+    const double u = std::copysign(std::sqrt(window_glr(g, cur, before, k, k, false)), cur.z[i] - before.z[i]);
     score[static_cast<std::size_t>(t)] = u;
     mean += u;
   }

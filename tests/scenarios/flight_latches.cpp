@@ -28,6 +28,7 @@
 
 #include "daemon/config/config_loader.hpp"
 #include "daemon/pipeline/pipeline.hpp"
+#include "drivers/alignment/node_sequencer.hpp"
 #include "tools/sim/motion_model.hpp"
 #include "tools/sim/scenario_file.hpp"
 #include "tools/sim/simulation.hpp"
@@ -67,23 +68,6 @@ struct TruthTally {
   double rms() const { return count > 0 ? std::sqrt(error_squares / static_cast<double>(count)) : 0.0; }
   double z_rms() const { return count > 0 ? std::sqrt(z_squares / static_cast<double>(count)) : 0.0; }
   double beyond_4_share() const { return count > 0 ? static_cast<double>(beyond_4) / static_cast<double>(count) : 0.0; }
-};
-
-// The node's 24-bit timestamp unwrapped (as NodeSequencer does, from the first one seen), so
-// the node clock model can be asked what host time it gives that sample.
-struct Unwrapper {
-  bool started = false;
-  std::int64_t node_time_us = 0;
-  std::int64_t next(std::uint32_t raw) {
-    constexpr std::int64_t kWrap = std::int64_t{1} << 24;
-    if (!started) {
-      started = true;
-      node_time_us = raw;
-    } else {
-      node_time_us += (static_cast<std::int64_t>(raw) - node_time_us % kWrap + kWrap) % kWrap;
-    }
-    return node_time_us;
-  }
 };
 
 struct EpochFit {
@@ -294,14 +278,22 @@ static int list_latches(int argc, char** argv) {
   });
   rimu::sim::SimulatedFrame frame;
   std::int64_t last_ns = 0;
-  std::vector<Unwrapper> unwrap(static_cast<std::size_t>(n));
+  // Each node's 64-bit node time as the aligner's own sequencer makes it (the clock model's
+  // timeline), so the model can be asked what host time it gives that sample.
+  std::vector<rimu::drivers::alignment::NodeSequencer> sequencers(
+      static_cast<std::size_t>(n), rimu::drivers::alignment::NodeSequencer(1e6 / std::atof(argv[4])));
   TruthTally timing_tally;
   while (simulation.next(frame)) {
     pipeline.receive(frame.received);
     last_ns = frame.received.host_time_ns;
     if (frame.origin != rimu::sim::FrameOrigin::sample || frame.sample.node < 1 || frame.sample.node > n) continue;
-    const std::int64_t node_time_us =
-        unwrap[static_cast<std::size_t>(frame.sample.node - 1)].next(frame.sample.node_time_us);
+    const rimu::drivers::alignment::Arrival arrival =
+        sequencers[static_cast<std::size_t>(frame.sample.node - 1)].classify(
+            frame.sample.node_time_us, frame.sample.counter, frame.received.host_time_ns);
+    if (arrival.kind == rimu::drivers::alignment::ArrivalKind::kDuplicate ||
+        arrival.kind == rimu::drivers::alignment::ArrivalKind::kOutOfOrder)
+      continue;
+    const std::int64_t node_time_us = arrival.node_time_us;
     const auto& clock = pipeline.aligner().clock(frame.sample.node);
     if (!clock.settled()) continue;
     const double error_ns =
